@@ -1,0 +1,184 @@
+//! The `runup` command line: clap arguments turned into validated configurations.
+
+use crate::scene::Scene;
+use crate::solve::{run_scene, RunOptions};
+use crate::verify::{run_case, Case, VerifyOptions};
+use clap::{Parser, Subcommand};
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// runup: tsunami run-up simulation with stabilized explicit incompressible SPH.
+#[derive(Parser, Debug)]
+#[command(name = "runup", version, about)]
+pub struct Cli {
+    /// More log output (-v info, -vv debug). RUST_LOG overrides.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    /// Rayon threads (default: all cores).
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a lab scene (TOML) and write HDF5 snapshots + XDMF and probes.csv.
+    Solve {
+        /// Scene file.
+        scene: PathBuf,
+        /// Output directory.
+        #[arg(short, long)]
+        out: PathBuf,
+    },
+    /// Run a verification case and write <case>.json and <case>.png.
+    Verify {
+        /// Which case.
+        #[arg(value_enum)]
+        case: Case,
+        /// Output directory.
+        #[arg(long, default_value = "target/verify")]
+        out: PathBuf,
+        /// Particle spacing d, m (default per case).
+        #[arg(long)]
+        res: Option<f64>,
+        /// Reference-data directory (default: the repository's data-samples/).
+        #[arg(long)]
+        data: Option<PathBuf>,
+    },
+    /// Measure particle-steps per second and peak bytes per particle; write JSON.
+    Bench {
+        /// Output JSON file.
+        #[arg(long, default_value = "target/bench.json")]
+        out: PathBuf,
+        /// Fewer steps (for smoke tests).
+        #[arg(long)]
+        quick: bool,
+    },
+    /// One benchmark configuration in this process (used by `bench`).
+    #[command(hide = true)]
+    BenchOne {
+        /// 2 or 3.
+        #[arg(long)]
+        dim: usize,
+        /// Target fluid particle count.
+        #[arg(long)]
+        particles: usize,
+        /// Steps to time.
+        #[arg(long)]
+        steps: u64,
+    },
+}
+
+fn init_logging(verbose: u8) {
+    let level = match verbose {
+        0 => "warn",
+        1 => "info",
+        _ => "debug",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
+/// Runs the CLI with the given arguments; returns the process exit code.
+pub fn run<I: IntoIterator<Item = OsString>>(args: I) -> ExitCode {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    init_logging(cli.verbose);
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = cli.threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = match builder.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot start {:?} threads: {e}", cli.threads);
+            return ExitCode::from(2);
+        }
+    };
+    match pool.install(|| dispatch(cli.command)) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+type Error = Box<dyn std::error::Error + Send + Sync>;
+
+fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
+    match cmd {
+        Command::Solve { scene, out } => {
+            let s = Scene::load(&scene)?;
+            let opts = RunOptions {
+                out_dir: Some(out.clone()),
+                progress: true,
+            };
+            let (steps, wall, t) = if s.dim == 2 {
+                let r = run_scene::<2>(&s, &opts)?;
+                (r.sim.step, r.wall_s, r.sim.time)
+            } else {
+                let r = run_scene::<3>(&s, &opts)?;
+                (r.sim.step, r.wall_s, r.sim.time)
+            };
+            println!(
+                "solved {} to t = {t:.4} s in {steps} steps, {wall:.1} s; output in {}",
+                scene.display(),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Verify {
+            case,
+            out,
+            res,
+            data,
+        } => {
+            let mut opts = VerifyOptions {
+                spacing: res,
+                out_dir: Some(out.clone()),
+                progress: true,
+                ..Default::default()
+            };
+            if let Some(d) = data {
+                opts.data_dir = d;
+            }
+            let r = run_case(case, &opts)?;
+            println!("{}", serde_json::to_string_pretty(&r)?);
+            if r.pass {
+                Ok(ExitCode::SUCCESS)
+            } else {
+                eprintln!("{}: a metric is outside its tolerance", r.case);
+                Ok(ExitCode::from(1))
+            }
+        }
+        Command::Bench { out, quick } => {
+            crate::bench::run_all(&out, quick)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::BenchOne {
+            dim,
+            particles,
+            steps,
+        } => {
+            let r = crate::bench::run_one(dim, particles, steps)?;
+            println!("{}", serde_json::to_string(&r)?);
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,30 @@
+//! # runup
+//!
+//! Tsunami run-up simulation with the stabilized explicit incompressible SPH (EISPH) method.
+//!
+//! | module | concern |
+//! |---|---|
+//! | [`math`] | `Vector<D>` helpers, one source for 2-D and 3-D |
+//! | [`particles`] | struct-of-arrays particle set, kinds fluid / wall / dummy |
+//! | [`neighbour`] | cell-linked list by counting sort, brute-force oracle |
+//! | [`sph`] | kernels, lattice constants, parameters, Δt limits, walls, the EISPH step |
+//! | [`scene`] | lab scene files (TOML) with named validation errors |
+//! | [`solve`] | the time loop, probes, snapshots |
+//! | [`output`] | HDF5 + XDMF snapshots, probe CSV |
+//! | [`verify`] | verification cases against analytic and experimental references |
+//! | [`bench`] | particle-steps per second and bytes per particle |
+//! | [`cli`] | the `runup` command line |
+//!
+//! Features: `hdf5` (default) writes snapshots; without it the numerics build and test alone.
+#![deny(missing_docs)]
+
+pub mod bench;
+pub mod cli;
+pub mod math;
+pub mod neighbour;
+pub mod output;
+pub mod particles;
+pub mod scene;
+pub mod solve;
+pub mod sph;
+pub mod verify;

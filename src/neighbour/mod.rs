@@ -1,0 +1,248 @@
+//! Cell-linked-list neighbour search: particles are counting-sorted by cell (cell size = kernel
+//! support), so that every cell is a contiguous index range and a row of 3 neighbouring cells
+//! is a single range. A brute-force oracle checks it in tests.
+
+use crate::math::{norm2, sub, Vector};
+use rayon::prelude::*;
+
+/// Uniform cell grid over the bounding box of the particles, rebuilt every step.
+#[derive(Debug, Clone)]
+pub struct CellGrid<const D: usize> {
+    /// Cell edge length, m (the kernel support radius).
+    cell_size: f64,
+    inv_cell: f64,
+    origin: Vector<D>,
+    dims: [usize; D],
+    /// `cell_start[c]..cell_start[c + 1]` are the (sorted) particles of cell `c`.
+    cell_start: Vec<u32>,
+    cell_of: Vec<u32>,
+    perm: Vec<u32>,
+    cursor: Vec<u32>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// An empty grid with cells of `cell_size` metres (use the kernel support radius 2h).
+    pub fn new(cell_size: f64) -> Self {
+        assert!(cell_size > 0.0, "cell size must be positive");
+        Self {
+            cell_size,
+            inv_cell: 1.0 / cell_size,
+            origin: [0.0; D],
+            dims: [1; D],
+            cell_start: Vec::new(),
+            cell_of: Vec::new(),
+            perm: Vec::new(),
+            cursor: Vec::new(),
+        }
+    }
+
+    /// Cell edge length, m.
+    pub fn cell_size(&self) -> f64 {
+        self.cell_size
+    }
+
+    /// Number of cells in the grid.
+    pub fn num_cells(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    /// Bins `pos` into cells and returns the permutation that sorts them by cell (stable).
+    /// After the caller has reordered its arrays with it, the neighbour queries are valid.
+    pub fn sort(&mut self, pos: &[Vector<D>]) -> &[u32] {
+        let n = pos.len();
+        let (lo, hi) = bounds(pos);
+        self.origin = lo;
+        for k in 0..D {
+            self.dims[k] = (((hi[k] - lo[k]) * self.inv_cell).floor() as usize + 1).max(1);
+        }
+        let nc = self.num_cells();
+        let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
+        self.cell_of.resize(n, 0);
+        self.cell_of
+            .par_iter_mut()
+            .zip(pos.par_iter())
+            .for_each(|(c, p)| *c = linear(&cell_coords(p, &origin, inv, &dims), &dims) as u32);
+        self.cell_start.clear();
+        self.cell_start.resize(nc + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..nc {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.cell_start[..nc]);
+        self.perm.resize(n, 0);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.cursor[c as usize];
+            self.perm[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        &self.perm
+    }
+
+    /// Calls `f(j, r_ij, r²)` for every particle `j` (including `i` itself) with
+    /// `|x_i − x_j| < cell_size`, where `r_ij = x_i − x_j`. `pos` must be the sorted positions.
+    #[inline(always)]
+    pub fn for_each_neighbour<F>(&self, pos: &[Vector<D>], i: usize, f: F)
+    where
+        F: FnMut(usize, &Vector<D>, f64),
+    {
+        self.for_each_near(pos, &pos[i], f)
+    }
+
+    /// Calls `f(j, x − x_j, r²)` for every particle `j` within `cell_size` of the point `x`.
+    #[inline(always)]
+    pub fn for_each_near<F>(&self, pos: &[Vector<D>], xi: &Vector<D>, mut f: F)
+    where
+        F: FnMut(usize, &Vector<D>, f64),
+    {
+        if self.cell_start.len() < 2 {
+            return;
+        }
+        let c = cell_coords(xi, &self.origin, self.inv_cell, &self.dims);
+        let r2max = self.cell_size * self.cell_size;
+        // x-range of the row, then loop over the remaining D-1 axes.
+        let x0 = c[0].saturating_sub(1);
+        let x1 = (c[0] + 1).min(self.dims[0] - 1);
+        let mut rest = [0usize; D];
+        let nrows = 3usize.pow(D as u32 - 1);
+        'rows: for row in 0..nrows {
+            let mut code = row;
+            for k in 1..D {
+                let off = (code % 3) as isize - 1;
+                code /= 3;
+                let ck = c[k] as isize + off;
+                if ck < 0 || ck >= self.dims[k] as isize {
+                    continue 'rows;
+                }
+                rest[k] = ck as usize;
+            }
+            rest[0] = x0;
+            let first = linear(&rest, &self.dims);
+            let start = self.cell_start[first] as usize;
+            let end = self.cell_start[first + (x1 - x0) + 1] as usize;
+            for (j, xj) in pos[start..end].iter().enumerate() {
+                let r = sub(xi, xj);
+                let r2 = norm2(&r);
+                if r2 < r2max {
+                    f(start + j, &r, r2);
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn cell_coords<const D: usize>(
+    p: &Vector<D>,
+    origin: &Vector<D>,
+    inv: f64,
+    dims: &[usize; D],
+) -> [usize; D] {
+    let mut c = [0usize; D];
+    for k in 0..D {
+        let v = ((p[k] - origin[k]) * inv).floor();
+        c[k] = if v <= 0.0 {
+            0
+        } else {
+            (v as usize).min(dims[k] - 1)
+        };
+    }
+    c
+}
+
+#[inline(always)]
+fn linear<const D: usize>(c: &[usize; D], dims: &[usize; D]) -> usize {
+    let mut idx = 0;
+    for k in (0..D).rev() {
+        idx = idx * dims[k] + c[k];
+    }
+    idx
+}
+
+/// Axis-aligned bounds (min, max) of a point set; (0, 0) for an empty set.
+pub fn bounds<const D: usize>(pos: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
+    if pos.is_empty() {
+        return ([0.0; D], [0.0; D]);
+    }
+    pos.par_iter()
+        .fold(
+            || ([f64::INFINITY; D], [f64::NEG_INFINITY; D]),
+            |(mut lo, mut hi), p| {
+                for k in 0..D {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+                (lo, hi)
+            },
+        )
+        .reduce(
+            || ([f64::INFINITY; D], [f64::NEG_INFINITY; D]),
+            |(mut lo, mut hi), (a, b)| {
+                for k in 0..D {
+                    lo[k] = lo[k].min(a[k]);
+                    hi[k] = hi[k].max(b[k]);
+                }
+                (lo, hi)
+            },
+        )
+}
+
+/// O(N²) oracle: indices `j` with `|x_i − x_j| < radius`, sorted.
+pub fn brute_force<const D: usize>(pos: &[Vector<D>], i: usize, radius: f64) -> Vec<usize> {
+    (0..pos.len())
+        .filter(|&j| norm2(&sub(&pos[i], &pos[j])) < radius * radius)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*state >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+
+    fn check<const D: usize>(n: usize, radius: f64) {
+        let mut s = 42u64;
+        let pos: Vec<Vector<D>> = (0..n)
+            .map(|_| {
+                let mut p = [0.0; D];
+                for v in p.iter_mut() {
+                    *v = lcg(&mut s) * 1.0 - 0.3;
+                }
+                p
+            })
+            .collect();
+        let mut grid = CellGrid::<D>::new(radius);
+        let perm = grid.sort(&pos).to_vec();
+        let sorted: Vec<Vector<D>> = perm.iter().map(|&i| pos[i as usize]).collect();
+        for i in 0..n {
+            let mut got = Vec::new();
+            grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
+            got.sort_unstable();
+            assert_eq!(got, brute_force(&pos, perm[i] as usize, radius), "particle {i}");
+        }
+    }
+
+    #[test]
+    fn grid_matches_brute_force_2d() {
+        check::<2>(1500, 0.07);
+    }
+
+    #[test]
+    fn grid_matches_brute_force_3d() {
+        check::<3>(1500, 0.15);
+    }
+
+    #[test]
+    fn sort_is_a_permutation() {
+        let pos: Vec<Vector<2>> = (0..100).map(|i| [(i * 37 % 100) as f64, 0.5]).collect();
+        let mut grid = CellGrid::<2>::new(3.0);
+        let mut perm = grid.sort(&pos).to_vec();
+        perm.sort_unstable();
+        assert_eq!(perm, (0..100).collect::<Vec<u32>>());
+    }
+}

@@ -1,0 +1,165 @@
+//! Run output: HDF5 snapshots with an XDMF index for ParaView, and probes as CSV.
+
+#[cfg(feature = "hdf5")]
+mod h5;
+
+use crate::math::to_xyz;
+use crate::particles::ParticleSet;
+use crate::scene::ProbeSpec;
+use crate::solve::run::Sample;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Output failure, naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// Filesystem error.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// HDF5 error.
+    #[error("cannot write HDF5 file {path}: {message}")]
+    Hdf5 {
+        /// The file.
+        path: PathBuf,
+        /// Library message.
+        message: String,
+    },
+    /// Built without the hdf5 feature.
+    #[error("snapshots need HDF5: rebuild with `--features hdf5` (the default)")]
+    NoHdf5,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.into(),
+        source,
+    }
+}
+
+/// Snapshot series: `snap_NNNNN.h5` per output time and `snapshots.xmf` rewritten each time.
+pub struct Snapshots {
+    dir: PathBuf,
+    written: Vec<(f64, String, usize)>,
+}
+
+impl Snapshots {
+    /// Creates the directory.
+    pub fn create(dir: &Path) -> Result<Self, OutputError> {
+        if !cfg!(feature = "hdf5") {
+            return Err(OutputError::NoHdf5);
+        }
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        Ok(Self {
+            dir: dir.into(),
+            written: Vec::new(),
+        })
+    }
+
+    /// Path of the last snapshot written.
+    pub fn last_path(&self) -> Option<PathBuf> {
+        self.written.last().map(|w| self.dir.join(&w.1))
+    }
+
+    /// Writes one snapshot at time `t` (s) and step `step`, then rewrites the XDMF index.
+    pub fn write<const D: usize>(
+        &mut self,
+        ps: &ParticleSet<D>,
+        t: f64,
+        step: u64,
+    ) -> Result<(), OutputError> {
+        let name = format!("snap_{:05}.h5", self.written.len());
+        let path = self.dir.join(&name);
+        let pos: Vec<[f64; 3]> = ps.pos.iter().map(to_xyz).collect();
+        let vel: Vec<[f64; 3]> = ps.vel.iter().map(to_xyz).collect();
+        #[cfg(feature = "hdf5")]
+        h5::write_snapshot(&path, ps, &pos, &vel, t, step)?;
+        #[cfg(not(feature = "hdf5"))]
+        let _ = (&pos, &vel, step, &path);
+        self.written.push((t, name, ps.len()));
+        self.write_xdmf()
+    }
+
+    fn write_xdmf(&self) -> Result<(), OutputError> {
+        let path = self.dir.join("snapshots.xmf");
+        let mut s = String::from(
+            "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n\
+             <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
+        );
+        for (t, file, n) in &self.written {
+            let item = |name: &str, dims: &str, ty: &str, prec: u8| {
+                format!(
+                    "<DataItem Dimensions=\"{dims}\" NumberType=\"{ty}\" Precision=\"{prec}\" \
+                     Format=\"HDF\">{file}:/{name}</DataItem>"
+                )
+            };
+            s += &format!(
+                "<Grid Name=\"t{t:.6}\" GridType=\"Uniform\">\n<Time Value=\"{t}\"/>\n\
+                 <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\"/>\n\
+                 <Geometry GeometryType=\"XYZ\">{}</Geometry>\n",
+                item("position", &format!("{n} 3"), "Float", 8)
+            );
+            for (name, kind, dims, ty, prec) in [
+                ("velocity", "Vector", format!("{n} 3"), "Float", 8),
+                ("pressure", "Scalar", n.to_string(), "Float", 8),
+                ("density", "Scalar", n.to_string(), "Float", 8),
+                ("kind", "Scalar", n.to_string(), "UChar", 1),
+                ("id", "Scalar", n.to_string(), "UInt", 4),
+            ] {
+                s += &format!(
+                    "<Attribute Name=\"{name}\" AttributeType=\"{kind}\" Center=\"Node\">{}</Attribute>\n",
+                    item(name, &dims, ty, prec)
+                );
+            }
+            s += "</Grid>\n";
+        }
+        s += "</Grid>\n</Domain>\n</Xdmf>\n";
+        std::fs::write(&path, s).map_err(io(&path))
+    }
+}
+
+/// probes.csv: `t,<probe names…>,volume,mean_interior_density,kinetic_energy,u_max`.
+pub struct ProbeCsv {
+    path: PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+}
+
+impl ProbeCsv {
+    /// Creates the file and writes the header.
+    pub fn create(path: &Path, probes: &[ProbeSpec]) -> Result<Self, OutputError> {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+        let f = std::fs::File::create(path).map_err(io(path))?;
+        let mut me = Self {
+            path: path.into(),
+            file: std::io::BufWriter::new(f),
+        };
+        let names: Vec<&str> = probes.iter().map(|p| p.name()).collect();
+        let header = format!(
+            "t,{}{}volume,mean_interior_density,kinetic_energy,u_max\n",
+            names.join(","),
+            if names.is_empty() { "" } else { "," }
+        );
+        me.file.write_all(header.as_bytes()).map_err(io(path))?;
+        Ok(me)
+    }
+
+    /// Appends one sample and flushes, so a killed run keeps its series.
+    pub fn write(&mut self, s: &Sample) -> Result<(), OutputError> {
+        let mut line = format!("{:.9e}", s.t);
+        for v in &s.probes {
+            line += &format!(",{v:.9e}");
+        }
+        line += &format!(
+            ",{:.9e},{:.9e},{:.9e},{:.9e}\n",
+            s.volume.volume, s.volume.mean_interior_density, s.volume.kinetic_energy, s.u_max
+        );
+        self.file.write_all(line.as_bytes()).map_err(io(&self.path))?;
+        self.file.flush().map_err(io(&self.path))
+    }
+}

@@ -1,0 +1,254 @@
+//! Lab-case scene files (TOML): tank, water blocks, obstacles, spacing, scheme parameters, end
+//! time, output interval and probes, validated with named errors before any compute starts.
+
+mod build;
+
+pub use build::{build_particles, BuiltScene};
+
+use crate::sph::params::{ParamError, SchemeParams};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// An axis-aligned box in scene coordinates (x, y, z), z up, metres. In 2-D, y is ignored.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// Lower corner (x, y, z), m.
+    pub lo: [f64; 3],
+    /// Upper corner (x, y, z), m.
+    pub hi: [f64; 3],
+}
+
+/// A probe sampled every `probe_interval`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ProbeSpec {
+    /// Pressure at a point (Shepard interpolation over fluid), Pa.
+    Pressure {
+        /// Column name in probes.csv.
+        name: String,
+        /// Point (x, y, z), m.
+        at: [f64; 3],
+    },
+    /// Water height at (x, y): highest fluid particle within d/2 horizontally, plus d/2, m.
+    Height {
+        /// Column name in probes.csv.
+        name: String,
+        /// Point (x, y), m (z ignored).
+        at: [f64; 3],
+    },
+    /// Surge front: largest x of a connected fluid particle, m.
+    Front {
+        /// Column name in probes.csv.
+        name: String,
+    },
+}
+
+impl ProbeSpec {
+    /// The probe's column name.
+    pub fn name(&self) -> &str {
+        match self {
+            ProbeSpec::Pressure { name, .. }
+            | ProbeSpec::Height { name, .. }
+            | ProbeSpec::Front { name } => name,
+        }
+    }
+}
+
+/// A lab scene.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Dimension, 2 or 3. Default 3.
+    #[serde(default = "default_dim")]
+    pub dim: usize,
+    /// Initial particle spacing d, m.
+    pub spacing: f64,
+    /// Simulated end time, s.
+    pub end_time: f64,
+    /// Interval between snapshots, s. Default 0 = first and last only.
+    #[serde(default)]
+    pub output_interval: f64,
+    /// Interval between probe samples, s. Default: end_time / 200.
+    #[serde(default)]
+    pub probe_interval: Option<f64>,
+    /// Wall layers n_w. Default ceil(2h/d) (fills the kernel support).
+    #[serde(default)]
+    pub wall_layers: Option<usize>,
+    /// The tank: inner box of the container, open at the top.
+    pub tank: BoxSpec,
+    /// Initial water blocks.
+    #[serde(default)]
+    pub water: Vec<BoxSpec>,
+    /// Solid box obstacles.
+    #[serde(default)]
+    pub obstacle: Vec<BoxSpec>,
+    /// Scheme parameters.
+    #[serde(default)]
+    pub scheme: SchemeParams,
+    /// Probes.
+    #[serde(default)]
+    pub probe: Vec<ProbeSpec>,
+}
+
+fn default_dim() -> usize {
+    3
+}
+
+/// A scene that cannot be used, with the file and field named.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("cannot read scene file {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The TOML does not parse or does not match the schema.
+    #[error("scene file {path} is not a valid scene: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// Parser message (names the field and line).
+        message: String,
+    },
+    /// A field with an invalid value.
+    #[error("scene field `{field}` = {value}: expected {expected}")]
+    Field {
+        /// Field path, e.g. `water[0].hi`.
+        field: String,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// Invalid scheme parameters.
+    #[error("scene [scheme]: {0}")]
+    Scheme(#[from] ParamError),
+}
+
+fn field(field: impl Into<String>, value: impl std::fmt::Debug, expected: &str) -> SceneError {
+    SceneError::Field {
+        field: field.into(),
+        value: format!("{value:?}"),
+        expected: expected.into(),
+    }
+}
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.into(),
+            source,
+        })?;
+        Self::parse(&text).map_err(|e| match e {
+            SceneError::Parse { message, .. } => SceneError::Parse {
+                path: path.into(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    /// Parses and validates scene TOML text.
+    pub fn parse(text: &str) -> Result<Self, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: PathBuf::from("<text>"),
+            message: e.to_string(),
+        })?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Checks every field; the first violation is returned by name.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if self.dim != 2 && self.dim != 3 {
+            return Err(field("dim", self.dim, "2 or 3"));
+        }
+        if !(self.spacing > 0.0 && self.spacing.is_finite()) {
+            return Err(field("spacing", self.spacing, "a spacing > 0 m"));
+        }
+        if !(self.end_time > 0.0 && self.end_time.is_finite()) {
+            return Err(field("end_time", self.end_time, "a time > 0 s"));
+        }
+        if !(self.output_interval >= 0.0) {
+            return Err(field("output_interval", self.output_interval, ">= 0 s"));
+        }
+        if let Some(pi) = self.probe_interval {
+            if !(pi > 0.0) {
+                return Err(field("probe_interval", pi, "> 0 s"));
+            }
+        }
+        let axes: &[usize] = if self.dim == 2 { &[0, 2] } else { &[0, 1, 2] };
+        let check_box = |name: String, b: &BoxSpec| -> Result<(), SceneError> {
+            for &k in axes {
+                if !(b.lo[k].is_finite() && b.hi[k].is_finite() && b.hi[k] > b.lo[k]) {
+                    return Err(field(format!("{name}.hi"), b.hi, "hi > lo on every axis"));
+                }
+            }
+            Ok(())
+        };
+        check_box("tank".into(), &self.tank)?;
+        for &k in axes {
+            if self.tank.hi[k] - self.tank.lo[k] < 2.0 * self.spacing {
+                return Err(field("tank", self.tank, "a tank at least 2 spacings wide"));
+            }
+        }
+        if self.water.is_empty() {
+            return Err(field("water", "[]", "at least one [[water]] block"));
+        }
+        let inside = |b: &BoxSpec| {
+            axes.iter().all(|&k| {
+                b.lo[k] >= self.tank.lo[k] - 1e-9 && b.hi[k] <= self.tank.hi[k] + 1e-9
+            })
+        };
+        for (i, w) in self.water.iter().enumerate() {
+            check_box(format!("water[{i}]"), w)?;
+            if !inside(w) {
+                return Err(field(format!("water[{i}]"), w, "a block inside the tank"));
+            }
+        }
+        for (i, o) in self.obstacle.iter().enumerate() {
+            check_box(format!("obstacle[{i}]"), o)?;
+        }
+        for (i, p) in self.probe.iter().enumerate() {
+            if let ProbeSpec::Pressure { at, .. } | ProbeSpec::Height { at, .. } = p {
+                if at.iter().any(|v| !v.is_finite()) {
+                    return Err(field(format!("probe[{i}].at"), at, "finite coordinates"));
+                }
+            }
+        }
+        if let Some(n) = self.wall_layers {
+            if n == 0 {
+                return Err(field("wall_layers", n, ">= 1"));
+            }
+        }
+        self.scheme.validate()?;
+        Ok(())
+    }
+
+    /// Wall layers: as given, or ceil(2h/d).
+    pub fn wall_layers(&self) -> usize {
+        self.wall_layers
+            .unwrap_or_else(|| (2.0 * self.scheme.h_over_d - 1e-9).ceil() as usize)
+    }
+
+    /// Depth of the deepest water block, m (sets the α limit).
+    pub fn max_depth(&self) -> f64 {
+        self.water
+            .iter()
+            .map(|w| w.hi[2] - w.lo[2])
+            .fold(0.0, f64::max)
+    }
+
+    /// Probe sampling interval, s.
+    pub fn probe_interval(&self) -> f64 {
+        self.probe_interval.unwrap_or(self.end_time / 200.0)
+    }
+}
+
+#[cfg(test)]
+mod tests;

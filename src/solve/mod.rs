@@ -1,0 +1,173 @@
+//! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
+
+pub mod probes;
+pub mod run;
+
+pub use run::{run_scene, RunOptions, RunResult};
+
+use crate::neighbour::CellGrid;
+use crate::particles::{ParticleSet, ReorderScratch};
+use crate::sph::boundary::SolidGeometry;
+use crate::sph::eisph::{Eisph, StepReport};
+use crate::sph::params::SchemeParams;
+use crate::sph::timestep::{compute_dt, Dt, DtInputs, DtLimit};
+use std::collections::BTreeMap;
+
+/// A run that had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    /// A pressure or velocity became NaN or infinite.
+    #[error(
+        "non-finite {quantity} at step {step} (t = {time:.6} s) on particle id {particle}; \
+         last good state: {last_good}. Remedy: lower dt (dt.ma_eff, dt.gravity_number) or alpha"
+    )]
+    NonFinite {
+        /// Step number.
+        step: u64,
+        /// Simulated time, s.
+        time: f64,
+        /// Particle id.
+        particle: u32,
+        /// "pressure" or "velocity".
+        quantity: &'static str,
+        /// Where the last good state is.
+        last_good: String,
+    },
+    /// Output could not be written.
+    #[error("output: {0}")]
+    Output(String),
+}
+
+/// The simulation state of one scene.
+pub struct Simulation<const D: usize> {
+    /// Particles.
+    pub ps: ParticleSet<D>,
+    /// Neighbour grid (sorted on `ps` after each step's sort).
+    pub grid: CellGrid<D>,
+    /// The scheme.
+    pub scheme: Eisph<D>,
+    /// Solids for non-penetration.
+    pub geom: SolidGeometry<D>,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Last step and its limit.
+    pub last_dt: Option<Dt>,
+    /// How often each limit bound the step.
+    pub limit_counts: BTreeMap<String, u64>,
+    /// Largest count of particles found inside a solid before projection, over all steps.
+    pub max_inside: usize,
+    /// Total non-penetration projections.
+    pub corrections: u64,
+    scratch: ReorderScratch<D>,
+    report: StepReport,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Builds the simulation from particles, geometry and resolved parameters.
+    pub fn new(
+        ps: ParticleSet<D>,
+        geom: SolidGeometry<D>,
+        params: SchemeParams,
+        spacing: f64,
+        alpha: f64,
+    ) -> Self {
+        let scheme = Eisph::new(params, spacing, alpha);
+        let mut sim = Self {
+            grid: CellGrid::new(scheme.kernel.support()),
+            ps,
+            scheme,
+            geom,
+            time: 0.0,
+            step: 0,
+            last_dt: None,
+            limit_counts: BTreeMap::new(),
+            max_inside: 0,
+            corrections: 0,
+            scratch: ReorderScratch::default(),
+            report: StepReport {
+                a_max: 0.0,
+                ..Default::default()
+            },
+        };
+        sim.sort();
+        sim.scheme.density(&mut sim.ps, &sim.grid);
+        sim
+    }
+
+    /// Sorts the particles by cell and rebuilds the grid.
+    pub fn sort(&mut self) {
+        let perm = self.grid.sort(&self.ps.pos).to_vec();
+        self.ps.reorder(&perm, &mut self.scratch);
+    }
+
+    /// Largest eddy viscosity of the last density pass, m²/s.
+    pub fn nu_t_max(&self) -> f64 {
+        use rayon::prelude::*;
+        self.scheme.nu_t.par_iter().cloned().reduce(|| 0.0, f64::max)
+    }
+
+    /// The next step from the Δt limits, capped at `cap` (s).
+    pub fn next_dt(&self, cap: f64) -> Dt {
+        let params = &self.scheme.params;
+        let dt = compute_dt(
+            &params.dt,
+            &DtInputs {
+                h: self.scheme.kernel.h,
+                spacing: self.scheme.spacing,
+                viscosity: params.viscosity + self.nu_t_max(),
+                gravity: params.gravity,
+                diag: self.scheme.lattice_diag,
+                u_max: self.report.u_max,
+                a_max: self.report.a_max,
+            },
+        );
+        if cap < dt.value {
+            Dt {
+                value: cap,
+                limited_by: DtLimit::Output,
+            }
+        } else {
+            dt
+        }
+    }
+
+    /// Takes one step no longer than `cap` (s).
+    pub fn advance(&mut self, cap: f64) -> Result<StepReport, SolveError> {
+        let dt = self.next_dt(cap);
+        self.sort();
+        let rep = self.scheme.step(&mut self.ps, &self.grid, &self.geom, dt.value);
+        self.step += 1;
+        self.time += dt.value;
+        if let Some(i) = rep.non_finite {
+            let quantity = if self.ps.p[i].is_finite() {
+                "velocity"
+            } else {
+                "pressure"
+            };
+            return Err(SolveError::NonFinite {
+                step: self.step,
+                time: self.time,
+                particle: self.ps.id[i],
+                quantity,
+                last_good: String::new(),
+            });
+        }
+        if dt.limited_by != DtLimit::Output {
+            let key = serde_json::to_value(dt.limited_by)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default();
+            *self.limit_counts.entry(key).or_default() += 1;
+            if self.step.is_power_of_two() {
+                tracing::debug!(step = self.step, dt = dt.value, limit = ?dt.limited_by, "time step");
+            }
+        }
+        self.max_inside = self.max_inside.max(rep.penetration.inside);
+        self.corrections += rep.penetration.corrected as u64;
+        self.last_dt = Some(dt);
+        self.report = rep;
+        Ok(rep)
+    }
+}

@@ -1,0 +1,195 @@
+//! Runs a scene to its end time with probes, snapshots and a progress bar.
+
+use super::probes::{sample, volume_stats, VolumeStats};
+use super::{Simulation, SolveError};
+use crate::output::{ProbeCsv, Snapshots};
+use crate::particles::ParticleKind;
+use crate::scene::{build_particles, Scene};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// How to run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Output directory (snapshots, XDMF, probes.csv); none = keep results in memory only.
+    pub out_dir: Option<PathBuf>,
+    /// Show a progress bar on a terminal.
+    pub progress: bool,
+}
+
+/// One probe sample.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Probe values in scene order.
+    pub probes: Vec<f64>,
+    /// Volume diagnostics.
+    pub volume: VolumeStats,
+    /// Largest fluid speed, m/s.
+    pub u_max: f64,
+}
+
+/// A finished run.
+pub struct RunResult<const D: usize> {
+    /// Final state.
+    pub sim: Simulation<D>,
+    /// Probe samples.
+    pub samples: Vec<Sample>,
+    /// Wall-clock time of the time loop, s.
+    pub wall_s: f64,
+    /// Particle counts (fluid, wall, dummy).
+    pub counts: [usize; 3],
+}
+
+impl<const D: usize> RunResult<D> {
+    /// Total particles.
+    pub fn particles(&self) -> usize {
+        self.counts.iter().sum()
+    }
+}
+
+fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Sample {
+    let u_max = sim
+        .ps
+        .vel
+        .iter()
+        .zip(&sim.ps.kind)
+        .filter(|(_, k)| **k == ParticleKind::Fluid)
+        .map(|(u, _)| crate::math::norm(u))
+        .fold(0.0, f64::max);
+    Sample {
+        t: sim.time,
+        probes: scene
+            .probe
+            .iter()
+            .map(|p| sample(p, &sim.ps, &sim.grid, &sim.scheme))
+            .collect(),
+        volume: volume_stats(&sim.ps, &sim.scheme),
+        u_max,
+    }
+}
+
+/// Builds and runs a validated scene in `D` dimensions.
+pub fn run_scene<const D: usize>(
+    scene: &Scene,
+    opts: &RunOptions,
+) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
+    let alpha = scene
+        .scheme
+        .resolve_alpha(scene.spacing, D, scene.max_depth())?;
+    let built = build_particles::<D>(scene);
+    let counts = [
+        built.particles.count(ParticleKind::Fluid),
+        built.particles.count(ParticleKind::Wall),
+        built.particles.count(ParticleKind::Dummy),
+    ];
+    tracing::info!(
+        fluid = counts[0],
+        wall = counts[1],
+        dummy = counts[2],
+        alpha,
+        dim = D,
+        "scene built"
+    );
+    let mut snaps = match &opts.out_dir {
+        Some(dir) => Some(Snapshots::create(dir)?),
+        None => None,
+    };
+    let mut csv = match &opts.out_dir {
+        Some(dir) => Some(ProbeCsv::create(&dir.join("probes.csv"), &scene.probe)?),
+        None => None,
+    };
+    let mut sim = Simulation::new(
+        built.particles,
+        built.geometry,
+        scene.scheme.clone(),
+        scene.spacing,
+        alpha,
+    );
+    let bar = progress_bar(opts.progress, scene.end_time);
+    let probe_dt = scene.probe_interval();
+    let out_dt = if scene.output_interval > 0.0 {
+        scene.output_interval
+    } else {
+        f64::INFINITY
+    };
+    let (mut next_probe, mut next_out) = (0.0, 0.0);
+    let mut samples = Vec::new();
+    let started = Instant::now();
+    let eps = 1e-12 * scene.end_time;
+    loop {
+        if sim.time + eps >= next_probe {
+            let s = take_sample(scene, &sim);
+            if let Some(c) = csv.as_mut() {
+                c.write(&s)?;
+            }
+            samples.push(s);
+            next_probe += probe_dt;
+        }
+        let done = sim.time + eps >= scene.end_time;
+        if sim.time + eps >= next_out || done {
+            if let Some(sn) = snaps.as_mut() {
+                sn.write(&sim.ps, sim.time, sim.step)?;
+            }
+            while next_out <= sim.time + eps {
+                next_out += out_dt;
+            }
+        }
+        if done {
+            break;
+        }
+        let cap = (next_probe.min(next_out).min(scene.end_time) - sim.time).max(eps);
+        if let Err(mut e) = sim.advance(cap) {
+            if let SolveError::NonFinite { last_good, .. } = &mut e {
+                *last_good = snaps
+                    .as_ref()
+                    .and_then(|s| s.last_path())
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_else(|| "none written (no output directory)".into());
+            }
+            bar.abandon();
+            return Err(Box::new(e));
+        }
+        if sim.step % 50 == 0 {
+            let el = started.elapsed().as_secs_f64();
+            bar.set_position((sim.time / scene.end_time * 1000.0) as u64);
+            bar.set_message(format!(
+                "t = {:.4} s, {} steps, {:.0} steps/s, dt {:.2e} ({:?})",
+                sim.time,
+                sim.step,
+                sim.step as f64 / el.max(1e-9),
+                sim.last_dt.map_or(0.0, |d| d.value),
+                sim.last_dt.map(|d| d.limited_by)
+            ));
+        }
+    }
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    tracing::info!(
+        steps = sim.step,
+        wall_s,
+        limits = ?sim.limit_counts,
+        "run finished"
+    );
+    Ok(RunResult {
+        sim,
+        samples,
+        wall_s,
+        counts,
+    })
+}
+
+fn progress_bar(show: bool, end: f64) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(1000);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {percent:>3}% ETA {eta} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    tracing::info!(end_time = end, "solving");
+    bar
+}

@@ -1,0 +1,250 @@
+//! Walls: pressure of wall/dummy particles by Neumann extrapolation (Adami et al. 2012, spec
+//! §5.2) and the geometric non-penetration guard (spec §5.3).
+
+use super::kernel::Kernel;
+use crate::math::{add_scaled, dot, Vector};
+use crate::neighbour::CellGrid;
+use crate::particles::ParticleKind;
+use rayon::prelude::*;
+
+/// One solid of the lab geometry, for the signed-distance non-penetration test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Solid<const D: usize> {
+    /// A tank: the fluid lives inside [lo, hi]; the top face is open, side walls end at hi.z.
+    Container {
+        /// Inner lower corner, m.
+        lo: Vector<D>,
+        /// Inner upper corner, m.
+        hi: Vector<D>,
+    },
+    /// A solid box obstacle [lo, hi].
+    Block {
+        /// Lower corner, m.
+        lo: Vector<D>,
+        /// Upper corner, m.
+        hi: Vector<D>,
+    },
+}
+
+impl<const D: usize> Solid<D> {
+    /// Signed distance φ (m, > 0 in the fluid) and the unit normal pointing into the fluid.
+    pub fn distance(&self, x: &Vector<D>) -> (f64, Vector<D>) {
+        match *self {
+            Solid::Container { lo, hi } => {
+                let mut best = (f64::INFINITY, [0.0; D]);
+                let above_rim = x[D - 1] > hi[D - 1];
+                for k in 0..D {
+                    let dl = x[k] - lo[k];
+                    if dl < best.0 {
+                        let mut n = [0.0; D];
+                        n[k] = 1.0;
+                        best = (dl, n);
+                    }
+                    if k + 1 < D && !above_rim {
+                        let dh = hi[k] - x[k];
+                        if dh < best.0 {
+                            let mut n = [0.0; D];
+                            n[k] = -1.0;
+                            best = (dh, n);
+                        }
+                    }
+                }
+                best
+            }
+            Solid::Block { lo, hi } => {
+                let mut q = [0.0; D];
+                let mut qmax = f64::NEG_INFINITY;
+                let mut kmax = 0;
+                for k in 0..D {
+                    q[k] = (lo[k] - x[k]).max(x[k] - hi[k]);
+                    if q[k] > qmax {
+                        qmax = q[k];
+                        kmax = k;
+                    }
+                }
+                let mut n = [0.0; D];
+                if qmax <= 0.0 {
+                    n[kmax] = if lo[kmax] - x[kmax] > x[kmax] - hi[kmax] {
+                        -1.0
+                    } else {
+                        1.0
+                    };
+                    return (qmax, n);
+                }
+                let mut d2 = 0.0;
+                for k in 0..D {
+                    if q[k] > 0.0 {
+                        n[k] = if x[k] < lo[k] { -q[k] } else { q[k] };
+                        d2 += q[k] * q[k];
+                    }
+                }
+                let d = d2.sqrt();
+                for v in n.iter_mut() {
+                    *v /= d;
+                }
+                (d, n)
+            }
+        }
+    }
+}
+
+/// The solids of a scene.
+#[derive(Clone, Debug, Default)]
+pub struct SolidGeometry<const D: usize> {
+    /// All solids; φ is the minimum over them.
+    pub solids: Vec<Solid<D>>,
+}
+
+impl<const D: usize> SolidGeometry<D> {
+    /// Signed distance to the nearest solid surface (m) and its fluid-pointing normal.
+    pub fn distance(&self, x: &Vector<D>) -> (f64, Vector<D>) {
+        self.solids
+            .iter()
+            .map(|s| s.distance(x))
+            .fold((f64::INFINITY, [0.0; D]), |a, b| if b.0 < a.0 { b } else { a })
+    }
+}
+
+/// Result of a non-penetration pass.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Penetration {
+    /// Particles that were closer than the gap and were projected back.
+    pub corrected: usize,
+    /// Particles found inside a solid (φ < 0) before the projection.
+    pub inside: usize,
+    /// Smallest signed distance before the projection, m.
+    pub min_distance: f64,
+}
+
+/// Projects fluid particles closer than `gap` (m) back to φ = gap and removes their inward
+/// normal velocity (restitution 0).
+pub fn enforce_nonpenetration<const D: usize>(
+    geom: &SolidGeometry<D>,
+    kind: &[ParticleKind],
+    pos: &mut [Vector<D>],
+    vel: &mut [Vector<D>],
+    gap: f64,
+) -> Penetration {
+    if geom.solids.is_empty() {
+        return Penetration {
+            min_distance: f64::INFINITY,
+            ..Default::default()
+        };
+    }
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .zip(kind.par_iter())
+        .filter(|(_, k)| **k == ParticleKind::Fluid)
+        .map(|((x, u), _)| {
+            let (phi, n) = geom.distance(x);
+            let mut r = Penetration {
+                min_distance: phi,
+                ..Default::default()
+            };
+            if phi < gap {
+                add_scaled(x, gap - phi, &n);
+                let un = dot(u, &n);
+                if un < 0.0 {
+                    add_scaled(u, -un, &n);
+                }
+                r.corrected = 1;
+                r.inside = usize::from(phi < 0.0);
+            }
+            r
+        })
+        .reduce(
+            || Penetration {
+                min_distance: f64::INFINITY,
+                ..Default::default()
+            },
+            |a, b| Penetration {
+                corrected: a.corrected + b.corrected,
+                inside: a.inside + b.inside,
+                min_distance: a.min_distance.min(b.min_distance),
+            },
+        )
+}
+
+/// Writes into `out` the pressure of every particle: fluid values copied from `p`, solid values
+/// extrapolated from the fluid neighbours,
+/// P_w = [Σ_f P_f W_wf + ρ0 (g − a_w)·Σ_f (x_w − x_f) W_wf] / Σ_f W_wf (0 without neighbours).
+/// Walls are fixed here (a_w = 0).
+#[allow(clippy::too_many_arguments)]
+pub fn wall_pressures<const D: usize>(
+    grid: &CellGrid<D>,
+    kernel: &Kernel,
+    pos: &[Vector<D>],
+    kind: &[ParticleKind],
+    p: &[f64],
+    rho0: f64,
+    g: &Vector<D>,
+    out: &mut Vec<f64>,
+) {
+    out.resize(p.len(), 0.0);
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        if !kind[i].is_solid() {
+            *o = p[i];
+            return;
+        }
+        let (mut sp, mut sw) = (0.0, 0.0);
+        let mut sx = [0.0; D];
+        grid.for_each_neighbour(pos, i, |j, r, r2| {
+            if kind[j] == ParticleKind::Fluid {
+                let w = kernel.w(r2.sqrt());
+                sp += p[j] * w;
+                sw += w;
+                add_scaled(&mut sx, w, r);
+            }
+        });
+        *o = if sw > 0.0 {
+            (sp + rho0 * dot(g, &sx)) / sw
+        } else {
+            0.0
+        };
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn container_and_block_distances() {
+        let c = Solid::<2>::Container {
+            lo: [0.0, 0.0],
+            hi: [1.0, 1.0],
+        };
+        assert_eq!(c.distance(&[0.5, 0.1]), (0.1, [0.0, 1.0]));
+        assert_eq!(c.distance(&[0.95, 0.5]).1, [-1.0, 0.0]);
+        assert!(c.distance(&[0.5, -0.2]).0 < 0.0);
+        // Above the rim the side walls no longer hold the particle.
+        assert!(c.distance(&[1.2, 1.5]).0 > 0.0);
+        let b = Solid::<3>::Block {
+            lo: [0.0; 3],
+            hi: [1.0; 3],
+        };
+        let (d, n) = b.distance(&[0.5, 0.5, 1.25]);
+        assert!((d - 0.25).abs() < 1e-12 && n == [0.0, 0.0, 1.0]);
+        let (d, n) = b.distance(&[0.9, 0.5, 0.5]);
+        assert!((d + 0.1).abs() < 1e-12 && n == [1.0, 0.0, 0.0]);
+        let (d, _) = b.distance(&[2.0, 2.0, 0.5]);
+        assert!((d - 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn projection_removes_inward_velocity_only() {
+        let geom = SolidGeometry {
+            solids: vec![Solid::<2>::Container {
+                lo: [0.0, 0.0],
+                hi: [1.0, 1.0],
+            }],
+        };
+        let mut pos = vec![[0.5, -0.01], [0.5, 0.5]];
+        let mut vel = vec![[1.0, -2.0], [0.0, -1.0]];
+        let kinds = [ParticleKind::Fluid; 2];
+        let r = enforce_nonpenetration(&geom, &kinds, &mut pos, &mut vel, 0.005);
+        assert_eq!((r.corrected, r.inside), (1, 1));
+        assert!((pos[0][1] - 0.005).abs() < 1e-15 && vel[0] == [1.0, 0.0]);
+        assert_eq!(vel[1], [0.0, -1.0]);
+    }
+}

@@ -1,0 +1,166 @@
+//! SPH kernels (support radius 2h), one source for 2-D and 3-D (spec §2).
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Kernel function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelKind {
+    /// Cubic B-spline (M4), support 2h. The default.
+    CubicSpline,
+    /// Wendland C2, support 2h.
+    WendlandC2,
+}
+
+/// A kernel of a given kind, smoothing length and dimension.
+#[derive(Clone, Copy, Debug)]
+pub struct Kernel {
+    /// Which kernel.
+    pub kind: KernelKind,
+    /// Smoothing length h, m.
+    pub h: f64,
+    inv_h: f64,
+    sigma: f64,
+}
+
+impl Kernel {
+    /// Builds a kernel for `dim` = 2 or 3 with smoothing length `h` (m).
+    pub fn new(kind: KernelKind, h: f64, dim: usize) -> Self {
+        assert!(dim == 2 || dim == 3, "dimension must be 2 or 3");
+        assert!(h > 0.0, "smoothing length must be positive");
+        let sigma = match (kind, dim) {
+            (KernelKind::CubicSpline, 2) => 10.0 / (7.0 * PI * h * h),
+            (KernelKind::CubicSpline, _) => 1.0 / (PI * h * h * h),
+            (KernelKind::WendlandC2, 2) => 7.0 / (4.0 * PI * h * h),
+            (KernelKind::WendlandC2, _) => 21.0 / (16.0 * PI * h * h * h),
+        };
+        Self {
+            kind,
+            h,
+            inv_h: 1.0 / h,
+            sigma,
+        }
+    }
+
+    /// Support radius 2h, m.
+    #[inline(always)]
+    pub fn support(&self) -> f64 {
+        2.0 * self.h
+    }
+
+    /// W(r), 1/m^dim.
+    #[inline(always)]
+    pub fn w(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    self.sigma * 0.25 * t * t * t
+                } else {
+                    0.0
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    let t2 = t * t;
+                    self.sigma * t2 * t2 * (2.0 * q + 1.0)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// dW/dr, 1/m^(dim+1) (≤ 0). The gradient is ∇_i W_ij = W'(r) r_ij / r.
+    #[inline(always)]
+    pub fn dw(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        let s = self.sigma * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    s * (-3.0 * q + 2.25 * q * q)
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    -s * 0.75 * t * t
+                } else {
+                    0.0
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    -5.0 * s * q * t * t * t
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// W'(r)/r, the factor with ∇_i W_ij = (W'/r) r_ij; finite at r → 0 for both kernels.
+    #[inline(always)]
+    pub fn dw_over_r(&self, r: f64) -> f64 {
+        if r > 1e-12 * self.h {
+            self.dw(r) / r
+        } else {
+            0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ∫ W dV by midpoint quadrature over a fine radial grid.
+    fn integral(k: &Kernel, dim: usize) -> f64 {
+        let n = 20000;
+        let dr = k.support() / n as f64;
+        (0..n)
+            .map(|i| {
+                let r = (i as f64 + 0.5) * dr;
+                let shell = if dim == 2 {
+                    2.0 * PI * r
+                } else {
+                    4.0 * PI * r * r
+                };
+                k.w(r) * shell * dr
+            })
+            .sum()
+    }
+
+    #[test]
+    fn kernels_are_normalised_positive_and_compact() {
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            for dim in [2, 3] {
+                let k = Kernel::new(kind, 0.012, dim);
+                let i = integral(&k, dim);
+                assert!((i - 1.0).abs() < 1e-6, "{kind:?} {dim}-D integral {i}");
+                for s in 0..200 {
+                    let r = s as f64 * k.support() / 199.0;
+                    assert!(k.w(r) >= 0.0 && k.dw(r) <= 0.0);
+                }
+                assert_eq!(k.w(k.support()), 0.0);
+                assert_eq!(k.dw(k.support() * 1.0001), 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn derivative_matches_finite_difference() {
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            let k = Kernel::new(kind, 1.0, 3);
+            for s in 1..40 {
+                let r = s as f64 * 0.05;
+                let fd = (k.w(r + 1e-6) - k.w(r - 1e-6)) / 2e-6;
+                assert!((fd - k.dw(r)).abs() < 1e-6, "{kind:?} r={r}: {fd} vs {}", k.dw(r));
+            }
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! SPH numerics: kernels, lattice constants, parameters, Δt limits, walls and the EISPH step.
+//! Free of GDAL, HDF5 and MPI so that they test and benchmark alone.
+
+pub mod boundary;
+pub mod eisph;
+pub mod kernel;
+pub mod lattice;
+pub mod params;
+pub mod timestep;

@@ -1,0 +1,292 @@
+//! Scheme parameters with units and defaults (spec §1), and the α limit of spec §4.3.
+
+use super::kernel::{Kernel, KernelKind};
+use super::lattice::{lattice_stats, LatticeStats};
+use serde::{Deserialize, Serialize};
+
+/// What to do when α exceeds the stability limit for the water depth (spec §4.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AlphaPolicy {
+    /// Refuse to start with a named error. The default.
+    #[default]
+    Refuse,
+    /// Start anyway and log a warning naming α, the limit and the depth.
+    Warn,
+}
+
+/// Turbulence closure added to the molecular viscosity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EddyViscosity {
+    /// Molecular viscosity only.
+    None,
+    /// Smagorinsky sub-particle-scale eddy viscosity ν_t = (C_s d)² |S| (Gotoh et al. 2001;
+    /// Asai et al. 2012 use an eddy viscosity in their dam breaks). The default.
+    #[default]
+    Smagorinsky,
+}
+
+/// Parameters of the EISPH scheme. Every field has its unit and default.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SchemeParams {
+    /// Kernel function. Default: cubic B-spline.
+    pub kernel: KernelKind,
+    /// Smoothing length over particle spacing h/d, dimensionless. Default 1.2 (support 2.4 d).
+    pub h_over_d: f64,
+    /// Rest density ρ0, kg/m³. Default 1000.
+    pub rho0: f64,
+    /// Kinematic viscosity ν, m²/s. Default 1e-6 (water).
+    pub viscosity: f64,
+    /// Turbulence closure. Default: Smagorinsky.
+    pub eddy_viscosity: EddyViscosity,
+    /// Smagorinsky constant C_s, dimensionless. Default 0.12.
+    pub smagorinsky_cs: f64,
+    /// Gravity magnitude g, m/s², acting along −z. Default 9.81.
+    pub gravity: f64,
+    /// Laplacian regulariser η/h, dimensionless. Default 0.1.
+    pub eta_over_h: f64,
+    /// Free-surface threshold β on ρ_i/ρ0, dimensionless. Default 0.95.
+    pub beta: f64,
+    /// Density-relaxation coefficient α, dimensionless. Default: none = automatic, a quarter of
+    /// the stability limit for the deepest water of the scene (spec §4.3).
+    pub alpha: Option<f64>,
+    /// The α term applies only to particles with ρ_i/ρ0 at least this (full support),
+    /// dimensionless. Default 0.99 (spec §4.3 [I]).
+    pub alpha_min_density: f64,
+    /// What to do when α is above the limit for the depth. Default: refuse.
+    pub alpha_policy: AlphaPolicy,
+    /// Jacobi sweeps of the pressure equation per step m_sw. Default 1 (EISPH).
+    pub sweeps: usize,
+    /// Clamp negative fluid pressures to 0. Default false.
+    pub clamp_negative: bool,
+    /// A particle with fewer neighbours than this fraction of the lattice count gets P = 0
+    /// (isolated splash guard), dimensionless. Default 0.3.
+    pub isolated_fraction: f64,
+    /// Non-penetration distance from the solid surface as a fraction of d. Default 0.5.
+    pub wall_gap: f64,
+    /// Initialise fluid pressure hydrostatically. Default true (spec §6.2).
+    pub hydrostatic_init: bool,
+    /// Time-step limits.
+    pub dt: DtParams,
+}
+
+impl Default for SchemeParams {
+    fn default() -> Self {
+        Self {
+            kernel: KernelKind::CubicSpline,
+            h_over_d: 1.2,
+            rho0: 1000.0,
+            viscosity: 1e-6,
+            eddy_viscosity: EddyViscosity::Smagorinsky,
+            smagorinsky_cs: 0.12,
+            gravity: 9.81,
+            eta_over_h: 0.1,
+            beta: 0.95,
+            alpha: None,
+            alpha_min_density: 0.99,
+            alpha_policy: AlphaPolicy::Refuse,
+            sweeps: 1,
+            clamp_negative: false,
+            isolated_fraction: 0.3,
+            wall_gap: 0.5,
+            hydrostatic_init: true,
+            dt: DtParams::default(),
+        }
+    }
+}
+
+/// Time-step limits of spec §6. The step is the minimum of all of them.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DtParams {
+    /// CFL number C_u in Δt ≤ C_u h / U_max, dimensionless. Default 0.2.
+    pub cfl: f64,
+    /// Viscous number in Δt ≤ C h²/ν, dimensionless. Default 0.125.
+    pub viscous: f64,
+    /// Force number in Δt ≤ C √(h/|a|max), dimensionless. Default 0.25.
+    pub force: f64,
+    /// Largest effective Mach number of the EISPH pressure lag, Ma_eff = U_max Δt √D_i,
+    /// dimensionless. Default 0.15.
+    pub ma_eff: f64,
+    /// Largest gravity number G = g Δt²/d, dimensionless. Default 1e-4 (deep water, spec §6.3).
+    pub gravity_number: f64,
+    /// Upper bound on Δt, s. Default: none.
+    pub max: Option<f64>,
+}
+
+impl Default for DtParams {
+    fn default() -> Self {
+        Self {
+            cfl: 0.2,
+            viscous: 0.125,
+            force: 0.25,
+            ma_eff: 0.15,
+            gravity_number: 1e-4,
+            max: None,
+        }
+    }
+}
+
+/// Named validation failure of scheme parameters.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ParamError {
+    /// A parameter outside its admissible range.
+    #[error("scheme parameter `{name}` = {value} is out of range: expected {expected}")]
+    OutOfRange {
+        /// Field name as written in the scene file.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The admissible range, in words.
+        expected: &'static str,
+    },
+    /// α above the EISPH stability limit for the water depth (spec §4.3).
+    #[error(
+        "alpha = {alpha:e} exceeds the EISPH stability limit alpha_max = {limit:e} for water {depth} m \
+         deep (h = {h} m, {sweeps} sweep(s)); lower alpha, raise `sweeps`, or set \
+         alpha_policy = \"warn\" to run anyway"
+    )]
+    AlphaAboveLimit {
+        /// Requested α.
+        alpha: f64,
+        /// The limit m_sw π²/(4 D h²) (h/H)².
+        limit: f64,
+        /// Water depth H, m.
+        depth: f64,
+        /// Smoothing length h, m.
+        h: f64,
+        /// Sweeps per step.
+        sweeps: usize,
+    },
+}
+
+impl SchemeParams {
+    /// Checks ranges; returns the first violation by name.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let checks: [(&'static str, f64, bool, &'static str); 9] = [
+            ("h_over_d", self.h_over_d, (1.0..=2.0).contains(&self.h_over_d), "1.0 ..= 2.0"),
+            ("rho0", self.rho0, self.rho0 > 0.0, "> 0 kg/m³"),
+            ("viscosity", self.viscosity, self.viscosity >= 0.0, ">= 0 m²/s"),
+            ("gravity", self.gravity, self.gravity >= 0.0, ">= 0 m/s²"),
+            ("beta", self.beta, self.beta > 0.0 && self.beta < 1.0, "0 < beta < 1"),
+            ("sweeps", self.sweeps as f64, self.sweeps >= 1, ">= 1"),
+            ("dt.cfl", self.dt.cfl, self.dt.cfl > 0.0 && self.dt.cfl <= 1.0, "0 < cfl <= 1"),
+            ("dt.ma_eff", self.dt.ma_eff, self.dt.ma_eff > 0.0, "> 0"),
+            ("wall_gap", self.wall_gap, (0.0..1.0).contains(&self.wall_gap), "0 ..< 1"),
+        ];
+        for (name, value, ok, expected) in checks {
+            if !ok || !value.is_finite() {
+                return Err(ParamError::OutOfRange { name, value, expected });
+            }
+        }
+        if let Some(a) = self.alpha {
+            if !(0.0..2.0).contains(&a) {
+                return Err(ParamError::OutOfRange {
+                    name: "alpha",
+                    value: a,
+                    expected: "0 <= alpha < 2",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Smoothing length h = (h/d) d, m.
+    pub fn h(&self, spacing: f64) -> f64 {
+        self.h_over_d * spacing
+    }
+
+    /// The kernel for spacing `d` (m) and dimension `dim`.
+    pub fn kernel(&self, spacing: f64, dim: usize) -> Kernel {
+        Kernel::new(self.kernel, self.h(spacing), dim)
+    }
+
+    /// Lattice constants for spacing `d` (m) and dimension `dim`.
+    pub fn lattice(&self, spacing: f64, dim: usize) -> LatticeStats {
+        let k = self.kernel(spacing, dim);
+        lattice_stats(&k, spacing, self.eta_over_h * k.h, dim)
+    }
+
+    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² (spec §4.3).
+    pub fn alpha_limit(&self, spacing: f64, dim: usize, depth: f64) -> f64 {
+        let h = self.h(spacing);
+        let lat = self.lattice(spacing, dim);
+        let depth = depth.max(h);
+        self.sweeps as f64 * std::f64::consts::PI.powi(2) / (4.0 * lat.diag_h2) * (h / depth).powi(2)
+    }
+
+    /// Resolves α for the scene's deepest water (m): the given value, checked against the limit
+    /// under `alpha_policy`, or a quarter of the limit when none is given.
+    pub fn resolve_alpha(&self, spacing: f64, dim: usize, depth: f64) -> Result<f64, ParamError> {
+        let limit = self.alpha_limit(spacing, dim, depth);
+        match self.alpha {
+            None => Ok(0.25 * limit),
+            Some(a) if a <= limit => Ok(a),
+            Some(a) => {
+                let err = ParamError::AlphaAboveLimit {
+                    alpha: a,
+                    limit,
+                    depth,
+                    h: self.h(spacing),
+                    sweeps: self.sweeps,
+                };
+                match self.alpha_policy {
+                    AlphaPolicy::Refuse => Err(err),
+                    AlphaPolicy::Warn => {
+                        tracing::warn!("{err}");
+                        Ok(a)
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn alpha_limit_matches_spec_prefactors() {
+        let p = SchemeParams::default();
+        let d = 0.01;
+        let h = 1.2 * d;
+        // 2-D: ≈ 0.6 (h/H)², 3-D: ≈ 0.49 (h/H)².
+        let a2 = p.alpha_limit(d, 2, 40.0 * d) / (h / (40.0 * d)).powi(2);
+        let a3 = p.alpha_limit(d, 3, 40.0 * d) / (h / (40.0 * d)).powi(2);
+        assert!((a2 - 0.60).abs() < 0.02, "{a2}");
+        assert!((a3 - 0.49).abs() < 0.02, "{a3}");
+    }
+
+    #[test]
+    fn alpha_above_limit_is_refused_by_name() {
+        let p = SchemeParams {
+            alpha: Some(1e-2),
+            ..Default::default()
+        };
+        let err = p.resolve_alpha(0.01, 2, 0.4).unwrap_err();
+        assert!(matches!(err, ParamError::AlphaAboveLimit { .. }));
+        assert!(err.to_string().contains("alpha_max"));
+        let warn = SchemeParams {
+            alpha_policy: AlphaPolicy::Warn,
+            ..p.clone()
+        };
+        assert_eq!(warn.resolve_alpha(0.01, 2, 0.4), Ok(1e-2));
+        // Shallow water admits the same α (spec §4.3: 10 d deep → α_max ≈ 8.7e-3 … 1e-2).
+        assert!(p.resolve_alpha(0.01, 2, 0.05).is_ok());
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let p = SchemeParams {
+            beta: 1.5,
+            ..Default::default()
+        };
+        assert!(matches!(
+            p.validate(),
+            Err(ParamError::OutOfRange { name: "beta", .. })
+        ));
+    }
+}

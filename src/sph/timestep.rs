@@ -1,0 +1,105 @@
+//! Adaptive time step (spec §6): the minimum of the CFL, viscous, force, EISPH-lag and gravity
+//! number limits, with the binding limit named.
+
+use super::params::DtParams;
+use serde::Serialize;
+
+/// Which limit bound the step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "kebab-case")]
+pub enum DtLimit {
+    /// Δt ≤ C_u h / U_max.
+    Cfl,
+    /// Δt ≤ C h² / ν.
+    Viscous,
+    /// Δt ≤ C √(h / |a|max).
+    Force,
+    /// EISPH pressure lag: Δt ≤ Ma_eff / (U_max √D).
+    Lag,
+    /// Gravity number: Δt ≤ √(G d / g).
+    GravityNumber,
+    /// The user's upper bound.
+    Max,
+    /// Shortened to land on an output time.
+    Output,
+}
+
+/// A time step and the limit that set it.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Dt {
+    /// Step length, s.
+    pub value: f64,
+    /// The binding limit.
+    pub limited_by: DtLimit,
+}
+
+/// Inputs of the limits.
+#[derive(Clone, Copy, Debug)]
+pub struct DtInputs {
+    /// Smoothing length h, m.
+    pub h: f64,
+    /// Particle spacing d, m.
+    pub spacing: f64,
+    /// Kinematic viscosity ν, m²/s.
+    pub viscosity: f64,
+    /// Gravity magnitude, m/s².
+    pub gravity: f64,
+    /// Lattice value of D_i = Σ A_ij, 1/m².
+    pub diag: f64,
+    /// Largest fluid speed, m/s.
+    pub u_max: f64,
+    /// Largest fluid acceleration magnitude (gravity included), m/s².
+    pub a_max: f64,
+}
+
+/// Computes the step from the limits.
+pub fn compute_dt(p: &DtParams, x: &DtInputs) -> Dt {
+    let tiny = 1e-30;
+    let mut cands = vec![
+        (p.cfl * x.h / x.u_max.max(tiny), DtLimit::Cfl),
+        (p.force * (x.h / x.a_max.max(x.gravity).max(tiny)).sqrt(), DtLimit::Force),
+        (p.ma_eff / (x.u_max.max(tiny) * x.diag.sqrt()), DtLimit::Lag),
+    ];
+    if x.viscosity > 0.0 {
+        cands.push((p.viscous * x.h * x.h / x.viscosity, DtLimit::Viscous));
+    }
+    if x.gravity > 0.0 {
+        cands.push((
+            (p.gravity_number * x.spacing / x.gravity).sqrt(),
+            DtLimit::GravityNumber,
+        ));
+    }
+    if let Some(m) = p.max {
+        cands.push((m, DtLimit::Max));
+    }
+    let (value, limited_by) = cands
+        .into_iter()
+        .fold((f64::INFINITY, DtLimit::Max), |a, b| if b.0 < a.0 { b } else { a });
+    Dt { value, limited_by }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_dam_break_is_lag_or_gravity_limited() {
+        // Spec §6: h = 0.012 m, D h² = 4.09: c_eff = 1/(Δt√D); at U = 5 m/s, Ma_eff 0.15
+        // gives Δt = 0.15 h /(U √4.09) ≈ 1.78e-4 s.
+        let x = DtInputs {
+            h: 0.012,
+            spacing: 0.01,
+            viscosity: 1e-6,
+            gravity: 9.81,
+            diag: 4.091 / (0.012f64 * 0.012),
+            u_max: 5.0,
+            a_max: 9.81,
+        };
+        let dt = compute_dt(&DtParams::default(), &x);
+        assert_eq!(dt.limited_by, DtLimit::Lag);
+        assert!((dt.value - 0.15 * 0.012 / (5.0 * 4.091f64.sqrt())).abs() < 1e-9);
+        let still = compute_dt(&DtParams::default(), &DtInputs { u_max: 0.0, ..x });
+        assert_eq!(still.limited_by, DtLimit::GravityNumber);
+        assert!((still.value - (1e-4 * 0.01 / 9.81f64).sqrt()).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,65 @@
+//! Scene definitions of the verification cases (spec §8), built as ordinary scenes so that
+//! they test the code the sites use.
+
+use crate::scene::{BoxSpec, ProbeSpec, Scene};
+use crate::sph::params::SchemeParams;
+
+/// Koshizuka & Oka 1996 column width L, m.
+pub const KO_L: f64 = 0.146;
+
+fn b(lo: [f64; 3], hi: [f64; 3]) -> BoxSpec {
+    BoxSpec { lo, hi }
+}
+
+/// Hydrostatic tank `depth_layers` spacings deep and as wide (2-D) or half as wide (3-D).
+pub fn hydrostatic(dim: usize, spacing: f64, depth_layers: usize, end_time: f64) -> Scene {
+    let h = depth_layers as f64 * spacing;
+    let w = if dim == 2 { h } else { 0.5 * h };
+    let wy = if dim == 2 { 0.0 } else { w };
+    Scene {
+        dim,
+        spacing,
+        end_time,
+        output_interval: 0.0,
+        probe_interval: Some(end_time / 100.0),
+        wall_layers: None,
+        tank: b([0.0; 3], [w, wy, h + 4.0 * spacing]),
+        water: vec![b([0.0; 3], [w, wy, h])],
+        obstacle: vec![],
+        scheme: SchemeParams::default(),
+        probe: vec![ProbeSpec::Pressure {
+            name: "bottom".into(),
+            at: [0.5 * w, 0.5 * wy, 0.5 * spacing],
+        }],
+    }
+}
+
+/// The Koshizuka & Oka dam break: column L × 2L in a tank 4L wide (3-L high, open top), to
+/// T = t √(2g/L) = `t_end_star`. In 3-D the tank is `width` deep in y.
+pub fn dambreak_ko(dim: usize, spacing: f64, t_end_star: f64, width: f64) -> Scene {
+    let l = KO_L;
+    let g = 9.81;
+    let end_time = t_end_star / (2.0 * g / l).sqrt();
+    let wy = if dim == 2 { 0.0 } else { width };
+    Scene {
+        dim,
+        spacing,
+        end_time,
+        output_interval: end_time / 4.0,
+        probe_interval: Some(end_time / 120.0),
+        wall_layers: None,
+        tank: b([0.0; 3], [4.0 * l, wy, 3.0 * l]),
+        water: vec![b([0.0; 3], [l, wy, 2.0 * l])],
+        obstacle: vec![],
+        scheme: SchemeParams::default(),
+        probe: vec![
+            ProbeSpec::Front {
+                name: "front".into(),
+            },
+            ProbeSpec::Pressure {
+                name: "p_wall_left".into(),
+                at: [0.5 * spacing, 0.5 * wy, 0.5 * spacing],
+            },
+        ],
+    }
+}

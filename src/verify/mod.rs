@@ -1,0 +1,249 @@
+//! Verification cases against analytic and experimental references (spec §8). Each case
+//! writes `<case>.json` (case, scheme, dim, spacing_m, particles, steps, wall_s, metrics,
+//! tolerances, pass) and a PNG plot of the compared quantity against its reference.
+
+pub mod cases;
+mod metrics;
+mod plot;
+mod reference;
+
+pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
+pub use reference::{load_series, RefSeries};
+
+use crate::solve::{run_scene, RunOptions, RunResult};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A verification case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Case {
+    /// 2-D tank 40 d deep: pressure against ρ0 g (H − z).
+    Hydrostatic2d,
+    /// 3-D tank 20 d deep.
+    Hydrostatic3d,
+    /// 2-D dam break, Koshizuka & Oka geometry: surge front against KO 1996 and MM 1952.
+    DambreakKo2d,
+    /// 3-D column with the same ratios, coarse: runs to T = 3.
+    Dambreak3d,
+}
+
+impl Case {
+    /// The case name as written on the command line and in the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Case::Hydrostatic2d => "hydrostatic-2d",
+            Case::Hydrostatic3d => "hydrostatic-3d",
+            Case::DambreakKo2d => "dambreak-ko-2d",
+            Case::Dambreak3d => "dambreak-3d",
+        }
+    }
+
+    /// Default spacing, m.
+    pub fn default_spacing(self) -> f64 {
+        match self {
+            Case::Hydrostatic2d | Case::Hydrostatic3d => 0.01,
+            Case::DambreakKo2d => cases::KO_L / 50.0,
+            Case::Dambreak3d => cases::KO_L / 12.0,
+        }
+    }
+}
+
+/// How to run a case.
+#[derive(Clone, Debug)]
+pub struct VerifyOptions {
+    /// Spacing d, m; default per case.
+    pub spacing: Option<f64>,
+    /// Where JSON and PNG go; none = nothing written.
+    pub out_dir: Option<PathBuf>,
+    /// Directory of the reference data (data-samples/ of the repository by default).
+    pub data_dir: PathBuf,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+impl Default for VerifyOptions {
+    fn default() -> Self {
+        Self {
+            spacing: None,
+            out_dir: None,
+            data_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("data-samples"),
+            progress: false,
+        }
+    }
+}
+
+/// The JSON record of one verification run.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseReport {
+    /// Case name.
+    pub case: String,
+    /// Pressure scheme.
+    pub scheme: String,
+    /// 2 or 3.
+    pub dim: usize,
+    /// Particle spacing, m.
+    pub spacing_m: f64,
+    /// All particles (fluid + wall + dummy).
+    pub particles: usize,
+    /// Fluid particles.
+    pub fluid_particles: usize,
+    /// Time steps.
+    pub steps: u64,
+    /// Wall-clock time of the time loop, s.
+    pub wall_s: f64,
+    /// Resolved α.
+    pub alpha: f64,
+    /// How often each Δt limit bound the step.
+    pub dt_limits: BTreeMap<String, u64>,
+    /// Measured numbers.
+    pub metrics: BTreeMap<String, f64>,
+    /// Tolerances: each metric named here must be ≤ its tolerance.
+    pub tolerances: BTreeMap<String, f64>,
+    /// All tolerances met.
+    pub pass: bool,
+}
+
+type Error = Box<dyn std::error::Error + Send + Sync>;
+
+fn record<const D: usize>(
+    case: Case,
+    spacing: f64,
+    r: &RunResult<D>,
+    metrics: BTreeMap<String, f64>,
+    tolerances: BTreeMap<String, f64>,
+) -> CaseReport {
+    let pass = tolerances
+        .iter()
+        .all(|(k, tol)| metrics.get(k).is_some_and(|v| v.is_finite() && v <= tol));
+    CaseReport {
+        case: case.name().into(),
+        scheme: "eisph".into(),
+        dim: D,
+        spacing_m: spacing,
+        particles: r.particles(),
+        fluid_particles: r.counts[0],
+        steps: r.sim.step,
+        wall_s: r.wall_s,
+        alpha: r.sim.scheme.alpha,
+        dt_limits: r.sim.limit_counts.clone(),
+        metrics,
+        tolerances,
+        pass,
+    }
+}
+
+/// Runs one case, writes its JSON and PNG when `out_dir` is set, and returns the record.
+pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
+    let d = opts.spacing.unwrap_or(case.default_spacing());
+    if !(d > 0.0 && d.is_finite()) {
+        return Err(format!("--res must be a spacing > 0 m, got {d}").into());
+    }
+    let run_opts = RunOptions {
+        out_dir: None,
+        progress: opts.progress,
+    };
+    let report = match case {
+        Case::Hydrostatic2d => hydro::<2>(case, d, 40, &run_opts, opts)?,
+        Case::Hydrostatic3d => hydro::<3>(case, d, 20, &run_opts, opts)?,
+        Case::DambreakKo2d => dam::<2>(case, d, &run_opts, opts)?,
+        Case::Dambreak3d => dam::<3>(case, d, &run_opts, opts)?,
+    };
+    if let Some(dir) = &opts.out_dir {
+        std::fs::create_dir_all(dir)?;
+        let path = dir.join(format!("{}.json", case.name()));
+        std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
+        tracing::info!(path = %path.display(), pass = report.pass, "verification written");
+    }
+    Ok(report)
+}
+
+fn hydro<const D: usize>(
+    case: Case,
+    d: f64,
+    layers: usize,
+    run_opts: &RunOptions,
+    opts: &VerifyOptions,
+) -> Result<CaseReport, Error> {
+    let scene = cases::hydrostatic(D, d, layers, 1.0);
+    let r = run_scene::<D>(&scene, run_opts)?;
+    let depth = layers as f64 * d;
+    let e = hydrostatic_errors(&r, depth);
+    let metrics = BTreeMap::from([
+        ("pressure_l2".into(), e.l2),
+        ("pressure_linf".into(), e.linf),
+        ("bottom_pressure_ratio".into(), e.bottom_ratio),
+        ("volume_drift".into(), e.volume_drift),
+        ("density_drift".into(), e.density_drift),
+        ("spurious_speed_over_sqrt_gh".into(), e.spurious_speed),
+        ("particles_inside_wall".into(), r.sim.max_inside as f64),
+    ]);
+    let tolerances = BTreeMap::from([
+        ("pressure_l2".into(), 0.02),
+        ("volume_drift".into(), 0.005),
+        ("spurious_speed_over_sqrt_gh".into(), 0.05),
+        ("particles_inside_wall".into(), 0.0),
+    ]);
+    if let Some(dir) = &opts.out_dir {
+        plot::hydrostatic(&dir.join(format!("{}.png", case.name())), &r, depth)?;
+    }
+    Ok(record(case, d, &r, metrics, tolerances))
+}
+
+fn dam<const D: usize>(
+    case: Case,
+    d: f64,
+    run_opts: &RunOptions,
+    opts: &VerifyOptions,
+) -> Result<CaseReport, Error> {
+    let l = cases::KO_L;
+    let scene = cases::dambreak_ko(D, d, 3.0, 0.5 * l);
+    let r = run_scene::<D>(&scene, run_opts)?;
+    let ko = load_series(&opts.data_dir.join("dambreak/ko1996_experiment_surge_front.txt"))?;
+    let mm = load_series(&opts.data_dir.join("dambreak/mm1952_n2_2_a1.125in_surge_front.txt"))?;
+    let tscale = (2.0 * scene.scheme.gravity / l).sqrt();
+    let front: Vec<(f64, f64)> = r
+        .samples
+        .iter()
+        .map(|s| (s.t * tscale, (s.probes[0] + 0.5 * d) / l))
+        .collect();
+    let fk = front_errors(&front, &ko, 3.0);
+    let fm = front_errors(&front, &mm, 3.0);
+    let v0 = r.samples[0].volume.volume;
+    let vdrift = r
+        .samples
+        .iter()
+        .map(|s| (s.volume.volume / v0 - 1.0).abs())
+        .fold(0.0, f64::max);
+    let vend = r
+        .samples
+        .last()
+        .map_or(f64::NAN, |s| (s.volume.volume / v0 - 1.0).abs());
+    let t_end_star = r.sim.time * tscale;
+    let mut metrics = BTreeMap::from([
+        ("front_rms_ko".into(), fk.rms),
+        ("front_max_lead_ko".into(), fk.max_lead),
+        ("front_rms_mm".into(), fm.rms),
+        ("front_max_lead_mm".into(), fm.max_lead),
+        ("volume_drift_max".into(), vdrift),
+        ("volume_drift_end".into(), vend),
+        ("t_end_star".into(), t_end_star),
+        ("t_end_star_shortfall".into(), (3.0 - t_end_star).max(0.0)),
+        ("particles_inside_wall".into(), r.sim.max_inside as f64),
+    ]);
+    metrics.insert("wall_penetration_corrections".into(), r.sim.corrections as f64);
+    let mut tolerances = BTreeMap::from([
+        ("volume_drift_end".into(), 0.01),
+        ("t_end_star_shortfall".into(), 1e-9),
+    ]);
+    if D == 2 {
+        // Issue 2: ≤ 0.35 at d = L/20, ≤ 0.30 at d = L/50 (finer than L/35 counts as fine).
+        let tol = if d <= l / 35.0 { 0.30 } else { 0.35 };
+        tolerances.insert("front_rms_ko".into(), tol);
+    }
+    if let Some(dir) = &opts.out_dir {
+        plot::front(&dir.join(format!("{}.png", case.name())), &front, &ko, &mm, d / l)?;
+    }
+    Ok(record(case, d, &r, metrics, tolerances))
+}

@@ -1,0 +1,118 @@
+//! PNG plots of verification results (plotters, bitmap backend, DejaVu Sans from Debian's
+//! fonts-dejavu-core).
+
+use crate::particles::ParticleKind;
+use crate::solve::RunResult;
+use plotters::prelude::*;
+use std::path::Path;
+
+type Error = Box<dyn std::error::Error + Send + Sync>;
+
+const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+fn register_font() -> Result<(), Error> {
+    let bytes = std::fs::read(FONT)
+        .map_err(|e| format!("plot font {FONT} missing ({e}); install fonts-dejavu-core"))?;
+    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+        .map_err(|_| format!("plot font {FONT} is not a usable TrueType font"))?;
+    Ok(())
+}
+
+fn e<E: std::fmt::Display>(x: E) -> Error {
+    x.to_string().into()
+}
+
+/// Surge front Z = x/L against T = t√(2g/L), with KO 1996 and MM 1952 points.
+pub fn front(
+    path: &Path,
+    sim: &[(f64, f64)],
+    ko: &[(f64, f64)],
+    mm: &[(f64, f64)],
+    d_over_l: f64,
+) -> Result<(), Error> {
+    register_font()?;
+    let root = BitMapBackend::new(path, (900, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!("Dam break surge front, d = L/{:.0}", 1.0 / d_over_l),
+            ("sans-serif", 26),
+        )
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..3.2, 0.8..4.2)
+        .map_err(e)?;
+    c.configure_mesh()
+        .x_desc("T = t sqrt(2g/L)")
+        .y_desc("Z = x_front / L")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    c.draw_series(LineSeries::new(sim.iter().copied(), BLUE.stroke_width(3)))
+        .map_err(e)?
+        .label("runup EISPH")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(3)));
+    c.draw_series(ko.iter().map(|&p| Circle::new(p, 6, RED.filled())))
+        .map_err(e)?
+        .label("Koshizuka & Oka 1996 (experiment)")
+        .legend(|(x, y)| Circle::new((x + 10, y), 6, RED.filled()));
+    c.draw_series(mm.iter().map(|&p| TriangleMarker::new(p, 7, BLACK.filled())))
+        .map_err(e)?
+        .label("Martin & Moyce 1952 (a = 1.125 in)")
+        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Fluid pressure against depth at the end of the run, with ρ0 g (H − z).
+pub fn hydrostatic<const D: usize>(path: &Path, r: &RunResult<D>, depth: f64) -> Result<(), Error> {
+    register_font()?;
+    let p = &r.sim.scheme.params;
+    let scale = p.rho0 * p.gravity * depth;
+    let root = BitMapBackend::new(path, (800, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let mut c = ChartBuilder::on(&root)
+        .caption(format!("Hydrostatic tank {D}-D, H = {depth} m"), ("sans-serif", 26))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.05..1.1, 0.0..1.05)
+        .map_err(e)?;
+    c.configure_mesh()
+        .x_desc("P / (rho0 g H)")
+        .y_desc("z / H")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    let ps = &r.sim.ps;
+    let pts: Vec<(f64, f64)> = (0..ps.len())
+        .filter(|&i| ps.kind[i] == ParticleKind::Fluid)
+        .map(|i| (ps.p[i] / scale, ps.pos[i][D - 1] / depth))
+        .collect();
+    c.draw_series(pts.iter().map(|&q| Circle::new(q, 2, BLUE.filled())))
+        .map_err(e)?
+        .label("runup EISPH (fluid particles)")
+        .legend(|(x, y)| Circle::new((x + 10, y), 4, BLUE.filled()));
+    c.draw_series(LineSeries::new(vec![(1.0, 0.0), (0.0, 1.0)], RED.stroke_width(2)))
+        .map_err(e)?
+        .label("rho0 g (H - z)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
