@@ -82,7 +82,9 @@ pub fn run_one(dim: usize, fluid: usize, steps: u64) -> Result<BenchEntry, Error
 }
 
 fn measure<const D: usize>(scene: &Scene, steps: u64, rss0: f64) -> Result<BenchEntry, Error> {
-    let alpha = scene.scheme.resolve_alpha(scene.spacing, D, scene.max_depth())?;
+    let alpha = scene
+        .scheme
+        .resolve_alpha(scene.spacing, D, scene.max_depth())?;
     let built = crate::scene::build_particles::<D>(scene);
     let n = built.particles.len();
     let nf = built.particles.count(ParticleKind::Fluid);
@@ -112,8 +114,7 @@ fn measure<const D: usize>(scene: &Scene, steps: u64, rss0: f64) -> Result<Bench
         wall_s: wall,
         particle_steps_per_s: n as f64 * steps as f64 / wall,
         bytes_per_particle: (peak - rss0) / n as f64,
-        array_bytes_per_particle: (sim.ps.heap_bytes() + sim.scheme.heap_bytes()) as f64
-            / n as f64,
+        array_bytes_per_particle: (sim.ps.heap_bytes() + sim.scheme.heap_bytes()) as f64 / n as f64,
     })
 }
 
@@ -123,7 +124,10 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
     let exe = std::env::current_exe()?;
     let steps = if quick { 3 } else { 30 };
     let mut entries = Vec::new();
-    println!("{:>6} {:>4} {:>9} {:>7} {:>14} {:>8}", "scheme", "dim", "particles", "threads", "p-steps/s", "B/part");
+    println!(
+        "{:>6} {:>4} {:>9} {:>7} {:>14} {:>8}",
+        "scheme", "dim", "particles", "threads", "p-steps/s", "B/part"
+    );
     for dim in [2usize, 3] {
         for threads in [1usize, 2] {
             let o = std::process::Command::new(&exe)
@@ -132,16 +136,19 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
                 .args(["--particles", "100000", "--steps", &steps.to_string()])
                 .output()?;
             if !o.status.success() {
-                return Err(format!(
-                    "bench child failed: {}",
-                    String::from_utf8_lossy(&o.stderr)
-                )
-                .into());
+                return Err(
+                    format!("bench child failed: {}", String::from_utf8_lossy(&o.stderr)).into(),
+                );
             }
             let e: BenchEntry = serde_json::from_slice(&o.stdout)?;
             println!(
                 "{:>6} {:>4} {:>9} {:>7} {:>14.0} {:>8.0}",
-                e.scheme, e.dimension, e.particles, e.threads, e.particle_steps_per_s, e.bytes_per_particle
+                e.scheme,
+                e.dimension,
+                e.particles,
+                e.threads,
+                e.particle_steps_per_s,
+                e.bytes_per_particle
             );
             entries.push(e);
         }

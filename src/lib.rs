@@ -17,6 +17,8 @@
 //!
 //! Features: `hdf5` (default) writes snapshots; without it the numerics build and test alone.
 #![deny(missing_docs)]
+// Index loops over the D components of fixed-size vectors read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
 
 pub mod bench;
 pub mod cli;

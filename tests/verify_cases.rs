@@ -18,10 +18,76 @@ fn dambreak_2d_front_against_koshizuka_oka() {
         let r = run_case(Case::DambreakKo2d, &opts(Some(l / n), dir.path())).unwrap();
         println!("{}", serde_json::to_string_pretty(&r).unwrap());
         let m = &r.metrics;
-        assert!(m["front_rms_ko"] <= tol, "L/{n}: front RMS {}", m["front_rms_ko"]);
-        assert!(m["volume_drift_end"] < 0.01, "L/{n}: volume drift {}", m["volume_drift_end"]);
+        assert!(
+            m["front_rms_ko"] <= tol,
+            "L/{n}: front RMS {}",
+            m["front_rms_ko"]
+        );
+        assert!(
+            m["volume_drift_end"] < 0.01,
+            "L/{n}: volume drift {}",
+            m["volume_drift_end"]
+        );
         assert!(m["t_end_star"] >= 3.0 - 1e-9);
         assert!(r.pass);
     }
     assert!(dir.path().join("dambreak-ko-2d.png").exists());
+}
+
+#[test]
+fn hydrostatic_2d_tank_40_deep() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::Hydrostatic2d, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    let m = &r.metrics;
+    assert!(m["pressure_l2"] < 0.02, "L2 {}", m["pressure_l2"]);
+    assert!(
+        m["volume_drift"] < 0.005,
+        "volume drift {}",
+        m["volume_drift"]
+    );
+    assert!(m["spurious_speed_over_sqrt_gh"] < 0.05);
+    assert_eq!(m["particles_inside_wall"], 0.0);
+    assert!((m["bottom_pressure_ratio"] - 1.0).abs() < 0.03);
+    assert!(r.pass);
+    assert!(dir.path().join("hydrostatic-2d.json").exists());
+    assert!(dir.path().join("hydrostatic-2d.png").exists());
+}
+
+#[test]
+fn hydrostatic_3d_tank_20_deep() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::Hydrostatic3d, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    let m = &r.metrics;
+    assert!(m["pressure_l2"] < 0.02, "L2 {}", m["pressure_l2"]);
+    assert!(
+        m["volume_drift"] < 0.005,
+        "volume drift {}",
+        m["volume_drift"]
+    );
+    assert!(m["spurious_speed_over_sqrt_gh"] < 0.05);
+    assert_eq!(m["particles_inside_wall"], 0.0);
+    assert!(r.pass);
+}
+
+#[test]
+fn dambreak_3d_runs_to_t_star_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::Dambreak3d, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    let m = &r.metrics;
+    assert!(m["t_end_star"] >= 3.0 - 1e-9);
+    assert!(
+        m["volume_drift_end"] < 0.01,
+        "volume drift {}",
+        m["volume_drift_end"]
+    );
+    // A coarse 3-D front still follows the experiment to within the 2-D coarse tolerance.
+    assert!(
+        m["front_rms_ko"] < 0.45,
+        "3-D front RMS {}",
+        m["front_rms_ko"]
+    );
+    assert!(r.pass);
 }

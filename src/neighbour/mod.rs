@@ -201,7 +201,9 @@ mod tests {
     use super::*;
 
     fn lcg(state: &mut u64) -> f64 {
-        *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*state >> 11) as f64) / ((1u64 << 53) as f64)
     }
 
@@ -223,7 +225,11 @@ mod tests {
             let mut got = Vec::new();
             grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
             got.sort_unstable();
-            assert_eq!(got, brute_force(&pos, perm[i] as usize, radius), "particle {i}");
+            assert_eq!(
+                got,
+                brute_force(&pos, perm[i] as usize, radius),
+                "particle {i}"
+            );
         }
     }
 

@@ -35,13 +35,31 @@ pub fn write_snapshot<const D: usize>(
         .create("velocity")
         .and_then(|d| d.write_raw(&flat(vel)))
         .map_err(&e)?;
-    f.new_dataset_builder().with_data(&ps.p).create("pressure").map_err(&e)?;
-    f.new_dataset_builder().with_data(&ps.rho).create("density").map_err(&e)?;
+    f.new_dataset_builder()
+        .with_data(&ps.p)
+        .create("pressure")
+        .map_err(&e)?;
+    f.new_dataset_builder()
+        .with_data(&ps.rho)
+        .create("density")
+        .map_err(&e)?;
     let kind: Vec<u8> = ps.kind.iter().map(|k| *k as u8).collect();
-    f.new_dataset_builder().with_data(&kind).create("kind").map_err(&e)?;
-    f.new_dataset_builder().with_data(&ps.id).create("id").map_err(&e)?;
-    f.new_attr::<f64>().create("time").and_then(|a| a.write_scalar(&t)).map_err(&e)?;
-    f.new_attr::<u64>().create("step").and_then(|a| a.write_scalar(&step)).map_err(&e)?;
+    f.new_dataset_builder()
+        .with_data(&kind)
+        .create("kind")
+        .map_err(&e)?;
+    f.new_dataset_builder()
+        .with_data(&ps.id)
+        .create("id")
+        .map_err(&e)?;
+    f.new_attr::<f64>()
+        .create("time")
+        .and_then(|a| a.write_scalar(&t))
+        .map_err(&e)?;
+    f.new_attr::<u64>()
+        .create("step")
+        .and_then(|a| a.write_scalar(&step))
+        .map_err(&e)?;
     f.new_attr::<u32>()
         .create("dim")
         .and_then(|a| a.write_scalar(&(D as u32)))

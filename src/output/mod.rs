@@ -159,7 +159,9 @@ impl ProbeCsv {
             ",{:.9e},{:.9e},{:.9e},{:.9e}\n",
             s.volume.volume, s.volume.mean_interior_density, s.volume.kinetic_energy, s.u_max
         );
-        self.file.write_all(line.as_bytes()).map_err(io(&self.path))?;
+        self.file
+            .write_all(line.as_bytes())
+            .map_err(io(&self.path))?;
         self.file.flush().map_err(io(&self.path))
     }
 }

@@ -116,7 +116,11 @@ fn finish<const D: usize>(
     obstacles: Vec<(Vector<D>, Vector<D>)>,
 ) -> BuiltScene<D> {
     let mut solids = vec![Solid::Container { lo, hi }];
-    solids.extend(obstacles.into_iter().map(|(lo, hi)| Solid::Block { lo, hi }));
+    solids.extend(
+        obstacles
+            .into_iter()
+            .map(|(lo, hi)| Solid::Block { lo, hi }),
+    );
     BuiltScene {
         particles,
         geometry: SolidGeometry { solids },

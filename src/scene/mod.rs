@@ -174,11 +174,11 @@ impl Scene {
         if !(self.end_time > 0.0 && self.end_time.is_finite()) {
             return Err(field("end_time", self.end_time, "a time > 0 s"));
         }
-        if !(self.output_interval >= 0.0) {
+        if self.output_interval.is_nan() || self.output_interval < 0.0 {
             return Err(field("output_interval", self.output_interval, ">= 0 s"));
         }
         if let Some(pi) = self.probe_interval {
-            if !(pi > 0.0) {
+            if pi.is_nan() || pi <= 0.0 {
                 return Err(field("probe_interval", pi, "> 0 s"));
             }
         }
@@ -201,9 +201,8 @@ impl Scene {
             return Err(field("water", "[]", "at least one [[water]] block"));
         }
         let inside = |b: &BoxSpec| {
-            axes.iter().all(|&k| {
-                b.lo[k] >= self.tank.lo[k] - 1e-9 && b.hi[k] <= self.tank.hi[k] + 1e-9
-            })
+            axes.iter()
+                .all(|&k| b.lo[k] >= self.tank.lo[k] - 1e-9 && b.hi[k] <= self.tank.hi[k] + 1e-9)
         };
         for (i, w) in self.water.iter().enumerate() {
             check_box(format!("water[{i}]"), w)?;

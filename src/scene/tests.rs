@@ -22,7 +22,10 @@ fn parses_and_builds_expected_counts() {
     let ps = &b.particles;
     assert_eq!(ps.count(crate::particles::ParticleKind::Fluid), 10 * 20);
     // Walls: one layer around bottom and both sides (40 + 2·30 + 2 corners) ...
-    assert_eq!(ps.count(crate::particles::ParticleKind::Wall), 40 + 2 * 30 + 2);
+    assert_eq!(
+        ps.count(crate::particles::ParticleKind::Wall),
+        40 + 2 * 30 + 2
+    );
     // ... and two dummy layers behind it.
     let dummies = (46 * 33 - 40 * 30) - (40 + 2 * 30 + 2);
     assert_eq!(ps.count(crate::particles::ParticleKind::Dummy), dummies);
@@ -40,7 +43,9 @@ fn bad_fields_are_named() {
         ("end_time = 0.1", "end_time = 0.0", "end_time"),
     ];
     for (from, to, name) in cases {
-        let err = Scene::parse(&DAM.replace(from, to)).unwrap_err().to_string();
+        let err = Scene::parse(&DAM.replace(from, to))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(name), "{err}");
     }
     let err = Scene::parse(&DAM.replace("[tank]", "colour = 3\n[tank]")).unwrap_err();

@@ -105,7 +105,11 @@ impl<const D: usize> Simulation<D> {
     /// Largest eddy viscosity of the last density pass, m²/s.
     pub fn nu_t_max(&self) -> f64 {
         use rayon::prelude::*;
-        self.scheme.nu_t.par_iter().cloned().reduce(|| 0.0, f64::max)
+        self.scheme
+            .nu_t
+            .par_iter()
+            .cloned()
+            .reduce(|| 0.0, f64::max)
     }
 
     /// The next step from the Δt limits, capped at `cap` (s).
@@ -137,7 +141,9 @@ impl<const D: usize> Simulation<D> {
     pub fn advance(&mut self, cap: f64) -> Result<StepReport, SolveError> {
         let dt = self.next_dt(cap);
         self.sort();
-        let rep = self.scheme.step(&mut self.ps, &self.grid, &self.geom, dt.value);
+        let rep = self
+            .scheme
+            .step(&mut self.ps, &self.grid, &self.geom, dt.value);
         self.step += 1;
         self.time += dt.value;
         if let Some(i) = rep.non_finite {

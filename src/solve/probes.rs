@@ -15,7 +15,9 @@ pub fn sample<const D: usize>(
     scheme: &Eisph<D>,
 ) -> f64 {
     match spec {
-        ProbeSpec::Pressure { at, .. } => shepard_pressure(ps, grid, &scheme.kernel, &from_xyz(*at)),
+        ProbeSpec::Pressure { at, .. } => {
+            shepard_pressure(ps, grid, &scheme.kernel, &from_xyz(*at))
+        }
         ProbeSpec::Height { at, .. } => water_height(ps, &from_xyz::<D>(*at), scheme.spacing),
         ProbeSpec::Front { .. } => surge_front(ps, scheme),
     }
@@ -61,7 +63,8 @@ pub fn surge_front<const D: usize>(ps: &ParticleSet<D>, scheme: &Eisph<D>) -> f6
     let nmin = (0.3 * scheme.lattice_neighbours() as f64) as u16;
     let mut x = f64::NEG_INFINITY;
     for i in 0..ps.len() {
-        if ps.kind[i] == ParticleKind::Fluid && scheme.neighbours.get(i).is_none_or(|&n| n >= nmin) {
+        if ps.kind[i] == ParticleKind::Fluid && scheme.neighbours.get(i).is_none_or(|&n| n >= nmin)
+        {
             x = x.max(ps.pos[i][0]);
         }
     }

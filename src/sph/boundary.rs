@@ -101,7 +101,10 @@ impl<const D: usize> SolidGeometry<D> {
         self.solids
             .iter()
             .map(|s| s.distance(x))
-            .fold((f64::INFINITY, [0.0; D]), |a, b| if b.0 < a.0 { b } else { a })
+            .fold(
+                (f64::INFINITY, [0.0; D]),
+                |a, b| if b.0 < a.0 { b } else { a },
+            )
     }
 }
 

@@ -101,7 +101,11 @@ impl<const D: usize> Eisph<D> {
     /// Bytes of scratch held by the scheme.
     pub fn heap_bytes(&self) -> usize {
         self.u_star.capacity() * std::mem::size_of::<Vector<D>>()
-            + (self.src.capacity() + self.nu_t.capacity() + self.diag.capacity() + self.p_tmp.capacity()) * 8
+            + (self.src.capacity()
+                + self.nu_t.capacity()
+                + self.diag.capacity()
+                + self.p_tmp.capacity())
+                * 8
             + self.flags.capacity()
             + self.neighbours.capacity() * 2
     }
@@ -210,11 +214,10 @@ impl<const D: usize> Eisph<D> {
             &mut ps.vel,
             self.params.wall_gap * self.spacing,
         );
-        let non_finite = ps
-            .p
-            .par_iter()
-            .zip(ps.vel.par_iter())
-            .position_first(|(p, u)| !p.is_finite() || !u.iter().all(|v| v.is_finite()));
+        let non_finite =
+            ps.p.par_iter()
+                .zip(ps.vel.par_iter())
+                .position_first(|(p, u)| !p.is_finite() || !u.iter().all(|v| v.is_finite()));
         StepReport {
             u_max,
             a_max,
@@ -232,35 +235,32 @@ impl<const D: usize> Eisph<D> {
         let turbulent = self.params.eddy_viscosity != EddyViscosity::None;
         let vol = self.mass / self.params.rho0;
         let eta2 = (self.params.eta_over_h * k.h).powi(2);
-        self.u_star
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, us)| {
-                if kind[i].is_solid() {
-                    *us = vel[i];
-                    return;
-                }
-                let mut lap = [0.0; D];
-                if nu > 0.0 || turbulent {
-                    grid.for_each_neighbour(pos, i, |j, _, r2| {
-                        if r2 > 0.0 {
-                            let r = r2.sqrt();
-                            // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
-                            let nt = if kind[j].is_solid() {
-                                nu_t[i]
-                            } else {
-                                0.5 * (nu_t[i] + nu_t[j])
-                            };
-                            let a = -2.0 * vol * r * k.dw(r) / (r2 + eta2) * (nu + nt);
-                            let du = sub(&vel[j], &vel[i]);
-                            add_scaled(&mut lap, a, &du);
-                        }
-                    });
-                }
-                let mut f = g;
-                add_scaled(&mut f, 1.0, &lap);
-                *us = axpy(&vel[i], dt, &f);
-            });
+        self.u_star.par_iter_mut().enumerate().for_each(|(i, us)| {
+            if kind[i].is_solid() {
+                *us = vel[i];
+                return;
+            }
+            let mut lap = [0.0; D];
+            if nu > 0.0 || turbulent {
+                grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    if r2 > 0.0 {
+                        let r = r2.sqrt();
+                        // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
+                        let nt = if kind[j].is_solid() {
+                            nu_t[i]
+                        } else {
+                            0.5 * (nu_t[i] + nu_t[j])
+                        };
+                        let a = -2.0 * vol * r * k.dw(r) / (r2 + eta2) * (nu + nt);
+                        let du = sub(&vel[j], &vel[i]);
+                        add_scaled(&mut lap, a, &du);
+                    }
+                });
+            }
+            let mut f = g;
+            add_scaled(&mut f, 1.0, &lap);
+            *us = axpy(&vel[i], dt, &f);
+        });
     }
 
     /// Explicit pressure sweep (step 5). On the first sweep the source B_i and D_i are computed

@@ -159,7 +159,11 @@ mod tests {
             for s in 1..40 {
                 let r = s as f64 * 0.05;
                 let fd = (k.w(r + 1e-6) - k.w(r - 1e-6)) / 2e-6;
-                assert!((fd - k.dw(r)).abs() < 1e-6, "{kind:?} r={r}: {fd} vs {}", k.dw(r));
+                assert!(
+                    (fd - k.dw(r)).abs() < 1e-6,
+                    "{kind:?} r={r}: {fd} vs {}",
+                    k.dw(r)
+                );
             }
         }
     }

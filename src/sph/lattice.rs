@@ -80,9 +80,15 @@ mod tests {
             let k = Kernel::new(kind, hd * d, dim);
             let s = lattice_stats(&k, d, 0.0, dim);
             let tol = 5e-4;
-            assert!((s.laplacian_x2 - lap).abs() < tol, "{kind:?} {dim} {hd}: {s:?}");
+            assert!(
+                (s.laplacian_x2 - lap).abs() < tol,
+                "{kind:?} {dim} {hd}: {s:?}"
+            );
             assert!((s.grad_x - grad).abs() < tol, "{kind:?} {dim} {hd}: {s:?}");
-            assert!((s.diag_h2 - diag).abs() < 5e-3, "{kind:?} {dim} {hd}: {s:?}");
+            assert!(
+                (s.diag_h2 - diag).abs() < 5e-3,
+                "{kind:?} {dim} {hd}: {s:?}"
+            );
         }
     }
 
@@ -91,7 +97,11 @@ mod tests {
         for dim in [2, 3] {
             let k = Kernel::new(KernelKind::CubicSpline, 0.012, dim);
             let s = lattice_stats(&k, 0.01, 0.0012, dim);
-            assert!((s.density - 1.0).abs() < 0.02, "{dim}-D lattice density {}", s.density);
+            assert!(
+                (s.density - 1.0).abs() < 0.02,
+                "{dim}-D lattice density {}",
+                s.density
+            );
         }
     }
 }

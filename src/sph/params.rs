@@ -166,19 +166,48 @@ impl SchemeParams {
     /// Checks ranges; returns the first violation by name.
     pub fn validate(&self) -> Result<(), ParamError> {
         let checks: [(&'static str, f64, bool, &'static str); 9] = [
-            ("h_over_d", self.h_over_d, (1.0..=2.0).contains(&self.h_over_d), "1.0 ..= 2.0"),
+            (
+                "h_over_d",
+                self.h_over_d,
+                (1.0..=2.0).contains(&self.h_over_d),
+                "1.0 ..= 2.0",
+            ),
             ("rho0", self.rho0, self.rho0 > 0.0, "> 0 kg/m³"),
-            ("viscosity", self.viscosity, self.viscosity >= 0.0, ">= 0 m²/s"),
+            (
+                "viscosity",
+                self.viscosity,
+                self.viscosity >= 0.0,
+                ">= 0 m²/s",
+            ),
             ("gravity", self.gravity, self.gravity >= 0.0, ">= 0 m/s²"),
-            ("beta", self.beta, self.beta > 0.0 && self.beta < 1.0, "0 < beta < 1"),
+            (
+                "beta",
+                self.beta,
+                self.beta > 0.0 && self.beta < 1.0,
+                "0 < beta < 1",
+            ),
             ("sweeps", self.sweeps as f64, self.sweeps >= 1, ">= 1"),
-            ("dt.cfl", self.dt.cfl, self.dt.cfl > 0.0 && self.dt.cfl <= 1.0, "0 < cfl <= 1"),
+            (
+                "dt.cfl",
+                self.dt.cfl,
+                self.dt.cfl > 0.0 && self.dt.cfl <= 1.0,
+                "0 < cfl <= 1",
+            ),
             ("dt.ma_eff", self.dt.ma_eff, self.dt.ma_eff > 0.0, "> 0"),
-            ("wall_gap", self.wall_gap, (0.0..1.0).contains(&self.wall_gap), "0 ..< 1"),
+            (
+                "wall_gap",
+                self.wall_gap,
+                (0.0..1.0).contains(&self.wall_gap),
+                "0 ..< 1",
+            ),
         ];
         for (name, value, ok, expected) in checks {
             if !ok || !value.is_finite() {
-                return Err(ParamError::OutOfRange { name, value, expected });
+                return Err(ParamError::OutOfRange {
+                    name,
+                    value,
+                    expected,
+                });
             }
         }
         if let Some(a) = self.alpha {
@@ -214,7 +243,8 @@ impl SchemeParams {
         let h = self.h(spacing);
         let lat = self.lattice(spacing, dim);
         let depth = depth.max(h);
-        self.sweeps as f64 * std::f64::consts::PI.powi(2) / (4.0 * lat.diag_h2) * (h / depth).powi(2)
+        self.sweeps as f64 * std::f64::consts::PI.powi(2) / (4.0 * lat.diag_h2)
+            * (h / depth).powi(2)
     }
 
     /// Resolves α for the scene's deepest water (m): the given value, checked against the limit

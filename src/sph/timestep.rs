@@ -57,7 +57,10 @@ pub fn compute_dt(p: &DtParams, x: &DtInputs) -> Dt {
     let tiny = 1e-30;
     let mut cands = vec![
         (p.cfl * x.h / x.u_max.max(tiny), DtLimit::Cfl),
-        (p.force * (x.h / x.a_max.max(x.gravity).max(tiny)).sqrt(), DtLimit::Force),
+        (
+            p.force * (x.h / x.a_max.max(x.gravity).max(tiny)).sqrt(),
+            DtLimit::Force,
+        ),
         (p.ma_eff / (x.u_max.max(tiny) * x.diag.sqrt()), DtLimit::Lag),
     ];
     if x.viscosity > 0.0 {
@@ -72,9 +75,11 @@ pub fn compute_dt(p: &DtParams, x: &DtInputs) -> Dt {
     if let Some(m) = p.max {
         cands.push((m, DtLimit::Max));
     }
-    let (value, limited_by) = cands
-        .into_iter()
-        .fold((f64::INFINITY, DtLimit::Max), |a, b| if b.0 < a.0 { b } else { a });
+    let (value, limited_by) =
+        cands.into_iter().fold(
+            (f64::INFINITY, DtLimit::Max),
+            |a, b| if b.0 < a.0 { b } else { a },
+        );
     Dt { value, limited_by }
 }
 

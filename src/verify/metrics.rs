@@ -45,7 +45,9 @@ pub fn hydrostatic_errors<const D: usize>(r: &RunResult<D>, depth: f64) -> Hydro
         linf: einf,
         bottom_ratio: bottom / (rho0 * g * (depth - 0.5 * d)),
         volume_drift: (s.last().map_or(0.0, |x| x.volume.volume) / s[0].volume.volume - 1.0).abs(),
-        density_drift: s.last().map_or(0.0, |x| x.volume.mean_interior_density - 1.0),
+        density_drift: s
+            .last()
+            .map_or(0.0, |x| x.volume.mean_interior_density - 1.0),
         spurious_speed: s
             .iter()
             .filter(|x| x.t >= 0.5 * t_end)
@@ -101,7 +103,9 @@ mod tests {
     #[test]
     fn front_errors_of_a_shifted_series() {
         let reference = [(0.0, 1.0), (1.0, 2.0), (2.0, 4.0), (3.5, 9.0)];
-        let sim: Vec<(f64, f64)> = (0..=40).map(|k| (k as f64 * 0.1, 1.5 + k as f64 * 0.1)).collect();
+        let sim: Vec<(f64, f64)> = (0..=40)
+            .map(|k| (k as f64 * 0.1, 1.5 + k as f64 * 0.1))
+            .collect();
         let e = front_errors(&sim, &reference, 3.0);
         assert_eq!(e.points, 3);
         // Errors 0.5, 0.5, −0.5.

@@ -200,8 +200,16 @@ fn dam<const D: usize>(
     let l = cases::KO_L;
     let scene = cases::dambreak_ko(D, d, 3.0, 0.5 * l);
     let r = run_scene::<D>(&scene, run_opts)?;
-    let ko = load_series(&opts.data_dir.join("dambreak/ko1996_experiment_surge_front.txt"))?;
-    let mm = load_series(&opts.data_dir.join("dambreak/mm1952_n2_2_a1.125in_surge_front.txt"))?;
+    let ko = load_series(
+        &opts
+            .data_dir
+            .join("dambreak/ko1996_experiment_surge_front.txt"),
+    )?;
+    let mm = load_series(
+        &opts
+            .data_dir
+            .join("dambreak/mm1952_n2_2_a1.125in_surge_front.txt"),
+    )?;
     let tscale = (2.0 * scene.scheme.gravity / l).sqrt();
     let front: Vec<(f64, f64)> = r
         .samples
@@ -232,7 +240,10 @@ fn dam<const D: usize>(
         ("t_end_star_shortfall".into(), (3.0 - t_end_star).max(0.0)),
         ("particles_inside_wall".into(), r.sim.max_inside as f64),
     ]);
-    metrics.insert("wall_penetration_corrections".into(), r.sim.corrections as f64);
+    metrics.insert(
+        "wall_penetration_corrections".into(),
+        r.sim.corrections as f64,
+    );
     let mut tolerances = BTreeMap::from([
         ("volume_drift_end".into(), 0.01),
         ("t_end_star_shortfall".into(), 1e-9),
@@ -243,7 +254,13 @@ fn dam<const D: usize>(
         tolerances.insert("front_rms_ko".into(), tol);
     }
     if let Some(dir) = &opts.out_dir {
-        plot::front(&dir.join(format!("{}.png", case.name())), &front, &ko, &mm, d / l)?;
+        plot::front(
+            &dir.join(format!("{}.png", case.name())),
+            &front,
+            &ko,
+            &mm,
+            d / l,
+        )?;
     }
     Ok(record(case, d, &r, metrics, tolerances))
 }

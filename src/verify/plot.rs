@@ -58,10 +58,13 @@ pub fn front(
         .map_err(e)?
         .label("Koshizuka & Oka 1996 (experiment)")
         .legend(|(x, y)| Circle::new((x + 10, y), 6, RED.filled()));
-    c.draw_series(mm.iter().map(|&p| TriangleMarker::new(p, 7, BLACK.filled())))
-        .map_err(e)?
-        .label("Martin & Moyce 1952 (a = 1.125 in)")
-        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
+    c.draw_series(
+        mm.iter()
+            .map(|&p| TriangleMarker::new(p, 7, BLACK.filled())),
+    )
+    .map_err(e)?
+    .label("Martin & Moyce 1952 (a = 1.125 in)")
+    .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
     c.configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
         .background_style(WHITE.mix(0.8))
@@ -81,7 +84,10 @@ pub fn hydrostatic<const D: usize>(path: &Path, r: &RunResult<D>, depth: f64) ->
     let root = BitMapBackend::new(path, (800, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
     let mut c = ChartBuilder::on(&root)
-        .caption(format!("Hydrostatic tank {D}-D, H = {depth} m"), ("sans-serif", 26))
+        .caption(
+            format!("Hydrostatic tank {D}-D, H = {depth} m"),
+            ("sans-serif", 26),
+        )
         .margin(20)
         .x_label_area_size(50)
         .y_label_area_size(60)
@@ -102,10 +108,13 @@ pub fn hydrostatic<const D: usize>(path: &Path, r: &RunResult<D>, depth: f64) ->
         .map_err(e)?
         .label("runup EISPH (fluid particles)")
         .legend(|(x, y)| Circle::new((x + 10, y), 4, BLUE.filled()));
-    c.draw_series(LineSeries::new(vec![(1.0, 0.0), (0.0, 1.0)], RED.stroke_width(2)))
-        .map_err(e)?
-        .label("rho0 g (H - z)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+    c.draw_series(LineSeries::new(
+        vec![(1.0, 0.0), (0.0, 1.0)],
+        RED.stroke_width(2),
+    ))
+    .map_err(e)?
+    .label("rho0 g (H - z)")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
     c.configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.8))

@@ -22,7 +22,11 @@ pub fn load_series(path: &Path) -> Result<RefSeries, String> {
             .collect::<Result<_, _>>()
             .map_err(|e| format!("{}:{}: expected two numbers: {e}", path.display(), n + 1))?;
         if cols.len() < 2 {
-            return Err(format!("{}:{}: expected two numbers", path.display(), n + 1));
+            return Err(format!(
+                "{}:{}: expected two numbers",
+                path.display(),
+                n + 1
+            ));
         }
         out.push((cols[0], cols[1]));
     }

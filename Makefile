@@ -1,0 +1,55 @@
+# runup — thin make wrapper over cargo. `make deps` installs the Debian packages (idempotent).
+SHELL := /bin/bash
+CARGO ?= cargo
+DEB_PKGS := build-essential pkg-config clang libclang-dev libgdal-dev gdal-bin libhdf5-dev \
+            hdf5-tools libmetis-dev libopenmpi-dev openmpi-bin fonts-dejavu-core
+STAMP := target/.deps-ok
+OUT ?= target/verify
+
+.PHONY: deps build test verify bench pipeline lint fmt clean
+
+# Installs only what is missing; a no-op once every package is present.
+deps: $(STAMP)
+$(STAMP):
+	@missing=$$(for p in $(DEB_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing: $$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+	@mkdir -p target && touch $(STAMP)
+
+build: deps
+	$(CARGO) build --release
+
+# Numerical tests run optimised (see [profile.test] in Cargo.toml and --release here).
+test: deps
+	$(CARGO) fmt --check
+	$(CARGO) clippy --release --all-targets -- -D warnings
+	$(CARGO) test --release -- --test-threads 1
+
+lint: deps
+	$(CARGO) fmt --check
+	$(CARGO) clippy --release --all-targets -- -D warnings
+
+fmt:
+	$(CARGO) fmt
+
+# Full-resolution verification: JSON + PNG per case in $(OUT).
+verify: build
+	./target/release/runup verify hydrostatic-2d --out $(OUT)
+	./target/release/runup verify hydrostatic-3d --out $(OUT)
+	./target/release/runup verify dambreak-ko-2d --out $(OUT) --res 0.00730
+	./target/release/runup verify dambreak-ko-2d --out $(OUT)/fine --res 0.00292
+	./target/release/runup verify dambreak-3d --out $(OUT)
+
+bench: build
+	./target/release/runup bench --out target/bench.json
+
+# Until the pipeline issue lands, the pipeline target runs the 2-D dam-break scene end to end.
+pipeline: build
+	./target/release/runup -v solve pipeline/dambreak-2d.toml -o runs/dambreak-2d
+	@echo "snapshots: runs/dambreak-2d/snapshots.xmf (open in ParaView); probes: runs/dambreak-2d/probes.csv"
+
+clean:
+	$(CARGO) clean

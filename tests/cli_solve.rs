@@ -1,0 +1,84 @@
+//! `runup solve` end to end: HDF5 snapshots, XDMF and probes.csv, checked against hydrostatics;
+//! bad input refused by name before compute.
+
+use std::process::Command;
+
+const TANK: &str = r#"
+dim = 2
+spacing = 0.01
+end_time = 0.3
+output_interval = 0.1
+probe_interval = 0.01
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [0.2, 0.0, 0.25]
+[[water]]
+lo = [0.0, 0.0, 0.0]
+hi = [0.2, 0.0, 0.2]
+[[probe]]
+kind = "pressure"
+name = "bottom"
+at = [0.1, 0.0, 0.005]
+[[probe]]
+kind = "height"
+name = "h"
+at = [0.1, 0.0, 0.0]
+"#;
+
+fn runup() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_runup"))
+}
+
+#[test]
+fn solve_writes_snapshots_and_hydrostatic_probes() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("tank.toml");
+    std::fs::write(&scene, TANK).unwrap();
+    let out = dir.path().join("run");
+    let o = runup().arg("solve").arg(&scene).arg("-o").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let xmf = std::fs::read_to_string(out.join("snapshots.xmf")).unwrap();
+    // t = 0, 0.1, 0.2, 0.3.
+    assert_eq!(xmf.matches("<Grid Name=\"t").count(), 4, "{xmf}");
+    let f = hdf5::File::open(out.join("snap_00003.h5")).unwrap();
+    let p: Vec<f64> = f.dataset("pressure").unwrap().read_raw().unwrap();
+    let pos = f.dataset("position").unwrap();
+    assert_eq!(pos.shape(), vec![p.len(), 3]);
+    let kind: Vec<u8> = f.dataset("kind").unwrap().read_raw().unwrap();
+    assert_eq!(kind.iter().filter(|&&k| k == 0).count(), 20 * 20);
+    assert!(p.iter().all(|v| v.is_finite()));
+    let t: f64 = f.attr("time").unwrap().read_scalar().unwrap();
+    assert!((t - 0.3).abs() < 1e-9);
+    // probes.csv: bottom pressure against ρ0 g (H − d/2) and water height against H.
+    let csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().starts_with("t,bottom,h,volume"));
+    let last: Vec<f64> = lines.last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let p_ref = 1000.0 * 9.81 * (0.2 - 0.005);
+    assert!((last[1] / p_ref - 1.0).abs() < 0.05, "bottom {} vs {p_ref}", last[1]);
+    assert!((last[2] - 0.2).abs() < 0.01, "height {}", last[2]);
+}
+
+#[test]
+fn alpha_above_limit_is_refused_before_compute() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("tank.toml");
+    std::fs::write(&scene, format!("{TANK}\n[scheme]\nalpha = 0.05\n")).unwrap();
+    let out = dir.path().join("run");
+    let o = runup().arg("solve").arg(&scene).arg("-o").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("alpha") && err.contains("alpha_max"), "{err}");
+    assert!(!out.join("snapshots.xmf").exists(), "no output before the refusal");
+}
+
+#[test]
+fn bad_scene_field_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("tank.toml");
+    std::fs::write(&scene, TANK.replace("spacing = 0.01", "spacing = \"fine\"")).unwrap();
+    let o = runup().arg("solve").arg(&scene).arg("-o").arg(dir.path()).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("spacing") && err.contains("tank.toml"), "{err}");
+}
