@@ -2,7 +2,6 @@
 //! threads, and peak resident bytes per particle, each configuration in a child process so that
 //! its peak RSS is its own. Writes `target/bench.json`.
 
-use crate::particles::ParticleKind;
 use crate::scene::{BoxSpec, Scene};
 use crate::solve::Simulation;
 use serde::{Deserialize, Serialize};
@@ -82,19 +81,8 @@ pub fn run_one(dim: usize, fluid: usize, steps: u64) -> Result<BenchEntry, Error
 }
 
 fn measure<const D: usize>(scene: &Scene, steps: u64, rss0: f64) -> Result<BenchEntry, Error> {
-    let alpha = scene
-        .scheme
-        .resolve_alpha(scene.spacing, D, scene.max_depth())?;
-    let built = crate::scene::build_particles::<D>(scene);
-    let n = built.particles.len();
-    let nf = built.particles.count(ParticleKind::Fluid);
-    let mut sim = Simulation::new(
-        built.particles,
-        built.geometry,
-        scene.scheme.clone(),
-        scene.spacing,
-        alpha,
-    );
+    let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
+    let (n, nf) = (counts.iter().sum::<usize>(), counts[0]);
     for _ in 0..3 {
         sim.advance(f64::INFINITY)?;
     }

@@ -35,7 +35,13 @@ fn solve_writes_snapshots_and_hydrostatic_probes() {
     let scene = dir.path().join("tank.toml");
     std::fs::write(&scene, TANK).unwrap();
     let out = dir.path().join("run");
-    let o = runup().arg("solve").arg(&scene).arg("-o").arg(&out).output().unwrap();
+    let o = runup()
+        .arg("solve")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let xmf = std::fs::read_to_string(out.join("snapshots.xmf")).unwrap();
     // t = 0, 0.1, 0.2, 0.3.
@@ -53,9 +59,18 @@ fn solve_writes_snapshots_and_hydrostatic_probes() {
     let csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
     let mut lines = csv.lines();
     assert!(lines.next().unwrap().starts_with("t,bottom,h,volume"));
-    let last: Vec<f64> = lines.last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
     let p_ref = 1000.0 * 9.81 * (0.2 - 0.005);
-    assert!((last[1] / p_ref - 1.0).abs() < 0.05, "bottom {} vs {p_ref}", last[1]);
+    assert!(
+        (last[1] / p_ref - 1.0).abs() < 0.05,
+        "bottom {} vs {p_ref}",
+        last[1]
+    );
     assert!((last[2] - 0.2).abs() < 0.01, "height {}", last[2]);
 }
 
@@ -65,11 +80,20 @@ fn alpha_above_limit_is_refused_before_compute() {
     let scene = dir.path().join("tank.toml");
     std::fs::write(&scene, format!("{TANK}\n[scheme]\nalpha = 0.05\n")).unwrap();
     let out = dir.path().join("run");
-    let o = runup().arg("solve").arg(&scene).arg("-o").arg(&out).output().unwrap();
+    let o = runup()
+        .arg("solve")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("alpha") && err.contains("alpha_max"), "{err}");
-    assert!(!out.join("snapshots.xmf").exists(), "no output before the refusal");
+    assert!(
+        !out.join("snapshots.xmf").exists(),
+        "no output before the refusal"
+    );
 }
 
 #[test]
@@ -77,8 +101,17 @@ fn bad_scene_field_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("tank.toml");
     std::fs::write(&scene, TANK.replace("spacing = 0.01", "spacing = \"fine\"")).unwrap();
-    let o = runup().arg("solve").arg(&scene).arg("-o").arg(dir.path()).output().unwrap();
+    let o = runup()
+        .arg("solve")
+        .arg(&scene)
+        .arg("-o")
+        .arg(dir.path())
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("spacing") && err.contains("tank.toml"), "{err}");
+    assert!(
+        err.contains("spacing") && err.contains("tank.toml"),
+        "{err}"
+    );
 }

@@ -30,7 +30,7 @@ pub enum ProbeSpec {
         /// Point (x, y, z), m.
         at: [f64; 3],
     },
-    /// Water height at (x, y): highest fluid particle within d/2 horizontally, plus d/2, m.
+    /// Water height at (x, y): highest fluid particle within d horizontally, plus d/2, m.
     Height {
         /// Column name in probes.csv.
         name: String,

@@ -96,6 +96,32 @@ impl<const D: usize> Simulation<D> {
         sim
     }
 
+    /// Resolves α for the scene's deepest water, builds its particles and the simulation.
+    /// Returns the simulation and the counts (fluid, wall, dummy).
+    pub fn from_scene(
+        scene: &crate::scene::Scene,
+    ) -> Result<(Self, [usize; 3]), crate::sph::params::ParamError> {
+        use crate::particles::ParticleKind;
+        let alpha = scene
+            .scheme
+            .resolve_alpha(scene.spacing, D, scene.max_depth())?;
+        let built = crate::scene::build_particles::<D>(scene);
+        let ps = &built.particles;
+        let counts = [
+            ps.count(ParticleKind::Fluid),
+            ps.count(ParticleKind::Wall),
+            ps.count(ParticleKind::Dummy),
+        ];
+        let sim = Self::new(
+            built.particles,
+            built.geometry,
+            scene.scheme.clone(),
+            scene.spacing,
+            alpha,
+        );
+        Ok((sim, counts))
+    }
+
     /// Sorts the particles by cell and rebuilds the grid.
     pub fn sort(&mut self) {
         let perm = self.grid.sort(&self.ps.pos).to_vec();

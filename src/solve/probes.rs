@@ -46,11 +46,11 @@ pub fn shepard_pressure<const D: usize>(
 }
 
 /// Water surface height above z = 0 at horizontal position `x` (m): top of the highest fluid
-/// particle within d/2 horizontally; 0 when dry.
+/// particle within d horizontally; 0 when dry.
 pub fn water_height<const D: usize>(ps: &ParticleSet<D>, x: &Vector<D>, d: f64) -> f64 {
     let mut top = f64::NEG_INFINITY;
     for (p, k) in ps.pos.iter().zip(&ps.kind) {
-        if *k == ParticleKind::Fluid && (0..D - 1).all(|a| (p[a] - x[a]).abs() <= 0.5 * d) {
+        if *k == ParticleKind::Fluid && (0..D - 1).all(|a| (p[a] - x[a]).abs() <= d) {
             top = top.max(p[D - 1] + 0.5 * d);
         }
     }

@@ -4,7 +4,7 @@ use super::probes::{sample, volume_stats, VolumeStats};
 use super::{Simulation, SolveError};
 use crate::output::{ProbeCsv, Snapshots};
 use crate::particles::ParticleKind;
-use crate::scene::{build_particles, Scene};
+use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -76,20 +76,12 @@ pub fn run_scene<const D: usize>(
     scene: &Scene,
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
-    let alpha = scene
-        .scheme
-        .resolve_alpha(scene.spacing, D, scene.max_depth())?;
-    let built = build_particles::<D>(scene);
-    let counts = [
-        built.particles.count(ParticleKind::Fluid),
-        built.particles.count(ParticleKind::Wall),
-        built.particles.count(ParticleKind::Dummy),
-    ];
+    let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
     tracing::info!(
         fluid = counts[0],
         wall = counts[1],
         dummy = counts[2],
-        alpha,
+        alpha = sim.scheme.alpha,
         dim = D,
         "scene built"
     );
@@ -101,13 +93,6 @@ pub fn run_scene<const D: usize>(
         Some(dir) => Some(ProbeCsv::create(&dir.join("probes.csv"), &scene.probe)?),
         None => None,
     };
-    let mut sim = Simulation::new(
-        built.particles,
-        built.geometry,
-        scene.scheme.clone(),
-        scene.spacing,
-        alpha,
-    );
     let bar = progress_bar(opts.progress, scene.end_time);
     let probe_dt = scene.probe_interval();
     let out_dt = if scene.output_interval > 0.0 {

@@ -182,30 +182,10 @@ impl<const D: usize> Eisph<D> {
         self.density(ps, grid);
         self.predict(ps, grid, dt);
         for sweep in 0..self.params.sweeps {
-            wall_pressures(
-                grid,
-                &self.kernel,
-                &ps.pos,
-                &ps.kind,
-                &ps.p,
-                self.params.rho0,
-                &self.gvec,
-                &mut self.p_tmp,
-            );
-            std::mem::swap(&mut ps.p, &mut self.p_tmp);
+            self.extrapolate_walls(ps, grid);
             self.sweep(ps, grid, dt, sweep == 0);
         }
-        wall_pressures(
-            grid,
-            &self.kernel,
-            &ps.pos,
-            &ps.kind,
-            &ps.p,
-            self.params.rho0,
-            &self.gvec,
-            &mut self.p_tmp,
-        );
-        std::mem::swap(&mut ps.p, &mut self.p_tmp);
+        self.extrapolate_walls(ps, grid);
         let (u_max, a_max) = self.correct(ps, grid, dt);
         let penetration = enforce_nonpenetration(
             geom,
@@ -225,6 +205,21 @@ impl<const D: usize> Eisph<D> {
             penetration,
             non_finite,
         }
+    }
+
+    /// Wall/dummy pressures from the current fluid pressures (steps 4 and 6), in place.
+    fn extrapolate_walls(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
+        wall_pressures(
+            grid,
+            &self.kernel,
+            &ps.pos,
+            &ps.kind,
+            &ps.p,
+            self.params.rho0,
+            &self.gvec,
+            &mut self.p_tmp,
+        );
+        std::mem::swap(&mut ps.p, &mut self.p_tmp);
     }
 
     /// Viscous predictor (step 2): u* = u + Δt (ν⟨∇²u⟩ + g) for fluid, u* = u_w for solids.
