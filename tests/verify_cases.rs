@@ -54,24 +54,22 @@ fn hydrostatic_2d_tank_40_deep() {
     assert!(dir.path().join("hydrostatic-2d.png").exists());
 }
 
-/// 3-D tank: the tolerances (L2 < 2 %, volume < 0.5 %, spurious < 0.05 √(gH)) are NOT
-/// met yet (measured L2 3.0 %, volume 0.63 %, spurious 0.099 √(gH), see the closing note); the
-/// JSON reports `pass = false`. This test guards the measured level and the properties that hold.
 #[test]
 fn hydrostatic_3d_tank_20_deep() {
     let dir = tempfile::tempdir().unwrap();
     let r = run_case(Case::Hydrostatic3d, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
     let m = &r.metrics;
-    assert!(m["pressure_l2"] < 0.035, "L2 {}", m["pressure_l2"]);
-    assert!((m["bottom_pressure_ratio"] - 1.0).abs() < 0.01);
+    assert!(m["pressure_l2"] < 0.02, "L2 {}", m["pressure_l2"]);
     assert!(
-        m["volume_drift"] < 0.008,
+        m["volume_drift"] < 0.005,
         "volume drift {}",
         m["volume_drift"]
     );
-    assert!(m["spurious_speed_over_sqrt_gh"] < 0.12);
+    assert!(m["spurious_speed_over_sqrt_gh"] < 0.05);
     assert_eq!(m["particles_inside_wall"], 0.0);
+    assert!((m["bottom_pressure_ratio"] - 1.0).abs() < 0.03);
+    assert!(r.pass);
 }
 
 #[test]

@@ -232,7 +232,7 @@ impl Scene {
     /// Wall layers: as given, or ceil(2h/d).
     pub fn wall_layers(&self) -> usize {
         self.wall_layers
-            .unwrap_or_else(|| (2.0 * self.scheme.h_over_d - 1e-9).ceil() as usize)
+            .unwrap_or_else(|| (2.0 * self.scheme.h_over_d(self.dim) - 1e-9).ceil() as usize)
     }
 
     /// Depth of the deepest water block, m (sets the α limit).

@@ -171,7 +171,7 @@ pub fn enforce_nonpenetration<const D: usize>(
 /// Writes into `out` the pressure of every particle: fluid values copied from `p`, solid values
 /// extrapolated from the fluid neighbours,
 /// P_w = [Σ_f P_f W_wf + ρ0 (g − a_w)·Σ_f (x_w − x_f) W_wf] / Σ_f W_wf (0 without neighbours).
-/// Walls are fixed here (a_w = 0).
+/// Walls are fixed here (a_w = 0). With `clamp`, negative results are set to 0.
 #[allow(clippy::too_many_arguments)]
 pub fn wall_pressures<const D: usize>(
     grid: &CellGrid<D>,
@@ -181,6 +181,7 @@ pub fn wall_pressures<const D: usize>(
     p: &[f64],
     rho0: f64,
     g: &Vector<D>,
+    clamp: bool,
     out: &mut Vec<f64>,
 ) {
     out.resize(p.len(), 0.0);
@@ -199,11 +200,12 @@ pub fn wall_pressures<const D: usize>(
                 add_scaled(&mut sx, w, r);
             }
         });
-        *o = if sw > 0.0 {
+        let pw = if sw > 0.0 {
             (sp + rho0 * dot(g, &sx)) / sw
         } else {
             0.0
         };
+        *o = if clamp { pw.max(0.0) } else { pw };
     });
 }
 

@@ -217,6 +217,7 @@ impl<const D: usize> Eisph<D> {
             &ps.p,
             self.params.rho0,
             &self.gvec,
+            self.params.clamp_wall_pressure,
             &mut self.p_tmp,
         );
         std::mem::swap(&mut ps.p, &mut self.p_tmp);

@@ -31,10 +31,12 @@ pub enum EddyViscosity {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SchemeParams {
-    /// Kernel function. Default: cubic B-spline.
-    pub kernel: KernelKind,
-    /// Smoothing length over particle spacing h/d, dimensionless. Default 1.2 (support 2.4 d).
-    pub h_over_d: f64,
+    /// Kernel function. Default: cubic B-spline in 2-D, Wendland C2 in 3-D (in 3-D the cubic
+    /// spline at h = 1.2 d let a 20-deep tank develop spurious convection of 0.1 √(gH)).
+    pub kernel: Option<KernelKind>,
+    /// Smoothing length over particle spacing h/d, dimensionless. Default 1.2 for the cubic
+    /// spline (support 2.4 d), 1.5 for Wendland C2 (support 3 d).
+    pub h_over_d: Option<f64>,
     /// Rest density ρ0, kg/m³. Default 1000.
     pub rho0: f64,
     /// Kinematic viscosity ν, m²/s. Default 1e-6 (water).
@@ -49,9 +51,13 @@ pub struct SchemeParams {
     pub eta_over_h: f64,
     /// Free-surface threshold β on ρ_i/ρ0, dimensionless. Default 0.95.
     pub beta: f64,
-    /// Density-relaxation coefficient α, dimensionless. Default: none = automatic, a quarter of
-    /// the stability limit for the deepest water of the scene (spec §4.3).
+    /// Density-relaxation coefficient α, dimensionless. Default: none = automatic,
+    /// `alpha_auto_fraction` × the stability limit for the deepest water (spec §4.3).
     pub alpha: Option<f64>,
+    /// Fraction of the α limit taken when `alpha` is not given, dimensionless. Default 0: in
+    /// the hydrostatic and dam-break cases α = ¼ limit gave equal or larger volume drift than
+    /// α = 0 in 3 of 4 measurements (ARCHITECTURE.md).
+    pub alpha_auto_fraction: f64,
     /// The α term applies only to particles with ρ_i/ρ0 at least this (full support),
     /// dimensionless. Default 0.99 (spec §4.3 [I]).
     pub alpha_min_density: f64,
@@ -61,6 +67,9 @@ pub struct SchemeParams {
     pub sweeps: usize,
     /// Clamp negative fluid pressures to 0. Default false.
     pub clamp_negative: bool,
+    /// Clamp extrapolated wall/dummy pressures to ≥ 0, so that wall particles above the free
+    /// surface do not suck fluid onto the wall (PySPH SISPH does the same). Default true.
+    pub clamp_wall_pressure: bool,
     /// A particle with fewer neighbours than this fraction of the lattice count gets P = 0
     /// (isolated splash guard), dimensionless. Default 0.3.
     pub isolated_fraction: f64,
@@ -75,8 +84,8 @@ pub struct SchemeParams {
 impl Default for SchemeParams {
     fn default() -> Self {
         Self {
-            kernel: KernelKind::CubicSpline,
-            h_over_d: 1.2,
+            kernel: None,
+            h_over_d: None,
             rho0: 1000.0,
             viscosity: 1e-6,
             eddy_viscosity: EddyViscosity::Smagorinsky,
@@ -85,10 +94,12 @@ impl Default for SchemeParams {
             eta_over_h: 0.1,
             beta: 0.95,
             alpha: None,
+            alpha_auto_fraction: 0.0,
             alpha_min_density: 0.99,
             alpha_policy: AlphaPolicy::Refuse,
             sweeps: 1,
             clamp_negative: false,
+            clamp_wall_pressure: true,
             isolated_fraction: 0.3,
             wall_gap: 0.5,
             hydrostatic_init: true,
@@ -168,8 +179,8 @@ impl SchemeParams {
         let checks: [(&'static str, f64, bool, &'static str); 9] = [
             (
                 "h_over_d",
-                self.h_over_d,
-                (1.0..=2.0).contains(&self.h_over_d),
+                self.h_over_d.unwrap_or(1.2),
+                (1.0..=2.0).contains(&self.h_over_d.unwrap_or(1.2)),
                 "1.0 ..= 2.0",
             ),
             ("rho0", self.rho0, self.rho0 > 0.0, "> 0 kg/m³"),
@@ -210,6 +221,13 @@ impl SchemeParams {
                 });
             }
         }
+        if !(0.0..=1.0).contains(&self.alpha_auto_fraction) {
+            return Err(ParamError::OutOfRange {
+                name: "alpha_auto_fraction",
+                value: self.alpha_auto_fraction,
+                expected: "0 ..= 1",
+            });
+        }
         if let Some(a) = self.alpha {
             if !(0.0..2.0).contains(&a) {
                 return Err(ParamError::OutOfRange {
@@ -222,14 +240,31 @@ impl SchemeParams {
         Ok(())
     }
 
+    /// The kernel kind for a dimension (given, or the dimension's default).
+    pub fn kernel_kind(&self, dim: usize) -> KernelKind {
+        self.kernel.unwrap_or(if dim == 2 {
+            KernelKind::CubicSpline
+        } else {
+            KernelKind::WendlandC2
+        })
+    }
+
+    /// h/d for a dimension (given, or the kernel's default).
+    pub fn h_over_d(&self, dim: usize) -> f64 {
+        self.h_over_d.unwrap_or(match self.kernel_kind(dim) {
+            KernelKind::CubicSpline => 1.2,
+            KernelKind::WendlandC2 => 1.5,
+        })
+    }
+
     /// Smoothing length h = (h/d) d, m.
-    pub fn h(&self, spacing: f64) -> f64 {
-        self.h_over_d * spacing
+    pub fn h(&self, spacing: f64, dim: usize) -> f64 {
+        self.h_over_d(dim) * spacing
     }
 
     /// The kernel for spacing `d` (m) and dimension `dim`.
     pub fn kernel(&self, spacing: f64, dim: usize) -> Kernel {
-        Kernel::new(self.kernel, self.h(spacing), dim)
+        Kernel::new(self.kernel_kind(dim), self.h(spacing, dim), dim)
     }
 
     /// Lattice constants for spacing `d` (m) and dimension `dim`.
@@ -240,7 +275,7 @@ impl SchemeParams {
 
     /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² (spec §4.3).
     pub fn alpha_limit(&self, spacing: f64, dim: usize, depth: f64) -> f64 {
-        let h = self.h(spacing);
+        let h = self.h(spacing, dim);
         let lat = self.lattice(spacing, dim);
         let depth = depth.max(h);
         self.sweeps as f64 * std::f64::consts::PI.powi(2) / (4.0 * lat.diag_h2)
@@ -248,18 +283,18 @@ impl SchemeParams {
     }
 
     /// Resolves α for the scene's deepest water (m): the given value, checked against the limit
-    /// under `alpha_policy`, or a quarter of the limit when none is given.
+    /// under `alpha_policy`, or `alpha_auto_fraction` of the limit when none is given.
     pub fn resolve_alpha(&self, spacing: f64, dim: usize, depth: f64) -> Result<f64, ParamError> {
         let limit = self.alpha_limit(spacing, dim, depth);
         match self.alpha {
-            None => Ok(0.25 * limit),
+            None => Ok(self.alpha_auto_fraction * limit),
             Some(a) if a <= limit => Ok(a),
             Some(a) => {
                 let err = ParamError::AlphaAboveLimit {
                     alpha: a,
                     limit,
                     depth,
-                    h: self.h(spacing),
+                    h: self.h(spacing, dim),
                     sweeps: self.sweeps,
                 };
                 match self.alpha_policy {
@@ -280,7 +315,10 @@ mod tests {
 
     #[test]
     fn alpha_limit_matches_spec_prefactors() {
-        let p = SchemeParams::default();
+        let p = SchemeParams {
+            kernel: Some(KernelKind::CubicSpline),
+            ..Default::default()
+        };
         let d = 0.01;
         let h = 1.2 * d;
         // 2-D: ≈ 0.6 (h/H)², 3-D: ≈ 0.49 (h/H)².
