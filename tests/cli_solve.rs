@@ -115,3 +115,37 @@ fn bad_scene_field_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn verify_writes_json_with_the_required_keys_and_a_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = runup()
+        .args(["verify", "dambreak-ko-2d", "--res", "0.0073", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("dambreak-ko-2d.json")).unwrap())
+            .unwrap();
+    for key in [
+        "case",
+        "scheme",
+        "dim",
+        "spacing_m",
+        "particles",
+        "steps",
+        "wall_s",
+        "metrics",
+        "tolerances",
+        "pass",
+    ] {
+        assert!(j.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(j["case"], "dambreak-ko-2d");
+    assert_eq!(j["dim"], 2);
+    assert!(j["metrics"]["front_rms_ko"].as_f64().unwrap() <= 0.35);
+    let png = std::fs::read(out.join("dambreak-ko-2d.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}

@@ -97,11 +97,29 @@ impl<const D: usize> CellGrid<D> {
     where
         F: FnMut(usize, &Vector<D>, f64),
     {
+        let r2max = self.cell_size * self.cell_size;
+        self.for_each_row(xi, |start, end| {
+            for (j, xj) in pos[start..end].iter().enumerate() {
+                let r = sub(xi, xj);
+                let r2 = norm2(&r);
+                if r2 < r2max {
+                    f(start + j, &r, r2);
+                }
+            }
+        });
+    }
+
+    /// Calls `f(start, end)` for each row of up to 3 neighbouring cells around the cell of `x`:
+    /// the sorted particles `start..end` (3^(D−1) calls at most).
+    #[inline(always)]
+    pub fn for_each_row<F>(&self, xi: &Vector<D>, mut f: F)
+    where
+        F: FnMut(usize, usize),
+    {
         if self.cell_start.len() < 2 {
             return;
         }
         let c = cell_coords(xi, &self.origin, self.inv_cell, &self.dims);
-        let r2max = self.cell_size * self.cell_size;
         // x-range of the row, then loop over the remaining D-1 axes.
         let x0 = c[0].saturating_sub(1);
         let x1 = (c[0] + 1).min(self.dims[0] - 1);
@@ -120,15 +138,10 @@ impl<const D: usize> CellGrid<D> {
             }
             rest[0] = x0;
             let first = linear(&rest, &self.dims);
-            let start = self.cell_start[first] as usize;
-            let end = self.cell_start[first + (x1 - x0) + 1] as usize;
-            for (j, xj) in pos[start..end].iter().enumerate() {
-                let r = sub(xi, xj);
-                let r2 = norm2(&r);
-                if r2 < r2max {
-                    f(start + j, &r, r2);
-                }
-            }
+            f(
+                self.cell_start[first] as usize,
+                self.cell_start[first + (x1 - x0) + 1] as usize,
+            );
         }
     }
 }

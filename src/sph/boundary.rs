@@ -171,7 +171,8 @@ pub fn enforce_nonpenetration<const D: usize>(
 /// Writes into `out` the pressure of every particle: fluid values copied from `p`, solid values
 /// extrapolated from the fluid neighbours,
 /// P_w = [Σ_f P_f W_wf + ρ0 (g − a_w)·Σ_f (x_w − x_f) W_wf] / Σ_f W_wf (0 without neighbours).
-/// Walls are fixed here (a_w = 0). With `clamp`, negative results are set to 0.
+/// Walls are fixed here (a_w = 0). With `clamp`, negative results are set to 0. Solids with
+/// `active[i] == false` (no fluid in their neighbour cells) get 0 without a neighbour loop.
 #[allow(clippy::too_many_arguments)]
 pub fn wall_pressures<const D: usize>(
     grid: &CellGrid<D>,
@@ -182,12 +183,17 @@ pub fn wall_pressures<const D: usize>(
     rho0: f64,
     g: &Vector<D>,
     clamp: bool,
+    active: &[bool],
     out: &mut Vec<f64>,
 ) {
     out.resize(p.len(), 0.0);
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
         if !kind[i].is_solid() {
             *o = p[i];
+            return;
+        }
+        if !active[i] {
+            *o = 0.0;
             return;
         }
         let (mut sp, mut sw) = (0.0, 0.0);
@@ -206,6 +212,38 @@ pub fn wall_pressures<const D: usize>(
             0.0
         };
         *o = if clamp { pw.max(0.0) } else { pw };
+    });
+}
+
+/// Marks solid particles that have at least one fluid particle in their neighbour cells (all
+/// fluid particles are marked too). Costs one pass over the particles and 3^(D−1) range checks
+/// per solid, against a full neighbour loop per solid in [`wall_pressures`].
+pub fn active_solids<const D: usize>(
+    grid: &CellGrid<D>,
+    pos: &[Vector<D>],
+    kind: &[ParticleKind],
+    fluid_before: &mut Vec<u32>,
+    active: &mut Vec<bool>,
+) {
+    // fluid_before[n] = number of fluid particles among sorted indices < n.
+    fluid_before.clear();
+    fluid_before.reserve(kind.len() + 1);
+    let mut c = 0u32;
+    fluid_before.push(0);
+    for k in kind {
+        c += u32::from(*k == ParticleKind::Fluid);
+        fluid_before.push(c);
+    }
+    let fb = &*fluid_before;
+    active.resize(kind.len(), false);
+    active.par_iter_mut().enumerate().for_each(|(i, a)| {
+        if !kind[i].is_solid() {
+            *a = true;
+            return;
+        }
+        let mut any = false;
+        grid.for_each_row(&pos[i], |s, e| any |= fb[e] > fb[s]);
+        *a = any;
     });
 }
 

@@ -2,7 +2,9 @@
 //! viscous predictor, relaxed source, Neumann wall pressures, explicit Jacobi sweep(s),
 //! symmetric pressure gradient, symplectic position update and non-penetration.
 
-use super::boundary::{enforce_nonpenetration, wall_pressures, Penetration, SolidGeometry};
+use super::boundary::{
+    active_solids, enforce_nonpenetration, wall_pressures, Penetration, SolidGeometry,
+};
 use super::kernel::Kernel;
 use super::params::{EddyViscosity, SchemeParams};
 use crate::math::{add_scaled, axpy, dot, gravity, norm2, sub, Vector};
@@ -52,6 +54,8 @@ pub struct Eisph<const D: usize> {
     src: Vec<f64>,
     diag: Vec<f64>,
     p_tmp: Vec<f64>,
+    active: Vec<bool>,
+    fluid_before: Vec<u32>,
     /// Surface/isolated flags of the last step ([`FLAG_SURFACE`]).
     pub flags: Vec<u8>,
     /// Neighbour count (all kinds, self included) of the last step.
@@ -78,6 +82,8 @@ impl<const D: usize> Eisph<D> {
             src: Vec::new(),
             diag: Vec::new(),
             p_tmp: Vec::new(),
+            active: Vec::new(),
+            fluid_before: Vec::new(),
             flags: Vec::new(),
             neighbours: Vec::new(),
         }
@@ -107,6 +113,8 @@ impl<const D: usize> Eisph<D> {
                 + self.p_tmp.capacity())
                 * 8
             + self.flags.capacity()
+            + self.active.capacity()
+            + self.fluid_before.capacity() * 4
             + self.neighbours.capacity() * 2
     }
 
@@ -180,6 +188,13 @@ impl<const D: usize> Eisph<D> {
         dt: f64,
     ) -> StepReport {
         self.density(ps, grid);
+        active_solids(
+            grid,
+            &ps.pos,
+            &ps.kind,
+            &mut self.fluid_before,
+            &mut self.active,
+        );
         self.predict(ps, grid, dt);
         for sweep in 0..self.params.sweeps {
             self.extrapolate_walls(ps, grid);
@@ -218,6 +233,7 @@ impl<const D: usize> Eisph<D> {
             self.params.rho0,
             &self.gvec,
             self.params.clamp_wall_pressure,
+            &self.active,
             &mut self.p_tmp,
         );
         std::mem::swap(&mut ps.p, &mut self.p_tmp);

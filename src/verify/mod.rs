@@ -20,12 +20,20 @@ use std::path::{Path, PathBuf};
 #[serde(rename_all = "kebab-case")]
 pub enum Case {
     /// 2-D tank 40 d deep: pressure against ρ0 g (H − z).
+    #[value(name = "hydrostatic-2d")]
+    #[serde(rename = "hydrostatic-2d")]
     Hydrostatic2d,
     /// 3-D tank 20 d deep.
+    #[value(name = "hydrostatic-3d")]
+    #[serde(rename = "hydrostatic-3d")]
     Hydrostatic3d,
     /// 2-D dam break, Koshizuka & Oka geometry: surge front against KO 1996 and MM 1952.
+    #[value(name = "dambreak-ko-2d")]
+    #[serde(rename = "dambreak-ko-2d")]
     DambreakKo2d,
     /// 3-D column with the same ratios, coarse: runs to T = 3.
+    #[value(name = "dambreak-3d")]
+    #[serde(rename = "dambreak-3d")]
     Dambreak3d,
 }
 
@@ -140,6 +148,10 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     if !(d > 0.0 && d.is_finite()) {
         return Err(format!("--res must be a spacing > 0 m, got {d}").into());
     }
+    if let Some(dir) = &opts.out_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create output directory {}: {e}", dir.display()))?;
+    }
     let run_opts = RunOptions {
         out_dir: None,
         progress: opts.progress,
@@ -151,7 +163,6 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         Case::Dambreak3d => dam::<3>(case, d, &run_opts, opts)?,
     };
     if let Some(dir) = &opts.out_dir {
-        std::fs::create_dir_all(dir)?;
         let path = dir.join(format!("{}.json", case.name()));
         std::fs::write(&path, serde_json::to_string_pretty(&report)?)?;
         tracing::info!(path = %path.display(), pass = report.pass, "verification written");
