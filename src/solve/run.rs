@@ -101,6 +101,7 @@ pub fn run_scene<const D: usize>(
         f64::INFINITY
     };
     let (mut next_probe, mut next_out) = (0.0, 0.0);
+    let mut next_log = 0.1;
     let mut samples = Vec::new();
     let started = Instant::now();
     let eps = 1e-12 * scene.end_time;
@@ -136,6 +137,22 @@ pub fn run_scene<const D: usize>(
             }
             bar.abandon();
             return Err(Box::new(e));
+        }
+        if sim.time >= next_log * scene.end_time {
+            // The bar is hidden off a terminal (CI, mpirun): progress also goes to the log.
+            let el = started.elapsed().as_secs_f64();
+            let frac = sim.time / scene.end_time;
+            tracing::info!(
+                t = sim.time,
+                steps = sim.step,
+                steps_per_s = sim.step as f64 / el.max(1e-9),
+                eta_s = el * (1.0 - frac) / frac.max(1e-9),
+                dt = sim.last_dt.map_or(0.0, |d| d.value),
+                limit = ?sim.last_dt.map(|d| d.limited_by),
+                "progress {:.0} %",
+                frac * 100.0
+            );
+            next_log += 0.1;
         }
         if sim.step % 50 == 0 {
             let el = started.elapsed().as_secs_f64();
