@@ -93,7 +93,7 @@ fn measure<const D: usize>(scene: &Scene, steps: u64, rss0: f64) -> Result<Bench
     let wall = t0.elapsed().as_secs_f64();
     let peak = status_kib("VmHWM:").unwrap_or(0.0) * 1024.0;
     Ok(BenchEntry {
-        scheme: "eisph".into(),
+        scheme: sim.scheme.kind().name().into(),
         dimension: format!("{D}d"),
         particles: n,
         fluid_particles: nf,

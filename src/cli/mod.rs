@@ -2,6 +2,7 @@
 
 use crate::scene::Scene;
 use crate::solve::{run_scene, RunOptions};
+use crate::sph::scheme::SchemeKind;
 use crate::verify::{run_case, Case, VerifyOptions};
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -31,6 +32,9 @@ enum Command {
         /// Output directory.
         #[arg(short, long)]
         out: PathBuf,
+        /// Pressure scheme (overrides the scene's `[scheme] method`).
+        #[arg(long, value_enum)]
+        scheme: Option<SchemeKind>,
     },
     /// Run a verification case and write <case>.json and <case>.png.
     Verify {
@@ -46,6 +50,9 @@ enum Command {
         /// Reference-data directory (default: the repository's data-samples/).
         #[arg(long)]
         data: Option<PathBuf>,
+        /// Pressure scheme.
+        #[arg(long, value_enum, default_value = "eisph")]
+        scheme: SchemeKind,
     },
     /// Measure particle-steps per second and peak bytes per particle; write JSON.
     Bench {
@@ -123,8 +130,11 @@ type Error = Box<dyn std::error::Error + Send + Sync>;
 
 fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
     match cmd {
-        Command::Solve { scene, out } => {
-            let s = Scene::load(&scene)?;
+        Command::Solve { scene, out, scheme } => {
+            let mut s = Scene::load(&scene)?;
+            if let Some(k) = scheme {
+                s.scheme.method = k;
+            }
             let opts = RunOptions {
                 out_dir: Some(out.clone()),
                 progress: true,
@@ -148,9 +158,11 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             out,
             res,
             data,
+            scheme,
         } => {
             let mut opts = VerifyOptions {
                 spacing: res,
+                scheme,
                 out_dir: Some(out.clone()),
                 progress: true,
                 ..Default::default()

@@ -49,8 +49,32 @@ impl<const D: usize> CellGrid<D> {
     /// Bins `pos` into cells and returns the permutation that sorts them by cell (stable).
     /// After the caller has reordered its arrays with it, the neighbour queries are valid.
     pub fn sort(&mut self, pos: &[Vector<D>]) -> &[u32] {
+        self.sort_within(pos, None)
+    }
+
+    /// As [`CellGrid::sort`], with the grid limited to `window` (lo, hi): particles outside it
+    /// fall into the border cells. Queries stay exact (clamping moves no two particles more
+    /// than one cell apart that were in neighbouring cells), so one runaway particle cannot
+    /// blow up the cell count; only the border cells get crowded.
+    pub fn sort_within(
+        &mut self,
+        pos: &[Vector<D>],
+        window: Option<(Vector<D>, Vector<D>)>,
+    ) -> &[u32] {
         let n = pos.len();
-        let (lo, hi) = bounds(pos);
+        let (mut lo, mut hi) = bounds(pos);
+        if let Some((wlo, whi)) = window {
+            for k in 0..D {
+                lo[k] = lo[k].max(wlo[k]);
+                hi[k] = hi[k].min(whi[k]).max(lo[k]);
+            }
+        }
+        for k in 0..D {
+            if !(lo[k].is_finite() && hi[k].is_finite()) {
+                lo[k] = 0.0;
+                hi[k] = 0.0;
+            }
+        }
         self.origin = lo;
         for k in 0..D {
             self.dims[k] = (((hi[k] - lo[k]) * self.inv_cell).floor() as usize + 1).max(1);
@@ -254,6 +278,27 @@ mod tests {
     #[test]
     fn grid_matches_brute_force_3d() {
         check::<3>(1500, 0.15);
+    }
+
+    #[test]
+    fn window_keeps_queries_exact_with_a_runaway_particle() {
+        let mut pos: Vec<Vector<2>> = (0..400)
+            .map(|i| [(i % 20) as f64 * 0.05, (i / 20) as f64 * 0.05])
+            .collect();
+        pos.push([1e9, -1e9]);
+        pos.push([1e9 + 0.01, -1e9]);
+        let mut grid = CellGrid::<2>::new(0.12);
+        let perm = grid
+            .sort_within(&pos, Some(([-0.5, -0.5], [1.5, 1.5])))
+            .to_vec();
+        assert!(grid.num_cells() < 400);
+        let sorted: Vec<Vector<2>> = perm.iter().map(|&i| pos[i as usize]).collect();
+        for i in 0..pos.len() {
+            let mut got = Vec::new();
+            grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
+            got.sort_unstable();
+            assert_eq!(got, brute_force(&pos, perm[i] as usize, 0.12));
+        }
     }
 
     #[test]

@@ -8,9 +8,10 @@ pub use run::{run_scene, RunOptions, RunResult};
 use crate::neighbour::CellGrid;
 use crate::particles::{ParticleSet, ReorderScratch};
 use crate::sph::boundary::SolidGeometry;
-use crate::sph::eisph::{Eisph, StepReport};
+use crate::sph::core::{SphCore, StepReport};
 use crate::sph::params::SchemeParams;
-use crate::sph::timestep::{compute_dt, Dt, DtInputs, DtLimit};
+use crate::sph::scheme::{build, PressureScheme};
+use crate::sph::timestep::{Dt, DtInputs, DtLimit};
 use std::collections::BTreeMap;
 
 /// A run that had to stop.
@@ -45,7 +46,7 @@ pub struct Simulation<const D: usize> {
     /// Neighbour grid (sorted on `ps` after each step's sort).
     pub grid: CellGrid<D>,
     /// The scheme.
-    pub scheme: Eisph<D>,
+    pub scheme: Box<dyn PressureScheme<D>>,
     /// Solids for non-penetration.
     pub geom: SolidGeometry<D>,
     /// Simulated time, s.
@@ -62,6 +63,7 @@ pub struct Simulation<const D: usize> {
     pub corrections: u64,
     scratch: ReorderScratch<D>,
     report: StepReport,
+    window: Option<(crate::math::Vector<D>, crate::math::Vector<D>)>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -72,10 +74,13 @@ impl<const D: usize> Simulation<D> {
         params: SchemeParams,
         spacing: f64,
         alpha: f64,
+        depth: f64,
     ) -> Self {
-        let scheme = Eisph::new(params, spacing, alpha);
+        let mut core = SphCore::new(params.clone(), spacing, alpha);
+        core.depth = depth;
+        let scheme = build(params.method, core);
         let mut sim = Self {
-            grid: CellGrid::new(scheme.kernel.support()),
+            grid: CellGrid::new(scheme.core().kernel.support()),
             ps,
             scheme,
             geom,
@@ -86,13 +91,26 @@ impl<const D: usize> Simulation<D> {
             max_inside: 0,
             corrections: 0,
             scratch: ReorderScratch::default(),
+            window: None,
             report: StepReport {
                 a_max: 0.0,
                 ..Default::default()
             },
         };
+        // Grid window: the initial bounding box grown by half its size on every side (and at
+        // least 10 cells), so that a runaway particle cannot blow up the cell count.
+        let (lo, hi) = crate::neighbour::bounds(&sim.ps.pos);
+        let mut wlo = lo;
+        let mut whi = hi;
+        let cs = sim.grid.cell_size();
+        for k in 0..D {
+            let m = (0.5 * (hi[k] - lo[k])).max(10.0 * cs);
+            wlo[k] -= m;
+            whi[k] += m;
+        }
+        sim.window = Some((wlo, whi));
         sim.sort();
-        sim.scheme.density(&mut sim.ps, &sim.grid);
+        sim.scheme.core_mut().density(&mut sim.ps, &sim.grid);
         sim
     }
 
@@ -118,13 +136,14 @@ impl<const D: usize> Simulation<D> {
             scene.scheme.clone(),
             scene.spacing,
             alpha,
+            scene.max_depth(),
         );
         Ok((sim, counts))
     }
 
     /// Sorts the particles by cell and rebuilds the grid.
     pub fn sort(&mut self) {
-        let perm = self.grid.sort(&self.ps.pos).to_vec();
+        let perm = self.grid.sort_within(&self.ps.pos, self.window).to_vec();
         self.ps.reorder(&perm, &mut self.scratch);
     }
 
@@ -132,6 +151,7 @@ impl<const D: usize> Simulation<D> {
     pub fn nu_t_max(&self) -> f64 {
         use rayon::prelude::*;
         self.scheme
+            .core()
             .nu_t
             .par_iter()
             .cloned()
@@ -140,19 +160,17 @@ impl<const D: usize> Simulation<D> {
 
     /// The next step from the Δt limits, capped at `cap` (s).
     pub fn next_dt(&self, cap: f64) -> Dt {
-        let params = &self.scheme.params;
-        let dt = compute_dt(
-            &params.dt,
-            &DtInputs {
-                h: self.scheme.kernel.h,
-                spacing: self.scheme.spacing,
-                viscosity: params.viscosity + self.nu_t_max(),
-                gravity: params.gravity,
-                diag: self.scheme.lattice_diag,
-                u_max: self.report.u_max,
-                a_max: self.report.a_max,
-            },
-        );
+        let core = self.scheme.core();
+        let params = &core.params;
+        let dt = self.scheme.max_dt(&DtInputs {
+            h: core.kernel.h,
+            spacing: core.spacing,
+            viscosity: params.viscosity + self.nu_t_max(),
+            gravity: params.gravity,
+            diag: core.lattice_diag,
+            u_max: self.report.u_max,
+            a_max: self.report.a_max,
+        });
         if cap < dt.value {
             Dt {
                 value: cap,
@@ -195,6 +213,15 @@ impl<const D: usize> Simulation<D> {
             if self.step.is_power_of_two() {
                 tracing::debug!(step = self.step, dt = dt.value, limit = ?dt.limited_by, "time step");
             }
+        }
+        let st = self.scheme.stats();
+        if st.total_iterations > 0 && self.step % 100 == 1 {
+            tracing::info!(
+                step = self.step,
+                iterations = st.iterations,
+                residual = st.residual,
+                "pressure solve"
+            );
         }
         self.max_inside = self.max_inside.max(rep.penetration.inside);
         self.corrections += rep.penetration.corrected as u64;

@@ -4,7 +4,7 @@ use crate::math::{from_xyz, Vector};
 use crate::neighbour::CellGrid;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::ProbeSpec;
-use crate::sph::eisph::Eisph;
+use crate::sph::core::SphCore;
 use crate::sph::kernel::Kernel;
 
 /// Samples one probe on the current state.
@@ -12,7 +12,7 @@ pub fn sample<const D: usize>(
     spec: &ProbeSpec,
     ps: &ParticleSet<D>,
     grid: &CellGrid<D>,
-    scheme: &Eisph<D>,
+    scheme: &SphCore<D>,
 ) -> f64 {
     match spec {
         ProbeSpec::Pressure { at, .. } => {
@@ -59,7 +59,7 @@ pub fn water_height<const D: usize>(ps: &ParticleSet<D>, x: &Vector<D>, d: f64) 
 
 /// Surge front: the largest x of a fluid particle that is not isolated (has at least the
 /// scheme's minimum neighbour count), m.
-pub fn surge_front<const D: usize>(ps: &ParticleSet<D>, scheme: &Eisph<D>) -> f64 {
+pub fn surge_front<const D: usize>(ps: &ParticleSet<D>, scheme: &SphCore<D>) -> f64 {
     let nmin = (0.3 * scheme.lattice_neighbours() as f64) as u16;
     let mut x = f64::NEG_INFINITY;
     for i in 0..ps.len() {
@@ -83,7 +83,7 @@ pub struct VolumeStats {
 }
 
 /// Computes the volume diagnostics from the last density pass.
-pub fn volume_stats<const D: usize>(ps: &ParticleSet<D>, scheme: &Eisph<D>) -> VolumeStats {
+pub fn volume_stats<const D: usize>(ps: &ParticleSet<D>, scheme: &SphCore<D>) -> VolumeStats {
     let rho0 = scheme.params.rho0;
     let m = scheme.mass;
     let (mut v, mut sr, mut n, mut ke) = (0.0, 0.0, 0usize, 0.0);

@@ -64,9 +64,9 @@ fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Sample {
         probes: scene
             .probe
             .iter()
-            .map(|p| sample(p, &sim.ps, &sim.grid, &sim.scheme))
+            .map(|p| sample(p, &sim.ps, &sim.grid, sim.scheme.core()))
             .collect(),
-        volume: volume_stats(&sim.ps, &sim.scheme),
+        volume: volume_stats(&sim.ps, sim.scheme.core()),
         u_max,
     }
 }
@@ -81,7 +81,8 @@ pub fn run_scene<const D: usize>(
         fluid = counts[0],
         wall = counts[1],
         dummy = counts[2],
-        alpha = sim.scheme.alpha,
+        alpha = sim.scheme.core().alpha,
+        scheme = sim.scheme.kind().name(),
         dim = D,
         "scene built"
     );

@@ -1,182 +1,36 @@
-//! The stabilized explicit incompressible SPH step (spec §3): summation density, surface flags,
-//! viscous predictor, relaxed source, Neumann wall pressures, explicit Jacobi sweep(s),
-//! symmetric pressure gradient, symplectic position update and non-penetration.
+//! The stabilized explicit incompressible SPH step (spec §3): the shared predictor, the relaxed
+//! source, Neumann wall pressures, one (or `sweeps`) explicit Jacobi sweep(s)
+//! P_i = (B_i + Σ A_ij P_j^n)/Σ A_ij, then the shared corrector.
 
-use super::boundary::{
-    active_solids, enforce_nonpenetration, wall_pressures, Penetration, SolidGeometry,
-};
-use super::kernel::Kernel;
-use super::params::{EddyViscosity, SchemeParams};
-use crate::math::{add_scaled, axpy, dot, gravity, norm2, sub, Vector};
+use super::boundary::SolidGeometry;
+use super::core::{SphCore, StepReport};
+use crate::math::{dot, sub};
 use crate::neighbour::CellGrid;
-use crate::particles::{ParticleKind, ParticleSet};
+use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
-/// Per-particle flag: free surface or isolated (Dirichlet P = 0).
-pub const FLAG_SURFACE: u8 = 1;
-
-/// What one step measured.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct StepReport {
-    /// Largest fluid speed after the step, m/s.
-    pub u_max: f64,
-    /// Largest fluid acceleration magnitude during the step, m/s².
-    pub a_max: f64,
-    /// Fluid particles flagged as surface or isolated.
-    pub surface: usize,
-    /// Non-penetration pass result.
-    pub penetration: Penetration,
-    /// First particle index with a non-finite pressure or velocity, if any.
-    pub non_finite: Option<usize>,
-}
-
-/// EISPH scheme state: resolved constants and scratch buffers (never reallocated once sized).
+/// EISPH: the shared core plus the source and diagonal of the sweep.
 #[derive(Debug)]
 pub struct Eisph<const D: usize> {
-    /// Parameters as given.
-    pub params: SchemeParams,
-    /// Kernel.
-    pub kernel: Kernel,
-    /// Resolved density-relaxation coefficient α.
-    pub alpha: f64,
-    /// Particle spacing d, m.
-    pub spacing: f64,
-    /// Particle mass m = ρ0 d^D, kg (per unit length/area in 2-D).
-    pub mass: f64,
-    /// Lattice value of D_i, 1/m².
-    pub lattice_diag: f64,
-    min_neighbours: usize,
-    lat_neighbours: usize,
-    gvec: Vector<D>,
-    u_star: Vec<Vector<D>>,
-    /// Eddy viscosity ν_t of the last step, m²/s.
-    pub nu_t: Vec<f64>,
+    /// Shared state.
+    pub core: SphCore<D>,
     src: Vec<f64>,
     diag: Vec<f64>,
-    p_tmp: Vec<f64>,
-    active: Vec<bool>,
-    fluid_before: Vec<u32>,
-    /// Surface/isolated flags of the last step ([`FLAG_SURFACE`]).
-    pub flags: Vec<u8>,
-    /// Neighbour count (all kinds, self included) of the last step.
-    pub neighbours: Vec<u16>,
 }
 
 impl<const D: usize> Eisph<D> {
-    /// Builds the scheme for spacing `d` (m) with a resolved `alpha`.
-    pub fn new(params: SchemeParams, spacing: f64, alpha: f64) -> Self {
-        let kernel = params.kernel(spacing, D);
-        let lat = params.lattice(spacing, D);
+    /// Builds the scheme around a core.
+    pub fn new(core: SphCore<D>) -> Self {
         Self {
-            mass: params.rho0 * spacing.powi(D as i32),
-            lattice_diag: lat.diag_h2 / (kernel.h * kernel.h),
-            min_neighbours: (params.isolated_fraction * lat.neighbours as f64).ceil() as usize,
-            lat_neighbours: lat.neighbours,
-            gvec: gravity::<D>(params.gravity),
-            kernel,
-            alpha,
-            spacing,
-            params,
-            u_star: Vec::new(),
-            nu_t: Vec::new(),
+            core,
             src: Vec::new(),
             diag: Vec::new(),
-            p_tmp: Vec::new(),
-            active: Vec::new(),
-            fluid_before: Vec::new(),
-            flags: Vec::new(),
-            neighbours: Vec::new(),
         }
-    }
-
-    /// Neighbour count of an interior lattice particle (self included).
-    pub fn lattice_neighbours(&self) -> usize {
-        self.lat_neighbours
-    }
-
-    fn resize(&mut self, n: usize) {
-        self.u_star.resize(n, [0.0; D]);
-        self.nu_t.resize(n, 0.0);
-        self.src.resize(n, 0.0);
-        self.diag.resize(n, 0.0);
-        self.p_tmp.resize(n, 0.0);
-        self.flags.resize(n, 0);
-        self.neighbours.resize(n, 0);
     }
 
     /// Bytes of scratch held by the scheme.
     pub fn heap_bytes(&self) -> usize {
-        self.u_star.capacity() * std::mem::size_of::<Vector<D>>()
-            + (self.src.capacity()
-                + self.nu_t.capacity()
-                + self.diag.capacity()
-                + self.p_tmp.capacity())
-                * 8
-            + self.flags.capacity()
-            + self.active.capacity()
-            + self.fluid_before.capacity() * 4
-            + self.neighbours.capacity() * 2
-    }
-
-    /// Density and surface flags (step 1). Public so that probes and tests can refresh ρ.
-    pub fn density(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
-        self.resize(ps.len());
-        let (pos, kind, vel) = (&ps.pos, &ps.kind, &ps.vel);
-        let smag = self.params.eddy_viscosity == EddyViscosity::Smagorinsky;
-        let cs2 = (self.params.smagorinsky_cs * self.spacing).powi(2);
-        let (k, m, rho0, beta, nmin) = (
-            self.kernel,
-            self.mass,
-            self.params.rho0,
-            self.params.beta,
-            self.min_neighbours,
-        );
-        ps.rho
-            .par_iter_mut()
-            .zip(self.flags.par_iter_mut())
-            .zip(self.neighbours.par_iter_mut())
-            .zip(self.nu_t.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (((rho, flag), nb), nut))| {
-                if kind[i].is_solid() {
-                    *rho = rho0;
-                    *flag = 0;
-                    *nut = 0.0;
-                    return;
-                }
-                let (mut s, mut c) = (0.0, 0u32);
-                let mut grad = [[0.0; D]; D];
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
-                    let rr = r2.sqrt();
-                    s += k.w(rr);
-                    c += 1;
-                    if smag && r2 > 0.0 {
-                        // ∇u_i = Σ V_j (u_j − u_i) ⊗ ∇_i W_ij.
-                        let f = k.dw(rr) / rr * m / rho0;
-                        let du = sub(&vel[j], &vel[i]);
-                        for a in 0..D {
-                            for b in 0..D {
-                                grad[a][b] += f * du[a] * r[b];
-                            }
-                        }
-                    }
-                });
-                *nut = if smag {
-                    let mut ss = 0.0;
-                    for a in 0..D {
-                        for b in 0..D {
-                            let sab = 0.5 * (grad[a][b] + grad[b][a]);
-                            ss += sab * sab;
-                        }
-                    }
-                    cs2 * (2.0 * ss).sqrt()
-                } else {
-                    0.0
-                };
-                *rho = m * s;
-                *nb = c.min(u16::MAX as u32) as u16;
-                *flag = u8::from(*rho < beta * rho0 || (c as usize) < nmin) * FLAG_SURFACE;
-            });
+        self.core.heap_bytes() + (self.src.capacity() + self.diag.capacity()) * 8
     }
 
     /// Advances the particles by one step of length `dt` (s). `grid` must be sorted on `ps`.
@@ -187,92 +41,17 @@ impl<const D: usize> Eisph<D> {
         geom: &SolidGeometry<D>,
         dt: f64,
     ) -> StepReport {
-        self.density(ps, grid);
-        active_solids(
-            grid,
-            &ps.pos,
-            &ps.kind,
-            &mut self.fluid_before,
-            &mut self.active,
-        );
-        self.predict(ps, grid, dt);
-        for sweep in 0..self.params.sweeps {
-            self.extrapolate_walls(ps, grid);
+        self.core.prepare(ps, grid);
+        self.src.resize(ps.len(), 0.0);
+        self.diag.resize(ps.len(), 0.0);
+        self.core.predict(ps, grid, dt);
+        for sweep in 0..self.core.params.sweeps {
+            self.core.extrapolate_walls(ps, grid);
             self.sweep(ps, grid, dt, sweep == 0);
         }
-        self.extrapolate_walls(ps, grid);
-        let (u_max, a_max) = self.correct(ps, grid, dt);
-        let penetration = enforce_nonpenetration(
-            geom,
-            &ps.kind,
-            &mut ps.pos,
-            &mut ps.vel,
-            self.params.wall_gap * self.spacing,
-        );
-        let non_finite =
-            ps.p.par_iter()
-                .zip(ps.vel.par_iter())
-                .position_first(|(p, u)| !p.is_finite() || !u.iter().all(|v| v.is_finite()));
-        StepReport {
-            u_max,
-            a_max,
-            surface: self.flags.par_iter().filter(|&&f| f != 0).count(),
-            penetration,
-            non_finite,
-        }
-    }
-
-    /// Wall/dummy pressures from the current fluid pressures (steps 4 and 6), in place.
-    fn extrapolate_walls(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
-        wall_pressures(
-            grid,
-            &self.kernel,
-            &ps.pos,
-            &ps.kind,
-            &ps.p,
-            self.params.rho0,
-            &self.gvec,
-            self.params.clamp_wall_pressure,
-            &self.active,
-            &mut self.p_tmp,
-        );
-        std::mem::swap(&mut ps.p, &mut self.p_tmp);
-    }
-
-    /// Viscous predictor (step 2): u* = u + Δt (ν⟨∇²u⟩ + g) for fluid, u* = u_w for solids.
-    fn predict(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>, dt: f64) {
-        let (pos, vel, kind) = (&ps.pos, &ps.vel, &ps.kind);
-        let (k, nu, g) = (self.kernel, self.params.viscosity, self.gvec);
-        let nu_t = &self.nu_t;
-        let turbulent = self.params.eddy_viscosity != EddyViscosity::None;
-        let vol = self.mass / self.params.rho0;
-        let eta2 = (self.params.eta_over_h * k.h).powi(2);
-        self.u_star.par_iter_mut().enumerate().for_each(|(i, us)| {
-            if kind[i].is_solid() {
-                *us = vel[i];
-                return;
-            }
-            let mut lap = [0.0; D];
-            if nu > 0.0 || turbulent {
-                grid.for_each_neighbour(pos, i, |j, _, r2| {
-                    if r2 > 0.0 {
-                        let r = r2.sqrt();
-                        // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
-                        let nt = if kind[j].is_solid() {
-                            nu_t[i]
-                        } else {
-                            0.5 * (nu_t[i] + nu_t[j])
-                        };
-                        let a = -2.0 * vol * r * k.dw(r) / (r2 + eta2) * (nu + nt);
-                        let du = sub(&vel[j], &vel[i]);
-                        add_scaled(&mut lap, a, &du);
-                    }
-                });
-            }
-            let mut f = g;
-            add_scaled(&mut f, 1.0, &lap);
-            *us = axpy(&vel[i], dt, &f);
-        });
+        self.core.extrapolate_walls(ps, grid);
+        let (u_max, a_max) = self.core.correct(ps, grid, dt);
+        self.core.finish(ps, geom, u_max, a_max)
     }
 
     /// Explicit pressure sweep (step 5). On the first sweep the source B_i and D_i are computed
@@ -280,15 +59,16 @@ impl<const D: usize> Eisph<D> {
     /// leaves the new iterate in `ps.p`.
     fn sweep(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64, first: bool) {
         let (pos, kind, rho, p) = (&ps.pos, &ps.kind, &ps.rho, &ps.p);
-        let (k, rho0) = (self.kernel, self.params.rho0);
-        let vol = self.mass / rho0;
-        let eta2 = (self.params.eta_over_h * k.h).powi(2);
-        let alpha = self.alpha;
-        let amin = self.params.alpha_min_density * rho0;
-        let clamp = self.params.clamp_negative;
+        let c = &mut self.core;
+        let (k, rho0) = (c.kernel, c.params.rho0);
+        let vol = c.mass / rho0;
+        let eta2 = (c.params.eta_over_h * k.h).powi(2);
+        let alpha = c.alpha;
+        let amin = c.params.alpha_min_density * rho0;
+        let clamp = c.params.clamp_negative;
         let diag_min = 1e-6 * 4.0 / (k.h * k.h);
-        let (u_star, flags) = (&self.u_star, &self.flags);
-        self.p_tmp
+        let (u_star, flags) = (&c.u_star, &c.flags);
+        c.p_tmp
             .par_iter_mut()
             .zip(self.src.par_iter_mut())
             .zip(self.diag.par_iter_mut())
@@ -331,46 +111,6 @@ impl<const D: usize> Eisph<D> {
                 }
                 *pn = pi;
             });
-        std::mem::swap(&mut ps.p, &mut self.p_tmp);
-    }
-
-    /// Corrector and position update (steps 7–8); returns (max |u|, max |a|).
-    fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
-        let (pos, kind, rho, p, vel) = (&ps.pos, &ps.kind, &ps.rho, &ps.p, &mut ps.vel);
-        let (k, m) = (self.kernel, self.mass);
-        let u_star = &self.u_star;
-        let (u2, a2) = vel
-            .par_iter_mut()
-            .enumerate()
-            .map(|(i, u)| {
-                if kind[i].is_solid() {
-                    return (0.0, 0.0);
-                }
-                let pi = p[i] / (rho[i] * rho[i]);
-                let mut grad = [0.0; D];
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
-                    if r2 > 0.0 {
-                        let rr = r2.sqrt();
-                        let c = m * (pi + p[j] / (rho[j] * rho[j])) * k.dw(rr) / rr;
-                        add_scaled(&mut grad, c, r);
-                    }
-                });
-                let new = axpy(&u_star[i], -dt, &grad);
-                let acc = sub(&new, u);
-                *u = new;
-                (norm2(&new), norm2(&acc) / (dt * dt))
-            })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-        let vel = &ps.vel;
-        ps.pos
-            .par_iter_mut()
-            .zip(vel.par_iter())
-            .zip(kind.par_iter())
-            .for_each(|((x, u), kd)| {
-                if *kd == ParticleKind::Fluid {
-                    add_scaled(x, dt, u);
-                }
-            });
-        (u2.sqrt(), a2.sqrt())
+        std::mem::swap(&mut ps.p, &mut c.p_tmp);
     }
 }

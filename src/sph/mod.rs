@@ -2,8 +2,12 @@
 //! Free of GDAL, HDF5 and MPI so that they test and benchmark alone.
 
 pub mod boundary;
+pub mod core;
 pub mod eisph;
+pub mod isph;
 pub mod kernel;
 pub mod lattice;
 pub mod params;
+pub mod scheme;
 pub mod timestep;
+pub mod wcsph;

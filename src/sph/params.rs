@@ -4,6 +4,10 @@ use super::kernel::{Kernel, KernelKind};
 use super::lattice::{lattice_stats, LatticeStats};
 use serde::{Deserialize, Serialize};
 
+pub use super::isph::IsphParams;
+pub use super::timestep::DtParams;
+pub use super::wcsph::WcsphParams;
+
 /// What to do when α exceeds the stability limit for the water depth (spec §4.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -31,6 +35,12 @@ pub enum EddyViscosity {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SchemeParams {
+    /// Pressure scheme. Default: EISPH.
+    pub method: super::scheme::SchemeKind,
+    /// ISPH (reference scheme) settings.
+    pub isph: IsphParams,
+    /// WCSPH (reference scheme) settings.
+    pub wcsph: WcsphParams,
     /// Kernel function. Default: cubic B-spline in 2-D, Wendland C2 in 3-D (in 3-D the cubic
     /// spline at h = 1.2 d let a 20-deep tank develop spurious convection of 0.1 √(gH)).
     pub kernel: Option<KernelKind>,
@@ -84,6 +94,9 @@ pub struct SchemeParams {
 impl Default for SchemeParams {
     fn default() -> Self {
         Self {
+            method: super::scheme::SchemeKind::Eisph,
+            isph: IsphParams::default(),
+            wcsph: WcsphParams::default(),
             kernel: None,
             h_over_d: None,
             rho0: 1000.0,
@@ -104,38 +117,6 @@ impl Default for SchemeParams {
             wall_gap: 0.5,
             hydrostatic_init: true,
             dt: DtParams::default(),
-        }
-    }
-}
-
-/// Time-step limits of spec §6. The step is the minimum of all of them.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DtParams {
-    /// CFL number C_u in Δt ≤ C_u h / U_max, dimensionless. Default 0.2.
-    pub cfl: f64,
-    /// Viscous number in Δt ≤ C h²/ν, dimensionless. Default 0.125.
-    pub viscous: f64,
-    /// Force number in Δt ≤ C √(h/|a|max), dimensionless. Default 0.25.
-    pub force: f64,
-    /// Largest effective Mach number of the EISPH pressure lag, Ma_eff = U_max Δt √D_i,
-    /// dimensionless. Default 0.15.
-    pub ma_eff: f64,
-    /// Largest gravity number G = g Δt²/d, dimensionless. Default 1e-4 (deep water, spec §6.3).
-    pub gravity_number: f64,
-    /// Upper bound on Δt, s. Default: none.
-    pub max: Option<f64>,
-}
-
-impl Default for DtParams {
-    fn default() -> Self {
-        Self {
-            cfl: 0.2,
-            viscous: 0.125,
-            force: 0.25,
-            ma_eff: 0.15,
-            gravity_number: 1e-4,
-            max: None,
         }
     }
 }

@@ -1,8 +1,39 @@
 //! Adaptive time step (spec §6): the minimum of the CFL, viscous, force, EISPH-lag and gravity
 //! number limits, with the binding limit named.
 
-use super::params::DtParams;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+/// Time-step limits of spec §6. The step is the minimum of all of them.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DtParams {
+    /// CFL number C_u in Δt ≤ C_u h / U_max, dimensionless. Default 0.2.
+    pub cfl: f64,
+    /// Viscous number in Δt ≤ C h²/ν, dimensionless. Default 0.125.
+    pub viscous: f64,
+    /// Force number in Δt ≤ C √(h/|a|max), dimensionless. Default 0.25.
+    pub force: f64,
+    /// Largest effective Mach number of the EISPH pressure lag, Ma_eff = U_max Δt √D_i,
+    /// dimensionless. Default 0.15.
+    pub ma_eff: f64,
+    /// Largest gravity number G = g Δt²/d, dimensionless. Default 1e-4 (deep water, spec §6.3).
+    pub gravity_number: f64,
+    /// Upper bound on Δt, s. Default: none.
+    pub max: Option<f64>,
+}
+
+impl Default for DtParams {
+    fn default() -> Self {
+        Self {
+            cfl: 0.2,
+            viscous: 0.125,
+            force: 0.25,
+            ma_eff: 0.15,
+            gravity_number: 1e-4,
+            max: None,
+        }
+    }
+}
 
 /// Which limit bound the step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Hash)]
@@ -20,6 +51,8 @@ pub enum DtLimit {
     GravityNumber,
     /// The user's upper bound.
     Max,
+    /// WCSPH sound speed: Δt ≤ C h / (c0 + U_max).
+    Acoustic,
     /// Shortened to land on an output time.
     Output,
 }

@@ -22,13 +22,13 @@ pub struct HydroErrors {
 
 /// Computes the hydrostatic errors for water `depth` (m).
 pub fn hydrostatic_errors<const D: usize>(r: &RunResult<D>, depth: f64) -> HydroErrors {
-    let p = &r.sim.scheme.params;
+    let p = &r.sim.scheme.core().params;
     let (rho0, g) = (p.rho0, p.gravity);
     let scale = rho0 * g * depth;
     let ps = &r.sim.ps;
     let (mut e2, mut einf, mut n) = (0.0, 0.0f64, 0usize);
     for i in 0..ps.len() {
-        if ps.kind[i] == ParticleKind::Fluid && r.sim.scheme.flags[i] == 0 {
+        if ps.kind[i] == ParticleKind::Fluid && r.sim.scheme.core().flags[i] == 0 {
             let e = (ps.p[i] - rho0 * g * (depth - ps.pos[i][D - 1])) / scale;
             e2 += e * e;
             einf = einf.max(e.abs());
@@ -37,7 +37,7 @@ pub fn hydrostatic_errors<const D: usize>(r: &RunResult<D>, depth: f64) -> Hydro
     }
     let s = &r.samples;
     let tail = &s[s.len() * 4 / 5..];
-    let d = r.sim.scheme.spacing;
+    let d = r.sim.scheme.core().spacing;
     let bottom = tail.iter().map(|x| x.probes[0]).sum::<f64>() / tail.len() as f64;
     let t_end = s.last().map_or(0.0, |x| x.t);
     HydroErrors {

@@ -69,6 +69,8 @@ pub struct VerifyOptions {
     pub data_dir: PathBuf,
     /// Show a progress bar.
     pub progress: bool,
+    /// Pressure scheme. Default: EISPH.
+    pub scheme: crate::sph::scheme::SchemeKind,
 }
 
 impl Default for VerifyOptions {
@@ -78,6 +80,7 @@ impl Default for VerifyOptions {
             out_dir: None,
             data_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("data-samples"),
             progress: false,
+            scheme: crate::sph::scheme::SchemeKind::Eisph,
         }
     }
 }
@@ -127,14 +130,14 @@ fn record<const D: usize>(
         .all(|(k, tol)| metrics.get(k).is_some_and(|v| v.is_finite() && v <= tol));
     CaseReport {
         case: case.name().into(),
-        scheme: "eisph".into(),
+        scheme: r.sim.scheme.kind().name().into(),
         dim: D,
         spacing_m: spacing,
         particles: r.particles(),
         fluid_particles: r.counts[0],
         steps: r.sim.step,
         wall_s: r.wall_s,
-        alpha: r.sim.scheme.alpha,
+        alpha: r.sim.scheme.core().alpha,
         dt_limits: r.sim.limit_counts.clone(),
         metrics,
         tolerances,
@@ -177,7 +180,8 @@ fn hydro<const D: usize>(
     run_opts: &RunOptions,
     opts: &VerifyOptions,
 ) -> Result<CaseReport, Error> {
-    let scene = cases::hydrostatic(D, d, layers, 1.0);
+    let mut scene = cases::hydrostatic(D, d, layers, 1.0);
+    scene.scheme.method = opts.scheme;
     let r = run_scene::<D>(&scene, run_opts)?;
     let depth = layers as f64 * d;
     let e = hydrostatic_errors(&r, depth);
@@ -209,7 +213,8 @@ fn dam<const D: usize>(
     opts: &VerifyOptions,
 ) -> Result<CaseReport, Error> {
     let l = cases::KO_L;
-    let scene = cases::dambreak_ko(D, d, 3.0, 0.5 * l);
+    let mut scene = cases::dambreak_ko(D, d, 3.0, 0.5 * l);
+    scene.scheme.method = opts.scheme;
     let r = run_scene::<D>(&scene, run_opts)?;
     let ko = load_series(
         &opts

@@ -79,7 +79,7 @@ pub fn front(
 /// Fluid pressure against depth at the end of the run, with ρ0 g (H − z).
 pub fn hydrostatic<const D: usize>(path: &Path, r: &RunResult<D>, depth: f64) -> Result<(), Error> {
     register_font()?;
-    let p = &r.sim.scheme.params;
+    let p = &r.sim.scheme.core().params;
     let scale = p.rho0 * p.gravity * depth;
     let root = BitMapBackend::new(path, (800, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;

@@ -1,0 +1,317 @@
+//! What every pressure scheme shares (spec §3 steps 1–2 and 6–8): summation density and
+//! surface flags, Smagorinsky eddy viscosity, viscous predictor, Neumann wall pressures,
+//! symmetric pressure gradient, position update, non-penetration and the non-finite check.
+
+use super::boundary::{
+    active_solids, enforce_nonpenetration, wall_pressures, Penetration, SolidGeometry,
+};
+use super::kernel::Kernel;
+use super::params::{EddyViscosity, SchemeParams};
+use crate::math::{add_scaled, axpy, gravity, norm2, sub, Vector};
+use crate::neighbour::CellGrid;
+use crate::particles::{ParticleKind, ParticleSet};
+use rayon::prelude::*;
+
+/// Per-particle flag: free surface or isolated (Dirichlet P = 0).
+pub const FLAG_SURFACE: u8 = 1;
+
+/// What one step measured.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepReport {
+    /// Largest fluid speed after the step, m/s.
+    pub u_max: f64,
+    /// Largest fluid acceleration magnitude during the step, m/s².
+    pub a_max: f64,
+    /// Fluid particles flagged as surface or isolated.
+    pub surface: usize,
+    /// Non-penetration pass result.
+    pub penetration: Penetration,
+    /// First particle index with a non-finite pressure or velocity, if any.
+    pub non_finite: Option<usize>,
+}
+
+/// Shared SPH state: resolved constants and scratch buffers (never reallocated once sized).
+#[derive(Debug)]
+pub struct SphCore<const D: usize> {
+    /// Parameters as given.
+    pub params: SchemeParams,
+    /// Kernel.
+    pub kernel: Kernel,
+    /// Resolved density-relaxation coefficient α.
+    pub alpha: f64,
+    /// Particle spacing d, m.
+    pub spacing: f64,
+    /// Particle mass m = ρ0 d^D, kg (per unit length/area in 2-D).
+    pub mass: f64,
+    /// Lattice value of D_i, 1/m².
+    pub lattice_diag: f64,
+    pub(crate) min_neighbours: usize,
+    lat_neighbours: usize,
+    pub(crate) gvec: Vector<D>,
+    pub(crate) u_star: Vec<Vector<D>>,
+    /// Eddy viscosity ν_t of the last step, m²/s.
+    pub nu_t: Vec<f64>,
+    pub(crate) p_tmp: Vec<f64>,
+    active: Vec<bool>,
+    fluid_before: Vec<u32>,
+    /// Surface/isolated flags of the last step ([`FLAG_SURFACE`]).
+    pub flags: Vec<u8>,
+    /// Neighbour count (all kinds, self included) of the last step.
+    pub neighbours: Vec<u16>,
+    /// Write the summation density into `ps.rho` (EISPH, ISPH). WCSPH evolves ρ by the
+    /// continuity equation and only takes the surface flags from the summation.
+    pub summation_density: bool,
+    /// Deepest water of the scene, m (sets the WCSPH sound speed).
+    pub depth: f64,
+}
+
+impl<const D: usize> SphCore<D> {
+    /// Builds the shared state for spacing `d` (m) with a resolved `alpha`.
+    pub fn new(params: SchemeParams, spacing: f64, alpha: f64) -> Self {
+        let kernel = params.kernel(spacing, D);
+        let lat = params.lattice(spacing, D);
+        Self {
+            mass: params.rho0 * spacing.powi(D as i32),
+            lattice_diag: lat.diag_h2 / (kernel.h * kernel.h),
+            min_neighbours: (params.isolated_fraction * lat.neighbours as f64).ceil() as usize,
+            lat_neighbours: lat.neighbours,
+            gvec: gravity::<D>(params.gravity),
+            kernel,
+            alpha,
+            spacing,
+            params,
+            u_star: Vec::new(),
+            nu_t: Vec::new(),
+            p_tmp: Vec::new(),
+            active: Vec::new(),
+            fluid_before: Vec::new(),
+            flags: Vec::new(),
+            neighbours: Vec::new(),
+            summation_density: true,
+            depth: 0.0,
+        }
+    }
+
+    /// Neighbour count of an interior lattice particle (self included).
+    pub fn lattice_neighbours(&self) -> usize {
+        self.lat_neighbours
+    }
+
+    pub(crate) fn resize(&mut self, n: usize) {
+        self.u_star.resize(n, [0.0; D]);
+        self.nu_t.resize(n, 0.0);
+        self.p_tmp.resize(n, 0.0);
+        self.flags.resize(n, 0);
+        self.neighbours.resize(n, 0);
+    }
+
+    /// Bytes of scratch held by the scheme.
+    pub fn heap_bytes(&self) -> usize {
+        self.u_star.capacity() * std::mem::size_of::<Vector<D>>()
+            + (self.nu_t.capacity() + self.p_tmp.capacity()) * 8
+            + self.flags.capacity()
+            + self.active.capacity()
+            + self.fluid_before.capacity() * 4
+            + self.neighbours.capacity() * 2
+    }
+
+    /// Density and surface flags (step 1). Public so that probes and tests can refresh ρ.
+    pub fn density(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
+        self.resize(ps.len());
+        let (pos, kind, vel) = (&ps.pos, &ps.kind, &ps.vel);
+        let smag = self.params.eddy_viscosity == EddyViscosity::Smagorinsky;
+        let write_rho = self.summation_density;
+        let cs2 = (self.params.smagorinsky_cs * self.spacing).powi(2);
+        let (k, m, rho0, beta, nmin) = (
+            self.kernel,
+            self.mass,
+            self.params.rho0,
+            self.params.beta,
+            self.min_neighbours,
+        );
+        ps.rho
+            .par_iter_mut()
+            .zip(self.flags.par_iter_mut())
+            .zip(self.neighbours.par_iter_mut())
+            .zip(self.nu_t.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((rho, flag), nb), nut))| {
+                if kind[i].is_solid() {
+                    if write_rho {
+                        *rho = rho0;
+                    }
+                    *flag = 0;
+                    *nut = 0.0;
+                    return;
+                }
+                let (mut s, mut c) = (0.0, 0u32);
+                let mut grad = [[0.0; D]; D];
+                grid.for_each_neighbour(pos, i, |j, r, r2| {
+                    let rr = r2.sqrt();
+                    s += k.w(rr);
+                    c += 1;
+                    if smag && r2 > 0.0 {
+                        // ∇u_i = Σ V_j (u_j − u_i) ⊗ ∇_i W_ij.
+                        let f = k.dw(rr) / rr * m / rho0;
+                        let du = sub(&vel[j], &vel[i]);
+                        for a in 0..D {
+                            for b in 0..D {
+                                grad[a][b] += f * du[a] * r[b];
+                            }
+                        }
+                    }
+                });
+                *nut = if smag {
+                    let mut ss = 0.0;
+                    for a in 0..D {
+                        for b in 0..D {
+                            let sab = 0.5 * (grad[a][b] + grad[b][a]);
+                            ss += sab * sab;
+                        }
+                    }
+                    cs2 * (2.0 * ss).sqrt()
+                } else {
+                    0.0
+                };
+                let summed = m * s;
+                if write_rho {
+                    *rho = summed;
+                }
+                *nb = c.min(u16::MAX as u32) as u16;
+                *flag = u8::from(summed < beta * rho0 || (c as usize) < nmin) * FLAG_SURFACE;
+            });
+    }
+
+    /// Steps 0–1: density, surface flags, eddy viscosity and the solids next to fluid.
+    pub fn prepare(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
+        self.density(ps, grid);
+        active_solids(
+            grid,
+            &ps.pos,
+            &ps.kind,
+            &mut self.fluid_before,
+            &mut self.active,
+        );
+    }
+
+    /// Step 8 tail: non-penetration and the non-finite check, into a report.
+    pub fn finish(
+        &self,
+        ps: &mut ParticleSet<D>,
+        geom: &SolidGeometry<D>,
+        u_max: f64,
+        a_max: f64,
+    ) -> StepReport {
+        let penetration = enforce_nonpenetration(
+            geom,
+            &ps.kind,
+            &mut ps.pos,
+            &mut ps.vel,
+            self.params.wall_gap * self.spacing,
+        );
+        let non_finite =
+            ps.p.par_iter()
+                .zip(ps.vel.par_iter())
+                .position_first(|(p, u)| !p.is_finite() || !u.iter().all(|v| v.is_finite()));
+        StepReport {
+            u_max,
+            a_max,
+            surface: self.flags.par_iter().filter(|&&f| f != 0).count(),
+            penetration,
+            non_finite,
+        }
+    }
+
+    /// Wall/dummy pressures from the current fluid pressures (steps 4 and 6), in place.
+    pub fn extrapolate_walls(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
+        wall_pressures(
+            grid,
+            &self.kernel,
+            &ps.pos,
+            &ps.kind,
+            &ps.p,
+            self.params.rho0,
+            &self.gvec,
+            self.params.clamp_wall_pressure,
+            &self.active,
+            &mut self.p_tmp,
+        );
+        std::mem::swap(&mut ps.p, &mut self.p_tmp);
+    }
+
+    /// Viscous predictor (step 2): u* = u + Δt (ν⟨∇²u⟩ + g) for fluid, u* = u_w for solids.
+    pub fn predict(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>, dt: f64) {
+        let (pos, vel, kind) = (&ps.pos, &ps.vel, &ps.kind);
+        let (k, nu, g) = (self.kernel, self.params.viscosity, self.gvec);
+        let nu_t = &self.nu_t;
+        let turbulent = self.params.eddy_viscosity != EddyViscosity::None;
+        let vol = self.mass / self.params.rho0;
+        let eta2 = (self.params.eta_over_h * k.h).powi(2);
+        self.u_star.par_iter_mut().enumerate().for_each(|(i, us)| {
+            if kind[i].is_solid() {
+                *us = vel[i];
+                return;
+            }
+            let mut lap = [0.0; D];
+            if nu > 0.0 || turbulent {
+                grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    if r2 > 0.0 {
+                        let r = r2.sqrt();
+                        // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
+                        let nt = if kind[j].is_solid() {
+                            nu_t[i]
+                        } else {
+                            0.5 * (nu_t[i] + nu_t[j])
+                        };
+                        let a = -2.0 * vol * r * k.dw(r) / (r2 + eta2) * (nu + nt);
+                        let du = sub(&vel[j], &vel[i]);
+                        add_scaled(&mut lap, a, &du);
+                    }
+                });
+            }
+            let mut f = g;
+            add_scaled(&mut f, 1.0, &lap);
+            *us = axpy(&vel[i], dt, &f);
+        });
+    }
+
+    /// Corrector u = u* − Δt⟨∇P/ρ⟩ and position update (steps 7–8); returns (max |u|, max |a|).
+    pub fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
+        let (pos, kind, rho, p, vel) = (&ps.pos, &ps.kind, &ps.rho, &ps.p, &mut ps.vel);
+        let (k, m) = (self.kernel, self.mass);
+        let u_star = &self.u_star;
+        let (u2, a2) = vel
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, u)| {
+                if kind[i].is_solid() {
+                    return (0.0, 0.0);
+                }
+                let pi = p[i] / (rho[i] * rho[i]);
+                let mut grad = [0.0; D];
+                grid.for_each_neighbour(pos, i, |j, r, r2| {
+                    if r2 > 0.0 {
+                        let rr = r2.sqrt();
+                        let c = m * (pi + p[j] / (rho[j] * rho[j])) * k.dw(rr) / rr;
+                        add_scaled(&mut grad, c, r);
+                    }
+                });
+                let new = axpy(&u_star[i], -dt, &grad);
+                let acc = sub(&new, u);
+                *u = new;
+                (norm2(&new), norm2(&acc) / (dt * dt))
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        let vel = &ps.vel;
+        ps.pos
+            .par_iter_mut()
+            .zip(vel.par_iter())
+            .zip(kind.par_iter())
+            .for_each(|((x, u), kd)| {
+                if *kd == ParticleKind::Fluid {
+                    add_scaled(x, dt, u);
+                }
+            });
+        (u2.sqrt(), a2.sqrt())
+    }
+}

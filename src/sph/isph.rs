@@ -1,0 +1,295 @@
+//! Reference scheme (a): semi-implicit stabilized ISPH (Asai et al. 2012, spec §10a). The same
+//! source as EISPH; the pressure Poisson equation M P = b with M_ii = D_i, M_ij = −A_ij over the
+//! non-surface fluid is solved matrix-free by Jacobi-preconditioned conjugate gradients,
+//! warm-started from P^n. Wall pressures (Neumann extrapolation) and surface values (P = 0) go
+//! to the right-hand side; `outer` passes re-extrapolate the walls from the new solution.
+
+use super::boundary::SolidGeometry;
+use super::core::{SphCore, StepReport};
+use super::scheme::{PressureScheme, SchemeKind, SolveStats};
+use super::timestep::{compute_dt, Dt, DtInputs};
+use crate::math::{dot, sub};
+use crate::neighbour::CellGrid;
+use crate::particles::ParticleSet;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Semi-implicit ISPH settings (spec §10a).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IsphParams {
+    /// Relative residual ‖r‖/‖b‖ at which CG stops, dimensionless. Default 1e-6.
+    pub tolerance: f64,
+    /// Most CG iterations per solve. Default 5000.
+    pub max_iterations: usize,
+    /// Outer passes (wall extrapolation, then CG) per step. Default 2.
+    pub outer: usize,
+}
+
+impl Default for IsphParams {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-6,
+            max_iterations: 5000,
+            outer: 2,
+        }
+    }
+}
+
+/// ISPH state: source, diagonal, unknown mask and the CG vectors.
+#[derive(Debug)]
+pub struct Isph<const D: usize> {
+    core: SphCore<D>,
+    src: Vec<f64>,
+    diag: Vec<f64>,
+    unknown: Vec<bool>,
+    rhs: Vec<f64>,
+    r: Vec<f64>,
+    z: Vec<f64>,
+    dir: Vec<f64>,
+    q: Vec<f64>,
+    stats: SolveStats,
+}
+
+impl<const D: usize> Isph<D> {
+    /// Builds the scheme around a core.
+    pub fn new(core: SphCore<D>) -> Self {
+        Self {
+            core,
+            src: Vec::new(),
+            diag: Vec::new(),
+            unknown: Vec::new(),
+            rhs: Vec::new(),
+            r: Vec::new(),
+            z: Vec::new(),
+            dir: Vec::new(),
+            q: Vec::new(),
+            stats: SolveStats::default(),
+        }
+    }
+
+    /// Source B_i, diagonal D_i and the unknown mask (non-surface fluid with D_i > 0).
+    fn source(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>, dt: f64) {
+        let c = &self.core;
+        let (pos, kind, rho) = (&ps.pos, &ps.kind, &ps.rho);
+        let (k, rho0) = (c.kernel, c.params.rho0);
+        let vol = c.mass / rho0;
+        let eta2 = (c.params.eta_over_h * k.h).powi(2);
+        let (alpha, amin) = (c.alpha, c.params.alpha_min_density * rho0);
+        let diag_min = 1e-6 * 4.0 / (k.h * k.h);
+        let (u_star, flags) = (&c.u_star, &c.flags);
+        self.src
+            .par_iter_mut()
+            .zip(self.diag.par_iter_mut())
+            .zip(self.unknown.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((b, dg), unk))| {
+                *unk = false;
+                if kind[i].is_solid() || flags[i] != 0 {
+                    *b = 0.0;
+                    *dg = 0.0;
+                    return;
+                }
+                let (mut dsum, mut div) = (0.0, 0.0);
+                grid.for_each_neighbour(pos, i, |j, r, r2| {
+                    if r2 > 0.0 {
+                        let rr = r2.sqrt();
+                        let dw = k.dw(rr);
+                        dsum += -2.0 * vol * rr * dw / (r2 + eta2);
+                        div += vol * dw / rr * dot(&sub(&u_star[j], &u_star[i]), r);
+                    }
+                });
+                let relax = if rho[i] >= amin {
+                    alpha * (rho0 - rho[i]) / (dt * dt)
+                } else {
+                    0.0
+                };
+                *b = -(rho0 / dt) * div - relax;
+                *dg = dsum;
+                *unk = dsum > diag_min;
+            });
+    }
+
+    /// out_i = Σ_j A_ij x_j over neighbours j with `mask[j] == want`, for unknown i.
+    fn neighbour_sum(
+        &self,
+        ps: &ParticleSet<D>,
+        grid: &CellGrid<D>,
+        x: &[f64],
+        want: bool,
+        out: &mut [f64],
+    ) {
+        let c = &self.core;
+        let (pos, k) = (&ps.pos, c.kernel);
+        let vol = c.mass / c.params.rho0;
+        let eta2 = (c.params.eta_over_h * k.h).powi(2);
+        let unknown = &self.unknown;
+        out.par_iter_mut().enumerate().for_each(|(i, o)| {
+            *o = 0.0;
+            if !unknown[i] {
+                return;
+            }
+            let mut s = 0.0;
+            grid.for_each_neighbour(pos, i, |j, _, r2| {
+                if r2 > 0.0 && unknown[j] == want {
+                    let rr = r2.sqrt();
+                    s += -2.0 * vol * rr * k.dw(rr) / (r2 + eta2) * x[j];
+                }
+            });
+            *o = s;
+        });
+    }
+
+    /// Solves M P = rhs for the unknowns by Jacobi-preconditioned CG, warm-started from `ps.p`.
+    fn solve(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
+        let n = ps.len();
+        let mut q = std::mem::take(&mut self.q);
+        q.resize(n, 0.0);
+        // rhs = B + Σ_{known j} A_ij P_j.
+        let mut rhs = std::mem::take(&mut self.rhs);
+        rhs.resize(n, 0.0);
+        self.neighbour_sum(ps, grid, &ps.p, false, &mut rhs);
+        rhs.par_iter_mut().zip(&self.src).for_each(|(r, b)| *r += b);
+        let bnorm = rhs.par_iter().map(|v| v * v).sum::<f64>().sqrt();
+        // r = rhs − M x.
+        let x: Vec<f64> =
+            ps.p.iter()
+                .zip(&self.unknown)
+                .map(|(p, &u)| if u { *p } else { 0.0 })
+                .collect();
+        self.neighbour_sum(ps, grid, &x, true, &mut q);
+        let unknown = &self.unknown;
+        let diag = &self.diag;
+        self.r.resize(n, 0.0);
+        self.r.par_iter_mut().enumerate().for_each(|(i, r)| {
+            *r = if unknown[i] {
+                rhs[i] - (diag[i] * x[i] - q[i])
+            } else {
+                0.0
+            };
+        });
+        let mut x = x;
+        self.z.resize(n, 0.0);
+        self.dir.resize(n, 0.0);
+        let precond = |r: &[f64], z: &mut [f64]| {
+            z.par_iter_mut().enumerate().for_each(|(i, z)| {
+                *z = if unknown[i] { r[i] / diag[i] } else { 0.0 };
+            });
+        };
+        precond(&self.r, &mut self.z);
+        self.dir.copy_from_slice(&self.z);
+        let mut rz: f64 = self.r.par_iter().zip(&self.z).map(|(a, b)| a * b).sum();
+        let tol = self.core.params.isph.tolerance;
+        let mut res = if bnorm > 0.0 {
+            self.r.par_iter().map(|v| v * v).sum::<f64>().sqrt() / bnorm
+        } else {
+            0.0
+        };
+        let mut it = 0;
+        while res > tol && it < self.core.params.isph.max_iterations {
+            let dir = std::mem::take(&mut self.dir);
+            self.neighbour_sum(ps, grid, &dir, true, &mut q);
+            q.par_iter_mut().enumerate().for_each(|(i, qi)| {
+                *qi = if self.unknown[i] {
+                    self.diag[i] * dir[i] - *qi
+                } else {
+                    0.0
+                };
+            });
+            let pq: f64 = dir.par_iter().zip(&q).map(|(a, b)| a * b).sum();
+            if pq <= 0.0 {
+                self.dir = dir;
+                break;
+            }
+            let a = rz / pq;
+            x.par_iter_mut().zip(&dir).for_each(|(x, d)| *x += a * d);
+            self.r.par_iter_mut().zip(&q).for_each(|(r, q)| *r -= a * q);
+            res = self.r.par_iter().map(|v| v * v).sum::<f64>().sqrt() / bnorm;
+            let z = &mut self.z;
+            let (unk, dg, r) = (&self.unknown, &self.diag, &self.r);
+            z.par_iter_mut().enumerate().for_each(|(i, z)| {
+                *z = if unk[i] { r[i] / dg[i] } else { 0.0 };
+            });
+            let rz_new: f64 = self.r.par_iter().zip(&self.z).map(|(a, b)| a * b).sum();
+            let beta = rz_new / rz;
+            rz = rz_new;
+            let mut dir = dir;
+            dir.par_iter_mut()
+                .zip(&self.z)
+                .for_each(|(d, z)| *d = z + beta * *d);
+            self.dir = dir;
+            it += 1;
+        }
+        let kind = &ps.kind;
+        ps.p.par_iter_mut().enumerate().for_each(|(i, p)| {
+            if self.unknown[i] {
+                *p = x[i];
+            } else if !kind[i].is_solid() {
+                *p = 0.0; // surface or isolated fluid: Dirichlet P = 0
+            }
+        });
+        self.stats.iterations += it;
+        self.stats.residual = res;
+        self.rhs = rhs;
+        self.q = q;
+    }
+}
+
+impl<const D: usize> PressureScheme<D> for Isph<D> {
+    fn kind(&self) -> SchemeKind {
+        SchemeKind::Isph
+    }
+    fn core(&self) -> &SphCore<D> {
+        &self.core
+    }
+    fn core_mut(&mut self) -> &mut SphCore<D> {
+        &mut self.core
+    }
+    fn step(
+        &mut self,
+        ps: &mut ParticleSet<D>,
+        grid: &CellGrid<D>,
+        geom: &SolidGeometry<D>,
+        dt: f64,
+    ) -> StepReport {
+        let n = ps.len();
+        self.core.prepare(ps, grid);
+        self.src.resize(n, 0.0);
+        self.diag.resize(n, 0.0);
+        self.unknown.resize(n, false);
+        self.core.predict(ps, grid, dt);
+        self.source(ps, grid, dt);
+        self.stats.iterations = 0;
+        for _ in 0..self.core.params.isph.outer.max(1) {
+            self.core.extrapolate_walls(ps, grid);
+            self.solve(ps, grid);
+        }
+        self.stats.total_iterations += self.stats.iterations as u64;
+        self.stats.worst_residual = self.stats.worst_residual.max(self.stats.residual);
+        self.core.extrapolate_walls(ps, grid);
+        let (u_max, a_max) = self.core.correct(ps, grid, dt);
+        self.core.finish(ps, geom, u_max, a_max)
+    }
+    /// No EISPH lag limit: the converged PPE has none (spec §10a). The gravity-number limit
+    /// stays: the projection's density drift grows with G for any pressure solver.
+    fn max_dt(&self, x: &DtInputs) -> Dt {
+        let mut p = self.core.params.dt.clone();
+        p.ma_eff = f64::INFINITY;
+        compute_dt(&p, x)
+    }
+    fn heap_bytes(&self) -> usize {
+        self.core.heap_bytes()
+            + (self.src.capacity()
+                + self.diag.capacity()
+                + self.rhs.capacity()
+                + self.r.capacity()
+                + self.z.capacity()
+                + self.dir.capacity()
+                + self.q.capacity())
+                * 8
+            + self.unknown.capacity()
+    }
+    fn stats(&self) -> SolveStats {
+        self.stats
+    }
+}

@@ -1,0 +1,118 @@
+//! The pressure-scheme interface: EISPH and the reference schemes share the core (kernel,
+//! neighbour search, walls, probes, output) and differ in how the pressure is found.
+
+use super::boundary::SolidGeometry;
+use super::core::{SphCore, StepReport};
+use super::eisph::Eisph;
+use super::timestep::{compute_dt, Dt, DtInputs};
+use crate::neighbour::CellGrid;
+use crate::particles::ParticleSet;
+use serde::{Deserialize, Serialize};
+
+/// Which pressure scheme.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum, Hash,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum SchemeKind {
+    /// Stabilized explicit incompressible SPH: one (or `sweeps`) Jacobi sweep per step.
+    #[default]
+    Eisph,
+    /// Semi-implicit stabilized ISPH: the same source, PPE solved by Jacobi-preconditioned CG.
+    Isph,
+    /// Weakly compressible SPH: Tait EOS, δ-SPH, artificial viscosity (DualSPHysics-like).
+    Wcsph,
+}
+
+impl SchemeKind {
+    /// Name as written in scene files and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            SchemeKind::Eisph => "eisph",
+            SchemeKind::Isph => "isph",
+            SchemeKind::Wcsph => "wcsph",
+        }
+    }
+}
+
+/// Per-step solver statistics of a scheme (iterative schemes fill them).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct SolveStats {
+    /// Linear-solver iterations of the last step.
+    pub iterations: usize,
+    /// Relative residual reached in the last step.
+    pub residual: f64,
+    /// Largest relative residual over all steps so far.
+    pub worst_residual: f64,
+    /// Total iterations over all steps.
+    pub total_iterations: u64,
+}
+
+/// A pressure scheme.
+pub trait PressureScheme<const D: usize>: Send + Sync {
+    /// Which scheme.
+    fn kind(&self) -> SchemeKind;
+    /// The shared state.
+    fn core(&self) -> &SphCore<D>;
+    /// The shared state, mutable.
+    fn core_mut(&mut self) -> &mut SphCore<D>;
+    /// One step of length `dt` (s); `grid` is sorted on `ps`.
+    fn step(
+        &mut self,
+        ps: &mut ParticleSet<D>,
+        grid: &CellGrid<D>,
+        geom: &SolidGeometry<D>,
+        dt: f64,
+    ) -> StepReport;
+    /// The largest stable step for the current state.
+    fn max_dt(&self, x: &DtInputs) -> Dt;
+    /// Bytes of scratch held by the scheme (core included).
+    fn heap_bytes(&self) -> usize;
+    /// Linear-solver statistics (zero for explicit schemes).
+    fn stats(&self) -> SolveStats {
+        SolveStats::default()
+    }
+}
+
+impl<const D: usize> PressureScheme<D> for Eisph<D> {
+    fn kind(&self) -> SchemeKind {
+        SchemeKind::Eisph
+    }
+    fn core(&self) -> &SphCore<D> {
+        &self.core
+    }
+    fn core_mut(&mut self) -> &mut SphCore<D> {
+        &mut self.core
+    }
+    fn step(
+        &mut self,
+        ps: &mut ParticleSet<D>,
+        grid: &CellGrid<D>,
+        geom: &SolidGeometry<D>,
+        dt: f64,
+    ) -> StepReport {
+        Eisph::step(self, ps, grid, geom, dt)
+    }
+    fn max_dt(&self, x: &DtInputs) -> Dt {
+        compute_dt(&self.core.params.dt, x)
+    }
+    fn heap_bytes(&self) -> usize {
+        Eisph::heap_bytes(self)
+    }
+}
+
+/// Builds the scheme of `kind` around a core.
+pub fn build<const D: usize>(kind: SchemeKind, core: SphCore<D>) -> Box<dyn PressureScheme<D>> {
+    if kind != SchemeKind::Eisph {
+        tracing::warn!(
+            scheme = kind.name(),
+            "reference scheme is experimental and not yet verified (issue 3): in the 40-d \
+             hydrostatic tank ISPH gives L2 6 % and WCSPH blows up at the free surface after ~0.3 s"
+        );
+    }
+    match kind {
+        SchemeKind::Eisph => Box::new(Eisph::new(core)),
+        SchemeKind::Isph => Box::new(super::isph::Isph::new(core)),
+        SchemeKind::Wcsph => Box::new(super::wcsph::Wcsph::new(core)),
+    }
+}

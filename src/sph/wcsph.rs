@@ -1,0 +1,226 @@
+//! Reference scheme (b): weakly compressible SPH, DualSPHysics-like (spec §10b). Tait equation
+//! of state P = B[(ρ/ρ0)^γ − 1], B = c0²ρ0/γ, c0 = k √(g H_max); continuity equation with
+//! δ-SPH density diffusion (Molteni & Colagrossi 2009); Monaghan artificial viscosity; the same
+//! viscous predictor, walls (Adami extrapolation, wall density from the inverse EOS) and
+//! non-penetration as EISPH; symplectic Euler in time; Δt ≤ C h/(c0 + U_max).
+
+use super::boundary::SolidGeometry;
+use super::core::{SphCore, StepReport};
+use super::scheme::{PressureScheme, SchemeKind};
+use super::timestep::{compute_dt, Dt, DtInputs, DtLimit};
+use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
+use crate::neighbour::CellGrid;
+use crate::particles::{ParticleKind, ParticleSet};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// WCSPH settings (spec §10b, DualSPHysics-like).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WcsphParams {
+    /// Sound speed c0 as a multiple of √(g H_max), dimensionless. Default 10 (DualSPHysics
+    /// "coefsound"); H_max is the deepest water of the scene.
+    pub sound_speed_factor: f64,
+    /// Tait exponent γ. Default 7.
+    pub gamma: f64,
+    /// δ-SPH density-diffusion coefficient (Molteni–Colagrossi). Default 0.1.
+    pub delta: f64,
+    /// Artificial-viscosity coefficient α_av (Monaghan). Default 0.01.
+    pub artificial_viscosity: f64,
+    /// Acoustic Courant number in Δt ≤ C h/(c0 + h max|∇·u|). Default 0.2.
+    pub cfl_acoustic: f64,
+}
+
+impl Default for WcsphParams {
+    fn default() -> Self {
+        Self {
+            sound_speed_factor: 10.0,
+            gamma: 7.0,
+            delta: 0.1,
+            artificial_viscosity: 0.01,
+            cfl_acoustic: 0.2,
+        }
+    }
+}
+
+/// WCSPH state.
+#[derive(Debug)]
+pub struct Wcsph<const D: usize> {
+    core: SphCore<D>,
+    drho: Vec<f64>,
+    acc: Vec<Vector<D>>,
+    initialised: bool,
+}
+
+impl<const D: usize> Wcsph<D> {
+    /// Builds the scheme around a core (continuity density from here on).
+    pub fn new(mut core: SphCore<D>) -> Self {
+        core.summation_density = false;
+        Self {
+            core,
+            drho: Vec::new(),
+            acc: Vec::new(),
+            initialised: false,
+        }
+    }
+
+    /// Sound speed c0, m/s.
+    pub fn sound_speed(&self) -> f64 {
+        let c = &self.core;
+        c.params.wcsph.sound_speed_factor * (c.params.gravity * c.depth.max(c.spacing)).sqrt()
+    }
+
+    fn tait_b(&self) -> f64 {
+        let c0 = self.sound_speed();
+        c0 * c0 * self.core.params.rho0 / self.core.params.wcsph.gamma
+    }
+
+    /// Fused pass: dρ/dt (continuity + δ-SPH) and the pressure + artificial-viscosity
+    /// acceleration from the state at t^n.
+    fn rates(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>) {
+        let c = &self.core;
+        let (pos, vel, kind, rho, p) = (&ps.pos, &ps.vel, &ps.kind, &ps.rho, &ps.p);
+        let (k, m) = (c.kernel, c.mass);
+        let w = &c.params.wcsph;
+        let c0 = self.sound_speed();
+        let eta2 = (c.params.eta_over_h * k.h).powi(2);
+        let (delta_term, av) = (w.delta * k.h * c0, w.artificial_viscosity * k.h * c0);
+        self.drho
+            .par_iter_mut()
+            .zip(self.acc.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (dr, a))| {
+                *dr = 0.0;
+                *a = [0.0; D];
+                if kind[i].is_solid() {
+                    return;
+                }
+                let pi = p[i] / (rho[i] * rho[i]);
+                let (mut cont, mut diff) = (0.0, 0.0);
+                let mut acc = [0.0; D];
+                grid.for_each_neighbour(pos, i, |j, r, r2| {
+                    if r2 == 0.0 {
+                        return;
+                    }
+                    let rr = r2.sqrt();
+                    let dw = k.dw(rr);
+                    let fw = dw / rr;
+                    let uij = sub(&vel[i], &vel[j]);
+                    let ur = dot(&uij, r);
+                    let vj = m / rho[j];
+                    cont += vj * ur * fw;
+                    if kind[j] == ParticleKind::Fluid {
+                        diff += 2.0 * (rho[j] - rho[i]) * (-rr * dw) / (r2 + eta2) * vj;
+                    }
+                    let mut coef = m * (pi + p[j] / (rho[j] * rho[j]));
+                    if ur < 0.0 {
+                        coef += -m * av * ur / (0.5 * (rho[i] + rho[j]) * (r2 + eta2));
+                    }
+                    add_scaled(&mut acc, -coef * fw, r);
+                });
+                *dr = rho[i] * cont + delta_term * diff;
+                *a = acc;
+            });
+    }
+}
+
+impl<const D: usize> PressureScheme<D> for Wcsph<D> {
+    fn kind(&self) -> SchemeKind {
+        SchemeKind::Wcsph
+    }
+    fn core(&self) -> &SphCore<D> {
+        &self.core
+    }
+    fn core_mut(&mut self) -> &mut SphCore<D> {
+        &mut self.core
+    }
+    fn step(
+        &mut self,
+        ps: &mut ParticleSet<D>,
+        grid: &CellGrid<D>,
+        geom: &SolidGeometry<D>,
+        dt: f64,
+    ) -> StepReport {
+        let n = ps.len();
+        let (rho0, gamma, b) = (
+            self.core.params.rho0,
+            self.core.params.wcsph.gamma,
+            self.tait_b(),
+        );
+        if !self.initialised {
+            // Density consistent with the initial pressure (hydrostatic or zero).
+            ps.rho
+                .par_iter_mut()
+                .zip(&ps.p)
+                .zip(&ps.kind)
+                .for_each(|((r, p), k)| {
+                    if *k == ParticleKind::Fluid {
+                        *r = rho0 * (1.0 + p / b).max(1e-3).powf(1.0 / gamma);
+                    }
+                });
+            self.initialised = true;
+        }
+        self.drho.resize(n, 0.0);
+        self.acc.resize(n, [0.0; D]);
+        self.core.prepare(ps, grid);
+        ps.p.par_iter_mut()
+            .zip(&ps.rho)
+            .zip(&ps.kind)
+            .for_each(|((p, r), k)| {
+                if *k == ParticleKind::Fluid {
+                    *p = b * ((r / rho0).powf(gamma) - 1.0);
+                }
+            });
+        self.core.extrapolate_walls(ps, grid);
+        ps.rho
+            .par_iter_mut()
+            .zip(&ps.p)
+            .zip(&ps.kind)
+            .for_each(|((r, p), k)| {
+                if k.is_solid() {
+                    *r = rho0 * (1.0 + p / b).max(1e-3).powf(1.0 / gamma);
+                }
+            });
+        self.core.predict(ps, grid, dt);
+        self.rates(ps, grid);
+        let (u_star, acc, drho) = (&self.core.u_star, &self.acc, &self.drho);
+        let (u2, a2) = ps
+            .vel
+            .par_iter_mut()
+            .zip(ps.pos.par_iter_mut())
+            .zip(ps.rho.par_iter_mut())
+            .enumerate()
+            .filter(|(i, _)| ps.kind[*i] == ParticleKind::Fluid)
+            .map(|(i, ((u, x), r))| {
+                let new = axpy(&u_star[i], dt, &acc[i]);
+                let da = norm2(&sub(&new, u)) / (dt * dt);
+                *u = new;
+                add_scaled(x, dt, u);
+                *r += dt * drho[i];
+                (norm2(u), da)
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        self.core.finish(ps, geom, u2.sqrt(), a2.sqrt())
+    }
+    /// CFL, viscous, force and the acoustic limit C h/(c0 + U_max).
+    fn max_dt(&self, x: &DtInputs) -> Dt {
+        let mut p = self.core.params.dt.clone();
+        p.ma_eff = f64::INFINITY;
+        p.gravity_number = f64::INFINITY;
+        let dt = compute_dt(&p, x);
+        let acoustic = self.core.params.wcsph.cfl_acoustic * x.h / (self.sound_speed() + x.u_max);
+        if acoustic < dt.value {
+            Dt {
+                value: acoustic,
+                limited_by: DtLimit::Acoustic,
+            }
+        } else {
+            dt
+        }
+    }
+    fn heap_bytes(&self) -> usize {
+        self.core.heap_bytes()
+            + self.drho.capacity() * 8
+            + self.acc.capacity() * std::mem::size_of::<Vector<D>>()
+    }
+}
