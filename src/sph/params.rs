@@ -254,8 +254,13 @@ impl SchemeParams {
         lattice_stats(&k, spacing, self.eta_over_h * k.h, dim)
     }
 
-    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² (spec §4.3).
+    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² for EISPH (spec §4.3);
+    /// just under 2 for the converged ISPH solve.
     pub fn alpha_limit(&self, spacing: f64, dim: usize, depth: f64) -> f64 {
+        if self.method != super::scheme::SchemeKind::Eisph {
+            // The exactly solved PPE is stable for every α < 2 (spec §4.3); WCSPH has no α.
+            return 2.0 - 1e-9;
+        }
         let h = self.h(spacing, dim);
         let lat = self.lattice(spacing, dim);
         let depth = depth.max(h);

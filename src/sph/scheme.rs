@@ -103,11 +103,10 @@ impl<const D: usize> PressureScheme<D> for Eisph<D> {
 
 /// Builds the scheme of `kind` around a core.
 pub fn build<const D: usize>(kind: SchemeKind, core: SphCore<D>) -> Box<dyn PressureScheme<D>> {
-    if kind != SchemeKind::Eisph {
+    if kind == SchemeKind::Isph {
         tracing::warn!(
-            scheme = kind.name(),
-            "reference scheme is experimental and not yet verified (issue 3): in the 40-d \
-             hydrostatic tank ISPH gives L2 6 % and WCSPH blows up at the free surface after ~0.3 s"
+            "reference scheme `isph` is experimental (issue 3): its CG converges, but in the \
+             40-d hydrostatic tank the pressure L2 error grows to 6 % by t = 1 s"
         );
     }
     match kind {

@@ -1,8 +1,10 @@
 //! Reference scheme (b): weakly compressible SPH, DualSPHysics-like (spec §10b). Tait equation
 //! of state P = B[(ρ/ρ0)^γ − 1], B = c0²ρ0/γ, c0 = k √(g H_max); continuity equation with
-//! δ-SPH density diffusion (Molteni & Colagrossi 2009); Monaghan artificial viscosity; the same
+//! δ-SPH density diffusion (Molteni & Colagrossi 2009, with the hydrostatic correction of
+//! Fourtakas et al. 2019); Monaghan artificial viscosity; the same
 //! viscous predictor, walls (Adami extrapolation, wall density from the inverse EOS) and
-//! non-penetration as EISPH; symplectic Euler in time; Δt ≤ C h/(c0 + U_max).
+//! non-penetration as EISPH; symplectic Euler in time (velocity first, then density from the
+//! new velocity, then position); Δt ≤ C h/(c0 + U_max).
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
@@ -75,52 +77,69 @@ impl<const D: usize> Wcsph<D> {
         c0 * c0 * self.core.params.rho0 / self.core.params.wcsph.gamma
     }
 
-    /// Fused pass: dρ/dt (continuity + δ-SPH) and the pressure + artificial-viscosity
-    /// acceleration from the state at t^n.
-    fn rates(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>) {
+    /// Pressure + artificial-viscosity acceleration from the state at t^n.
+    fn accelerations(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>) {
         let c = &self.core;
         let (pos, vel, kind, rho, p) = (&ps.pos, &ps.vel, &ps.kind, &ps.rho, &ps.p);
         let (k, m) = (c.kernel, c.mass);
-        let w = &c.params.wcsph;
-        let c0 = self.sound_speed();
+        let av = c.params.wcsph.artificial_viscosity * k.h * self.sound_speed();
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
-        let (delta_term, av) = (w.delta * k.h * c0, w.artificial_viscosity * k.h * c0);
-        self.drho
-            .par_iter_mut()
-            .zip(self.acc.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (dr, a))| {
-                *dr = 0.0;
-                *a = [0.0; D];
-                if kind[i].is_solid() {
+        self.acc.par_iter_mut().enumerate().for_each(|(i, a)| {
+            *a = [0.0; D];
+            if kind[i].is_solid() {
+                return;
+            }
+            let pi = p[i] / (rho[i] * rho[i]);
+            grid.for_each_neighbour(pos, i, |j, r, r2| {
+                if r2 == 0.0 {
                     return;
                 }
-                let pi = p[i] / (rho[i] * rho[i]);
-                let (mut cont, mut diff) = (0.0, 0.0);
-                let mut acc = [0.0; D];
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
-                    if r2 == 0.0 {
-                        return;
-                    }
-                    let rr = r2.sqrt();
-                    let dw = k.dw(rr);
-                    let fw = dw / rr;
-                    let uij = sub(&vel[i], &vel[j]);
-                    let ur = dot(&uij, r);
-                    let vj = m / rho[j];
-                    cont += vj * ur * fw;
-                    if kind[j] == ParticleKind::Fluid {
-                        diff += 2.0 * (rho[j] - rho[i]) * (-rr * dw) / (r2 + eta2) * vj;
-                    }
-                    let mut coef = m * (pi + p[j] / (rho[j] * rho[j]));
-                    if ur < 0.0 {
-                        coef += -m * av * ur / (0.5 * (rho[i] + rho[j]) * (r2 + eta2));
-                    }
-                    add_scaled(&mut acc, -coef * fw, r);
-                });
-                *dr = rho[i] * cont + delta_term * diff;
-                *a = acc;
+                let rr = r2.sqrt();
+                let fw = k.dw(rr) / rr;
+                let ur = dot(&sub(&vel[i], &vel[j]), r);
+                let mut coef = m * (pi + p[j] / (rho[j] * rho[j]));
+                if ur < 0.0 {
+                    coef += -m * av * ur / (0.5 * (rho[i] + rho[j]) * (r2 + eta2));
+                }
+                add_scaled(a, -coef * fw, r);
             });
+        });
+    }
+
+    /// dρ/dt from the continuity equation with the new velocities (so that the velocity and
+    /// density updates form a symplectic pair), plus δ-SPH diffusion of the dynamic density
+    /// (Fourtakas et al. 2019: the hydrostatic density difference is taken out).
+    fn density_rate(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>) {
+        let c = &self.core;
+        let (pos, vel, kind, rho) = (&ps.pos, &ps.vel, &ps.kind, &ps.rho);
+        let (k, m, rho0) = (c.kernel, c.mass, c.params.rho0);
+        let w = &c.params.wcsph;
+        let delta_term = w.delta * k.h * self.sound_speed();
+        let (b, inv_gamma, g) = (self.tait_b(), 1.0 / w.gamma, c.params.gravity);
+        let eta2 = (c.params.eta_over_h * k.h).powi(2);
+        self.drho.par_iter_mut().enumerate().for_each(|(i, dr)| {
+            *dr = 0.0;
+            if kind[i].is_solid() {
+                return;
+            }
+            let (mut cont, mut diff) = (0.0, 0.0);
+            grid.for_each_neighbour(pos, i, |j, r, r2| {
+                if r2 == 0.0 {
+                    return;
+                }
+                let rr = r2.sqrt();
+                let dw = k.dw(rr);
+                let vj = m / rho[j];
+                cont += vj * dot(&sub(&vel[i], &vel[j]), r) * dw / rr;
+                if kind[j] == ParticleKind::Fluid {
+                    // ρ_j^H − ρ_i^H for P_j^H − P_i^H = ρ0 g (z_i − z_j) = ρ0 g r_z.
+                    let dh =
+                        rho0 * ((1.0 + rho0 * g * r[D - 1] / b).max(1e-6).powf(inv_gamma) - 1.0);
+                    diff += 2.0 * (rho[j] - rho[i] - dh) * (-rr * dw) / (r2 + eta2) * vj;
+                }
+            });
+            *dr = rho[i] * cont + delta_term * diff;
+        });
     }
 }
 
@@ -182,24 +201,32 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
                 }
             });
         self.core.predict(ps, grid, dt);
-        self.rates(ps, grid);
-        let (u_star, acc, drho) = (&self.core.u_star, &self.acc, &self.drho);
+        self.accelerations(ps, grid);
+        let (u_star, acc) = (&self.core.u_star, &self.acc);
         let (u2, a2) = ps
             .vel
             .par_iter_mut()
-            .zip(ps.pos.par_iter_mut())
-            .zip(ps.rho.par_iter_mut())
             .enumerate()
             .filter(|(i, _)| ps.kind[*i] == ParticleKind::Fluid)
-            .map(|(i, ((u, x), r))| {
+            .map(|(i, u)| {
                 let new = axpy(&u_star[i], dt, &acc[i]);
                 let da = norm2(&sub(&new, u)) / (dt * dt);
                 *u = new;
-                add_scaled(x, dt, u);
-                *r += dt * drho[i];
                 (norm2(u), da)
             })
             .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        self.density_rate(ps, grid);
+        let drho = &self.drho;
+        ps.pos
+            .par_iter_mut()
+            .zip(ps.rho.par_iter_mut())
+            .zip(ps.vel.par_iter())
+            .enumerate()
+            .filter(|(i, _)| ps.kind[*i] == ParticleKind::Fluid)
+            .for_each(|(i, ((x, r), u))| {
+                add_scaled(x, dt, u);
+                *r += dt * drho[i];
+            });
         self.core.finish(ps, geom, u2.sqrt(), a2.sqrt())
     }
     /// CFL, viscous, force and the acoustic limit C h/(c0 + U_max).
