@@ -34,42 +34,32 @@ fn dambreak_2d_front_against_koshizuka_oka() {
     assert!(dir.path().join("dambreak-ko-2d.png").exists());
 }
 
-#[test]
-fn hydrostatic_2d_tank_40_deep() {
+/// Issue 2 acceptance for a hydrostatic tank: L2 < 2 %, volume drift < 0.5 %, spurious
+/// speed < 0.05 √(gH), no particle inside a wall at any step; JSON and PNG written.
+fn check_hydrostatic(case: Case) {
     let dir = tempfile::tempdir().unwrap();
-    let r = run_case(Case::Hydrostatic2d, &opts(None, dir.path())).unwrap();
+    let r = run_case(case, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
     let m = &r.metrics;
     assert!(m["pressure_l2"] < 0.02, "L2 {}", m["pressure_l2"]);
-    assert!(
-        m["volume_drift"] < 0.005,
-        "volume drift {}",
-        m["volume_drift"]
-    );
+    assert!(m["volume_drift"] < 0.005, "volume {}", m["volume_drift"]);
     assert!(m["spurious_speed_over_sqrt_gh"] < 0.05);
     assert_eq!(m["particles_inside_wall"], 0.0);
     assert!((m["bottom_pressure_ratio"] - 1.0).abs() < 0.03);
     assert!(r.pass);
-    assert!(dir.path().join("hydrostatic-2d.json").exists());
-    assert!(dir.path().join("hydrostatic-2d.png").exists());
+    for ext in ["json", "png"] {
+        assert!(dir.path().join(format!("{}.{ext}", case.name())).exists());
+    }
+}
+
+#[test]
+fn hydrostatic_2d_tank_40_deep() {
+    check_hydrostatic(Case::Hydrostatic2d);
 }
 
 #[test]
 fn hydrostatic_3d_tank_20_deep() {
-    let dir = tempfile::tempdir().unwrap();
-    let r = run_case(Case::Hydrostatic3d, &opts(None, dir.path())).unwrap();
-    println!("{}", serde_json::to_string_pretty(&r).unwrap());
-    let m = &r.metrics;
-    assert!(m["pressure_l2"] < 0.02, "L2 {}", m["pressure_l2"]);
-    assert!(
-        m["volume_drift"] < 0.005,
-        "volume drift {}",
-        m["volume_drift"]
-    );
-    assert!(m["spurious_speed_over_sqrt_gh"] < 0.05);
-    assert_eq!(m["particles_inside_wall"], 0.0);
-    assert!((m["bottom_pressure_ratio"] - 1.0).abs() < 0.03);
-    assert!(r.pass);
+    check_hydrostatic(Case::Hydrostatic3d);
 }
 
 #[test]

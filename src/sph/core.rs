@@ -182,6 +182,24 @@ impl<const D: usize> SphCore<D> {
             });
     }
 
+    /// The source B_i = −(ρ0/Δt)⟨∇·u*⟩_i − α(ρ0 − ρ_i)/Δt² (spec §4.1), the α term only where
+    /// ρ_i/ρ0 ≥ `alpha_min_density`.
+    #[inline(always)]
+    pub fn source(&self, div: f64, rho: f64, dt: f64) -> f64 {
+        let rho0 = self.params.rho0;
+        let relax = if rho >= self.params.alpha_min_density * rho0 {
+            self.alpha * (rho0 - rho) / (dt * dt)
+        } else {
+            0.0
+        };
+        -(rho0 / dt) * div - relax
+    }
+
+    /// Smallest D_i = Σ A_ij for which a particle's pressure is solved (isolated guard), 1/m².
+    pub fn diag_min(&self) -> f64 {
+        1e-6 * 4.0 / (self.kernel.h * self.kernel.h)
+    }
+
     /// Steps 0–1: density, surface flags, eddy viscosity and the solids next to fluid.
     pub fn prepare(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
         self.density(ps, grid);

@@ -59,16 +59,15 @@ impl<const D: usize> Eisph<D> {
     /// leaves the new iterate in `ps.p`.
     fn sweep(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64, first: bool) {
         let (pos, kind, rho, p) = (&ps.pos, &ps.kind, &ps.rho, &ps.p);
-        let c = &mut self.core;
-        let (k, rho0) = (c.kernel, c.params.rho0);
-        let vol = c.mass / rho0;
+        let mut p_new = std::mem::take(&mut self.core.p_tmp);
+        let c = &self.core;
+        let k = c.kernel;
+        let vol = c.mass / c.params.rho0;
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
-        let alpha = c.alpha;
-        let amin = c.params.alpha_min_density * rho0;
         let clamp = c.params.clamp_negative;
-        let diag_min = 1e-6 * 4.0 / (k.h * k.h);
+        let diag_min = c.diag_min();
         let (u_star, flags) = (&c.u_star, &c.flags);
-        c.p_tmp
+        p_new
             .par_iter_mut()
             .zip(self.src.par_iter_mut())
             .zip(self.diag.par_iter_mut())
@@ -97,12 +96,7 @@ impl<const D: usize> Eisph<D> {
                     }
                 });
                 if first {
-                    let relax = if rho[i] >= amin {
-                        alpha * (rho0 - rho[i]) / (dt * dt)
-                    } else {
-                        0.0
-                    };
-                    *b = -(rho0 / dt) * div - relax;
+                    *b = c.source(div, rho[i], dt);
                     *dg = dsum;
                 }
                 let mut pi = if *dg > diag_min { (*b + q) / *dg } else { 0.0 };
@@ -111,6 +105,7 @@ impl<const D: usize> Eisph<D> {
                 }
                 *pn = pi;
             });
-        std::mem::swap(&mut ps.p, &mut c.p_tmp);
+        std::mem::swap(&mut ps.p, &mut p_new);
+        self.core.p_tmp = p_new;
     }
 }

@@ -6,7 +6,7 @@
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
-use super::scheme::{PressureScheme, SchemeKind, SolveStats};
+use super::scheme::{core_access, PressureScheme, SchemeKind, SolveStats};
 use super::timestep::{compute_dt, Dt, DtInputs};
 use crate::math::{dot, sub};
 use crate::neighbour::CellGrid;
@@ -72,11 +72,10 @@ impl<const D: usize> Isph<D> {
     fn source(&mut self, ps: &ParticleSet<D>, grid: &CellGrid<D>, dt: f64) {
         let c = &self.core;
         let (pos, kind, rho) = (&ps.pos, &ps.kind, &ps.rho);
-        let (k, rho0) = (c.kernel, c.params.rho0);
-        let vol = c.mass / rho0;
+        let k = c.kernel;
+        let vol = c.mass / c.params.rho0;
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
-        let (alpha, amin) = (c.alpha, c.params.alpha_min_density * rho0);
-        let diag_min = 1e-6 * 4.0 / (k.h * k.h);
+        let diag_min = c.diag_min();
         let (u_star, flags) = (&c.u_star, &c.flags);
         self.src
             .par_iter_mut()
@@ -99,12 +98,7 @@ impl<const D: usize> Isph<D> {
                         div += vol * dw / rr * dot(&sub(&u_star[j], &u_star[i]), r);
                     }
                 });
-                let relax = if rho[i] >= amin {
-                    alpha * (rho0 - rho[i]) / (dt * dt)
-                } else {
-                    0.0
-                };
-                *b = -(rho0 / dt) * div - relax;
+                *b = c.source(div, rho[i], dt);
                 *dg = dsum;
                 *unk = dsum > diag_min;
             });
@@ -236,15 +230,7 @@ impl<const D: usize> Isph<D> {
 }
 
 impl<const D: usize> PressureScheme<D> for Isph<D> {
-    fn kind(&self) -> SchemeKind {
-        SchemeKind::Isph
-    }
-    fn core(&self) -> &SphCore<D> {
-        &self.core
-    }
-    fn core_mut(&mut self) -> &mut SphCore<D> {
-        &mut self.core
-    }
+    core_access!(SchemeKind::Isph);
     fn step(
         &mut self,
         ps: &mut ParticleSet<D>,

@@ -48,6 +48,23 @@ pub struct SolveStats {
     pub total_iterations: u64,
 }
 
+/// The three accessor methods every scheme implements the same way (`kind`, `core`,
+/// `core_mut`) for a scheme struct with a `core: SphCore<D>` field.
+macro_rules! core_access {
+    ($kind:expr) => {
+        fn kind(&self) -> SchemeKind {
+            $kind
+        }
+        fn core(&self) -> &SphCore<D> {
+            &self.core
+        }
+        fn core_mut(&mut self) -> &mut SphCore<D> {
+            &mut self.core
+        }
+    };
+}
+pub(crate) use core_access;
+
 /// A pressure scheme.
 pub trait PressureScheme<const D: usize>: Send + Sync {
     /// Which scheme.
@@ -75,15 +92,7 @@ pub trait PressureScheme<const D: usize>: Send + Sync {
 }
 
 impl<const D: usize> PressureScheme<D> for Eisph<D> {
-    fn kind(&self) -> SchemeKind {
-        SchemeKind::Eisph
-    }
-    fn core(&self) -> &SphCore<D> {
-        &self.core
-    }
-    fn core_mut(&mut self) -> &mut SphCore<D> {
-        &mut self.core
-    }
+    core_access!(SchemeKind::Eisph);
     fn step(
         &mut self,
         ps: &mut ParticleSet<D>,

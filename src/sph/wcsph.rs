@@ -8,7 +8,7 @@
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
-use super::scheme::{PressureScheme, SchemeKind};
+use super::scheme::{core_access, PressureScheme, SchemeKind};
 use super::timestep::{compute_dt, Dt, DtInputs, DtLimit};
 use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
 use crate::neighbour::CellGrid;
@@ -144,15 +144,7 @@ impl<const D: usize> Wcsph<D> {
 }
 
 impl<const D: usize> PressureScheme<D> for Wcsph<D> {
-    fn kind(&self) -> SchemeKind {
-        SchemeKind::Wcsph
-    }
-    fn core(&self) -> &SphCore<D> {
-        &self.core
-    }
-    fn core_mut(&mut self) -> &mut SphCore<D> {
-        &mut self.core
-    }
+    core_access!(SchemeKind::Wcsph);
     fn step(
         &mut self,
         ps: &mut ParticleSet<D>,
