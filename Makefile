@@ -42,6 +42,9 @@ verify: build
 	./target/release/runup verify dambreak-ko-2d --out $(OUT) --res 0.00730
 	./target/release/runup verify dambreak-ko-2d --out $(OUT)/fine --res 0.00292
 	./target/release/runup verify dambreak-3d --out $(OUT) --res 0.0073
+	./target/release/runup verify dambreak-buchner-2d --out $(OUT)
+	./target/release/runup verify dambreak-buchner-2d --out $(OUT)/wcsph --scheme wcsph
+	./target/release/runup verify hydrostatic-2d --out $(OUT)/wcsph --scheme wcsph
 
 bench: build
 	./target/release/runup bench --out target/bench.json

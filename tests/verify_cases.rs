@@ -87,3 +87,26 @@ fn dambreak_3d_runs_to_t_star_3() {
     );
     assert!(r.pass);
 }
+
+/// Buchner 2002 sensor P1 at H/40: impact arrival within 0.3 t√(g/H), plateau level within
+/// 25 % (the point pressure is noisy: its peak and impulse are reported, not asserted).
+#[test]
+fn dambreak_buchner_p1_arrival_and_plateau() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::DambreakBuchner2d, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    let m = &r.metrics;
+    assert!(
+        m["p1_arrival_error_t_star"] <= 0.3,
+        "arrival {}",
+        m["p1_arrival_t_star"]
+    );
+    assert!(
+        m["p1_plateau_rel_error"] <= 0.25,
+        "plateau {}",
+        m["p1_plateau"]
+    );
+    assert_eq!(m["particles_inside_wall"], 0.0);
+    assert!(r.pass);
+    assert!(dir.path().join("dambreak-buchner-2d.png").exists());
+}

@@ -63,3 +63,33 @@ pub fn dambreak_ko(dim: usize, spacing: f64, t_end_star: f64, width: f64) -> Sce
         ],
     }
 }
+
+/// Buchner (2002) / Zhou (1999) dam break: column 2H × H (H = 0.6 m) in a tank 5.366H long and
+/// 2H high, to t* = t √(g/H) = `t_end_star`. Probes: sensor P1 on the downstream wall (9 mm,
+/// top at y = 0.16 m), sampled at three heights across its face.
+pub fn dambreak_buchner(spacing: f64, t_end_star: f64) -> Scene {
+    let hh: f64 = 0.6;
+    let len = 5.366 * hh;
+    let end_time = t_end_star / (9.81 / hh).sqrt();
+    let probe = |name: &str, z: f64| ProbeSpec::Pressure {
+        name: name.into(),
+        at: [len, 0.0, z],
+    };
+    Scene {
+        dim: 2,
+        spacing,
+        end_time,
+        output_interval: 0.0,
+        probe_interval: Some(end_time / 600.0),
+        wall_layers: None,
+        tank: b([0.0; 3], [len, 0.0, 2.0 * hh]),
+        water: vec![b([0.0; 3], [2.0 * hh, 0.0, hh])],
+        obstacle: vec![],
+        scheme: SchemeParams::default(),
+        probe: vec![
+            probe("p1_low", 0.16 - 0.0085),
+            probe("p1_mid", 0.16 - 0.0045),
+            probe("p1_high", 0.16 - 0.0005),
+        ],
+    }
+}

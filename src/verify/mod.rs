@@ -2,6 +2,7 @@
 //! writes `<case>.json` (case, scheme, dim, spacing_m, particles, steps, wall_s, metrics,
 //! tolerances, pass) and a PNG plot of the compared quantity against its reference.
 
+mod buchner;
 pub mod cases;
 mod metrics;
 mod plot;
@@ -35,6 +36,10 @@ pub enum Case {
     #[value(name = "dambreak-3d")]
     #[serde(rename = "dambreak-3d")]
     Dambreak3d,
+    /// 2-D dam break on a wall: pressure sensor P1 against Buchner 2002.
+    #[value(name = "dambreak-buchner-2d")]
+    #[serde(rename = "dambreak-buchner-2d")]
+    DambreakBuchner2d,
 }
 
 impl Case {
@@ -45,6 +50,7 @@ impl Case {
             Case::Hydrostatic3d => "hydrostatic-3d",
             Case::DambreakKo2d => "dambreak-ko-2d",
             Case::Dambreak3d => "dambreak-3d",
+            Case::DambreakBuchner2d => "dambreak-buchner-2d",
         }
     }
 
@@ -54,6 +60,7 @@ impl Case {
             Case::Hydrostatic2d | Case::Hydrostatic3d => 0.01,
             Case::DambreakKo2d => cases::KO_L / 50.0,
             Case::Dambreak3d => cases::KO_L / 12.0,
+            Case::DambreakBuchner2d => 0.6 / 40.0,
         }
     }
 }
@@ -164,6 +171,10 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         Case::Hydrostatic3d => hydro::<3>(case, d, 20, &run_opts, opts)?,
         Case::DambreakKo2d => dam::<2>(case, d, &run_opts, opts)?,
         Case::Dambreak3d => dam::<3>(case, d, &run_opts, opts)?,
+        Case::DambreakBuchner2d => buchner::run(&VerifyOptions {
+            spacing: Some(d),
+            ..opts.clone()
+        })?,
     };
     if let Some(dir) = &opts.out_dir {
         let path = dir.join(format!("{}.json", case.name()));
@@ -215,7 +226,6 @@ fn dam<const D: usize>(
     let l = cases::KO_L;
     let mut scene = cases::dambreak_ko(D, d, 3.0, 0.5 * l);
     scene.scheme.method = opts.scheme;
-    let r = run_scene::<D>(&scene, run_opts)?;
     let ko = load_series(
         &opts
             .data_dir
@@ -226,6 +236,7 @@ fn dam<const D: usize>(
             .data_dir
             .join("dambreak/mm1952_n2_2_a1.125in_surge_front.txt"),
     )?;
+    let r = run_scene::<D>(&scene, run_opts)?;
     let tscale = (2.0 * scene.scheme.gravity / l).sqrt();
     let front: Vec<(f64, f64)> = r
         .samples

@@ -125,3 +125,51 @@ pub fn hydrostatic<const D: usize>(path: &Path, r: &RunResult<D>, depth: f64) ->
     root.present().map_err(e)?;
     Ok(())
 }
+
+/// Wall pressure P/(ρ0 g H) against t√(g/H), with the experimental series.
+pub fn pressure(
+    path: &Path,
+    sim: &[(f64, f64)],
+    data: &[(f64, f64)],
+    d_over_h: f64,
+) -> Result<(), Error> {
+    register_font()?;
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "Dam break on a wall, sensor P1, d = H/{:.0}",
+                1.0 / d_over_h
+            ),
+            ("sans-serif", 26),
+        )
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..7.2, -0.2..1.5)
+        .map_err(e)?;
+    c.configure_mesh()
+        .x_desc("t sqrt(g/H)")
+        .y_desc("P / (rho0 g H)")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    c.draw_series(LineSeries::new(sim.iter().copied(), BLUE.stroke_width(2)))
+        .map_err(e)?
+        .label("runup")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
+    c.draw_series(LineSeries::new(data.iter().copied(), RED.stroke_width(2)))
+        .map_err(e)?
+        .label("Buchner 2002 (experiment)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
