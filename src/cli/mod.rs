@@ -54,6 +54,27 @@ enum Command {
         #[arg(long, value_enum, default_value = "eisph")]
         scheme: SchemeKind,
     },
+    /// Error against run time for the three schemes on the 2-D dam break; writes report.md,
+    /// report.json and error_vs_time.png.
+    Report {
+        /// Output directory.
+        #[arg(long, default_value = "target/report")]
+        out: PathBuf,
+        /// Resolutions as L/d, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "20,30,50")]
+        levels: Vec<f64>,
+        /// Schemes, comma-separated.
+        #[arg(
+            long,
+            value_enum,
+            value_delimiter = ',',
+            default_value = "eisph,wcsph,isph"
+        )]
+        schemes: Vec<SchemeKind>,
+        /// Leave out the EISPH Δt and α sweep.
+        #[arg(long)]
+        no_sweep: bool,
+    },
     /// Measure particle-steps per second and peak bytes per particle; write JSON.
     Bench {
         /// Output JSON file.
@@ -178,6 +199,28 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 eprintln!("{}: a metric is outside its tolerance", r.case);
                 Ok(ExitCode::from(1))
             }
+        }
+        Command::Report {
+            out,
+            levels,
+            schemes,
+            no_sweep,
+        } => {
+            if levels.is_empty() || levels.iter().any(|l| l.is_nan() || *l < 2.0) {
+                return Err(format!("--levels must be L/d values >= 2, got {levels:?}").into());
+            }
+            let rows = crate::verify::report::run_report(&crate::verify::report::ReportOptions {
+                levels,
+                schemes,
+                sweep: !no_sweep,
+                out_dir: out.clone(),
+            })?;
+            println!(
+                "{} runs; report in {}",
+                rows.len(),
+                out.join("report.md").display()
+            );
+            Ok(ExitCode::SUCCESS)
         }
         Command::Bench { out, quick } => {
             crate::bench::run_all(&out, quick)?;

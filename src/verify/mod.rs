@@ -7,6 +7,8 @@ pub mod cases;
 mod metrics;
 mod plot;
 mod reference;
+pub mod report;
+mod report_plot;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
 pub use reference::{load_series, RefSeries};
@@ -78,6 +80,10 @@ pub struct VerifyOptions {
     pub progress: bool,
     /// Pressure scheme. Default: EISPH.
     pub scheme: crate::sph::scheme::SchemeKind,
+    /// Override of `dt.ma_eff` (EISPH lag limit). Default: the scene's.
+    pub dt_ma_eff: Option<f64>,
+    /// Override of `alpha_auto_fraction`. Default: the scene's.
+    pub alpha_fraction: Option<f64>,
 }
 
 impl Default for VerifyOptions {
@@ -88,6 +94,8 @@ impl Default for VerifyOptions {
             data_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("data-samples"),
             progress: false,
             scheme: crate::sph::scheme::SchemeKind::Eisph,
+            dt_ma_eff: None,
+            alpha_fraction: None,
         }
     }
 }
@@ -226,6 +234,12 @@ fn dam<const D: usize>(
     let l = cases::KO_L;
     let mut scene = cases::dambreak_ko(D, d, 3.0, 0.5 * l);
     scene.scheme.method = opts.scheme;
+    if let Some(m) = opts.dt_ma_eff {
+        scene.scheme.dt.ma_eff = m;
+    }
+    if let Some(f) = opts.alpha_fraction {
+        scene.scheme.alpha_auto_fraction = f;
+    }
     let ko = load_series(
         &opts
             .data_dir

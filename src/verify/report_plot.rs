@@ -1,0 +1,93 @@
+//! The report's error-against-run-time plot (log time axis, one line per scheme, Pareto front).
+
+use super::report::ReportRow;
+use plotters::prelude::*;
+use std::path::Path;
+
+type Error = Box<dyn std::error::Error + Send + Sync>;
+
+fn e<E: std::fmt::Display>(x: E) -> Error {
+    x.to_string().into()
+}
+
+/// Front RMS against wall time (log axis); default-variant runs joined per scheme, sweep runs as
+/// crosses, Pareto-optimal runs circled.
+pub fn error_vs_time(path: &Path, rows: &[ReportRow], front: &[bool]) -> Result<(), Error> {
+    super::plot::register_font()?;
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r.record.wall_s.max(1e-3),
+                r.record.metrics["front_rms_ko"].max(1e-3),
+            )
+        })
+        .collect();
+    let (tmin, tmax) = pts
+        .iter()
+        .fold((f64::MAX, 0.0f64), |a, p| (a.0.min(p.0), a.1.max(p.0)));
+    let emax = pts.iter().fold(0.0f64, |a, p| a.max(p.1));
+    let root = BitMapBackend::new(path, (900, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let mut c = ChartBuilder::on(&root)
+        .caption("Error against run time, 2-D dam break", ("sans-serif", 26))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d((tmin * 0.7..tmax * 1.4).log_scale(), 0.0..emax * 1.15)
+        .map_err(e)?;
+    c.configure_mesh()
+        .x_desc("wall time of the time loop, s")
+        .y_desc("front RMS against KO 1996")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    let colours = [BLUE, RED, GREEN, MAGENTA];
+    let mut schemes: Vec<&str> = Vec::new();
+    for r in rows {
+        if !schemes.contains(&r.scheme.as_str()) {
+            schemes.push(&r.scheme);
+        }
+    }
+    for (k, s) in schemes.iter().enumerate() {
+        let col = colours[k % colours.len()];
+        let line: Vec<(f64, f64)> = rows
+            .iter()
+            .zip(&pts)
+            .filter(|(r, _)| r.scheme == *s && r.variant == "default")
+            .map(|(_, p)| *p)
+            .collect();
+        c.draw_series(LineSeries::new(line.clone(), col.stroke_width(2)))
+            .map_err(e)?
+            .label(s.to_string())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+        c.draw_series(line.iter().map(|&p| Circle::new(p, 4, col.filled())))
+            .map_err(e)?;
+        let sweep: Vec<(f64, f64)> = rows
+            .iter()
+            .zip(&pts)
+            .filter(|(r, _)| r.scheme == *s && r.variant != "default")
+            .map(|(_, p)| *p)
+            .collect();
+        c.draw_series(sweep.iter().map(|&p| Cross::new(p, 6, col.stroke_width(2))))
+            .map_err(e)?;
+    }
+    c.draw_series(
+        pts.iter()
+            .zip(front)
+            .filter(|(_, f)| **f)
+            .map(|(p, _)| Circle::new(*p, 10, BLACK.stroke_width(2))),
+    )
+    .map_err(e)?
+    .label("Pareto front")
+    .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}

@@ -1,0 +1,47 @@
+//! `runup report` end to end at the coarsest level: every scheme and the EISPH sweep run, the
+//! report's numbers are those of the run records it points to, and the files are written.
+
+use std::process::Command;
+
+#[test]
+fn report_runs_end_to_end_on_the_coarsest_level() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rep");
+    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
+        .args(["report", "--levels", "12", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let rows = j["rows"].as_array().unwrap();
+    // 3 schemes × 1 level + 2 Δt + 2 α variants of EISPH.
+    assert_eq!(rows.len(), 7);
+    assert_eq!(j["pareto"].as_array().unwrap().len(), 7);
+    assert!(j["pareto"].as_array().unwrap().iter().any(|p| p == true));
+    for r in rows {
+        let rec = &r["record"];
+        let dir = out.join(r["run_dir"].as_str().unwrap());
+        let run: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("dambreak-ko-2d.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            run["metrics"]["front_rms_ko"],
+            rec["metrics"]["front_rms_ko"]
+        );
+        assert_eq!(run["scheme"], r["scheme"]);
+        let rms = rec["metrics"]["front_rms_ko"].as_f64().unwrap();
+        // Every scheme leads the experiment, and none is off by more than the column width.
+        assert!(rms > 0.0 && rms < 1.0, "{rms}");
+        assert!(rec["metrics"]["front_max_lead_ko"].as_f64().unwrap() > 0.0);
+        assert!(rec["wall_s"].as_f64().unwrap() > 0.0);
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("cores") && md.contains("| wcsph |") && md.contains("| isph |"));
+    assert_eq!(
+        &std::fs::read(out.join("error_vs_time.png")).unwrap()[1..4],
+        b"PNG"
+    );
+}
