@@ -20,8 +20,26 @@ pub(super) fn register_font() -> Result<(), Error> {
     Ok(())
 }
 
-fn e<E: std::fmt::Display>(x: E) -> Error {
+pub(super) fn e<E: std::fmt::Display>(x: E) -> Error {
     x.to_string().into()
+}
+
+/// Draws the series legend in the house style (white box, black border, 16 px).
+pub(super) fn legend<'a, DB, CT>(
+    c: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), Error>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    c.configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(e)
 }
 
 /// Surge front Z = x/L against T = t√(2g/L), with KO 1996 and MM 1952 points.
@@ -66,13 +84,7 @@ pub fn front(
     .map_err(e)?
     .label("Martin & Moyce 1952 (a = 1.125 in)")
     .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(e)?;
+    legend(&mut c, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(e)?;
     Ok(())
 }
@@ -116,13 +128,7 @@ pub fn hydrostatic<const D: usize>(path: &Path, r: &RunResult<D>, depth: f64) ->
     .map_err(e)?
     .label("rho0 g (H - z)")
     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(e)?;
+    legend(&mut c, SeriesLabelPosition::UpperRight)?;
     root.present().map_err(e)?;
     Ok(())
 }
@@ -164,13 +170,7 @@ pub fn pressure(
         .map_err(e)?
         .label("Buchner 2002 (experiment)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(e)?;
+    legend(&mut c, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(e)?;
     Ok(())
 }

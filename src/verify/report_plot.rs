@@ -4,11 +4,9 @@ use super::report::ReportRow;
 use plotters::prelude::*;
 use std::path::Path;
 
-type Error = Box<dyn std::error::Error + Send + Sync>;
+use super::plot::e;
 
-fn e<E: std::fmt::Display>(x: E) -> Error {
-    x.to_string().into()
-}
+type Error = Box<dyn std::error::Error + Send + Sync>;
 
 /// Front RMS against wall time (log axis); default-variant runs joined per scheme, sweep runs as
 /// crosses, Pareto-optimal runs circled.
@@ -81,13 +79,7 @@ pub fn error_vs_time(path: &Path, rows: &[ReportRow], front: &[bool]) -> Result<
     .map_err(e)?
     .label("Pareto front")
     .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(e)?;
+    super::plot::legend(&mut c, SeriesLabelPosition::UpperRight)?;
     root.present().map_err(e)?;
     Ok(())
 }
