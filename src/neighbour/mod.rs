@@ -8,9 +8,14 @@ use rayon::prelude::*;
 /// Uniform cell grid over the bounding box of the particles, rebuilt every step.
 #[derive(Debug, Clone)]
 pub struct CellGrid<const D: usize> {
-    /// Cell edge length, m (the kernel support radius).
+    /// Cell edge length, m (the search radius divided by `reach`).
     cell_size: f64,
     inv_cell: f64,
+    /// Search radius, m (the kernel support 2h).
+    radius: f64,
+    /// Cells per search radius: 1 (3-cell stencil per axis) or more (2·reach + 1 cells of
+    /// radius/reach: fewer candidate pairs, more ranges).
+    reach: usize,
     origin: Vector<D>,
     dims: [usize; D],
     /// `cell_start[c]..cell_start[c + 1]` are the (sorted) particles of cell `c`.
@@ -21,12 +26,22 @@ pub struct CellGrid<const D: usize> {
 }
 
 impl<const D: usize> CellGrid<D> {
-    /// An empty grid with cells of `cell_size` metres (use the kernel support radius 2h).
-    pub fn new(cell_size: f64) -> Self {
-        assert!(cell_size > 0.0, "cell size must be positive");
+    /// An empty grid for search radius `radius` metres (use the kernel support 2h), one cell
+    /// per radius.
+    pub fn new(radius: f64) -> Self {
+        Self::with_reach(radius, 1)
+    }
+
+    /// An empty grid for search radius `radius` (m) with cells of radius/`reach`.
+    pub fn with_reach(radius: f64, reach: usize) -> Self {
+        assert!(radius > 0.0, "search radius must be positive");
+        let reach = reach.max(1);
+        let cell_size = radius / reach as f64;
         Self {
             cell_size,
             inv_cell: 1.0 / cell_size,
+            radius,
+            reach,
             origin: [0.0; D],
             dims: [1; D],
             cell_start: Vec::new(),
@@ -39,6 +54,11 @@ impl<const D: usize> CellGrid<D> {
     /// Cell edge length, m.
     pub fn cell_size(&self) -> f64 {
         self.cell_size
+    }
+
+    /// Search radius, m.
+    pub fn radius(&self) -> f64 {
+        self.radius
     }
 
     /// Number of cells in the grid.
@@ -106,7 +126,7 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Calls `f(j, r_ij, r²)` for every particle `j` (including `i` itself) with
-    /// `|x_i − x_j| < cell_size`, where `r_ij = x_i − x_j`. `pos` must be the sorted positions.
+    /// `|x_i − x_j| < radius`, where `r_ij = x_i − x_j`. `pos` must be the sorted positions.
     #[inline(always)]
     pub fn for_each_neighbour<F>(&self, pos: &[Vector<D>], i: usize, f: F)
     where
@@ -115,13 +135,13 @@ impl<const D: usize> CellGrid<D> {
         self.for_each_near(pos, &pos[i], f)
     }
 
-    /// Calls `f(j, x − x_j, r²)` for every particle `j` within `cell_size` of the point `x`.
+    /// Calls `f(j, x − x_j, r²)` for every particle `j` within `radius` of the point `x`.
     #[inline(always)]
     pub fn for_each_near<F>(&self, pos: &[Vector<D>], xi: &Vector<D>, mut f: F)
     where
         F: FnMut(usize, &Vector<D>, f64),
     {
-        let r2max = self.cell_size * self.cell_size;
+        let r2max = self.radius * self.radius;
         self.for_each_row(xi, |start, end| {
             for (j, xj) in pos[start..end].iter().enumerate() {
                 let r = sub(xi, xj);
@@ -133,8 +153,8 @@ impl<const D: usize> CellGrid<D> {
         });
     }
 
-    /// Calls `f(start, end)` for each row of up to 3 neighbouring cells around the cell of `x`:
-    /// the sorted particles `start..end` (3^(D−1) calls at most).
+    /// Calls `f(start, end)` for each row of up to 2·reach + 1 neighbouring cells around the
+    /// cell of `x`: the sorted particles `start..end` ((2·reach + 1)^(D−1) calls at most).
     #[inline(always)]
     pub fn for_each_row<F>(&self, xi: &Vector<D>, mut f: F)
     where
@@ -145,15 +165,17 @@ impl<const D: usize> CellGrid<D> {
         }
         let c = cell_coords(xi, &self.origin, self.inv_cell, &self.dims);
         // x-range of the row, then loop over the remaining D-1 axes.
-        let x0 = c[0].saturating_sub(1);
-        let x1 = (c[0] + 1).min(self.dims[0] - 1);
+        let reach = self.reach;
+        let width = 2 * reach + 1;
+        let x0 = c[0].saturating_sub(reach);
+        let x1 = (c[0] + reach).min(self.dims[0] - 1);
         let mut rest = [0usize; D];
-        let nrows = 3usize.pow(D as u32 - 1);
+        let nrows = width.pow(D as u32 - 1);
         'rows: for row in 0..nrows {
             let mut code = row;
             for k in 1..D {
-                let off = (code % 3) as isize - 1;
-                code /= 3;
+                let off = (code % width) as isize - reach as isize;
+                code /= width;
                 let ck = c[k] as isize + off;
                 if ck < 0 || ck >= self.dims[k] as isize {
                     continue 'rows;
@@ -255,8 +277,15 @@ mod tests {
                 p
             })
             .collect();
-        let mut grid = CellGrid::<D>::new(radius);
-        let perm = grid.sort(&pos).to_vec();
+        for reach in [1, 2] {
+            check_reach::<D>(&pos, radius, reach);
+        }
+    }
+
+    fn check_reach<const D: usize>(pos: &[Vector<D>], radius: f64, reach: usize) {
+        let n = pos.len();
+        let mut grid = CellGrid::<D>::with_reach(radius, reach);
+        let perm = grid.sort(pos).to_vec();
         let sorted: Vec<Vector<D>> = perm.iter().map(|&i| pos[i as usize]).collect();
         for i in 0..n {
             let mut got = Vec::new();
@@ -264,7 +293,7 @@ mod tests {
             got.sort_unstable();
             assert_eq!(
                 got,
-                brute_force(&pos, perm[i] as usize, radius),
+                brute_force(pos, perm[i] as usize, radius),
                 "particle {i}"
             );
         }

@@ -14,6 +14,10 @@ use crate::sph::scheme::{build, PressureScheme};
 use crate::sph::timestep::{Dt, DtInputs, DtLimit};
 use std::collections::BTreeMap;
 
+/// Default cells per support in 2-D and 3-D (bench, 2 threads, 100k fluid: 2-D reach 1 3.11 M
+/// particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M).
+const REACH_DEFAULT: [usize; 2] = [1, 2];
+
 /// A run that had to stop.
 #[derive(Debug, thiserror::Error)]
 pub enum SolveError {
@@ -80,7 +84,10 @@ impl<const D: usize> Simulation<D> {
         core.depth = depth;
         let scheme = build(params.method, core);
         let mut sim = Self {
-            grid: CellGrid::new(scheme.core().kernel.support()),
+            grid: CellGrid::with_reach(
+                scheme.core().kernel.support(),
+                params.cell_reach.unwrap_or(REACH_DEFAULT[D - 2]),
+            ),
             ps,
             scheme,
             geom,

@@ -87,6 +87,9 @@ pub struct SchemeParams {
     pub wall_gap: f64,
     /// Initialise fluid pressure hydrostatically. Default true (spec §6.2).
     pub hydrostatic_init: bool,
+    /// Neighbour-grid cells per kernel support (1: cells of 2h and a 3-cell stencil per axis;
+    /// 2: cells of h and a 5-cell stencil, fewer candidate pairs). Default: by dimension.
+    pub cell_reach: Option<usize>,
     /// Time-step limits.
     pub dt: DtParams,
 }
@@ -116,6 +119,7 @@ impl Default for SchemeParams {
             isolated_fraction: 0.3,
             wall_gap: 0.5,
             hydrostatic_init: true,
+            cell_reach: None,
             dt: DtParams::default(),
         }
     }
