@@ -100,7 +100,13 @@ pub fn run(opts: &VerifyOptions) -> Result<CaseReport, Error> {
         ("p1_plateau_rel_error".into(), 0.25),
     ]);
     if let Some(dir) = &opts.out_dir {
-        plot::pressure(&dir.join("dambreak-buchner-2d.png"), &sim, &data, d / H)?;
+        plot::pressure(
+            &dir.join("dambreak-buchner-2d.png"),
+            &sim,
+            &data,
+            d / H,
+            opts.scheme.name(),
+        )?;
     }
     Ok(record(
         super::Case::DambreakBuchner2d,

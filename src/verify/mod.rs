@@ -301,6 +301,7 @@ fn dam<const D: usize>(
             &ko,
             &mm,
             d / l,
+            r.sim.scheme.kind().name(),
         )?;
     }
     Ok(record(case, d, &r, metrics, tolerances))

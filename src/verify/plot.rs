@@ -49,6 +49,7 @@ pub fn front(
     ko: &[(f64, f64)],
     mm: &[(f64, f64)],
     d_over_l: f64,
+    scheme: &str,
 ) -> Result<(), Error> {
     register_font()?;
     let root = BitMapBackend::new(path, (900, 640)).into_drawing_area();
@@ -71,7 +72,7 @@ pub fn front(
         .map_err(e)?;
     c.draw_series(LineSeries::new(sim.iter().copied(), BLUE.stroke_width(3)))
         .map_err(e)?
-        .label("runup EISPH")
+        .label(format!("runup {}", scheme.to_uppercase()))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(3)));
     c.draw_series(ko.iter().map(|&p| Circle::new(p, 6, RED.filled())))
         .map_err(e)?
@@ -119,7 +120,10 @@ pub fn hydrostatic<const D: usize>(path: &Path, r: &RunResult<D>, depth: f64) ->
         .collect();
     c.draw_series(pts.iter().map(|&q| Circle::new(q, 2, BLUE.filled())))
         .map_err(e)?
-        .label("runup EISPH (fluid particles)")
+        .label(format!(
+            "runup {} (fluid particles)",
+            r.sim.scheme.kind().name().to_uppercase()
+        ))
         .legend(|(x, y)| Circle::new((x + 10, y), 4, BLUE.filled()));
     c.draw_series(LineSeries::new(
         vec![(1.0, 0.0), (0.0, 1.0)],
@@ -139,6 +143,7 @@ pub fn pressure(
     sim: &[(f64, f64)],
     data: &[(f64, f64)],
     d_over_h: f64,
+    scheme: &str,
 ) -> Result<(), Error> {
     register_font()?;
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
@@ -164,7 +169,7 @@ pub fn pressure(
         .map_err(e)?;
     c.draw_series(LineSeries::new(sim.iter().copied(), BLUE.stroke_width(2)))
         .map_err(e)?
-        .label("runup")
+        .label(format!("runup {}", scheme.to_uppercase()))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
     c.draw_series(LineSeries::new(data.iter().copied(), RED.stroke_width(2)))
         .map_err(e)?
