@@ -245,6 +245,16 @@ impl<const D: usize> PressureScheme<D> for Isph<D> {
         self.unknown.resize(n, false);
         self.core.predict(ps, grid, dt);
         self.source(ps, grid, dt);
+        // Dirichlet values first: surface and isolated fluid carry P = 0 into the RHS.
+        let unknown = &self.unknown;
+        ps.p.par_iter_mut()
+            .zip(&ps.kind)
+            .enumerate()
+            .for_each(|(i, (p, k))| {
+                if !k.is_solid() && !unknown[i] {
+                    *p = 0.0;
+                }
+            });
         self.stats.iterations = 0;
         for _ in 0..self.core.params.isph.outer.max(1) {
             self.core.extrapolate_walls(ps, grid);
