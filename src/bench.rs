@@ -2,7 +2,7 @@
 //! threads, and peak resident bytes per particle, each configuration in a child process so that
 //! its peak RSS is its own. Writes `target/bench.json`.
 
-use crate::scene::{BoxSpec, Scene};
+use crate::scene::Scene;
 use crate::solve::Simulation;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -60,12 +60,7 @@ pub fn bench_scene(dim: usize, fluid: usize) -> Scene {
         3.0 * l,
         2.0 * l
     );
-    let mut s: Scene = toml::from_str(&text).expect("bench scene");
-    s.tank = BoxSpec {
-        lo: [0.0; 3],
-        hi: [4.0 * l, wy, 3.0 * l],
-    };
-    s
+    toml::from_str(&text).expect("the bench scene text is fixed and valid")
 }
 
 /// Runs one configuration in this process (threads = the current rayon pool).

@@ -150,8 +150,8 @@ impl<const D: usize> Simulation<D> {
 
     /// Sorts the particles by cell and rebuilds the grid.
     pub fn sort(&mut self) {
-        let perm = self.grid.sort_within(&self.ps.pos, self.window).to_vec();
-        self.ps.reorder(&perm, &mut self.scratch);
+        let perm = self.grid.sort_within(&self.ps.pos, self.window);
+        self.ps.reorder(perm, &mut self.scratch);
     }
 
     /// Largest eddy viscosity of the last density pass, m²/s.

@@ -48,6 +48,7 @@ pub struct Isph<const D: usize> {
     z: Vec<f64>,
     dir: Vec<f64>,
     q: Vec<f64>,
+    x: Vec<f64>,
     stats: SolveStats,
 }
 
@@ -64,6 +65,7 @@ impl<const D: usize> Isph<D> {
             z: Vec::new(),
             dir: Vec::new(),
             q: Vec::new(),
+            x: Vec::new(),
             stats: SolveStats::default(),
         }
     }
@@ -146,11 +148,13 @@ impl<const D: usize> Isph<D> {
         rhs.par_iter_mut().zip(&self.src).for_each(|(r, b)| *r += b);
         let bnorm = rhs.par_iter().map(|v| v * v).sum::<f64>().sqrt();
         // r = rhs − M x.
-        let x: Vec<f64> =
+        let mut x = std::mem::take(&mut self.x);
+        x.clear();
+        x.extend(
             ps.p.iter()
                 .zip(&self.unknown)
-                .map(|(p, &u)| if u { *p } else { 0.0 })
-                .collect();
+                .map(|(p, &u)| if u { *p } else { 0.0 }),
+        );
         self.neighbour_sum(ps, grid, &x, true, &mut q);
         let unknown = &self.unknown;
         let diag = &self.diag;
@@ -162,15 +166,9 @@ impl<const D: usize> Isph<D> {
                 0.0
             };
         });
-        let mut x = x;
         self.z.resize(n, 0.0);
         self.dir.resize(n, 0.0);
-        let precond = |r: &[f64], z: &mut [f64]| {
-            z.par_iter_mut().enumerate().for_each(|(i, z)| {
-                *z = if unknown[i] { r[i] / diag[i] } else { 0.0 };
-            });
-        };
-        precond(&self.r, &mut self.z);
+        jacobi(unknown, diag, &self.r, &mut self.z);
         self.dir.copy_from_slice(&self.z);
         let mut rz: f64 = self.r.par_iter().zip(&self.z).map(|(a, b)| a * b).sum();
         let tol = self.core.params.isph.tolerance;
@@ -199,11 +197,7 @@ impl<const D: usize> Isph<D> {
             x.par_iter_mut().zip(&dir).for_each(|(x, d)| *x += a * d);
             self.r.par_iter_mut().zip(&q).for_each(|(r, q)| *r -= a * q);
             res = self.r.par_iter().map(|v| v * v).sum::<f64>().sqrt() / bnorm;
-            let z = &mut self.z;
-            let (unk, dg, r) = (&self.unknown, &self.diag, &self.r);
-            z.par_iter_mut().enumerate().for_each(|(i, z)| {
-                *z = if unk[i] { r[i] / dg[i] } else { 0.0 };
-            });
+            jacobi(&self.unknown, &self.diag, &self.r, &mut self.z);
             let rz_new: f64 = self.r.par_iter().zip(&self.z).map(|(a, b)| a * b).sum();
             let beta = rz_new / rz;
             rz = rz_new;
@@ -226,7 +220,15 @@ impl<const D: usize> Isph<D> {
         self.stats.residual = res;
         self.rhs = rhs;
         self.q = q;
+        self.x = x;
     }
+}
+
+/// Jacobi preconditioner z = r / D on the unknowns, 0 elsewhere.
+fn jacobi(unknown: &[bool], diag: &[f64], r: &[f64], z: &mut [f64]) {
+    z.par_iter_mut().enumerate().for_each(|(i, z)| {
+        *z = if unknown[i] { r[i] / diag[i] } else { 0.0 };
+    });
 }
 
 impl<const D: usize> PressureScheme<D> for Isph<D> {
@@ -281,7 +283,8 @@ impl<const D: usize> PressureScheme<D> for Isph<D> {
                 + self.r.capacity()
                 + self.z.capacity()
                 + self.dir.capacity()
-                + self.q.capacity())
+                + self.q.capacity()
+                + self.x.capacity())
                 * 8
             + self.unknown.capacity()
     }
