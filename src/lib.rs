@@ -22,11 +22,14 @@
 
 pub mod bench;
 pub mod cli;
+pub mod io;
 pub mod math;
 pub mod neighbour;
 pub mod output;
 pub mod particles;
 pub mod scene;
+pub mod site;
 pub mod solve;
 pub mod sph;
+pub mod terrain;
 pub mod verify;

@@ -36,6 +36,21 @@ enum Command {
         #[arg(long, value_enum)]
         scheme: Option<SchemeKind>,
     },
+    /// Stage 1: DEM + building footprints of a site (TOML) → wall, dummy and fluid particles in
+    /// DIR/particles.h5 (and DIR/rasterize.json).
+    Rasterize {
+        /// Site file.
+        site: PathBuf,
+        /// Particle spacing d, m (default: the site's `spacing`).
+        #[arg(long)]
+        res: Option<f64>,
+        /// Output directory.
+        #[arg(short, long, default_value = "runs/rasterize")]
+        out: PathBuf,
+        /// Print the particle counts per kind and the memory the solve will need; write nothing.
+        #[arg(long)]
+        dry_run: bool,
+    },
     /// Run a verification case and write <case>.json and <case>.png.
     Verify {
         /// Which case.
@@ -54,8 +69,8 @@ enum Command {
         #[arg(long, value_enum, default_value = "eisph")]
         scheme: SchemeKind,
     },
-    /// Error against run time for the three schemes on the 2-D dam break; writes report.md,
-    /// report.json and error_vs_time.png.
+    /// Error against run time for the three schemes on the 2-D dam break and SPHERIC Test 2;
+    /// writes report.md, report.json and error_vs_time_<case>.png.
     Report {
         /// Output directory.
         #[arg(long, default_value = "target/report")]
@@ -63,6 +78,9 @@ enum Command {
         /// Resolutions as L/d, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "20,30,50")]
         levels: Vec<f64>,
+        /// SPHERIC Test 2 spacings d, m, comma-separated; "none" leaves the case out.
+        #[arg(long, value_delimiter = ',', default_value = "0.06,0.05,0.04")]
+        spheric_res: Vec<String>,
         /// Schemes, comma-separated.
         #[arg(
             long,
@@ -174,6 +192,12 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Command::Rasterize {
+            site,
+            res,
+            out,
+            dry_run,
+        } => rasterize(site, res, out, dry_run),
         Command::Verify {
             case,
             out,
@@ -205,12 +229,15 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             levels,
             schemes,
             no_sweep,
+            spheric_res,
         } => {
+            let spheric_spacings = parse_spacings(&spheric_res)?;
             if levels.is_empty() || levels.iter().any(|l| l.is_nan() || *l < 2.0) {
                 return Err(format!("--levels must be L/d values >= 2, got {levels:?}").into());
             }
             let rows = crate::verify::report::run_report(&crate::verify::report::ReportOptions {
                 levels,
+                spheric_spacings,
                 schemes,
                 sweep: !no_sweep,
                 out_dir: out.clone(),
@@ -236,4 +263,43 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// `--spheric-res` values: spacings > 0 m, or the single word `none`.
+fn parse_spacings(v: &[String]) -> Result<Vec<f64>, Error> {
+    if v.len() == 1 && v[0] == "none" {
+        return Ok(Vec::new());
+    }
+    v.iter()
+        .map(|s| match s.trim().parse::<f64>() {
+            Ok(d) if d > 0.0 && d.is_finite() => Ok(d),
+            _ => Err(format!("--spheric-res expects spacings > 0 m or `none`, got {s:?}").into()),
+        })
+        .collect()
+}
+
+#[cfg(all(feature = "gdal", feature = "hdf5"))]
+fn rasterize(
+    site: PathBuf,
+    res: Option<f64>,
+    out: PathBuf,
+    dry_run: bool,
+) -> Result<ExitCode, Error> {
+    let s = crate::site::rasterize_site(
+        &site,
+        &crate::site::RasterizeOptions {
+            spacing: res,
+            out_dir: out,
+            dry_run,
+            progress: true,
+            mem_available: None,
+        },
+    )?;
+    println!("{}", serde_json::to_string_pretty(&s)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(not(all(feature = "gdal", feature = "hdf5")))]
+fn rasterize(_: PathBuf, _: Option<f64>, _: PathBuf, _: bool) -> Result<ExitCode, Error> {
+    Err("runup was built without the `gdal` and `hdf5` features: rasterize needs both".into())
 }

@@ -45,16 +45,24 @@ pub fn shepard_pressure<const D: usize>(
     }
 }
 
-/// Water surface height above z = 0 at horizontal position `x` (m): top of the highest fluid
-/// particle within d horizontally; 0 when dry.
+/// Water depth at horizontal position `x` (m): the fluid volume over the probe per unit plan
+/// area, Σ d^D Π_a max(0, 1 − |x_a − x_i,a|/d) / d^(D−1). The tent weights sum to one on
+/// the lattice, so a settled column of n particles reads n·d; a detached splash adds only its
+/// own volume instead of lifting the reading to its height (as a top-of-highest-particle
+/// reading would). 0 when dry.
 pub fn water_height<const D: usize>(ps: &ParticleSet<D>, x: &Vector<D>, d: f64) -> f64 {
-    let mut top = f64::NEG_INFINITY;
+    let mut sum = 0.0;
     for (p, k) in ps.pos.iter().zip(&ps.kind) {
-        if *k == ParticleKind::Fluid && (0..D - 1).all(|a| (p[a] - x[a]).abs() <= d) {
-            top = top.max(p[D - 1] + 0.5 * d);
+        if *k != ParticleKind::Fluid {
+            continue;
         }
+        let mut w = 1.0;
+        for a in 0..D - 1 {
+            w *= (1.0 - (p[a] - x[a]).abs() / d).max(0.0);
+        }
+        sum += w;
     }
-    top.max(0.0)
+    sum * d
 }
 
 /// Surge front: the largest x of a fluid particle that is not isolated (has at least the

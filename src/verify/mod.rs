@@ -6,9 +6,12 @@ mod buchner;
 pub mod cases;
 mod metrics;
 mod plot;
+mod plot_series;
 mod reference;
 pub mod report;
+mod report_md;
 mod report_plot;
+pub mod spheric;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
 pub use reference::{load_series, RefSeries};
@@ -42,6 +45,11 @@ pub enum Case {
     #[value(name = "dambreak-buchner-2d")]
     #[serde(rename = "dambreak-buchner-2d")]
     DambreakBuchner2d,
+    /// SPHERIC Test 2: 3-D dam break on a box, pressures P1–P8 and heights H1–H4 against
+    /// Kleefsman et al. 2005, to 2 s.
+    #[value(name = "spheric2-3d")]
+    #[serde(rename = "spheric2-3d")]
+    Spheric2_3d,
 }
 
 impl Case {
@@ -53,6 +61,7 @@ impl Case {
             Case::DambreakKo2d => "dambreak-ko-2d",
             Case::Dambreak3d => "dambreak-3d",
             Case::DambreakBuchner2d => "dambreak-buchner-2d",
+            Case::Spheric2_3d => "spheric2-3d",
         }
     }
 
@@ -63,6 +72,7 @@ impl Case {
             Case::DambreakKo2d => cases::KO_L / 50.0,
             Case::Dambreak3d => cases::KO_L / 12.0,
             Case::DambreakBuchner2d => 0.6 / 40.0,
+            Case::Spheric2_3d => 0.02,
         }
     }
 }
@@ -183,6 +193,7 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
             spacing: Some(d),
             ..opts.clone()
         })?,
+        Case::Spheric2_3d => spheric::run(d, opts)?,
     };
     if let Some(dir) = &opts.out_dir {
         let path = dir.join(format!("{}.json", case.name()));

@@ -1,7 +1,8 @@
-//! `runup report`: error against run time for the three schemes (spec §10 protocol) on the 2-D
-//! dam break: each scheme at several resolutions, plus an EISPH sweep over the lag limit
-//! (Δt) and α. Writes `report.json`, `report.md`, `error_vs_time.png` and, per run, the case
-//! JSON and front plot under `runs/`.
+//! `runup report`: error against run time for the three schemes (spec §10 protocol). The 2-D
+//! dam break runs each scheme at several resolutions plus an EISPH sweep over the lag limit
+//! (Δt) and α; SPHERIC Test 2 runs each scheme at its own (coarse, 3-D) spacings. Writes
+//! `report.json`, `report.md`, one `error_vs_time_<case>.png` per case and, per run, the case
+//! JSON and plot under `runs/`.
 
 use super::{run_case, Case, CaseReport, Error, VerifyOptions};
 use crate::sph::scheme::SchemeKind;
@@ -11,11 +12,13 @@ use std::path::{Path, PathBuf};
 /// What to run.
 #[derive(Clone, Debug)]
 pub struct ReportOptions {
-    /// Resolutions as L/d (column widths per spacing). Default 20, 30, 50.
+    /// Dam-break resolutions as L/d (column widths per spacing). Default 20, 30, 50.
     pub levels: Vec<f64>,
+    /// SPHERIC Test 2 spacings, m; empty = case left out. Default 0.06, 0.05, 0.04.
+    pub spheric_spacings: Vec<f64>,
     /// Schemes. Default all three.
     pub schemes: Vec<SchemeKind>,
-    /// Include the EISPH Δt and α sweep at the middle level.
+    /// Include the EISPH Δt and α sweep at the middle dam-break level.
     pub sweep: bool,
     /// Output directory.
     pub out_dir: PathBuf,
@@ -24,11 +27,13 @@ pub struct ReportOptions {
 /// One run of the report.
 #[derive(Clone, Debug, Serialize)]
 pub struct ReportRow {
+    /// Case name.
+    pub case: String,
     /// Scheme name.
     pub scheme: String,
     /// Variant label ("default", "ma_eff=0.3", "alpha=¼ limit", …).
     pub variant: String,
-    /// L/d.
+    /// Resolution label: L/d for the dam break, d in mm for SPHERIC Test 2.
     pub level: f64,
     /// Directory of this run's case JSON and plot, relative to the report directory.
     pub run_dir: String,
@@ -36,13 +41,23 @@ pub struct ReportRow {
     pub record: CaseReport,
 }
 
-/// Whether a row is on the Pareto front (no other row is both faster and more accurate).
+/// The error metric a case is ranked by.
+pub fn error_metric(case: &str) -> &'static str {
+    if case == Case::Spheric2_3d.name() {
+        "h24_rms_m"
+    } else {
+        "front_rms_ko"
+    }
+}
+
+/// Whether a row is on its case's Pareto front (no other row of the case is both faster and
+/// more accurate).
 pub fn pareto(rows: &[ReportRow]) -> Vec<bool> {
-    let key = |r: &ReportRow| (r.record.wall_s, r.record.metrics["front_rms_ko"]);
+    let key = |r: &ReportRow| (r.record.wall_s, r.record.metrics[error_metric(&r.case)]);
     rows.iter()
         .map(|a| {
             let (ta, ea) = key(a);
-            !rows.iter().any(|b| {
+            !rows.iter().filter(|b| b.case == a.case).any(|b| {
                 let (tb, eb) = key(b);
                 tb <= ta && eb <= ea && (tb < ta || eb < ea)
             })
@@ -51,23 +66,40 @@ pub fn pareto(rows: &[ReportRow]) -> Vec<bool> {
 }
 
 fn run_one(
-    scheme: SchemeKind,
-    variant: &str,
+    case: Case,
+    (scheme, variant): (SchemeKind, &str),
     level: f64,
     patch: impl Fn(&mut VerifyOptions),
     out: &Path,
 ) -> Result<ReportRow, Error> {
-    let run_dir = format!("runs/{}-{}-L{}", scheme.name(), variant, level);
+    let spacing = match case {
+        Case::Spheric2_3d => level / 1000.0,
+        _ => super::cases::KO_L / level,
+    };
+    let run_dir = format!(
+        "runs/{}-{}-{}-{}",
+        case.name(),
+        scheme.name(),
+        variant,
+        level
+    );
     let mut opts = VerifyOptions {
-        spacing: Some(super::cases::KO_L / level),
+        spacing: Some(spacing),
         scheme,
         out_dir: Some(out.join(&run_dir)),
         ..Default::default()
     };
     patch(&mut opts);
-    tracing::info!(scheme = scheme.name(), variant, level, "report run");
-    let record = run_case(Case::DambreakKo2d, &opts)?;
+    tracing::info!(
+        case = case.name(),
+        scheme = scheme.name(),
+        variant,
+        level,
+        "report run"
+    );
+    let record = run_case(case, &opts)?;
     Ok(ReportRow {
+        case: case.name().into(),
         scheme: scheme.name().into(),
         variant: variant.into(),
         level,
@@ -80,31 +112,34 @@ fn run_one(
 pub fn run_report(o: &ReportOptions) -> Result<Vec<ReportRow>, Error> {
     std::fs::create_dir_all(&o.out_dir)?;
     let runs = o.out_dir.clone();
+    let dam = Case::DambreakKo2d;
     let mut rows = Vec::new();
     for &s in &o.schemes {
         for &l in &o.levels {
-            rows.push(run_one(s, "default", l, |_| {}, &runs)?);
+            rows.push(run_one(dam, (s, "default"), l, |_| {}, &runs)?);
         }
     }
-    if o.sweep && o.schemes.contains(&SchemeKind::Eisph) {
+    if o.sweep && o.schemes.contains(&SchemeKind::Eisph) && !o.levels.is_empty() {
         let mid = o.levels[o.levels.len() / 2];
         for ma in [0.075, 0.3] {
             let v = format!("ma_eff={ma}");
-            rows.push(run_one(
-                SchemeKind::Eisph,
-                &v,
-                mid,
-                |x| x.dt_ma_eff = Some(ma),
-                &runs,
-            )?);
+            let patch = |x: &mut VerifyOptions| x.dt_ma_eff = Some(ma);
+            rows.push(run_one(dam, (SchemeKind::Eisph, &v), mid, patch, &runs)?);
         }
         for frac in [0.25, 0.5] {
             let v = format!("alpha={frac}limit");
+            let patch = |x: &mut VerifyOptions| x.alpha_fraction = Some(frac);
+            rows.push(run_one(dam, (SchemeKind::Eisph, &v), mid, patch, &runs)?);
+        }
+    }
+    for &s in &o.schemes {
+        for &d in &o.spheric_spacings {
+            let mm = (d * 1000.0 * 10.0).round() / 10.0;
             rows.push(run_one(
-                SchemeKind::Eisph,
-                &v,
-                mid,
-                |x| x.alpha_fraction = Some(frac),
+                Case::Spheric2_3d,
+                (s, "default"),
+                mm,
+                |_| {},
                 &runs,
             )?);
         }
@@ -114,18 +149,34 @@ pub fn run_report(o: &ReportOptions) -> Result<Vec<ReportRow>, Error> {
         o.out_dir.join("report.json"),
         serde_json::to_string_pretty(&serde_json::json!({
             "machine": machine(),
-            "case": "dambreak-ko-2d",
-            "error": "front_rms_ko",
+            "errors": {
+                "dambreak-ko-2d": error_metric("dambreak-ko-2d"),
+                "spheric2-3d": error_metric("spheric2-3d"),
+            },
             "rows": rows,
             "pareto": front,
         }))?,
     )?;
-    std::fs::write(o.out_dir.join("report.md"), markdown(&rows, &front))?;
-    super::report_plot::error_vs_time(&o.out_dir.join("error_vs_time.png"), &rows, &front)?;
+    std::fs::write(
+        o.out_dir.join("report.md"),
+        super::report_md::markdown(&rows, &front),
+    )?;
+    for case in [dam, Case::Spheric2_3d] {
+        let (r, f): (Vec<ReportRow>, Vec<bool>) = rows
+            .iter()
+            .zip(&front)
+            .filter(|(r, _)| r.case == case.name())
+            .map(|(r, f)| (r.clone(), *f))
+            .unzip();
+        if !r.is_empty() {
+            let path = o.out_dir.join(format!("error_vs_time_{}.png", case.name()));
+            super::report_plot::error_vs_time(&path, &r, &f)?;
+        }
+    }
     Ok(rows)
 }
 
-fn machine() -> serde_json::Value {
+pub(super) fn machine() -> serde_json::Value {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     serde_json::json!({
         "cores": cores,
@@ -149,34 +200,4 @@ fn today() -> String {
     let month = if mp < 10 { mp + 3 } else { mp - 9 };
     let year = yoe + era * 400 + i64::from(month <= 2);
     format!("{year:04}-{month:02}-{day:02}")
-}
-
-fn markdown(rows: &[ReportRow], front: &[bool]) -> String {
-    let m = machine();
-    let mut s = format!(
-        "# Error against run time: 2-D dam break (Koshizuka & Oka geometry)\n\n\
-         Machine: {} cores, {} rayon threads; date {} (UTC). Error: RMS of the surge front \
-         Z = x/L against Koshizuka & Oka 1996 for T = t√(2g/L) ≤ 3. Wall time: the time loop.\n\n\
-         | scheme | variant | L/d | particles | steps | wall s | front RMS (KO) | largest lead | volume drift (end) | Pareto |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
-        m["cores"], m["threads"], m["date_utc"].as_str().unwrap_or("")
-    );
-    for (r, p) in rows.iter().zip(front) {
-        let x = &r.record;
-        s += &format!(
-            "| {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.1} % | {:.2} % | {} |\n",
-            r.scheme,
-            r.variant,
-            r.level,
-            x.particles,
-            x.steps,
-            x.wall_s,
-            x.metrics["front_rms_ko"],
-            100.0 * x.metrics["front_max_lead_ko"],
-            100.0 * x.metrics["volume_drift_end"],
-            if *p { "yes" } else { "" }
-        );
-    }
-    s += "\nPlots: `error_vs_time.png`; per run, the front against the data in `runs/*/dambreak-ko-2d.png`.\n";
-    s
 }

@@ -8,16 +8,25 @@ use super::plot::e;
 
 type Error = Box<dyn std::error::Error + Send + Sync>;
 
-/// Front RMS against wall time (log axis); default-variant runs joined per scheme, sweep runs as
-/// crosses, Pareto-optimal runs circled.
+/// The case's error metric against wall time (log axis), for rows of one case; default-variant
+/// runs joined per scheme, sweep runs as crosses, Pareto-optimal runs circled.
 pub fn error_vs_time(path: &Path, rows: &[ReportRow], front: &[bool]) -> Result<(), Error> {
     super::plot::register_font()?;
+    let Some(case) = rows.first().map(|r| r.case.clone()) else {
+        return Ok(());
+    };
+    let metric = super::report::error_metric(&case);
+    let (title, ylabel) = if metric == "h24_rms_m" {
+        ("SPHERIC Test 2", "mean RMS of H2, H4 against record, m")
+    } else {
+        ("2-D dam break", "front RMS against KO 1996")
+    };
     let pts: Vec<(f64, f64)> = rows
         .iter()
         .map(|r| {
             (
                 r.record.wall_s.max(1e-3),
-                r.record.metrics["front_rms_ko"].max(1e-3),
+                r.record.metrics[metric].max(1e-3),
             )
         })
         .collect();
@@ -28,7 +37,10 @@ pub fn error_vs_time(path: &Path, rows: &[ReportRow], front: &[bool]) -> Result<
     let root = BitMapBackend::new(path, (900, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
     let mut c = ChartBuilder::on(&root)
-        .caption("Error against run time, 2-D dam break", ("sans-serif", 26))
+        .caption(
+            format!("Error against run time, {title}"),
+            ("sans-serif", 26),
+        )
         .margin(20)
         .x_label_area_size(50)
         .y_label_area_size(70)
@@ -36,7 +48,7 @@ pub fn error_vs_time(path: &Path, rows: &[ReportRow], front: &[bool]) -> Result<
         .map_err(e)?;
     c.configure_mesh()
         .x_desc("wall time of the time loop, s")
-        .y_desc("front RMS against KO 1996")
+        .y_desc(ylabel)
         .label_style(("sans-serif", 16))
         .draw()
         .map_err(e)?;

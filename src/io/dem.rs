@@ -1,0 +1,104 @@
+//! DEM reading through GDAL: geotransform, CRS (or the site's override), nodata.
+
+use crate::site::SiteError;
+use crate::terrain::HeightField;
+use gdal::spatial_ref::{AxisMappingStrategy, SpatialRef};
+use gdal::Dataset;
+use std::path::Path;
+
+/// A DEM read into memory with its CRS.
+pub struct Dem {
+    /// Heights (nodata = NaN), north-up, in the CRS below.
+    pub field: HeightField,
+    /// The CRS.
+    pub srs: SpatialRef,
+    /// The CRS as WKT.
+    pub wkt: String,
+}
+
+fn unreadable(path: &Path, e: impl std::fmt::Display) -> SiteError {
+    SiteError::Unreadable {
+        what: "DEM",
+        path: path.into(),
+        message: e.to_string(),
+    }
+}
+
+/// Reads band 1 of any GDAL raster. `crs` overrides (or supplies) the CRS.
+pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
+    if !path.exists() {
+        return Err(SiteError::Missing {
+            what: "DEM",
+            path: path.into(),
+        });
+    }
+    let ds = Dataset::open(path).map_err(|e| unreadable(path, e))?;
+    if ds.raster_count() == 0 {
+        return Err(unreadable(path, "no raster band"));
+    }
+    let gt = ds
+        .geo_transform()
+        .map_err(|e| unreadable(path, format!("no geotransform ({e})")))?;
+    if gt[2] != 0.0 || gt[4] != 0.0 {
+        return Err(SiteError::Rotated {
+            path: path.into(),
+            gt,
+        });
+    }
+    let mut srs = match crs {
+        Some(def) => SpatialRef::from_definition(def).map_err(|e| SiteError::Field {
+            path: path.into(),
+            field: "site.crs".into(),
+            value: format!("{def:?}"),
+            expected: format!("a CRS definition GDAL understands ({e})"),
+        })?,
+        None => match ds.spatial_ref() {
+            Ok(s) if !ds.projection().is_empty() => s,
+            _ => return Err(SiteError::NoCrs { path: path.into() }),
+        },
+    };
+    srs.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
+    if !srs.is_projected() || (srs.linear_units() - 1.0).abs() > 1e-9 {
+        return Err(SiteError::NotProjected {
+            path: path.into(),
+            name: srs.name().unwrap_or_else(|| "unnamed".into()),
+        });
+    }
+    let wkt = srs.to_wkt().map_err(|e| unreadable(path, e))?;
+    let band = ds.rasterband(1).map_err(|e| unreadable(path, e))?;
+    let nodata = band.no_data_value();
+    let (nx, ny) = band.size();
+    let buf = band
+        .read_band_as::<f64>()
+        .map_err(|e| unreadable(path, e))?;
+    let data = buf.data();
+    let north_up = gt[5] < 0.0;
+    let mut z = vec![0.0; nx * ny];
+    for r in 0..ny {
+        let j = if north_up { ny - 1 - r } else { r };
+        for i in 0..nx {
+            let v = data[r * nx + i];
+            let hole = !v.is_finite() || nodata.is_some_and(|nd| v == nd);
+            z[j * nx + i] = if hole { f64::NAN } else { v };
+        }
+    }
+    let dy = gt[5].abs();
+    let y0 = if north_up {
+        gt[3] - ny as f64 * dy
+    } else {
+        gt[3]
+    };
+    Ok(Dem {
+        field: HeightField {
+            x0: gt[0],
+            y0,
+            dx: gt[1],
+            dy,
+            nx,
+            ny,
+            z,
+        },
+        srs,
+        wkt,
+    })
+}

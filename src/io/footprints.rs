@@ -1,0 +1,219 @@
+//! Building footprints through OGR: any vector layer, reprojected to the DEM's CRS, invalid
+//! polygons repaired (GEOS make-valid) or skipped with a warning naming the feature, heights
+//! from an attribute, a storey count, or a default.
+
+use crate::site::{Buildings, SiteError};
+use crate::terrain::Building;
+use gdal::cpl::CslStringList;
+use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
+use gdal::vector::{Feature, FieldValue, LayerAccess};
+use gdal::Dataset;
+use geo::{BoundingRect, Intersects, MultiPolygon, Rect};
+
+/// What reading the layer did.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct FootprintStats {
+    /// Features in the layer.
+    pub features: usize,
+    /// Kept (inside the region, with a height).
+    pub kept: usize,
+    /// Repaired by make-valid.
+    pub repaired: usize,
+    /// Skipped: invalid beyond repair, not polygonal, or without a height.
+    pub skipped: usize,
+    /// Outside the region of interest.
+    pub outside: usize,
+    /// Reprojected from another CRS.
+    pub reprojected: bool,
+}
+
+fn as_f64(v: FieldValue) -> Option<f64> {
+    match v {
+        FieldValue::RealValue(x) => Some(x),
+        FieldValue::IntegerValue(x) => Some(x as f64),
+        FieldValue::Integer64Value(x) => Some(x as f64),
+        FieldValue::StringValue(s) => s.trim().trim_end_matches('m').trim().parse().ok(),
+        _ => None,
+    }
+}
+
+/// `"key"=>"value"` pairs of an OSM `other_tags` hstore string.
+fn hstore_get(tags: &str, key: &str) -> Option<String> {
+    let pat = format!("\"{key}\"=>\"");
+    let start = tags.find(&pat)? + pat.len();
+    let end = tags[start..].find('"')?;
+    Some(tags[start..start + end].to_string())
+}
+
+fn field_f64(f: &Feature, idx: Option<usize>) -> Option<f64> {
+    f.field(idx?).ok().flatten().and_then(as_f64)
+}
+
+/// Reads the footprints that overlap `roi` (DEM CRS).
+pub fn read_buildings(
+    b: &Buildings,
+    dem_srs: &SpatialRef,
+    roi: [f64; 4],
+) -> Result<(Vec<Building>, FootprintStats), SiteError> {
+    let path = &b.path;
+    if !path.exists() {
+        return Err(SiteError::Missing {
+            what: "building footprints",
+            path: path.clone(),
+        });
+    }
+    let unreadable = |e: &dyn std::fmt::Display| SiteError::Unreadable {
+        what: "building footprints",
+        path: path.clone(),
+        message: e.to_string(),
+    };
+    let ds = Dataset::open(path).map_err(|e| unreadable(&e))?;
+    let mut layer = match &b.layer {
+        Some(name) => ds.layer_by_name(name).map_err(|e| unreadable(&e))?,
+        None => ds.layer(0).map_err(|e| unreadable(&e))?,
+    };
+    let names: Vec<String> = layer.defn().fields().map(|f| f.name()).collect();
+    let index = |n: &str| names.iter().position(|x| x == n);
+    let unknown = |field: &str| SiteError::UnknownAttribute {
+        path: path.clone(),
+        field: field.into(),
+        available: names.join(", "),
+    };
+    let h_idx = match &b.height_attribute {
+        Some(a) => Some(index(a).ok_or_else(|| unknown(a))?),
+        None => None,
+    };
+    let tags_idx = index("other_tags");
+    let l_idx = match &b.levels_attribute {
+        Some(a) => match index(a) {
+            Some(i) => Some(i),
+            None if tags_idx.is_some() => None,
+            None => return Err(unknown(a)),
+        },
+        None => None,
+    };
+    let label_idx = ["id", "osm_id", "osm_way_id", "name"]
+        .iter()
+        .find_map(|n| index(n));
+    let transform = match layer.spatial_ref() {
+        Some(mut src) if src != *dem_srs => {
+            src.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
+            let ct = CoordTransform::new(&src, dem_srs).map_err(|e| SiteError::Reproject {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+            Some(ct)
+        }
+        Some(_) => None,
+        None => {
+            tracing::warn!(path = %path.display(), "footprint layer has no CRS: taken to be the DEM's");
+            None
+        }
+    };
+    let region = Rect::new((roi[0], roi[1]), (roi[2], roi[3]));
+    let mut stats = FootprintStats {
+        reprojected: transform.is_some(),
+        ..Default::default()
+    };
+    let mut out = Vec::new();
+    for f in layer.features() {
+        stats.features += 1;
+        let label = label_idx
+            .and_then(|i| f.field_as_string(i).ok().flatten())
+            .unwrap_or_else(|| format!("FID {}", f.fid().unwrap_or(0)));
+        let skip = |why: &str, stats: &mut FootprintStats| {
+            tracing::warn!(feature = %label, path = %path.display(), "footprint skipped: {why}");
+            stats.skipped += 1;
+        };
+        let Some(g) = f.geometry() else {
+            skip("no geometry", &mut stats);
+            continue;
+        };
+        let mut g = g.clone();
+        if !g.is_valid() {
+            match g.make_valid(&CslStringList::new()) {
+                Ok(v) if v.is_valid() => {
+                    tracing::warn!(feature = %label, path = %path.display(), "invalid footprint repaired");
+                    stats.repaired += 1;
+                    g = v;
+                }
+                _ => {
+                    skip("invalid polygon that make-valid cannot repair", &mut stats);
+                    continue;
+                }
+            }
+        }
+        if let Some(ct) = &transform {
+            if let Err(e) = g.transform_inplace(ct) {
+                skip(&format!("reprojection failed ({e})"), &mut stats);
+                continue;
+            }
+        }
+        let poly: MultiPolygon<f64> = match g.to_geo() {
+            Ok(geo::Geometry::Polygon(p)) => MultiPolygon(vec![p]),
+            Ok(geo::Geometry::MultiPolygon(m)) => m,
+            Ok(geo::Geometry::GeometryCollection(c)) => MultiPolygon(
+                c.0.into_iter()
+                    .flat_map(|x| match x {
+                        geo::Geometry::Polygon(p) => vec![p],
+                        geo::Geometry::MultiPolygon(m) => m.0,
+                        _ => vec![],
+                    })
+                    .collect(),
+            ),
+            _ => {
+                skip("not a polygon", &mut stats);
+                continue;
+            }
+        };
+        if poly.0.is_empty() {
+            skip("empty polygon", &mut stats);
+            continue;
+        }
+        if !poly.bounding_rect().is_some_and(|r| r.intersects(&region)) {
+            stats.outside += 1;
+            continue;
+        }
+        let levels = field_f64(&f, l_idx).or_else(|| {
+            let key = b.levels_attribute.as_deref()?;
+            let tags = f.field_as_string(tags_idx?).ok().flatten()?;
+            hstore_get(&tags, key)?.trim().parse().ok()
+        });
+        let height = field_f64(&f, h_idx)
+            .filter(|h| *h > 0.0)
+            .or_else(|| levels.filter(|l| *l > 0.0).map(|l| l * b.storey_height))
+            .or(b.default_height);
+        let Some(height) = height else {
+            skip("no height attribute and no default_height", &mut stats);
+            continue;
+        };
+        out.push(Building {
+            id: out.len() as u32 + 1,
+            label,
+            polygon: poly,
+            height,
+        });
+    }
+    stats.kept = out.len();
+    if out.is_empty() && stats.features > 0 && stats.outside > 0 {
+        return Err(SiteError::FootprintsOutside {
+            path: path.clone(),
+            features: stats.features,
+            roi,
+        });
+    }
+    Ok((out, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn osm_other_tags_are_parsed() {
+        let t = r#""building:levels"=>"5","roof:shape"=>"flat""#;
+        assert_eq!(
+            super::hstore_get(t, "building:levels").as_deref(),
+            Some("5")
+        );
+        assert_eq!(super::hstore_get(t, "height"), None);
+    }
+}

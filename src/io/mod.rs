@@ -1,0 +1,26 @@
+//! Readers and writers of the pipeline's files: DEMs and footprints through GDAL/OGR
+//! (feature `gdal`), particles.h5 through HDF5 (feature `hdf5`). The numerics never see them.
+
+#[cfg(feature = "gdal")]
+pub mod dem;
+#[cfg(feature = "gdal")]
+pub mod footprints;
+#[cfg(feature = "hdf5")]
+pub mod particles_h5;
+
+/// SHA-256 of a file as lowercase hex (recorded for every source file of an output).
+pub fn sha256_file(path: &std::path::Path) -> std::io::Result<String> {
+    use sha2::{Digest, Sha256};
+    use std::io::Read;
+    let mut f = std::fs::File::open(path)?;
+    let mut h = Sha256::new();
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        h.update(&buf[..n]);
+    }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}

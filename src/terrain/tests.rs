@@ -1,0 +1,151 @@
+use super::*;
+use geo::{polygon, MultiPolygon};
+use std::collections::HashSet;
+
+fn field(nx: usize, ny: usize, f: impl Fn(f64, f64) -> f64) -> HeightField {
+    let mut z = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            z.push(f(i as f64 + 0.5, j as f64 + 0.5));
+        }
+    }
+    HeightField {
+        x0: 0.0,
+        y0: 0.0,
+        dx: 1.0,
+        dy: 1.0,
+        nx,
+        ny,
+        z,
+    }
+}
+
+fn params(d: f64, roi: [f64; 4], eta: Option<f64>) -> RasterParams {
+    RasterParams {
+        spacing: d,
+        roi,
+        still_water: eta,
+        connected: true,
+        water: vec![],
+        layers: 3,
+    }
+}
+
+fn run(hf: &HeightField, b: &[Building], p: &RasterParams) -> Rasterized {
+    let z0 = z_origin(hf, p.spacing);
+    let cols = columns(hf, b, p, z0);
+    let r = emit(&cols, p, z0, &|_| {});
+    assert_eq!(count(&cols, z0, p.spacing), r.counts);
+    r
+}
+
+#[test]
+fn flat_ground_gives_one_wall_layer_and_two_dummy_layers_under_the_water() {
+    let hf = field(10, 10, |_, _| 1.0);
+    let r = run(&hf, &[], &params(0.5, [0.0, 0.0, 10.0, 10.0], Some(3.0)));
+    let cols = 400;
+    assert_eq!(r.counts, [cols * 4, cols, 2 * cols]);
+    // Fluid fills [1, 3] m exactly: 4 levels of 0.5 m.
+    let v = r.counts[0] as f64 * 0.125;
+    assert!((v - 100.0 * 2.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_terrain_step_is_walled_without_gaps() {
+    // A 2 m cliff at x = 5: every lattice neighbour of a fluid particle that lies below the
+    // ground is a wall or dummy particle.
+    let hf = field(10, 6, |x, _| if x < 5.0 { 0.0 } else { 2.0 });
+    let d = 0.5;
+    let r = run(&hf, &[], &params(d, [0.0, 0.0, 10.0, 6.0], Some(3.0)));
+    let key = |p: &[f64; 3]| {
+        [
+            (p[0] / d).floor() as i64,
+            (p[1] / d).floor() as i64,
+            (p[2] / d).floor() as i64,
+        ]
+    };
+    let solid: HashSet<[i64; 3]> = r
+        .pos
+        .iter()
+        .zip(&r.kind)
+        .filter(|(_, k)| k.is_solid())
+        .map(|(p, _)| key(p))
+        .collect();
+    let mut checked = 0;
+    for (p, k) in r.pos.iter().zip(&r.kind) {
+        if *k != ParticleKind::Fluid {
+            continue;
+        }
+        let c = key(p);
+        for dx in -1..=1 {
+            for dz in -1..=1 {
+                let n = [c[0] + dx, c[1], c[2] + dz];
+                let (x, z) = (
+                    (n[0] as f64 + 0.5) * d,
+                    (n[2] as f64 + 0.5) * d + r.origin[2],
+                );
+                if x > 0.0 && x < 10.0 && z < hf.sample(x, 1.0) {
+                    assert!(
+                        solid.contains(&n),
+                        "hole in the wall at {n:?} next to fluid {c:?}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 100);
+}
+
+#[test]
+fn buildings_are_walled_shells_with_no_water_inside() {
+    let hf = field(20, 20, |_, _| 0.0);
+    let fp = polygon![(x: 5.0, y: 5.0), (x: 15.0, y: 5.0), (x: 15.0, y: 12.0), (x: 5.0, y: 12.0)];
+    let b = Building {
+        id: 1,
+        label: "test".into(),
+        polygon: MultiPolygon(vec![fp]),
+        height: 6.0,
+    };
+    let d = 0.5;
+    let r = run(&hf, &[b], &params(d, [0.0, 0.0, 20.0, 20.0], Some(2.0)));
+    let inside = |p: &[f64; 3]| p[0] > 5.0 && p[0] < 15.0 && p[1] > 5.0 && p[1] < 12.0;
+    let mut top: f64 = 0.0;
+    for ((p, k), bid) in r.pos.iter().zip(&r.kind).zip(&r.building) {
+        if *k == ParticleKind::Fluid {
+            assert!(!inside(p), "fluid inside the building at {p:?}");
+        } else if inside(p) {
+            assert_eq!(*bid, 1);
+            top = top.max(p[2] + r.origin[2]);
+            // Hollow: interior columns hold only the roof's three layers.
+            let interior = p[0] > 7.0 && p[0] < 13.0 && p[1] > 7.0 && p[1] < 10.0;
+            if interior {
+                assert!(p[2] + r.origin[2] > 6.0 - 3.0 * d - 1e-9, "{p:?}");
+            }
+        }
+    }
+    assert!((top - (6.0 - 0.5 * d)).abs() < 1e-9, "roof at {top}");
+}
+
+#[test]
+fn inland_hollows_stay_dry_unless_asked() {
+    // Sea at the west edge, a dune, then high ground around a hollow below sea level.
+    let hf = field(30, 6, |x, y| match x {
+        x if x < 10.0 => -2.0,
+        x if (15.0..25.0).contains(&x) && (1.0..5.0).contains(&y) => -1.0,
+        _ => 3.0,
+    });
+    let mut p = params(0.5, [0.0, 0.0, 30.0, 6.0], Some(0.0));
+    let hollow = |r: &Rasterized| {
+        r.pos
+            .iter()
+            .zip(&r.kind)
+            .filter(|(q, k)| **k == ParticleKind::Fluid && q[0] > 15.0)
+            .count()
+    };
+    let sea = run(&hf, &[], &p);
+    assert_eq!(hollow(&sea), 0);
+    assert!(sea.counts[0] > 0);
+    p.connected = false;
+    assert!(hollow(&run(&hf, &[], &p)) > 0);
+}

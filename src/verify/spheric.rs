@@ -1,0 +1,228 @@
+//! `spheric2-3d`: SPHERIC Test 2 (Kleefsman et al. 2005), a 3-D dam break on a box. Pressures
+//! P1–P8 on the box and water heights against the MARIN record, matched by probe position
+//! (data-samples/spheric2/PROVENANCE.md: the record's H1–H3 labels are reversed).
+//!
+//! Geometry (m, x from the wall at the box end): tank 3.22 × 1 × 1, open top; water column
+//! x ∈ [1.992, 3.22], 0.55 deep; box x ∈ [0.6635, 0.8245], y ∈ [0.2985, 0.7015], 0.161 high,
+//! its front face (x = 0.8245) towards the water. Sensors at y = 0.2985 + 0.176 (Fig. 7 of the
+//! SPHERIC description): P1–P4 on the front face at z = 0.021, 0.061, 0.101, 0.141; P5–P8 on
+//! the top, 0.021 … 0.141 behind the front edge. Height probes at y = 0.5.
+
+use super::metrics::interp;
+use super::plot_series::{panels, Panel};
+use super::reference::load_table;
+use super::{record, Case, CaseReport, Error, VerifyOptions};
+use crate::scene::{BoxSpec, ProbeSpec, Scene};
+use crate::solve::{run_scene, RunOptions};
+use crate::sph::params::SchemeParams;
+use std::collections::BTreeMap;
+
+const BOX_FRONT: f64 = 0.8245;
+const BOX_TOP: f64 = 0.161;
+const SENSOR_Y: f64 = 0.2985 + 0.176;
+const SENSOR_OFFSETS: [f64; 4] = [0.021, 0.061, 0.101, 0.141];
+/// Height probes: (data column, x), SPHERIC H1–H4.
+const HEIGHTS: [(&str, f64); 4] = [
+    ("H_x0.496_m", 0.496),
+    ("H_x0.992_m", 0.992),
+    ("H_x1.488_m", 1.488),
+    ("H_x2.638_m", 2.638),
+];
+/// Pressure above which a sensor counts as wetted (the record's P1 first passes it at 0.394 s), Pa.
+const ARRIVAL_PA: f64 = 1000.0;
+/// Width of the moving average applied to simulated and measured pressure before taking the
+/// peak, s: a single-sample SPH spike says little about the impact load.
+const FILTER_S: f64 = 0.01;
+
+/// The scene at spacing `d`, to `end_time` s.
+pub fn scene(d: f64, end_time: f64) -> Scene {
+    let b = |lo, hi| BoxSpec { lo, hi };
+    let mut probe = Vec::new();
+    for (k, z) in SENSOR_OFFSETS.iter().enumerate() {
+        probe.push(ProbeSpec::Pressure {
+            name: format!("P{}", k + 1),
+            at: [BOX_FRONT, SENSOR_Y, *z],
+        });
+    }
+    for (k, s) in SENSOR_OFFSETS.iter().enumerate() {
+        probe.push(ProbeSpec::Pressure {
+            name: format!("P{}", k + 5),
+            at: [BOX_FRONT - s, SENSOR_Y, BOX_TOP],
+        });
+    }
+    for (k, (_, x)) in HEIGHTS.iter().enumerate() {
+        probe.push(ProbeSpec::Height {
+            name: format!("H{}", k + 1),
+            at: [*x, 0.5, 0.0],
+        });
+    }
+    Scene {
+        dim: 3,
+        spacing: d,
+        end_time,
+        output_interval: 0.0,
+        // 2.5 ms: resolves the P1 impact (rise time ≈ 20 ms in the record).
+        probe_interval: Some(0.0025),
+        wall_layers: None,
+        tank: b([0.0; 3], [3.22, 1.0, 1.0]),
+        water: vec![b([1.992, 0.0, 0.0], [3.22, 1.0, 0.55])],
+        obstacle: vec![b([0.6635, 0.2985, 0.0], [BOX_FRONT, 0.7015, BOX_TOP])],
+        scheme: SchemeParams::default(),
+        probe,
+    }
+}
+
+/// First time a series reaches `level`; NaN when it never does.
+fn first_reaching(s: &[(f64, f64)], level: f64) -> f64 {
+    s.iter().find(|p| p.1 >= level).map_or(f64::NAN, |p| p.0)
+}
+
+fn peak(s: &[(f64, f64)], t_max: f64) -> f64 {
+    s.iter()
+        .filter(|p| p.0 <= t_max)
+        .map(|p| p.1)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Centred moving average over a `width` s window (the sensor comparison filter).
+fn moving_average(s: &[(f64, f64)], width: f64) -> Vec<(f64, f64)> {
+    let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
+    let mut out = Vec::with_capacity(s.len());
+    for &(t, _) in s {
+        while hi < s.len() && s[hi].0 <= t + 0.5 * width {
+            sum += s[hi].1;
+            hi += 1;
+        }
+        while s[lo].0 < t - 0.5 * width {
+            sum -= s[lo].1;
+            lo += 1;
+        }
+        out.push((t, sum / (hi - lo) as f64));
+    }
+    out
+}
+
+/// RMS of sim − data at the data's times in [0, t_max].
+fn rms(sim: &[(f64, f64)], data: &[(f64, f64)], t_max: f64) -> f64 {
+    let w: Vec<&(f64, f64)> = data.iter().filter(|p| p.0 <= t_max).collect();
+    (w.iter()
+        .map(|p| (interp(sim, p.0) - p.1).powi(2))
+        .sum::<f64>()
+        / w.len().max(1) as f64)
+        .sqrt()
+}
+
+/// Runs the case (default d = 2 cm, to 2 s).
+pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
+    let t_end = 2.0;
+    let table = load_table(&opts.data_dir.join("spheric2/kleefsman2005_exp_t2.5s.txt"))?;
+    let mut scene = scene(d, t_end);
+    scene.scheme.method = opts.scheme;
+    if let Some(m) = opts.dt_ma_eff {
+        scene.scheme.dt.ma_eff = m;
+    }
+    let r = run_scene::<3>(
+        &scene,
+        &RunOptions {
+            out_dir: None,
+            progress: opts.progress,
+        },
+    )?;
+    let sim =
+        |k: usize| -> Vec<(f64, f64)> { r.samples.iter().map(|s| (s.t, s.probes[k])).collect() };
+    let t_run = r.sim.time;
+    let mut metrics = BTreeMap::new();
+    for (k, name) in [(0usize, "p1"), (2, "p3")] {
+        let (s, x) = (sim(k), table.series(&format!("P{}_Pa", k + 1))?);
+        let (ps, px) = (peak(&s, t_run), peak(&x, t_run));
+        let (ts, tx) = (
+            first_reaching(&s, ARRIVAL_PA),
+            first_reaching(&x, ARRIVAL_PA),
+        );
+        metrics.insert(format!("{name}_peak_pa"), ps);
+        metrics.insert(format!("{name}_peak_data_pa"), px);
+        metrics.insert(format!("{name}_peak_rel_error"), (ps - px).abs() / px);
+        let (fs, fx) = (
+            peak(&moving_average(&s, FILTER_S), t_run),
+            peak(&moving_average(&x, FILTER_S), t_run),
+        );
+        metrics.insert(format!("{name}_peak_filtered_pa"), fs);
+        metrics.insert(format!("{name}_peak_filtered_data_pa"), fx);
+        metrics.insert(
+            format!("{name}_peak_filtered_rel_error"),
+            (fs - fx).abs() / fx,
+        );
+        metrics.insert(format!("{name}_arrival_s"), ts);
+        metrics.insert(format!("{name}_arrival_data_s"), tx);
+        metrics.insert(format!("{name}_arrival_error_s"), (ts - tx).abs());
+        metrics.insert(format!("{name}_series_rms_pa"), rms(&s, &x, t_run));
+    }
+    for (k, (col, _)) in HEIGHTS.iter().enumerate() {
+        let (s, x) = (sim(8 + k), table.series(col)?);
+        metrics.insert(format!("h{}_rms_m", k + 1), rms(&s, &x, t_run));
+        metrics.insert(format!("h{}_max_m", k + 1), peak(&s, t_run));
+        metrics.insert(format!("h{}_max_data_m", k + 1), peak(&x, t_run));
+    }
+    metrics.insert(
+        "h24_rms_m".into(),
+        0.5 * (metrics["h2_rms_m"] + metrics["h4_rms_m"]),
+    );
+    let v0 = r.samples[0].volume.volume;
+    let vend = r
+        .samples
+        .last()
+        .map_or(f64::NAN, |s| (s.volume.volume / v0 - 1.0).abs());
+    metrics.insert("volume_drift_end".into(), vend);
+    metrics.insert("t_end_shortfall_s".into(), (t_end - t_run).max(0.0));
+    metrics.insert("particles_inside_wall".into(), r.sim.max_inside as f64);
+    // Tolerances (decided from the d = 5, 3 and 2 cm runs, ARCHITECTURE.md): the impact time
+    // within 10 % of the measured 0.394 s, reservoir and mid-tank heights within 4 cm RMS
+    // (≈ 10 % of their range), volume kept to 1 %.
+    let tolerances = BTreeMap::from([
+        ("p1_arrival_error_s".into(), 0.04),
+        ("h2_rms_m".into(), 0.04),
+        ("h4_rms_m".into(), 0.04),
+        ("volume_drift_end".into(), 0.01),
+        ("t_end_shortfall_s".into(), 1e-9),
+    ]);
+    if let Some(dir) = &opts.out_dir {
+        let (p1, x1) = (sim(0), table.series("P1_Pa")?);
+        let (p3, x3) = (sim(2), table.series("P3_Pa")?);
+        let (h2, y2) = (sim(9), table.series(HEIGHTS[1].0)?);
+        let (h4, y4) = (sim(11), table.series(HEIGHTS[3].0)?);
+        let list = [
+            Panel {
+                title: "P1, box front, z = 0.021 m".into(),
+                y_desc: "p (Pa)",
+                sim: &p1,
+                data: &x1,
+            },
+            Panel {
+                title: "P3, box front, z = 0.101 m".into(),
+                y_desc: "p (Pa)",
+                sim: &p3,
+                data: &x3,
+            },
+            Panel {
+                title: "H2, x = 0.992 m (tank)".into(),
+                y_desc: "h (m)",
+                sim: &h2,
+                data: &y2,
+            },
+            Panel {
+                title: "H4, x = 2.638 m (reservoir)".into(),
+                y_desc: "h (m)",
+                sim: &h4,
+                data: &y4,
+            },
+        ];
+        panels(
+            &dir.join("spheric2-3d.png"),
+            &format!("SPHERIC Test 2, d = {:.0} mm", d * 1000.0),
+            opts.scheme.name(),
+            t_end,
+            &list,
+        )?;
+    }
+    Ok(record(Case::Spheric2_3d, d, &r, metrics, tolerances))
+}
