@@ -110,3 +110,34 @@ fn dambreak_buchner_p1_arrival_and_plateau() {
     assert!(r.pass);
     assert!(dir.path().join("dambreak-buchner-2d.png").exists());
 }
+
+#[test]
+fn spheric2_3d_coarse_heights_and_impact_against_kleefsman() {
+    // d = 6 cm (coarse, 2.7 particles across the box): the impact on the box front and the
+    // heights mid-tank and in the reservoir against the MARIN record, to 2 s.
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::Spheric2_3d, &opts(Some(0.06), dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    let m = &r.metrics;
+    assert!(m["t_end_shortfall_s"] < 1e-9, "stopped early");
+    assert!(
+        m["p1_arrival_error_s"] <= 0.08,
+        "P1 arrival {}",
+        m["p1_arrival_s"]
+    );
+    assert!(m["h2_rms_m"] <= 0.04, "H2 RMS {}", m["h2_rms_m"]);
+    assert!(m["h4_rms_m"] <= 0.04, "H4 RMS {}", m["h4_rms_m"]);
+    assert!(
+        m["volume_drift_end"] < 0.015,
+        "volume {}",
+        m["volume_drift_end"]
+    );
+    // The box takes a real load: the filtered P1 peak is within a factor 3 of the record's.
+    let ratio = m["p1_peak_filtered_pa"] / m["p1_peak_filtered_data_pa"];
+    assert!(
+        (1.0 / 3.0..3.0).contains(&ratio),
+        "P1 filtered peak ratio {ratio}"
+    );
+    assert_eq!(m["particles_inside_wall"], 0.0);
+    assert!(dir.path().join("spheric2-3d.png").exists());
+}

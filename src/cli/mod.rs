@@ -102,6 +102,13 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// The rasterize throughput measurement in this process (used by `bench`).
+    #[command(hide = true)]
+    BenchRaster {
+        /// d = 2 m instead of 1 m.
+        #[arg(long)]
+        quick: bool,
+    },
     /// One benchmark configuration in this process (used by `bench`).
     #[command(hide = true)]
     BenchOne {
@@ -251,6 +258,13 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
         }
         Command::Bench { out, quick } => {
             crate::bench::run_all(&out, quick)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::BenchRaster { quick } => {
+            println!(
+                "{}",
+                serde_json::to_string(&crate::bench::raster::run(quick))?
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::BenchOne {

@@ -38,6 +38,9 @@ pub struct Site {
     pub nodata: NodataPolicy,
     /// Region of interest [xmin, ymin, xmax, ymax] in the DEM's CRS, m. Default: whole DEM.
     pub roi: Option<[f64; 4]>,
+    /// Region of interest as a polygon [[x, y], …] in the DEM's CRS, m (at least 3 vertices);
+    /// columns outside it get no particles. Default: none (the bbox `roi`).
+    pub roi_polygon: Option<Vec<[f64; 2]>>,
     /// Still-water level, m in the DEM's vertical datum. Default: no sea.
     pub still_water_level: Option<f64>,
     /// Fill only the wet area connected to the region's edge. Default true.
@@ -150,6 +153,15 @@ impl SiteFile {
                     "site.roi",
                     format!("{r:?}"),
                     "[xmin, ymin, xmax, ymax], xmax > xmin, ymax > ymin",
+                ));
+            }
+        }
+        if let Some(p) = &s.roi_polygon {
+            if p.len() < 3 || p.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(bad(
+                    "site.roi_polygon",
+                    format!("{p:?}"),
+                    "at least 3 finite [x, y] vertices",
                 ));
             }
         }

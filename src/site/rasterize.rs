@@ -163,9 +163,21 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
         tracing::warn!(dem = %s.dem.display(), cells = holes, "nodata cells filled from their neighbours");
     }
     let extent = dem.field.extent();
-    let roi = intersect(s.roi.unwrap_or(extent), extent).ok_or_else(|| SiteError::RoiOutside {
+    let polygon = s.roi_polygon.as_ref().map(|v| {
+        geo::Polygon::new(
+            v.iter().map(|p| geo::coord! { x: p[0], y: p[1] }).collect(),
+            vec![],
+        )
+    });
+    let asked = match (&polygon, s.roi) {
+        (Some(p), _) => geo::BoundingRect::bounding_rect(p)
+            .map_or(extent, |r| [r.min().x, r.min().y, r.max().x, r.max().y]),
+        (None, Some(r)) => r,
+        (None, None) => extent,
+    };
+    let roi = intersect(asked, extent).ok_or_else(|| SiteError::RoiOutside {
         path: s.dem.clone(),
-        roi: s.roi.unwrap_or(extent),
+        roi: asked,
         extent,
     })?;
     let (buildings, fstats) = match &s.buildings {
@@ -186,6 +198,7 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
     let params = RasterParams {
         spacing: d,
         roi,
+        roi_polygon: polygon,
         still_water: s.still_water_level,
         connected: s.connected_water,
         water: s.water.clone(),

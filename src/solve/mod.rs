@@ -184,7 +184,13 @@ impl<const D: usize> Simulation<D> {
                 limited_by: DtLimit::Output,
             }
         } else {
-            dt
+            // Spread the approach to an output time over equal steps instead of ending on a
+            // sliver: n = ⌈cap/Δt⌉ steps of cap/n ≤ Δt, still bound by the physical limit.
+            let n = (cap / dt.value).ceil();
+            Dt {
+                value: cap / n,
+                limited_by: dt.limited_by,
+            }
         }
     }
 

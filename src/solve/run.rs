@@ -113,7 +113,11 @@ pub fn run_scene<const D: usize>(
                 c.write(&s)?;
             }
             samples.push(s);
-            next_probe += probe_dt;
+            // Probes are sampled at the first step at or past each probe time (with the true
+            // time): they never shorten the step.
+            while next_probe <= sim.time + eps {
+                next_probe += probe_dt;
+            }
         }
         let done = sim.time + eps >= scene.end_time;
         if sim.time + eps >= next_out || done {
@@ -127,7 +131,7 @@ pub fn run_scene<const D: usize>(
         if done {
             break;
         }
-        let cap = (next_probe.min(next_out).min(scene.end_time) - sim.time).max(eps);
+        let cap = (next_out.min(scene.end_time) - sim.time).max(eps);
         if let Err(mut e) = sim.advance(cap) {
             if let SolveError::NonFinite { last_good, .. } = &mut e {
                 *last_good = snaps

@@ -14,6 +14,8 @@ pub struct Columns {
     pub ny: usize,
     /// Ground height at the column centre, CRS vertical units (m).
     pub ground: Vec<f64>,
+    /// Inside the region of interest (its polygon, when one is given).
+    pub active: Vec<bool>,
     /// Building (1-based id into the building list) covering the column; 0 = none.
     pub building: Vec<u32>,
     /// Highest solid level (lattice level k has its centre at z_origin + (k + ½) d).
@@ -143,11 +145,23 @@ pub fn columns(
     let low: Vec<i64> = (0..nx * ny)
         .map(|c| (near_nw[c] + 1 - nw as i64).min(top[c]))
         .collect();
-    let water = water_levels(&ground, &building, nx, ny, p, cx, cy);
+    let active: Vec<bool> = match &p.roi_polygon {
+        None => vec![true; nx * ny],
+        Some(poly) => (0..nx * ny)
+            .map(|c| poly.contains(&Point::new(cx(c % nx), cy(c / nx))))
+            .collect(),
+    };
+    let mut water = water_levels(&ground, &building, nx, ny, p, cx, cy);
+    for (w, a) in water.iter_mut().zip(&active) {
+        if !a {
+            *w = f64::NEG_INFINITY;
+        }
+    }
     Columns {
         nx,
         ny,
         ground,
+        active,
         building,
         top,
         wall_low,

@@ -41,6 +41,8 @@ pub struct RasterParams {
     pub spacing: f64,
     /// Region of interest [xmin, ymin, xmax, ymax], CRS units (m).
     pub roi: [f64; 4],
+    /// Optional polygon inside `roi`: columns whose centre lies outside it get no particles.
+    pub roi_polygon: Option<geo::Polygon<f64>>,
     /// Still-water level, m; none = no sea.
     pub still_water: Option<f64>,
     /// Fill only the wet area connected to the region's edge (default true): inland hollows
@@ -77,6 +79,7 @@ pub fn z_origin(hf: &HeightField, d: f64) -> f64 {
 pub fn count(cols: &Columns, z0: f64, d: f64) -> [usize; 3] {
     (0..cols.nx * cols.ny)
         .into_par_iter()
+        .filter(|&c| cols.active[c])
         .map(|c| {
             let wall = (cols.top[c] - cols.wall_low[c] + 1) as usize;
             let dummy = (cols.wall_low[c] - cols.low[c]).max(0) as usize;
@@ -102,6 +105,9 @@ pub fn emit(
             let mut r = Rasterized::default();
             for i in 0..nx {
                 let c = j * nx + i;
+                if !cols.active[c] {
+                    continue;
+                }
                 let (x, y) = ((i as f64 + 0.5) * d, (j as f64 + 0.5) * d);
                 let bid = cols.building[c];
                 for k in cols.low[c]..=cols.top[c] {

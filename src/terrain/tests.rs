@@ -24,6 +24,7 @@ fn params(d: f64, roi: [f64; 4], eta: Option<f64>) -> RasterParams {
     RasterParams {
         spacing: d,
         roi,
+        roi_polygon: None,
         still_water: eta,
         connected: true,
         water: vec![],
@@ -148,4 +149,24 @@ fn inland_hollows_stay_dry_unless_asked() {
     assert!(sea.counts[0] > 0);
     p.connected = false;
     assert!(hollow(&run(&hf, &[], &p)) > 0);
+}
+
+#[test]
+fn a_polygon_region_keeps_only_the_columns_inside_it() {
+    // Right triangle with legs 20 m on flat ground: area 200 m² = 800 columns of 0.5 m.
+    let hf = field(20, 20, |_, _| 0.0);
+    let mut p = params(0.5, [0.0, 0.0, 20.0, 20.0], Some(1.0));
+    p.roi_polygon = Some(geo::polygon![(x: 0.0, y: 0.0), (x: 20.0, y: 0.0), (x: 0.0, y: 20.0)]);
+    let r = run(&hf, &[], &p);
+    let cols: HashSet<[i64; 2]> = r
+        .pos
+        .iter()
+        .map(|q| [(q[0] * 2.0) as i64, (q[1] * 2.0) as i64])
+        .collect();
+    assert!(
+        (cols.len() as f64 / 800.0 - 1.0).abs() < 0.03,
+        "{} columns",
+        cols.len()
+    );
+    assert!(r.pos.iter().all(|q| q[0] + q[1] < 20.0));
 }

@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 pub struct ReportOptions {
     /// Dam-break resolutions as L/d (column widths per spacing). Default 20, 30, 50.
     pub levels: Vec<f64>,
-    /// SPHERIC Test 2 spacings, m; empty = case left out. Default 0.06, 0.05, 0.04.
+    /// SPHERIC Test 2 spacings, m; empty = case left out. Default 0.06, 0.05, 0.04 (ISPH at
+    /// the coarsest only).
     pub spheric_spacings: Vec<f64>,
     /// Schemes. Default all three.
     pub schemes: Vec<SchemeKind>,
@@ -132,8 +133,13 @@ pub fn run_report(o: &ReportOptions) -> Result<Vec<ReportRow>, Error> {
             rows.push(run_one(dam, (SchemeKind::Eisph, &v), mid, patch, &runs)?);
         }
     }
+    let coarsest = o.spheric_spacings.iter().copied().fold(f64::NAN, f64::max);
     for &s in &o.schemes {
         for &d in &o.spheric_spacings {
+            // ISPH's CG solve makes 3-D runs several times dearer: coarsest spacing only.
+            if s == SchemeKind::Isph && d != coarsest {
+                continue;
+            }
             let mm = (d * 1000.0 * 10.0).round() / 10.0;
             rows.push(run_one(
                 Case::Spheric2_3d,

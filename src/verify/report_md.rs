@@ -60,7 +60,8 @@ pub fn markdown(rows: &[ReportRow], front: &[bool]) -> String {
         s += "\n## SPHERIC Test 2 (3-D dam break on a box, Kleefsman et al. 2005), to 2 s\n\n\
               Error (ranked): mean of the H2 (x = 0.992 m) and H4 (reservoir) height RMS \
               against the record. P1 peak: largest sample of the 10 ms moving average of \
-              both series; arrival: first time P1 ≥ 1 kPa (record: 0.394 s).\n\n\
+              both series; arrival: first time P1 ≥ 1 kPa (record: 0.394 s). ISPH runs at the \
+              coarsest spacing only (its CG solve makes 3-D runs several times dearer).\n\n\
               | scheme | d mm | particles | steps | wall s | P1 peak kPa (rec.) | P1 peak error | P1 arrival error s | H2 RMS m | H4 RMS m | Pareto |\n\
               |---|---|---|---|---|---|---|---|---|---|---|\n";
         for (r, p) in sp {

@@ -1,6 +1,9 @@
 //! `runup bench`: particle-steps per second of the EISPH step in 2-D and 3-D at 1 and 2
 //! threads, and peak resident bytes per particle, each configuration in a child process so that
-//! its peak RSS is its own. Writes `target/bench.json`.
+//! its peak RSS is its own. Also the rasterize throughput ([`raster`]). Writes
+//! `target/bench.json`.
+
+pub mod raster;
 
 use crate::scene::Scene;
 use crate::solve::Simulation;
@@ -136,10 +139,39 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
             entries.push(e);
         }
     }
+    let mut raster = Vec::new();
+    for threads in [1usize, 2] {
+        let mut cmd = std::process::Command::new(&exe);
+        cmd.args(["--threads", &threads.to_string(), "bench-raster"]);
+        if quick {
+            cmd.arg("--quick");
+        }
+        let o = cmd.output()?;
+        if !o.status.success() {
+            return Err(
+                format!("bench child failed: {}", String::from_utf8_lossy(&o.stderr)).into(),
+            );
+        }
+        let r: raster::RasterBench = serde_json::from_slice(&o.stdout)?;
+        println!(
+            "rasterize d = {} m, {} threads: {} particles in {:.3} s, {:.2} M particles/s",
+            r.spacing_m,
+            r.threads,
+            r.particles,
+            r.seconds,
+            r.particles_per_s / 1e6
+        );
+        raster.push(r);
+    }
     let json = serde_json::json!({
         "machine": { "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) },
-        "targets": { "particle_steps_per_s_3d_2_threads": 2.0e6, "bytes_per_particle": 120.0 },
+        "targets": {
+            "particle_steps_per_s_3d_2_threads": 2.0e6,
+            "bytes_per_particle": 120.0,
+            "rasterize_particles_per_s_2_threads": 5.0e6,
+        },
         "entries": entries,
+        "rasterize": raster,
     });
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir)?;
