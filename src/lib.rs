@@ -11,6 +11,7 @@
 //! | [`scene`] | lab scene files (TOML) with named validation errors |
 //! | [`solve`] | the time loop, probes, snapshots |
 //! | [`output`] | HDF5 + XDMF snapshots, probe CSV |
+//! | [`parallel`] | block map, METIS block graph, MPI ghost exchange behind a `Comm` trait |
 //! | [`verify`] | verification cases against analytic and experimental references |
 //! | [`bench`] | particle-steps per second and bytes per particle |
 //! | [`cli`] | the `runup` command line |
@@ -26,6 +27,7 @@ pub mod io;
 pub mod math;
 pub mod neighbour;
 pub mod output;
+pub mod parallel;
 pub mod particles;
 pub mod scene;
 pub mod site;

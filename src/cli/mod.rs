@@ -1,5 +1,7 @@
 //! The `runup` command line: clap arguments turned into validated configurations.
 
+mod parallel;
+
 use crate::scene::Scene;
 use crate::solve::{run_scene, RunOptions};
 use crate::sph::scheme::SchemeKind;
@@ -35,6 +37,24 @@ enum Command {
         /// Pressure scheme (overrides the scene's `[scheme] method`).
         #[arg(long, value_enum)]
         scheme: Option<SchemeKind>,
+        /// Block map from `runup partition` for a run under mpirun (default: METIS at start).
+        #[arg(long)]
+        partition: Option<PathBuf>,
+        /// Run on N MPI ranks (re-runs this command under mpirun).
+        #[arg(long)]
+        ranks: Option<usize>,
+    },
+    /// Stage 2: split the particle cells of particles.h5 (or of a lab scene) into one part per
+    /// rank with METIS; write partition.h5 and print edge cut, imbalance and halo size.
+    Partition {
+        /// particles.h5 of `rasterize`, or a scene (.toml).
+        input: PathBuf,
+        /// Parts (MPI ranks). With 1 the stage does nothing.
+        #[arg(long)]
+        parts: usize,
+        /// Output file (default: partition.h5 next to the input).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
     },
     /// Stage 1: DEM + building footprints of a site (TOML) → wall, dummy and fluid particles in
     /// DIR/particles.h5 (and DIR/rasterize.json).
@@ -68,6 +88,9 @@ enum Command {
         /// Pressure scheme.
         #[arg(long, value_enum, default_value = "eisph")]
         scheme: SchemeKind,
+        /// Run on N MPI ranks (re-runs this command under mpirun; the JSON is the same).
+        #[arg(long)]
+        ranks: Option<usize>,
     },
     /// Error against run time for the three schemes on the 2-D dam break and SPHERIC Test 2;
     /// writes report.md, report.json and error_vs_time_<case>.png.
@@ -176,14 +199,33 @@ type Error = Box<dyn std::error::Error + Send + Sync>;
 
 fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
     match cmd {
-        Command::Solve { scene, out, scheme } => {
+        Command::Solve { ranks: Some(n), .. } | Command::Verify { ranks: Some(n), .. }
+            if n > 1 && crate::parallel::launched_ranks().is_none() =>
+        {
+            parallel::respawn(n)
+        }
+        Command::Partition { input, parts, out } => {
+            let out = out.unwrap_or_else(|| parallel::default_out(&input));
+            parallel::partition(&input, parts, &out)
+        }
+        Command::Solve {
+            scene,
+            out,
+            scheme,
+            partition,
+            ..
+        } => {
             let mut s = Scene::load(&scene)?;
             if let Some(k) = scheme {
                 s.scheme.method = k;
             }
+            let ranks = parallel::world()?;
+            let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
             let opts = RunOptions {
                 out_dir: Some(out.clone()),
                 progress: true,
+                ranks,
+                partition,
             };
             let (steps, wall, t) = if s.dim == 2 {
                 let r = run_scene::<2>(&s, &opts)?;
@@ -192,6 +234,9 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 let r = run_scene::<3>(&s, &opts)?;
                 (r.sim.step, r.wall_s, r.sim.time)
             };
+            if !root {
+                return Ok(ExitCode::SUCCESS);
+            }
             println!(
                 "solved {} to t = {t:.4} s in {steps} steps, {wall:.1} s; output in {}",
                 scene.display(),
@@ -211,18 +256,25 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             res,
             data,
             scheme,
+            ..
         } => {
+            let ranks = parallel::world()?;
+            let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
             let mut opts = VerifyOptions {
                 spacing: res,
                 scheme,
-                out_dir: Some(out.clone()),
+                out_dir: Some(out.clone()).filter(|_| root),
                 progress: true,
+                ranks,
                 ..Default::default()
             };
             if let Some(d) = data {
                 opts.data_dir = d;
             }
             let r = run_case(case, &opts)?;
+            if !root {
+                return Ok(ExitCode::SUCCESS);
+            }
             println!("{}", serde_json::to_string_pretty(&r)?);
             if r.pass {
                 Ok(ExitCode::SUCCESS)

@@ -7,6 +7,8 @@ pub mod dem;
 pub mod footprints;
 #[cfg(feature = "hdf5")]
 pub mod particles_h5;
+#[cfg(feature = "hdf5")]
+pub mod partition_h5;
 
 /// SHA-256 of a file as lowercase hex (recorded for every source file of an output).
 pub fn sha256_file(path: &std::path::Path) -> std::io::Result<String> {

@@ -16,7 +16,10 @@ pub struct CellGrid<const D: usize> {
     /// Cells per search radius: 1 (3-cell stencil per axis) or more (2·reach + 1 cells of
     /// radius/reach: fewer candidate pairs, more ranges).
     reach: usize,
-    origin: Vector<D>,
+    /// Integer cell index (⌊x / cell⌋ per axis) of the grid's first cell: cells are aligned to
+    /// the global lattice of cells, so any subset of the particles (an MPI rank's) is binned
+    /// exactly as in the full set.
+    origin: [i64; D],
     dims: [usize; D],
     /// `cell_start[c]..cell_start[c + 1]` are the (sorted) particles of cell `c`.
     cell_start: Vec<u32>,
@@ -42,7 +45,7 @@ impl<const D: usize> CellGrid<D> {
             inv_cell: 1.0 / cell_size,
             radius,
             reach,
-            origin: [0.0; D],
+            origin: [0; D],
             dims: [1; D],
             cell_start: Vec::new(),
             cell_of: Vec::new(),
@@ -69,16 +72,22 @@ impl<const D: usize> CellGrid<D> {
     /// Bins `pos` into cells and returns the permutation that sorts them by cell (stable).
     /// After the caller has reordered its arrays with it, the neighbour queries are valid.
     pub fn sort(&mut self, pos: &[Vector<D>]) -> &[u32] {
-        self.sort_within(pos, None)
+        self.sort_within(pos, None, None)
     }
 
     /// As [`CellGrid::sort`], with the grid limited to `window` (lo, hi): particles outside it
     /// fall into the border cells. Queries stay exact (clamping moves no two particles more
     /// than one cell apart that were in neighbouring cells), so one runaway particle cannot
     /// blow up the cell count; only the border cells get crowded.
+    ///
+    /// With `ids`, the particles of each cell are ordered by id: the order in which neighbours
+    /// are visited (and so every floating-point sum) then depends only on the positions, not on
+    /// the history of the arrays, and a rank holding a subset of the particles visits them in
+    /// the same order as a serial run.
     pub fn sort_within(
         &mut self,
         pos: &[Vector<D>],
+        ids: Option<&[u32]>,
         window: Option<(Vector<D>, Vector<D>)>,
     ) -> &[u32] {
         let n = pos.len();
@@ -95,9 +104,13 @@ impl<const D: usize> CellGrid<D> {
                 hi[k] = 0.0;
             }
         }
-        self.origin = lo;
         for k in 0..D {
-            self.dims[k] = (((hi[k] - lo[k]) * self.inv_cell).floor() as usize + 1).max(1);
+            let (a, b) = (
+                (lo[k] * self.inv_cell).floor(),
+                (hi[k] * self.inv_cell).floor(),
+            );
+            self.origin[k] = a as i64;
+            self.dims[k] = ((b - a) as usize + 1).max(1);
         }
         let nc = self.num_cells();
         let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
@@ -121,6 +134,21 @@ impl<const D: usize> CellGrid<D> {
             let slot = &mut self.cursor[c as usize];
             self.perm[*slot as usize] = i as u32;
             *slot += 1;
+        }
+        if let Some(ids) = ids {
+            // Insertion sort per cell: the counting sort is stable, so a cell is already in id
+            // order except for the few particles that entered it during the last step.
+            for c in 0..nc {
+                let cell =
+                    &mut self.perm[self.cell_start[c] as usize..self.cell_start[c + 1] as usize];
+                for a in 1..cell.len() {
+                    let mut b = a;
+                    while b > 0 && ids[cell[b - 1] as usize] > ids[cell[b] as usize] {
+                        cell.swap(b - 1, b);
+                        b -= 1;
+                    }
+                }
+            }
         }
         &self.perm
     }
@@ -195,13 +223,13 @@ impl<const D: usize> CellGrid<D> {
 #[inline(always)]
 fn cell_coords<const D: usize>(
     p: &Vector<D>,
-    origin: &Vector<D>,
+    origin: &[i64; D],
     inv: f64,
     dims: &[usize; D],
 ) -> [usize; D] {
     let mut c = [0usize; D];
     for k in 0..D {
-        let v = ((p[k] - origin[k]) * inv).floor();
+        let v = (p[k] * inv).floor() - origin[k] as f64;
         c[k] = if v <= 0.0 {
             0
         } else {
@@ -318,7 +346,7 @@ mod tests {
         pos.push([1e9 + 0.01, -1e9]);
         let mut grid = CellGrid::<2>::new(0.12);
         let perm = grid
-            .sort_within(&pos, Some(([-0.5, -0.5], [1.5, 1.5])))
+            .sort_within(&pos, None, Some(([-0.5, -0.5], [1.5, 1.5])))
             .to_vec();
         assert!(grid.num_cells() < 400);
         let sorted: Vec<Vector<2>> = perm.iter().map(|&i| pos[i as usize]).collect();
@@ -327,6 +355,22 @@ mod tests {
             grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
             got.sort_unstable();
             assert_eq!(got, brute_force(&pos, perm[i] as usize, 0.12));
+        }
+    }
+
+    #[test]
+    fn cells_are_in_id_order_whatever_the_input_order() {
+        let pos: Vec<Vector<2>> = (0..300)
+            .map(|i| [(i * 37 % 101) as f64 * 0.01, (i * 13 % 7) as f64 * 0.05])
+            .collect();
+        let ids: Vec<u32> = (0..300).map(|i| (i * 7919 % 300) as u32).collect();
+        let mut grid = CellGrid::<2>::new(0.1);
+        let perm = grid.sort_within(&pos, Some(&ids), None).to_vec();
+        for c in 0..grid.num_cells() {
+            let cell = &perm[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
+            assert!(cell
+                .windows(2)
+                .all(|w| ids[w[0] as usize] < ids[w[1] as usize]));
         }
     }
 

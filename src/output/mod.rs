@@ -151,12 +151,12 @@ impl ProbeCsv {
 
     /// Appends one sample and flushes, so a killed run keeps its series.
     pub fn write(&mut self, s: &Sample) -> Result<(), OutputError> {
-        let mut line = format!("{:.9e}", s.t);
+        let mut line = format!("{:e}", s.t);
         for v in &s.probes {
-            line += &format!(",{v:.9e}");
+            line += &format!(",{v:e}");
         }
         line += &format!(
-            ",{:.9e},{:.9e},{:.9e},{:.9e}\n",
+            ",{:e},{:e},{:e},{:e}\n",
             s.volume.volume, s.volume.mean_interior_density, s.volume.kinetic_energy, s.u_max
         );
         self.file

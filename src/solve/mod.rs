@@ -1,5 +1,6 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
+mod dist;
 pub mod probes;
 pub mod run;
 
@@ -38,6 +39,17 @@ pub enum SolveError {
         /// Where the last good state is.
         last_good: String,
     },
+    /// The ranks together hold another number of particles than at the start (a migration
+    /// bug: never expected).
+    #[error("step {step}: the ranks hold {got} particles, the run started with {expected}")]
+    CountChanged {
+        /// Step number.
+        step: u64,
+        /// Particles owned over all ranks.
+        got: u64,
+        /// Particles at the start.
+        expected: u64,
+    },
     /// Output could not be written.
     #[error("output: {0}")]
     Output(String),
@@ -65,6 +77,8 @@ pub struct Simulation<const D: usize> {
     pub max_inside: usize,
     /// Total non-penetration projections.
     pub corrections: u64,
+    /// This rank's share of a decomposed run; `None` in a serial run.
+    pub dist: Option<crate::parallel::Decomposition<D>>,
     scratch: ReorderScratch<D>,
     report: StepReport,
     window: Option<(crate::math::Vector<D>, crate::math::Vector<D>)>,
@@ -97,6 +111,7 @@ impl<const D: usize> Simulation<D> {
             limit_counts: BTreeMap::new(),
             max_inside: 0,
             corrections: 0,
+            dist: None,
             scratch: ReorderScratch::default(),
             window: None,
             report: StepReport {
@@ -104,18 +119,10 @@ impl<const D: usize> Simulation<D> {
                 ..Default::default()
             },
         };
-        // Grid window: the initial bounding box grown by half its size on every side (and at
-        // least 10 cells), so that a runaway particle cannot blow up the cell count.
-        let (lo, hi) = crate::neighbour::bounds(&sim.ps.pos);
-        let mut wlo = lo;
-        let mut whi = hi;
-        let cs = sim.grid.cell_size();
-        for k in 0..D {
-            let m = (0.5 * (hi[k] - lo[k])).max(10.0 * cs);
-            wlo[k] -= m;
-            whi[k] += m;
-        }
-        sim.window = Some((wlo, whi));
+        sim.window = Some(crate::parallel::plan::grid_window(
+            &sim.ps.pos,
+            sim.grid.cell_size(),
+        ));
         sim.sort();
         sim.scheme.core_mut().density(&mut sim.ps, &sim.grid);
         sim
@@ -148,21 +155,32 @@ impl<const D: usize> Simulation<D> {
         Ok((sim, counts))
     }
 
-    /// Sorts the particles by cell and rebuilds the grid.
+    /// Sorts the particles by cell (by id inside a cell) and rebuilds the grid. In a
+    /// decomposed run, migration and the ghost exchange come first.
     pub fn sort(&mut self) {
-        let perm = self.grid.sort_within(&self.ps.pos, self.window);
+        if let Some(d) = self.dist.as_mut() {
+            d.redistribute(&mut self.ps);
+        }
+        let perm = self
+            .grid
+            .sort_within(&self.ps.pos, Some(&self.ps.id), self.window);
         self.ps.reorder(perm, &mut self.scratch);
+        if let Some(d) = self.dist.as_mut() {
+            d.after_sort(perm, &self.ps, &mut self.scheme.core_mut().ghost);
+        }
     }
 
-    /// Largest eddy viscosity of the last density pass, m²/s.
+    /// Largest eddy viscosity of the last density pass, m²/s (over all ranks).
     pub fn nu_t_max(&self) -> f64 {
         use rayon::prelude::*;
-        self.scheme
+        let m = self
+            .scheme
             .core()
             .nu_t
             .par_iter()
             .cloned()
-            .reduce(|| 0.0, f64::max)
+            .reduce(|| 0.0, f64::max);
+        self.max_all(m)
     }
 
     /// The next step from the Δt limits, capped at `cap` (s).
@@ -198,22 +216,29 @@ impl<const D: usize> Simulation<D> {
     pub fn advance(&mut self, cap: f64) -> Result<StepReport, SolveError> {
         let dt = self.next_dt(cap);
         self.sort();
-        let rep = self
+        let mut serial = crate::sph::halo::NoHalo;
+        let halo: &mut dyn crate::sph::halo::HaloSync<D> = match self.dist.as_mut() {
+            Some(d) => d,
+            None => &mut serial,
+        };
+        let mut rep = self
             .scheme
-            .step(&mut self.ps, &self.grid, &self.geom, dt.value);
+            .step(&mut self.ps, &self.grid, &self.geom, dt.value, halo);
         self.step += 1;
         self.time += dt.value;
-        if let Some(i) = rep.non_finite {
-            let quantity = if self.ps.p[i].is_finite() {
-                "velocity"
-            } else {
-                "pressure"
-            };
+        if let Some((got, expected)) = self.reduce_report(&mut rep) {
+            return Err(SolveError::CountChanged {
+                step: self.step,
+                got,
+                expected,
+            });
+        }
+        if let Some((id, pressure)) = self.non_finite_everywhere(rep.non_finite) {
             return Err(SolveError::NonFinite {
                 step: self.step,
                 time: self.time,
-                particle: self.ps.id[i],
-                quantity,
+                particle: id,
+                quantity: if pressure { "pressure" } else { "velocity" },
                 last_good: String::new(),
             });
         }

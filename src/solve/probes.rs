@@ -5,44 +5,70 @@ use crate::neighbour::CellGrid;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::ProbeSpec;
 use crate::sph::core::SphCore;
-use crate::sph::kernel::Kernel;
 
-/// Samples one probe on the current state.
+/// How the partial values of a probe combine over ranks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Combine {
+    /// Add the partials.
+    Sum,
+    /// Take the largest.
+    Max,
+}
+
+/// A probe's partial value over the particles this rank owns (ghosts skipped): two numbers
+/// and how they combine over ranks. [`finish`] turns the combined pair into the reading.
+pub fn partial<const D: usize>(
+    spec: &ProbeSpec,
+    ps: &ParticleSet<D>,
+    grid: &CellGrid<D>,
+    core: &SphCore<D>,
+) -> ([f64; 2], Combine) {
+    match spec {
+        ProbeSpec::Pressure { at, .. } => {
+            let x = from_xyz::<D>(*at);
+            let (mut sp, mut sw) = (0.0, 0.0);
+            grid.for_each_near(&ps.pos, &x, |j, _, r2| {
+                if ps.kind[j] == ParticleKind::Fluid && !core.is_ghost(j) {
+                    let w = core.kernel.w(r2.sqrt());
+                    sp += w * ps.p[j];
+                    sw += w;
+                }
+            });
+            ([sp, sw], Combine::Sum)
+        }
+        ProbeSpec::Height { at, .. } => (
+            [
+                water_height(ps, core, &from_xyz::<D>(*at), core.spacing),
+                0.0,
+            ],
+            Combine::Sum,
+        ),
+        ProbeSpec::Front { .. } => ([surge_front(ps, core), 0.0], Combine::Max),
+    }
+}
+
+/// The reading from the combined partials of [`partial`].
+pub fn finish(spec: &ProbeSpec, v: [f64; 2]) -> f64 {
+    match spec {
+        ProbeSpec::Pressure { .. } => {
+            if v[1] > 0.0 {
+                v[0] / v[1]
+            } else {
+                0.0
+            }
+        }
+        _ => v[0],
+    }
+}
+
+/// Samples one probe on the current state of a serial run.
 pub fn sample<const D: usize>(
     spec: &ProbeSpec,
     ps: &ParticleSet<D>,
     grid: &CellGrid<D>,
     scheme: &SphCore<D>,
 ) -> f64 {
-    match spec {
-        ProbeSpec::Pressure { at, .. } => {
-            shepard_pressure(ps, grid, &scheme.kernel, &from_xyz(*at))
-        }
-        ProbeSpec::Height { at, .. } => water_height(ps, &from_xyz::<D>(*at), scheme.spacing),
-        ProbeSpec::Front { .. } => surge_front(ps, scheme),
-    }
-}
-
-/// Shepard-interpolated fluid pressure at `x`, Pa (0 where no fluid is within the support).
-pub fn shepard_pressure<const D: usize>(
-    ps: &ParticleSet<D>,
-    grid: &CellGrid<D>,
-    kernel: &Kernel,
-    x: &Vector<D>,
-) -> f64 {
-    let (mut sp, mut sw) = (0.0, 0.0);
-    grid.for_each_near(&ps.pos, x, |j, _, r2| {
-        if ps.kind[j] == ParticleKind::Fluid {
-            let w = kernel.w(r2.sqrt());
-            sp += w * ps.p[j];
-            sw += w;
-        }
-    });
-    if sw > 0.0 {
-        sp / sw
-    } else {
-        0.0
-    }
+    finish(spec, partial(spec, ps, grid, scheme).0)
 }
 
 /// Water depth at horizontal position `x` (m): the fluid volume over the probe per unit plan
@@ -50,10 +76,16 @@ pub fn shepard_pressure<const D: usize>(
 /// the lattice, so a settled column of n particles reads n·d; a detached splash adds only its
 /// own volume instead of lifting the reading to its height (as a top-of-highest-particle
 /// reading would). 0 when dry.
-pub fn water_height<const D: usize>(ps: &ParticleSet<D>, x: &Vector<D>, d: f64) -> f64 {
+/// Ghosts of `core` are skipped.
+pub fn water_height<const D: usize>(
+    ps: &ParticleSet<D>,
+    core: &SphCore<D>,
+    x: &Vector<D>,
+    d: f64,
+) -> f64 {
     let mut sum = 0.0;
-    for (p, k) in ps.pos.iter().zip(&ps.kind) {
-        if *k != ParticleKind::Fluid {
+    for (i, (p, k)) in ps.pos.iter().zip(&ps.kind).enumerate() {
+        if *k != ParticleKind::Fluid || core.is_ghost(i) {
             continue;
         }
         let mut w = 1.0;
@@ -71,7 +103,9 @@ pub fn surge_front<const D: usize>(ps: &ParticleSet<D>, scheme: &SphCore<D>) -> 
     let nmin = (0.3 * scheme.lattice_neighbours() as f64) as u16;
     let mut x = f64::NEG_INFINITY;
     for i in 0..ps.len() {
-        if ps.kind[i] == ParticleKind::Fluid && scheme.neighbours.get(i).is_none_or(|&n| n >= nmin)
+        if ps.kind[i] == ParticleKind::Fluid
+            && !scheme.is_ghost(i)
+            && scheme.neighbours.get(i).is_none_or(|&n| n >= nmin)
         {
             x = x.max(ps.pos[i][0]);
         }
@@ -90,13 +124,28 @@ pub struct VolumeStats {
     pub kinetic_energy: f64,
 }
 
-/// Computes the volume diagnostics from the last density pass.
+/// Computes the volume diagnostics from the last density pass (serial run).
 pub fn volume_stats<const D: usize>(ps: &ParticleSet<D>, scheme: &SphCore<D>) -> VolumeStats {
+    finish_volume(volume_partial(ps, scheme))
+}
+
+/// The diagnostics from the combined (summed) partials of [`volume_partial`].
+pub fn finish_volume(s: [f64; 4]) -> VolumeStats {
+    VolumeStats {
+        volume: s[0],
+        mean_interior_density: if s[2] > 0.0 { s[1] / s[2] } else { 1.0 },
+        kinetic_energy: s[3],
+    }
+}
+
+/// Partial sums (volume, Σ ρ/ρ0 over interior, interior count, kinetic energy) over the fluid
+/// this rank owns; they add over ranks.
+pub fn volume_partial<const D: usize>(ps: &ParticleSet<D>, scheme: &SphCore<D>) -> [f64; 4] {
     let rho0 = scheme.params.rho0;
     let m = scheme.mass;
     let (mut v, mut sr, mut n, mut ke) = (0.0, 0.0, 0usize, 0.0);
     for i in 0..ps.len() {
-        if ps.kind[i] != ParticleKind::Fluid {
+        if ps.kind[i] != ParticleKind::Fluid || scheme.is_ghost(i) {
             continue;
         }
         let interior = scheme.flags.get(i).is_some_and(|&f| f == 0);
@@ -109,9 +158,5 @@ pub fn volume_stats<const D: usize>(ps: &ParticleSet<D>, scheme: &SphCore<D>) ->
         }
         ke += 0.5 * m * crate::math::norm2(&ps.vel[i]);
     }
-    VolumeStats {
-        volume: v,
-        mean_interior_density: if n > 0 { sr / n as f64 } else { 1.0 },
-        kinetic_energy: ke,
-    }
+    [v, sr, n as f64, ke]
 }

@@ -1,6 +1,6 @@
 //! Runs a scene to its end time with probes, snapshots and a progress bar.
 
-use super::probes::{sample, volume_stats, VolumeStats};
+use super::probes::{finish, finish_volume, partial, volume_partial, Combine, VolumeStats};
 use super::{Simulation, SolveError};
 use crate::output::{ProbeCsv, Snapshots};
 use crate::particles::ParticleKind;
@@ -13,9 +13,14 @@ use std::time::Instant;
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     /// Output directory (snapshots, XDMF, probes.csv); none = keep results in memory only.
+    /// Only rank 0 writes.
     pub out_dir: Option<PathBuf>,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// The ranks to run over (none or one rank: serial, no MPI calls).
+    pub ranks: Option<crate::parallel::Ranks>,
+    /// Block map from `runup partition` (default: a METIS split made at start).
+    pub partition: Option<PathBuf>,
 }
 
 /// One probe sample.
@@ -51,23 +56,47 @@ impl<const D: usize> RunResult<D> {
 }
 
 fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Sample {
+    let core = sim.scheme.core();
     let u_max = sim
         .ps
         .vel
         .iter()
         .zip(&sim.ps.kind)
-        .filter(|(_, k)| **k == ParticleKind::Fluid)
-        .map(|(u, _)| crate::math::norm(u))
+        .enumerate()
+        .filter(|(i, (_, k))| **k == ParticleKind::Fluid && !core.is_ghost(*i))
+        .map(|(_, (u, _))| crate::math::norm(u))
         .fold(0.0, f64::max);
+    // Partials of every probe, then one sum and one max over ranks for all of them.
+    let parts: Vec<([f64; 2], Combine)> = scene
+        .probe
+        .iter()
+        .map(|p| partial(p, &sim.ps, &sim.grid, core))
+        .collect();
+    let mut sums: Vec<f64> = parts
+        .iter()
+        .flat_map(|(v, c)| if *c == Combine::Sum { *v } else { [0.0; 2] })
+        .collect();
+    sums.extend(volume_partial(&sim.ps, core));
+    sim.sum_all(&mut sums);
+    let probes = scene
+        .probe
+        .iter()
+        .zip(&parts)
+        .enumerate()
+        .map(|(k, (spec, (v, c)))| {
+            let v = match c {
+                Combine::Sum => [sums[2 * k], sums[2 * k + 1]],
+                Combine::Max => [sim.max_all(v[0]), 0.0],
+            };
+            finish(spec, v)
+        })
+        .collect();
+    let n = sums.len();
     Sample {
         t: sim.time,
-        probes: scene
-            .probe
-            .iter()
-            .map(|p| sample(p, &sim.ps, &sim.grid, sim.scheme.core()))
-            .collect(),
-        volume: volume_stats(&sim.ps, sim.scheme.core()),
-        u_max,
+        probes,
+        volume: finish_volume([sums[n - 4], sums[n - 3], sums[n - 2], sums[n - 1]]),
+        u_max: sim.max_all(u_max),
     }
 }
 
@@ -77,6 +106,10 @@ pub fn run_scene<const D: usize>(
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
     let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
+    if let Some(r) = &opts.ranks {
+        super::dist::decompose(&mut sim, r.0.clone(), opts.partition.as_deref())?;
+    }
+    let root = sim.is_root();
     tracing::info!(
         fluid = counts[0],
         wall = counts[1],
@@ -86,15 +119,16 @@ pub fn run_scene<const D: usize>(
         dim = D,
         "scene built"
     );
-    let mut snaps = match &opts.out_dir {
+    let out_dir = opts.out_dir.as_ref().filter(|_| root);
+    let mut snaps = match out_dir {
         Some(dir) => Some(Snapshots::create(dir)?),
         None => None,
     };
-    let mut csv = match &opts.out_dir {
+    let mut csv = match out_dir {
         Some(dir) => Some(ProbeCsv::create(&dir.join("probes.csv"), &scene.probe)?),
         None => None,
     };
-    let bar = progress_bar(opts.progress, scene.end_time);
+    let bar = progress_bar(opts.progress && root, scene.end_time);
     let probe_dt = scene.probe_interval();
     let out_dt = if scene.output_interval > 0.0 {
         scene.output_interval
@@ -121,8 +155,12 @@ pub fn run_scene<const D: usize>(
         }
         let done = sim.time + eps >= scene.end_time;
         if sim.time + eps >= next_out || done {
-            if let Some(sn) = snaps.as_mut() {
-                sn.write(&sim.ps, sim.time, sim.step)?;
+            // Snapshots hold the particles in id order: the same file for any rank count.
+            // (The gather is collective: every rank asks, rank 0 writes.)
+            if opts.out_dir.is_some() {
+                if let (Some(sn), Some((ps, _))) = (snaps.as_mut(), sim.gather_by_id()) {
+                    sn.write(&ps, sim.time, sim.step)?;
+                }
             }
             while next_out <= sim.time + eps {
                 next_out += out_dt;
@@ -143,7 +181,7 @@ pub fn run_scene<const D: usize>(
             bar.abandon();
             return Err(Box::new(e));
         }
-        if sim.time >= next_log * scene.end_time {
+        if sim.time >= next_log * scene.end_time && root {
             // The bar is hidden off a terminal (CI, mpirun): progress also goes to the log.
             let el = started.elapsed().as_secs_f64();
             let frac = sim.time / scene.end_time;
@@ -174,6 +212,17 @@ pub fn run_scene<const D: usize>(
     }
     bar.finish_and_clear();
     let wall_s = started.elapsed().as_secs_f64();
+    if let Some(d) = &sim.dist {
+        let t = d.traffic;
+        tracing::info!(
+            rank = d.comm().rank(),
+            ghosts = t.ghosts,
+            migrated = t.migrated,
+            bytes_per_step = t.bytes_sent / t.rounds.max(1),
+            "exchange"
+        );
+    }
+    sim.collect();
     tracing::info!(
         steps = sim.step,
         wall_s,

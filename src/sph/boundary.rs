@@ -120,10 +120,12 @@ pub struct Penetration {
 }
 
 /// Projects fluid particles closer than `gap` (m) back to φ = gap and removes their inward
-/// normal velocity (restitution 0).
+/// normal velocity (restitution 0). Particles marked in `ghost` (empty: none) are left to their
+/// owning rank.
 pub fn enforce_nonpenetration<const D: usize>(
     geom: &SolidGeometry<D>,
     kind: &[ParticleKind],
+    ghost: &[bool],
     pos: &mut [Vector<D>],
     vel: &mut [Vector<D>],
     gap: f64,
@@ -137,8 +139,11 @@ pub fn enforce_nonpenetration<const D: usize>(
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
         .zip(kind.par_iter())
-        .filter(|(_, k)| **k == ParticleKind::Fluid)
-        .map(|((x, u), _)| {
+        .enumerate()
+        .filter(|(i, (_, k))| {
+            **k == ParticleKind::Fluid && !ghost.get(*i).copied().unwrap_or(false)
+        })
+        .map(|(_, ((x, u), _))| {
             let (phi, n) = geom.distance(x);
             let mut r = Penetration {
                 min_distance: phi,
@@ -172,7 +177,8 @@ pub fn enforce_nonpenetration<const D: usize>(
 /// extrapolated from the fluid neighbours,
 /// P_w = [Σ_f P_f W_wf + ρ0 (g − a_w)·Σ_f (x_w − x_f) W_wf] / Σ_f W_wf (0 without neighbours).
 /// Walls are fixed here (a_w = 0). With `clamp`, negative results are set to 0. Solids with
-/// `active[i] == false` (no fluid in their neighbour cells) get 0 without a neighbour loop.
+/// `active[i] == false` (no fluid in their neighbour cells) get 0 without a neighbour loop;
+/// `ghost` particles (empty slice: none) keep their value for the owning rank to refresh.
 #[allow(clippy::too_many_arguments)]
 pub fn wall_pressures<const D: usize>(
     grid: &CellGrid<D>,
@@ -184,11 +190,12 @@ pub fn wall_pressures<const D: usize>(
     g: &Vector<D>,
     clamp: bool,
     active: &[bool],
+    ghost: &[bool],
     out: &mut Vec<f64>,
 ) {
     out.resize(p.len(), 0.0);
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        if !kind[i].is_solid() {
+        if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
             *o = p[i];
             return;
         }
@@ -285,7 +292,7 @@ mod tests {
         let mut pos = vec![[0.5, -0.01], [0.5, 0.5]];
         let mut vel = vec![[1.0, -2.0], [0.0, -1.0]];
         let kinds = [ParticleKind::Fluid; 2];
-        let r = enforce_nonpenetration(&geom, &kinds, &mut pos, &mut vel, 0.005);
+        let r = enforce_nonpenetration(&geom, &kinds, &[], &mut pos, &mut vel, 0.005);
         assert_eq!((r.corrected, r.inside), (1, 1));
         assert!((pos[0][1] - 0.005).abs() < 1e-15 && vel[0] == [1.0, 0.0]);
         assert_eq!(vel[1], [0.0, -1.0]);

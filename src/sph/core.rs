@@ -5,6 +5,7 @@
 use super::boundary::{
     active_solids, enforce_nonpenetration, wall_pressures, Penetration, SolidGeometry,
 };
+use super::halo::HaloSync;
 use super::kernel::Kernel;
 use super::params::{EddyViscosity, SchemeParams};
 use crate::math::{add_scaled, axpy, gravity, norm2, sub, Vector};
@@ -63,6 +64,9 @@ pub struct SphCore<const D: usize> {
     pub summation_density: bool,
     /// Deepest water of the scene, m (sets the WCSPH sound speed).
     pub depth: f64,
+    /// Ghost particles of a decomposed domain (empty in a serial run): the passes skip them
+    /// and take their values from the owning rank through [`HaloSync`].
+    pub ghost: Vec<bool>,
 }
 
 impl<const D: usize> SphCore<D> {
@@ -89,6 +93,25 @@ impl<const D: usize> SphCore<D> {
             neighbours: Vec::new(),
             summation_density: true,
             depth: 0.0,
+            ghost: Vec::new(),
+        }
+    }
+
+    /// True for a ghost particle (owned by another rank).
+    #[inline(always)]
+    pub fn is_ghost(&self, i: usize) -> bool {
+        self.ghost.get(i).copied().unwrap_or(false)
+    }
+
+    /// Ghost refresh after [`SphCore::prepare`]: density (where summed), surface flags and eddy
+    /// viscosity.
+    pub fn sync_density(&mut self, ps: &mut ParticleSet<D>, halo: &mut dyn HaloSync<D>) {
+        if self.summation_density {
+            halo.scalars(&mut ps.rho);
+        }
+        halo.bytes(&mut self.flags);
+        if self.params.eddy_viscosity != EddyViscosity::None {
+            halo.scalars(&mut self.nu_t);
         }
     }
 
@@ -129,6 +152,7 @@ impl<const D: usize> SphCore<D> {
             self.params.beta,
             self.min_neighbours,
         );
+        let ghost = &self.ghost;
         ps.rho
             .par_iter_mut()
             .zip(self.flags.par_iter_mut())
@@ -142,6 +166,9 @@ impl<const D: usize> SphCore<D> {
                     }
                     *flag = 0;
                     *nut = 0.0;
+                    return;
+                }
+                if ghost.get(i).copied().unwrap_or(false) {
                     return;
                 }
                 let (mut s, mut c) = (0.0, 0u32);
@@ -223,6 +250,7 @@ impl<const D: usize> SphCore<D> {
         let penetration = enforce_nonpenetration(
             geom,
             &ps.kind,
+            &self.ghost,
             &mut ps.pos,
             &mut ps.vel,
             self.params.wall_gap * self.spacing,
@@ -234,7 +262,12 @@ impl<const D: usize> SphCore<D> {
         StepReport {
             u_max,
             a_max,
-            surface: self.flags.par_iter().filter(|&&f| f != 0).count(),
+            surface: self
+                .flags
+                .par_iter()
+                .enumerate()
+                .filter(|&(i, &f)| f != 0 && !self.is_ghost(i))
+                .count(),
             penetration,
             non_finite,
         }
@@ -252,6 +285,7 @@ impl<const D: usize> SphCore<D> {
             &self.gvec,
             self.params.clamp_wall_pressure,
             &self.active,
+            &self.ghost,
             &mut self.p_tmp,
         );
         std::mem::swap(&mut ps.p, &mut self.p_tmp);
@@ -265,8 +299,9 @@ impl<const D: usize> SphCore<D> {
         let turbulent = self.params.eddy_viscosity != EddyViscosity::None;
         let vol = self.mass / self.params.rho0;
         let eta2 = (self.params.eta_over_h * k.h).powi(2);
+        let ghost = &self.ghost;
         self.u_star.par_iter_mut().enumerate().for_each(|(i, us)| {
-            if kind[i].is_solid() {
+            if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                 *us = vel[i];
                 return;
             }
@@ -297,12 +332,12 @@ impl<const D: usize> SphCore<D> {
     pub fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
         let (pos, kind, rho, p, vel) = (&ps.pos, &ps.kind, &ps.rho, &ps.p, &mut ps.vel);
         let (k, m) = (self.kernel, self.mass);
-        let u_star = &self.u_star;
+        let (u_star, ghost) = (&self.u_star, &self.ghost);
         let (u2, a2) = vel
             .par_iter_mut()
             .enumerate()
             .map(|(i, u)| {
-                if kind[i].is_solid() {
+                if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     return (0.0, 0.0);
                 }
                 let pi = p[i] / (rho[i] * rho[i]);

@@ -4,6 +4,7 @@
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
+use super::halo::HaloSync;
 use crate::math::{dot, sub};
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
@@ -40,16 +41,22 @@ impl<const D: usize> Eisph<D> {
         grid: &CellGrid<D>,
         geom: &SolidGeometry<D>,
         dt: f64,
+        halo: &mut dyn HaloSync<D>,
     ) -> StepReport {
         self.core.prepare(ps, grid);
+        self.core.sync_density(ps, halo);
         self.src.resize(ps.len(), 0.0);
         self.diag.resize(ps.len(), 0.0);
         self.core.predict(ps, grid, dt);
+        halo.vectors(&mut self.core.u_star);
         for sweep in 0..self.core.params.sweeps {
             self.core.extrapolate_walls(ps, grid);
+            halo.scalars(&mut ps.p);
             self.sweep(ps, grid, dt, sweep == 0);
+            halo.scalars(&mut ps.p);
         }
         self.core.extrapolate_walls(ps, grid);
+        halo.scalars(&mut ps.p);
         let (u_max, a_max) = self.core.correct(ps, grid, dt);
         self.core.finish(ps, geom, u_max, a_max)
     }
@@ -73,7 +80,7 @@ impl<const D: usize> Eisph<D> {
             .zip(self.diag.par_iter_mut())
             .enumerate()
             .for_each(|(i, ((pn, b), dg))| {
-                if kind[i].is_solid() {
+                if kind[i].is_solid() || c.is_ghost(i) {
                     *pn = p[i];
                     return;
                 }

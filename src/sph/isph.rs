@@ -6,6 +6,7 @@
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
+use super::halo::HaloSync;
 use super::scheme::{core_access, PressureScheme, SchemeKind, SolveStats};
 use super::timestep::{compute_dt, Dt, DtInputs};
 use crate::math::{dot, sub};
@@ -239,6 +240,7 @@ impl<const D: usize> PressureScheme<D> for Isph<D> {
         grid: &CellGrid<D>,
         geom: &SolidGeometry<D>,
         dt: f64,
+        _halo: &mut dyn HaloSync<D>,
     ) -> StepReport {
         let n = ps.len();
         self.core.prepare(ps, grid);
@@ -274,6 +276,9 @@ impl<const D: usize> PressureScheme<D> for Isph<D> {
         let mut p = self.core.params.dt.clone();
         p.ma_eff = f64::INFINITY;
         compute_dt(&p, x)
+    }
+    fn supports_halo(&self) -> bool {
+        false
     }
     fn heap_bytes(&self) -> usize {
         self.core.heap_bytes()

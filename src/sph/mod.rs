@@ -4,6 +4,7 @@
 pub mod boundary;
 pub mod core;
 pub mod eisph;
+pub mod halo;
 pub mod isph;
 pub mod kernel;
 pub mod lattice;

@@ -4,6 +4,7 @@
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
 use super::eisph::Eisph;
+use super::halo::HaloSync;
 use super::timestep::{compute_dt, Dt, DtInputs};
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
@@ -73,14 +74,21 @@ pub trait PressureScheme<const D: usize>: Send + Sync {
     fn core(&self) -> &SphCore<D>;
     /// The shared state, mutable.
     fn core_mut(&mut self) -> &mut SphCore<D>;
-    /// One step of length `dt` (s); `grid` is sorted on `ps`.
+    /// One step of length `dt` (s); `grid` is sorted on `ps`. `halo` refreshes ghost
+    /// particles between passes (a no-op in a serial run).
     fn step(
         &mut self,
         ps: &mut ParticleSet<D>,
         grid: &CellGrid<D>,
         geom: &SolidGeometry<D>,
         dt: f64,
+        halo: &mut dyn HaloSync<D>,
     ) -> StepReport;
+    /// Whether the scheme runs on a decomposed domain (one exchange per neighbour pass).
+    /// A global linear solve (ISPH's CG) does not.
+    fn supports_halo(&self) -> bool {
+        true
+    }
     /// The largest stable step for the current state.
     fn max_dt(&self, x: &DtInputs) -> Dt;
     /// Bytes of scratch held by the scheme (core included).
@@ -99,8 +107,9 @@ impl<const D: usize> PressureScheme<D> for Eisph<D> {
         grid: &CellGrid<D>,
         geom: &SolidGeometry<D>,
         dt: f64,
+        halo: &mut dyn HaloSync<D>,
     ) -> StepReport {
-        Eisph::step(self, ps, grid, geom, dt)
+        Eisph::step(self, ps, grid, geom, dt, halo)
     }
     fn max_dt(&self, x: &DtInputs) -> Dt {
         compute_dt(&self.core.params.dt, x)

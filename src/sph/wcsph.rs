@@ -8,6 +8,7 @@
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
+use super::halo::HaloSync;
 use super::scheme::{core_access, PressureScheme, SchemeKind};
 use super::timestep::{compute_dt, Dt, DtInputs, DtLimit};
 use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
@@ -86,7 +87,7 @@ impl<const D: usize> Wcsph<D> {
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
         self.acc.par_iter_mut().enumerate().for_each(|(i, a)| {
             *a = [0.0; D];
-            if kind[i].is_solid() {
+            if kind[i].is_solid() || c.is_ghost(i) {
                 return;
             }
             let pi = p[i] / (rho[i] * rho[i]);
@@ -119,7 +120,7 @@ impl<const D: usize> Wcsph<D> {
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
         self.drho.par_iter_mut().enumerate().for_each(|(i, dr)| {
             *dr = 0.0;
-            if kind[i].is_solid() {
+            if kind[i].is_solid() || c.is_ghost(i) {
                 return;
             }
             let (mut cont, mut diff) = (0.0, 0.0);
@@ -151,6 +152,7 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
         grid: &CellGrid<D>,
         geom: &SolidGeometry<D>,
         dt: f64,
+        halo: &mut dyn HaloSync<D>,
     ) -> StepReport {
         let n = ps.len();
         let (rho0, gamma, b) = (
@@ -174,6 +176,7 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
         self.drho.resize(n, 0.0);
         self.acc.resize(n, [0.0; D]);
         self.core.prepare(ps, grid);
+        self.core.sync_density(ps, halo);
         ps.p.par_iter_mut()
             .zip(&ps.rho)
             .zip(&ps.kind)
@@ -183,6 +186,7 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
                 }
             });
         self.core.extrapolate_walls(ps, grid);
+        halo.scalars(&mut ps.p);
         ps.rho
             .par_iter_mut()
             .zip(&ps.p)
@@ -193,13 +197,14 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
                 }
             });
         self.core.predict(ps, grid, dt);
+        halo.vectors(&mut self.core.u_star);
         self.accelerations(ps, grid);
-        let (u_star, acc) = (&self.core.u_star, &self.acc);
+        let (u_star, acc, core) = (&self.core.u_star, &self.acc, &self.core);
         let (u2, a2) = ps
             .vel
             .par_iter_mut()
             .enumerate()
-            .filter(|(i, _)| ps.kind[*i] == ParticleKind::Fluid)
+            .filter(|(i, _)| ps.kind[*i] == ParticleKind::Fluid && !core.is_ghost(*i))
             .map(|(i, u)| {
                 let new = axpy(&u_star[i], dt, &acc[i]);
                 let da = norm2(&sub(&new, u)) / (dt * dt);
@@ -207,6 +212,7 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
                 (norm2(u), da)
             })
             .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        halo.vectors(&mut ps.vel);
         self.density_rate(ps, grid);
         let drho = &self.drho;
         ps.pos

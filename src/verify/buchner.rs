@@ -56,6 +56,8 @@ pub fn run(opts: &VerifyOptions) -> Result<CaseReport, Error> {
         &RunOptions {
             out_dir: None,
             progress: opts.progress,
+            ranks: opts.ranks.clone(),
+            partition: None,
         },
     )?;
     let (tscale, pscale) = ((9.81 / H).sqrt(), scene.scheme.rho0 * 9.81 * H);

@@ -94,6 +94,8 @@ pub struct VerifyOptions {
     pub dt_ma_eff: Option<f64>,
     /// Override of `alpha_auto_fraction`. Default: the scene's.
     pub alpha_fraction: Option<f64>,
+    /// Ranks of a decomposed run (none: serial).
+    pub ranks: Option<crate::parallel::Ranks>,
 }
 
 impl Default for VerifyOptions {
@@ -106,6 +108,7 @@ impl Default for VerifyOptions {
             scheme: crate::sph::scheme::SchemeKind::Eisph,
             dt_ma_eff: None,
             alpha_fraction: None,
+            ranks: None,
         }
     }
 }
@@ -183,6 +186,8 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     let run_opts = RunOptions {
         out_dir: None,
         progress: opts.progress,
+        ranks: opts.ranks.clone(),
+        partition: None,
     };
     let report = match case {
         Case::Hydrostatic2d => hydro::<2>(case, d, 40, &run_opts, opts)?,

@@ -126,6 +126,8 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         &RunOptions {
             out_dir: None,
             progress: opts.progress,
+            ranks: opts.ranks.clone(),
+            partition: None,
         },
     )?;
     let sim =

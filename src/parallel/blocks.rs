@@ -1,0 +1,152 @@
+//! The map from space to ranks: a dense grid of cubic blocks over the simulation window, each
+//! owned by one rank. A particle belongs to the rank of the block holding its position
+//! (clamped into the window, as the cell grid clamps it), and is a ghost on every other rank
+//! whose blocks come within the halo width of it.
+
+use crate::math::Vector;
+
+/// Blocks of edge `edge` over the box `origin + [0, dims·edge]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockMap<const D: usize> {
+    /// Lower corner of block (0, …, 0), m.
+    pub origin: Vector<D>,
+    /// Block edge, m (at least the halo width, so that a halo box spans ≤ 3 blocks per axis).
+    pub edge: f64,
+    /// Blocks per axis.
+    pub dims: [usize; D],
+    /// Owning rank of each block, x fastest.
+    pub owner: Vec<u32>,
+}
+
+impl<const D: usize> BlockMap<D> {
+    /// An all-rank-0 map of blocks of `edge` (m) covering the box [lo, hi].
+    pub fn covering(lo: Vector<D>, hi: Vector<D>, edge: f64) -> Self {
+        let mut dims = [1usize; D];
+        for k in 0..D {
+            dims[k] = (((hi[k] - lo[k]) / edge).floor() as usize + 1).max(1);
+        }
+        let n = dims.iter().product();
+        Self {
+            origin: lo,
+            edge,
+            dims,
+            owner: vec![0; n],
+        }
+    }
+
+    /// Number of blocks.
+    pub fn len(&self) -> usize {
+        self.owner.len()
+    }
+
+    /// True for a map without blocks (never built by [`BlockMap::covering`]).
+    pub fn is_empty(&self) -> bool {
+        self.owner.is_empty()
+    }
+
+    /// Block coordinates of a point, clamped into the map.
+    #[inline]
+    pub fn coords(&self, x: &Vector<D>) -> [usize; D] {
+        let mut c = [0; D];
+        for k in 0..D {
+            let v = ((x[k] - self.origin[k]) / self.edge).floor();
+            c[k] = if v.is_nan() || v <= 0.0 {
+                0
+            } else {
+                (v as usize).min(self.dims[k] - 1)
+            };
+        }
+        c
+    }
+
+    /// Linear index of block coordinates (x fastest).
+    #[inline]
+    pub fn linear(&self, c: &[usize; D]) -> usize {
+        let mut idx = 0;
+        for k in (0..D).rev() {
+            idx = idx * self.dims[k] + c[k];
+        }
+        idx
+    }
+
+    /// Block coordinates of a linear index.
+    pub fn unlinear(&self, mut idx: usize) -> [usize; D] {
+        let mut c = [0; D];
+        for k in 0..D {
+            c[k] = idx % self.dims[k];
+            idx /= self.dims[k];
+        }
+        c
+    }
+
+    /// Linear block index of a point.
+    #[inline]
+    pub fn block_of(&self, x: &Vector<D>) -> usize {
+        self.linear(&self.coords(x))
+    }
+
+    /// Owning rank of a point.
+    #[inline]
+    pub fn owner_of(&self, x: &Vector<D>) -> u32 {
+        self.owner[self.block_of(x)]
+    }
+
+    /// Calls `f(rank)` once for each rank other than `me` owning a block that meets the box
+    /// `x ± width` (ranks in increasing order).
+    pub fn ranks_near(&self, x: &Vector<D>, width: f64, me: u32, out: &mut Vec<u32>) {
+        out.clear();
+        let mut lo = *x;
+        let mut hi = *x;
+        for k in 0..D {
+            lo[k] -= width;
+            hi[k] += width;
+        }
+        let (a, b) = (self.coords(&lo), self.coords(&hi));
+        let mut c = a;
+        loop {
+            let r = self.owner[self.linear(&c)];
+            if r != me && !out.contains(&r) {
+                out.push(r);
+            }
+            // Odometer over the index box a..=b.
+            let mut k = 0;
+            loop {
+                if k == D {
+                    out.sort_unstable();
+                    return;
+                }
+                if c[k] < b[k] {
+                    c[k] += 1;
+                    break;
+                }
+                c[k] = a[k];
+                k += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_clamp_into_the_map_and_halo_boxes_find_neighbour_ranks() {
+        let mut m = BlockMap::<2>::covering([0.0, 0.0], [3.9, 1.9], 1.0);
+        assert_eq!(m.dims, [4, 2]);
+        for (i, o) in m.owner.iter_mut().enumerate() {
+            *o = u32::from(i % 4 >= 2);
+        }
+        assert_eq!(m.owner_of(&[0.5, 0.5]), 0);
+        assert_eq!(m.owner_of(&[2.5, 0.5]), 1);
+        assert_eq!(m.owner_of(&[1e9, -1e9]), 1);
+        assert_eq!(m.owner_of(&[f64::NAN, 0.0]), 0);
+        let mut out = Vec::new();
+        m.ranks_near(&[1.7, 0.5], 0.4, 0, &mut out);
+        assert_eq!(out, vec![1]);
+        m.ranks_near(&[1.5, 0.5], 0.4, 0, &mut out);
+        assert!(out.is_empty());
+        m.ranks_near(&[2.1, 1.5], 0.4, 1, &mut out);
+        assert_eq!(out, vec![0]);
+    }
+}

@@ -1,0 +1,315 @@
+//! One rank's share of a decomposed run: its owned particles plus ghost copies of the
+//! particles of other ranks within the halo width. Once per step (before the cell sort) the
+//! ghosts are dropped, particles that moved into another rank's blocks migrate there, and
+//! fresh ghosts arrive; between the neighbour passes of the step, [`HaloSync`] refreshes the
+//! ghost entries of each field the next pass reads.
+//!
+//! Every rank visits its neighbours in the order of a serial run (cells are globally aligned
+//! and ordered by id inside a cell), and each ghost carries its owner's value, so a
+//! decomposed run reproduces the serial particle state bit for bit.
+
+use super::wire::{Reader, Writer};
+use super::{BlockMap, Comm};
+use crate::math::Vector;
+use crate::particles::{ParticleKind, ParticleSet};
+use crate::sph::halo::HaloSync;
+use std::rc::Rc;
+
+/// What the exchanges moved.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Traffic {
+    /// Bytes this rank sent (migration, ghosts and per-pass refreshes), all steps.
+    pub bytes_sent: u64,
+    /// Ghost particles held in the last step.
+    pub ghosts: u64,
+    /// Particles that migrated away from this rank, all steps.
+    pub migrated: u64,
+    /// Redistributions (steps).
+    pub rounds: u64,
+}
+
+/// The decomposition state of one rank.
+pub struct Decomposition<const D: usize> {
+    comm: Rc<dyn Comm>,
+    /// Owner of every point of space.
+    pub map: BlockMap<D>,
+    /// Halo width, m: search radius + one cell, so that every particle in a cell next to an
+    /// owned particle's cell is present.
+    width: f64,
+    window: (Vector<D>, Vector<D>),
+    owner: Vec<u32>,
+    send: Vec<Vec<u32>>,
+    recv: Vec<Vec<u32>>,
+    near: Vec<u32>,
+    /// Exchange counters.
+    pub traffic: Traffic,
+    /// Particles over all ranks, fixed at the start: checked every step.
+    pub total: u64,
+}
+
+impl<const D: usize> Decomposition<D> {
+    /// A decomposition over `comm` by `map`, halo `width` (m), cell-grid `window` (lo, hi).
+    pub fn new(
+        comm: Rc<dyn Comm>,
+        map: BlockMap<D>,
+        width: f64,
+        window: (Vector<D>, Vector<D>),
+    ) -> Self {
+        assert!(
+            map.edge >= width,
+            "block edge {} m below halo width {width} m",
+            map.edge
+        );
+        let n = comm.size();
+        Self {
+            comm,
+            map,
+            width,
+            window,
+            owner: Vec::new(),
+            send: vec![Vec::new(); n],
+            recv: vec![Vec::new(); n],
+            near: Vec::new(),
+            traffic: Traffic::default(),
+            total: 0,
+        }
+    }
+
+    /// The communicator.
+    pub fn comm(&self) -> &dyn Comm {
+        &*self.comm
+    }
+
+    fn me(&self) -> u32 {
+        self.comm.rank() as u32
+    }
+
+    #[inline]
+    fn clamp(&self, x: &Vector<D>) -> Vector<D> {
+        let mut c = *x;
+        for k in 0..D {
+            c[k] = c[k].clamp(self.window.0[k], self.window.1[k]);
+        }
+        c
+    }
+
+    /// Keeps, of a full particle set that every rank built alike, the particles this rank owns.
+    pub fn take_owned(&mut self, all: &ParticleSet<D>) -> ParticleSet<D> {
+        let me = self.me();
+        let mut ps = ParticleSet::default();
+        for i in 0..all.len() {
+            if self.map.owner_of(&self.clamp(&all.pos[i])) == me {
+                copy_one(all, i, &mut ps);
+            }
+        }
+        self.owner = vec![me; ps.len()];
+        self.total = all.len() as u64;
+        ps
+    }
+
+    /// Particles owned here.
+    pub fn owned(&self) -> usize {
+        let me = self.me();
+        self.owner.iter().filter(|&&o| o == me).count()
+    }
+
+    /// Drops the ghosts, migrates particles to the owners of their blocks and fetches fresh
+    /// ghosts. Leaves the owned particles first, then the ghosts (the cell sort reorders).
+    pub fn redistribute(&mut self, ps: &mut ParticleSet<D>) {
+        let (me, n) = (self.me(), self.comm.size());
+        let mut kept = ParticleSet::default();
+        let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
+        let mut migrated = 0;
+        for i in 0..ps.len() {
+            if self.owner[i] != me {
+                continue;
+            }
+            let dest = self.map.owner_of(&self.clamp(&ps.pos[i]));
+            if dest == me {
+                copy_one(ps, i, &mut kept);
+            } else {
+                pack(ps, i, &mut out[dest as usize]);
+                migrated += 1;
+            }
+        }
+        for (r, buf) in self.exchange(out).iter().enumerate() {
+            if r != me as usize {
+                unpack_all(buf, &mut kept);
+            }
+        }
+        let owned = kept.len();
+        let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
+        for i in 0..owned {
+            let x = self.clamp(&kept.pos[i]);
+            self.map.ranks_near(&x, self.width, me, &mut self.near);
+            for &r in &self.near {
+                pack(&kept, i, &mut out[r as usize]);
+            }
+        }
+        self.owner.clear();
+        self.owner.resize(owned, me);
+        for (r, buf) in self.exchange(out).iter().enumerate() {
+            let before = kept.len();
+            unpack_all(buf, &mut kept);
+            self.owner
+                .resize(self.owner.len() + kept.len() - before, r as u32);
+        }
+        self.traffic.ghosts = (kept.len() - owned) as u64;
+        self.traffic.migrated += migrated;
+        self.traffic.rounds += 1;
+        *ps = kept;
+    }
+
+    /// After the cell sort applied `perm` (new index n ← old perm[n]): carries the owners along,
+    /// rebuilds the per-rank send and receive lists (both in id order, so that they pair up),
+    /// and writes the ghost mask the passes skip by.
+    pub fn after_sort(&mut self, perm: &[u32], ps: &ParticleSet<D>, ghost: &mut Vec<bool>) {
+        let me = self.me();
+        let owner: Vec<u32> = perm.iter().map(|&i| self.owner[i as usize]).collect();
+        self.owner = owner;
+        self.send.iter_mut().for_each(Vec::clear);
+        self.recv.iter_mut().for_each(Vec::clear);
+        ghost.clear();
+        ghost.extend(self.owner.iter().map(|&o| o != me));
+        for i in 0..ps.len() {
+            let o = self.owner[i];
+            if o != me {
+                self.recv[o as usize].push(i as u32);
+            } else {
+                let x = self.clamp(&ps.pos[i]);
+                self.map.ranks_near(&x, self.width, me, &mut self.near);
+                for &r in &self.near {
+                    self.send[r as usize].push(i as u32);
+                }
+            }
+        }
+        for l in self.send.iter_mut().chain(self.recv.iter_mut()) {
+            l.sort_unstable_by_key(|&i| ps.id[i as usize]);
+        }
+    }
+
+    /// True when local particle `i` is owned here.
+    pub fn owns(&self, i: usize) -> bool {
+        self.owner.get(i).is_none_or(|&o| o == self.me())
+    }
+
+    fn exchange(&mut self, out: Vec<Writer>) -> Vec<Vec<u8>> {
+        let bufs: Vec<Vec<u8>> = out.into_iter().map(|w| w.0).collect();
+        self.traffic.bytes_sent += bufs
+            .iter()
+            .enumerate()
+            .filter(|(r, _)| *r != self.comm.rank())
+            .map(|(_, b)| b.len() as u64)
+            .sum::<u64>();
+        self.comm.exchange(&bufs)
+    }
+
+    fn sync<T: Copy>(
+        &mut self,
+        v: &mut [T],
+        put: impl Fn(&mut Writer, &T),
+        get: impl Fn(&mut Reader) -> T,
+    ) {
+        let out: Vec<Writer> = self
+            .send
+            .iter()
+            .map(|l| {
+                let mut w = Writer::default();
+                for &i in l {
+                    put(&mut w, &v[i as usize]);
+                }
+                w
+            })
+            .collect();
+        let got = self.exchange(out);
+        for (r, buf) in got.iter().enumerate() {
+            let mut rd = Reader::new(buf);
+            for &i in &self.recv[r] {
+                v[i as usize] = get(&mut rd);
+            }
+        }
+    }
+
+    /// Owned particles of every rank on rank 0, in id order (ids are 0..N), with a per-particle
+    /// byte field alongside (surface flags); `None` on the other ranks.
+    pub fn gather_by_id(
+        &self,
+        ps: &ParticleSet<D>,
+        extra: &[u8],
+    ) -> Option<(ParticleSet<D>, Vec<u8>)> {
+        let mut w = Writer::default();
+        for i in 0..ps.len() {
+            if self.owns(i) {
+                pack(ps, i, &mut w);
+                w.u8(extra.get(i).copied().unwrap_or(0));
+            }
+        }
+        let parts = self.comm.gather(&w.0)?;
+        let mut all = ParticleSet::default();
+        let mut flags = Vec::new();
+        for buf in &parts {
+            let mut rd = Reader::new(buf);
+            while !rd.done() {
+                unpack(&mut rd, &mut all);
+                flags.push(rd.u8());
+            }
+        }
+        let mut order: Vec<usize> = (0..all.len()).collect();
+        order.sort_unstable_by_key(|&i| all.id[i]);
+        let mut sorted = ParticleSet::default();
+        for &i in &order {
+            copy_one(&all, i, &mut sorted);
+        }
+        Some((sorted, order.iter().map(|&i| flags[i]).collect()))
+    }
+}
+
+impl<const D: usize> HaloSync<D> for Decomposition<D> {
+    fn scalars(&mut self, v: &mut [f64]) {
+        self.sync(v, |w, x| w.f64(*x), |r| r.f64());
+    }
+    fn vectors(&mut self, v: &mut [Vector<D>]) {
+        self.sync(v, |w, x| w.vec(x), |r| r.vec());
+    }
+    fn bytes(&mut self, v: &mut [u8]) {
+        self.sync(v, |w, x| w.u8(*x), |r| r.u8());
+    }
+}
+
+fn copy_one<const D: usize>(from: &ParticleSet<D>, i: usize, to: &mut ParticleSet<D>) {
+    to.pos.push(from.pos[i]);
+    to.vel.push(from.vel[i]);
+    to.p.push(from.p[i]);
+    to.rho.push(from.rho[i]);
+    to.kind.push(from.kind[i]);
+    to.id.push(from.id[i]);
+}
+
+fn pack<const D: usize>(ps: &ParticleSet<D>, i: usize, w: &mut Writer) {
+    w.vec(&ps.pos[i]);
+    w.vec(&ps.vel[i]);
+    w.f64(ps.p[i]);
+    w.f64(ps.rho[i]);
+    w.u8(ps.kind[i] as u8);
+    w.u32(ps.id[i]);
+}
+
+fn unpack<const D: usize>(r: &mut Reader, ps: &mut ParticleSet<D>) {
+    ps.pos.push(r.vec());
+    ps.vel.push(r.vec());
+    ps.p.push(r.f64());
+    ps.rho.push(r.f64());
+    ps.kind.push(match r.u8() {
+        0 => ParticleKind::Fluid,
+        1 => ParticleKind::Wall,
+        _ => ParticleKind::Dummy,
+    });
+    ps.id.push(r.u32());
+}
+
+fn unpack_all<const D: usize>(buf: &[u8], ps: &mut ParticleSet<D>) {
+    let mut r = Reader::new(buf);
+    while !r.done() {
+        unpack(&mut r, ps);
+    }
+}

@@ -1,0 +1,127 @@
+//! [`Comm`] over rsmpi (OpenMPI). MPI is initialised with `Threading::Funneled`: rayon threads
+//! compute inside a rank, and only the main thread calls MPI.
+
+use super::Comm;
+use mpi::collective::SystemOperation;
+use mpi::datatype::{Partition, PartitionMut};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use mpi::Count;
+
+/// The world communicator; dropping the universe finalises MPI.
+pub struct MpiComm {
+    _universe: mpi::environment::Universe,
+    world: SimpleCommunicator,
+}
+
+impl MpiComm {
+    /// Initialises MPI (once per process).
+    pub fn init() -> Result<Self, String> {
+        let (universe, level) = mpi::initialize_with_threading(mpi::Threading::Funneled)
+            .ok_or("MPI was already initialised")?;
+        if level < mpi::Threading::Funneled {
+            return Err(format!(
+                "the MPI library offers threading level {level:?}; runup needs Funneled"
+            ));
+        }
+        let world = universe.world();
+        Ok(Self {
+            _universe: universe,
+            world,
+        })
+    }
+}
+
+fn displs(counts: &[Count]) -> Vec<Count> {
+    counts
+        .iter()
+        .scan(0, |acc, &c| {
+            let d = *acc;
+            *acc += c;
+            Some(d)
+        })
+        .collect()
+}
+
+fn split(buf: &[u8], counts: &[Count]) -> Vec<Vec<u8>> {
+    let mut at = 0;
+    counts
+        .iter()
+        .map(|&c| {
+            let v = buf[at..at + c as usize].to_vec();
+            at += c as usize;
+            v
+        })
+        .collect()
+}
+
+impl Comm for MpiComm {
+    fn rank(&self) -> usize {
+        self.world.rank() as usize
+    }
+    fn size(&self) -> usize {
+        self.world.size() as usize
+    }
+    fn max_f64(&self, v: &mut [f64]) {
+        let send = v.to_vec();
+        self.world
+            .all_reduce_into(&send[..], v, SystemOperation::max());
+    }
+    fn sum_f64(&self, v: &mut [f64]) {
+        let send = v.to_vec();
+        self.world
+            .all_reduce_into(&send[..], v, SystemOperation::sum());
+    }
+    fn sum_u64(&self, v: &mut [u64]) {
+        let send = v.to_vec();
+        self.world
+            .all_reduce_into(&send[..], v, SystemOperation::sum());
+    }
+    fn exchange(&self, send: &[Vec<u8>]) -> Vec<Vec<u8>> {
+        let n = self.size();
+        let scount: Vec<Count> = send.iter().map(|s| s.len() as Count).collect();
+        let mut rcount = vec![0 as Count; n];
+        self.world.all_to_all_into(&scount[..], &mut rcount[..]);
+        // Never empty: two empty Vecs share one dangling pointer, which OpenMPI takes for
+        // an aliased send/receive buffer (MPI_ERR_ARG).
+        let mut flat: Vec<u8> = send.concat();
+        flat.push(0);
+        let total: usize = rcount.iter().map(|&c| c as usize).sum();
+        let mut rbuf = vec![0u8; total + 1];
+        {
+            let sd = displs(&scount);
+            let rd = displs(&rcount);
+            let sp = Partition::new(&flat[..flat.len() - 1], &scount[..], &sd[..]);
+            let mut rp = PartitionMut::new(&mut rbuf[..total], &rcount[..], &rd[..]);
+            self.world.all_to_all_varcount_into(&sp, &mut rp);
+        }
+        split(&rbuf, &rcount)
+    }
+    fn gather(&self, data: &[u8]) -> Option<Vec<Vec<u8>>> {
+        let root = self.world.process_at_rank(0);
+        let c = data.len() as Count;
+        if self.rank() == 0 {
+            let mut counts = vec![0 as Count; self.size()];
+            root.gather_into_root(&c, &mut counts[..]);
+            let d = displs(&counts);
+            let total: usize = counts.iter().map(|&c| c as usize).sum();
+            let mut buf = vec![0u8; total + 1];
+            {
+                let mut p = PartitionMut::new(&mut buf[..total], &counts[..], &d[..]);
+                root.gather_varcount_into_root(data, &mut p);
+            }
+            Some(split(&buf, &counts))
+        } else {
+            root.gather_into(&c);
+            root.gather_varcount_into(data);
+            None
+        }
+    }
+    fn broadcast(&self, data: &mut Vec<u8>) {
+        let root = self.world.process_at_rank(0);
+        let mut n = data.len() as u64;
+        root.broadcast_into(&mut n);
+        data.resize(n as usize, 0);
+        root.broadcast_into(&mut data[..]);
+    }
+}

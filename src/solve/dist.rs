@@ -1,0 +1,283 @@
+//! The decomposed side of [`Simulation`]: set-up from a block map, reductions over ranks, and
+//! the gather of the state on rank 0. All of it is a no-op (or a plain copy) in a serial run.
+
+use super::Simulation;
+use crate::parallel::{BlockMap, Comm, Decomposition};
+use crate::particles::ParticleSet;
+use crate::sph::core::StepReport;
+use std::rc::Rc;
+
+impl<const D: usize> Simulation<D> {
+    /// Halo width for this grid, m: the search radius plus one cell (every particle of a cell
+    /// next to an owned particle's cell).
+    pub fn halo_width(&self) -> f64 {
+        self.grid.radius() + self.grid.cell_size()
+    }
+
+    /// The cell-grid window (lo, hi), m.
+    pub fn window(&self) -> (crate::math::Vector<D>, crate::math::Vector<D>) {
+        self.window.unwrap_or(([0.0; D], [0.0; D]))
+    }
+
+    /// Turns a simulation that holds the full particle set (built alike on every rank) into this
+    /// rank's share under `map`: owned particles, then ghosts, sorted, densities summed.
+    pub fn distribute(&mut self, comm: Rc<dyn Comm>, map: BlockMap<D>) -> Result<(), String> {
+        if !self.scheme.supports_halo() {
+            return Err(format!(
+                "scheme `{}` solves a global linear system and runs on one rank only",
+                self.scheme.kind().name()
+            ));
+        }
+        let mut d = Decomposition::new(comm, map, self.halo_width(), self.window());
+        self.ps = d.take_owned(&self.ps);
+        self.dist = Some(d);
+        self.sort();
+        self.scheme.core_mut().density(&mut self.ps, &self.grid);
+        Ok(())
+    }
+
+    /// True on rank 0 (and in a serial run): the rank that writes output.
+    pub fn is_root(&self) -> bool {
+        self.dist.as_ref().is_none_or(|d| d.comm().rank() == 0)
+    }
+
+    /// Maximum over ranks.
+    pub fn max_all(&self, x: f64) -> f64 {
+        let mut v = [x];
+        if let Some(d) = &self.dist {
+            d.comm().max_f64(&mut v);
+        }
+        v[0]
+    }
+
+    /// Element-wise sum over ranks, in place.
+    pub fn sum_all(&self, v: &mut [f64]) {
+        if let Some(d) = &self.dist {
+            d.comm().sum_f64(v);
+        }
+    }
+
+    /// True when local particle `i` is owned here (always in a serial run).
+    #[inline]
+    pub fn owns(&self, i: usize) -> bool {
+        self.dist.as_ref().is_none_or(|d| d.owns(i))
+    }
+
+    /// Step maxima over ranks (u_max, a_max: Δt of the next step depends on them; penetration
+    /// counts: the run's diagnostics).
+    /// Returns (particles counted over ranks, particles at start) when they differ.
+    pub(super) fn reduce_report(&self, rep: &mut StepReport) -> Option<(u64, u64)> {
+        let Some(d) = &self.dist else { return None };
+        let mut m = [
+            rep.u_max,
+            rep.a_max,
+            -rep.penetration.min_distance,
+            rep.penetration.inside as f64,
+        ];
+        d.comm().max_f64(&mut m);
+        let mut s = [
+            rep.penetration.corrected as u64,
+            rep.surface as u64,
+            d.owned() as u64,
+        ];
+        d.comm().sum_u64(&mut s);
+        rep.u_max = m[0];
+        rep.a_max = m[1];
+        rep.penetration.min_distance = -m[2];
+        rep.penetration.inside = m[3] as usize;
+        rep.penetration.corrected = s[0] as usize;
+        rep.surface = s[1] as usize;
+        (s[2] != d.total).then_some((s[2], d.total))
+    }
+
+    /// The id of a particle with a non-finite value on any rank (the largest such id), and
+    /// whether it was its pressure.
+    pub(super) fn non_finite_everywhere(&self, local: Option<usize>) -> Option<(u32, bool)> {
+        let mine = local.map(|i| (self.ps.id[i], !self.ps.p[i].is_finite()));
+        let Some(d) = &self.dist else { return mine };
+        let mut v = mine.map_or([-1.0, 0.0], |(id, p)| [id as f64, f64::from(u8::from(p))]);
+        d.comm().max_f64(&mut v);
+        (v[0] >= 0.0).then_some((v[0] as u32, v[1] > 0.0))
+    }
+
+    /// The full particle state in id order with each particle's surface flag, on rank 0 (`None`
+    /// on the other ranks). Output goes through it, so files do not depend on the rank count.
+    pub fn gather_by_id(&self) -> Option<(ParticleSet<D>, Vec<u8>)> {
+        let flags = &self.scheme.core().flags;
+        match &self.dist {
+            Some(d) => d.gather_by_id(&self.ps, flags),
+            None => {
+                let mut order: Vec<usize> = (0..self.ps.len()).collect();
+                order.sort_unstable_by_key(|&i| self.ps.id[i]);
+                let perm: Vec<u32> = order.iter().map(|&i| i as u32).collect();
+                let mut ps = self.ps.clone();
+                ps.reorder(&perm, &mut Default::default());
+                let f = order
+                    .iter()
+                    .map(|&i| flags.get(i).copied().unwrap_or(0))
+                    .collect();
+                Some((ps, f))
+            }
+        }
+    }
+
+    /// Ends the decomposition: rank 0 takes the full state (sorted by cell, as a serial run
+    /// leaves it, surface flags kept) and becomes a serial simulation (the step diagnostics are
+    /// global already: [`Simulation::reduce_report`]). Other ranks keep their share.
+    pub fn collect(&mut self) {
+        if self.dist.is_none() {
+            return;
+        }
+        let Some((ps, flags)) = self.gather_by_id() else {
+            return;
+        };
+        self.dist = None;
+        self.ps = ps;
+        let perm = self
+            .grid
+            .sort_within(&self.ps.pos, Some(&self.ps.id), self.window);
+        self.ps.reorder(perm, &mut Default::default());
+        let core = self.scheme.core_mut();
+        core.flags = perm.iter().map(|&i| flags[i as usize]).collect();
+        core.ghost.clear();
+    }
+}
+
+/// Error of the decomposition set-up.
+#[derive(Debug, thiserror::Error)]
+pub enum DecomposeError {
+    /// The partition file was made for another particle set.
+    #[error(
+        "partition {path}: made for other particles (digest {theirs:.16}… from {source_name}, \
+         this run's particles {ours:.16}…); run `runup partition` on this run's input"
+    )]
+    OtherParticles {
+        /// Partition file.
+        path: String,
+        /// Where the partition came from.
+        source_name: String,
+        /// Digest in the file.
+        theirs: String,
+        /// Digest of this run's particles.
+        ours: String,
+    },
+    /// The partition has another rank count.
+    #[error("partition {path}: {parts} parts, but the run has {ranks} ranks")]
+    Ranks {
+        /// Partition file.
+        path: String,
+        /// Parts in the file.
+        parts: usize,
+        /// Ranks of the run.
+        ranks: usize,
+    },
+    /// The partition's blocks are narrower than this run's halo.
+    #[error("partition {path}: block edge {edge} m below this run's halo width {width} m")]
+    Halo {
+        /// Partition file.
+        path: String,
+        /// Block edge, m.
+        edge: f64,
+        /// Halo width, m.
+        width: f64,
+    },
+    /// Anything else (METIS, reading the file, the scheme).
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Splits a simulation that every rank built alike over the ranks of `comm`: by the block map
+/// of `partition` (checked against the particles) or, without one, by a METIS split made on
+/// rank 0 and broadcast. A no-op on one rank.
+pub fn decompose<const D: usize>(
+    sim: &mut Simulation<D>,
+    comm: Rc<dyn Comm>,
+    partition: Option<&std::path::Path>,
+) -> Result<(), DecomposeError> {
+    use crate::parallel::plan::{digest, plan};
+    let ranks = comm.size();
+    if ranks == 1 {
+        return Ok(());
+    }
+    let width = sim.halo_width();
+    let map = match partition {
+        Some(path) => {
+            let (map, meta) = read_partition::<D>(path)?;
+            let name = path.display().to_string();
+            let (ps, _) = sim.gather_by_id().expect("serial gather");
+            let ours = digest(&ps.pos, &ps.kind);
+            if meta.particles_digest != ours {
+                return Err(DecomposeError::OtherParticles {
+                    path: name,
+                    source_name: meta.source,
+                    theirs: meta.particles_digest,
+                    ours,
+                });
+            }
+            if meta.parts != ranks {
+                return Err(DecomposeError::Ranks {
+                    path: name,
+                    parts: meta.parts,
+                    ranks,
+                });
+            }
+            if map.edge < width {
+                return Err(DecomposeError::Halo {
+                    path: name,
+                    edge: map.edge,
+                    width,
+                });
+            }
+            map
+        }
+        None => {
+            let mut buf = Vec::new();
+            let mut stats = None;
+            if comm.rank() == 0 {
+                match plan(&sim.ps.pos, &sim.ps.kind, sim.window(), width, ranks) {
+                    Ok((map, st)) => {
+                        buf = serde_json::to_vec(&(&map.owner, map.edge)).unwrap_or_default();
+                        stats = Some(st);
+                    }
+                    Err(e) => tracing::error!("{e}"),
+                }
+            }
+            comm.broadcast(&mut buf);
+            let (owner, edge): (Vec<u32>, f64) = serde_json::from_slice(&buf)
+                .map_err(|_| DecomposeError::Other("partitioning failed on rank 0".into()))?;
+            if let Some(st) = stats {
+                tracing::info!(
+                    ranks,
+                    blocks = st.blocks,
+                    edge_cut = st.edge_cut,
+                    imbalance = st.imbalance,
+                    halo_fraction = st.halo_fraction,
+                    "METIS split"
+                );
+            }
+            let (lo, hi) = sim.window();
+            let mut map = BlockMap::covering(lo, hi, edge);
+            map.owner = owner;
+            map
+        }
+    };
+    sim.distribute(comm, map).map_err(DecomposeError::Other)
+}
+
+#[cfg(feature = "hdf5")]
+fn read_partition<const D: usize>(
+    path: &std::path::Path,
+) -> Result<(BlockMap<D>, crate::parallel::plan::PartitionMeta), DecomposeError> {
+    crate::io::partition_h5::read::<D>(path)
+        .map_err(|e| DecomposeError::Other(format!("partition {}: {e}", path.display())))
+}
+
+#[cfg(not(feature = "hdf5"))]
+fn read_partition<const D: usize>(
+    path: &std::path::Path,
+) -> Result<(BlockMap<D>, crate::parallel::plan::PartitionMeta), DecomposeError> {
+    Err(DecomposeError::Other(format!(
+        "partition {}: this runup was built without HDF5",
+        path.display()
+    )))
+}

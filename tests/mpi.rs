@@ -1,0 +1,223 @@
+//! Decomposed runs under a real `mpirun` (OpenMPI): 1, 2 and 4 ranks (oversubscribed) give the
+//! serial particle state bit for bit (h5diff of the last snapshot, written in id order) and the
+//! serial probe series within 1e-12 relative (the probe sums are added over ranks in another
+//! order); particle counts are checked every step by the solve itself; a rank without fluid
+//! runs; a partition file made for other particles is refused by name.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// 3-D dam break, Koshizuka & Oka proportions, coarse (d = L/8), to T = t √(2g/L) ≈ 1.7.
+const DAMBREAK: &str = r#"
+dim = 3
+spacing = 0.01825
+end_time = 0.1
+output_interval = 0.05
+probe_interval = 0.005
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [0.584, 0.146, 0.438]
+[[water]]
+lo = [0.0, 0.0, 0.0]
+hi = [0.146, 0.146, 0.292]
+[[probe]]
+kind = "front"
+name = "front"
+[[probe]]
+kind = "pressure"
+name = "p_wall"
+at = [0.0, 0.073, 0.02]
+[[probe]]
+kind = "height"
+name = "h"
+at = [0.05, 0.073, 0.0]
+"#;
+
+/// 3-D hydrostatic tank, 12 particles deep.
+const TANK: &str = r#"
+dim = 3
+spacing = 0.01
+end_time = 0.08
+output_interval = 0.04
+probe_interval = 0.004
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [0.2, 0.1, 0.15]
+[[water]]
+lo = [0.0, 0.0, 0.0]
+hi = [0.2, 0.1, 0.12]
+[[probe]]
+kind = "pressure"
+name = "bottom"
+at = [0.1, 0.05, 0.005]
+[[probe]]
+kind = "pressure"
+name = "mid"
+at = [0.05, 0.05, 0.06]
+"#;
+
+fn runup() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_runup"))
+}
+
+fn mpirun(np: usize) -> Command {
+    let mut c = Command::new("mpirun");
+    c.args([
+        "--allow-run-as-root",
+        "--oversubscribe",
+        "--bind-to",
+        "none",
+    ])
+    .args(["-np", &np.to_string(), "-x", "RAYON_NUM_THREADS=1"])
+    .arg(env!("CARGO_BIN_EXE_runup"));
+    c
+}
+
+fn check(o: &Output, what: &str) {
+    assert!(
+        o.status.success(),
+        "{what}: {}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn probes(dir: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(dir.join("probes.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+fn last_snapshot(dir: &Path) -> PathBuf {
+    let mut s: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "h5"))
+        .collect();
+    s.sort();
+    s.pop().unwrap()
+}
+
+/// Runs `scene` serially and on 1, 2, 4 ranks; compares each with the serial run.
+fn same_as_serial(name: &str, text: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join(format!("{name}.toml"));
+    std::fs::write(&scene, text).unwrap();
+    let serial = tmp.path().join("serial");
+    let o = runup()
+        .args(["--threads", "1", "solve"])
+        .arg(&scene)
+        .arg("-o")
+        .arg(&serial)
+        .output()
+        .unwrap();
+    check(&o, "serial");
+    let reference = probes(&serial);
+    assert!(reference.len() > 10);
+    for np in [1, 2, 4] {
+        let out = tmp.path().join(format!("np{np}"));
+        let o = mpirun(np)
+            .arg("solve")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        check(&o, &format!("{name} on {np} ranks"));
+        let got = probes(&out);
+        assert_eq!(got.len(), reference.len(), "{name} np {np}: samples");
+        for (a, b) in got.iter().zip(&reference) {
+            for (x, y) in a.iter().zip(b) {
+                let tol = 1e-12 * y.abs().max(1e-9);
+                assert!(
+                    (x - y).abs() <= tol,
+                    "{name} np {np}: {x} vs {y} (row {a:?})"
+                );
+            }
+        }
+        // The particle state, written in id order: bit for bit.
+        let h = Command::new("h5diff")
+            .arg(last_snapshot(&serial))
+            .arg(last_snapshot(&out))
+            .output()
+            .unwrap();
+        assert!(
+            h.status.success(),
+            "{name} np {np}: final state differs from serial:\n{}",
+            String::from_utf8_lossy(&h.stdout)
+        );
+    }
+}
+
+#[test]
+fn dambreak_3d_on_1_2_4_ranks_matches_serial() {
+    same_as_serial("dambreak3d", DAMBREAK);
+}
+
+#[test]
+fn hydrostatic_3d_on_1_2_4_ranks_matches_serial() {
+    same_as_serial("tank3d", TANK);
+}
+
+#[test]
+fn ranks_without_fluid_run_and_foreign_partitions_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    // One drop of 2 × 2 × 2 particles in a tank: three of four ranks hold no fluid.
+    let drop = TANK
+        .replace("hi = [0.2, 0.1, 0.12]", "hi = [0.02, 0.02, 0.02]")
+        .replace("end_time = 0.08", "end_time = 0.02");
+    let scene = tmp.path().join("drop.toml");
+    std::fs::write(&scene, &drop).unwrap();
+    let o = mpirun(4)
+        .arg("solve")
+        .arg(&scene)
+        .arg("-o")
+        .arg(tmp.path().join("drop"))
+        .output()
+        .unwrap();
+    check(&o, "drop on 4 ranks");
+    // A partition of the tank, then a solve of the drop with it: refused by name.
+    let tank = tmp.path().join("tank.toml");
+    std::fs::write(&tank, TANK).unwrap();
+    let part = tmp.path().join("tank-partition.h5");
+    let o = runup()
+        .arg("partition")
+        .arg(&tank)
+        .args(["--parts", "2", "-o"])
+        .arg(&part)
+        .output()
+        .unwrap();
+    check(&o, "partition");
+    let stats: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(stats["imbalance"].as_f64().unwrap() < 1.1, "{stats}");
+    assert!(stats["edge_cut"].as_u64().unwrap() > 0, "{stats}");
+    let o = mpirun(2)
+        .arg("solve")
+        .arg(&scene)
+        .arg("--partition")
+        .arg(&part)
+        .arg("-o")
+        .arg(tmp.path().join("refused"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "a foreign partition was accepted");
+    assert!(
+        err.contains("tank-partition.h5") && err.contains("made for other particles"),
+        "{err}"
+    );
+    // The matching partition is taken.
+    let o = mpirun(2)
+        .arg("solve")
+        .arg(&tank)
+        .arg("--partition")
+        .arg(&part)
+        .arg("-o")
+        .arg(tmp.path().join("with-partition"))
+        .output()
+        .unwrap();
+    check(&o, "solve with its partition");
+}
