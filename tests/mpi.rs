@@ -101,8 +101,9 @@ fn last_snapshot(dir: &Path) -> PathBuf {
     s.pop().unwrap()
 }
 
-/// Runs `scene` serially and on 1, 2, 4 ranks; compares each with the serial run.
-fn same_as_serial(name: &str, text: &str) {
+/// Runs `scene` serially and on 1, 2, 4 ranks; compares each with the serial run. `extra`:
+/// more `solve` arguments for the decomposed runs.
+fn same_as_serial(name: &str, text: &str, extra: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join(format!("{name}.toml"));
     std::fs::write(&scene, text).unwrap();
@@ -120,13 +121,20 @@ fn same_as_serial(name: &str, text: &str) {
     for np in [1, 2, 4] {
         let out = tmp.path().join(format!("np{np}"));
         let o = mpirun(np)
-            .arg("solve")
+            .args(["-v", "solve"])
             .arg(&scene)
+            .args(extra)
             .arg("-o")
             .arg(&out)
             .output()
             .unwrap();
         check(&o, &format!("{name} on {np} ranks"));
+        if np > 1 && !extra.is_empty() {
+            assert!(
+                String::from_utf8_lossy(&o.stderr).contains("repartitioned"),
+                "{name} np {np}: no repartition"
+            );
+        }
         let got = probes(&out);
         assert_eq!(got.len(), reference.len(), "{name} np {np}: samples");
         for (a, b) in got.iter().zip(&reference) {
@@ -154,12 +162,18 @@ fn same_as_serial(name: &str, text: &str) {
 
 #[test]
 fn dambreak_3d_on_1_2_4_ranks_matches_serial() {
-    same_as_serial("dambreak3d", DAMBREAK);
+    // Repartition whenever the load is off by more than 1 % (checked every 10 steps): the
+    // particles migrate to new owners mid-run and the state must not notice.
+    same_as_serial(
+        "dambreak3d",
+        DAMBREAK,
+        &["--rebalance-every", "10", "--rebalance-threshold", "1.01"],
+    );
 }
 
 #[test]
 fn hydrostatic_3d_on_1_2_4_ranks_matches_serial() {
-    same_as_serial("tank3d", TANK);
+    same_as_serial("tank3d", TANK, &[]);
 }
 
 #[test]

@@ -36,6 +36,19 @@ pub struct BenchEntry {
     pub bytes_per_particle: f64,
     /// Bytes of the particle arrays and scheme scratch alone, per particle, B.
     pub array_bytes_per_particle: f64,
+    /// MPI ranks (1: no MPI).
+    #[serde(default = "one")]
+    pub ranks: usize,
+    /// Ghost copies over all ranks / particles (0 on one rank).
+    #[serde(default)]
+    pub halo_fraction: f64,
+    /// Bytes sent per step over all ranks (migration, ghosts, per-pass refreshes).
+    #[serde(default)]
+    pub bytes_sent_per_step: f64,
+}
+
+fn one() -> usize {
+    1
 }
 
 fn status_kib(field: &str) -> Option<f64> {
@@ -66,30 +79,56 @@ pub fn bench_scene(dim: usize, fluid: usize) -> Scene {
     toml::from_str(&text).expect("the bench scene text is fixed and valid")
 }
 
-/// Runs one configuration in this process (threads = the current rayon pool).
-pub fn run_one(dim: usize, fluid: usize, steps: u64) -> Result<BenchEntry, Error> {
+/// Runs one configuration in this process (threads = the current rayon pool; `ranks`: the
+/// ranks of a decomposed run under mpirun, whose rank 0 reports the totals).
+pub fn run_one(
+    dim: usize,
+    fluid: usize,
+    steps: u64,
+    ranks: Option<crate::parallel::Ranks>,
+) -> Result<BenchEntry, Error> {
     let before = status_kib("VmRSS:").unwrap_or(0.0) * 1024.0;
     let scene = bench_scene(dim, fluid);
     scene.validate()?;
     match dim {
-        2 => measure::<2>(&scene, steps, before),
-        3 => measure::<3>(&scene, steps, before),
+        2 => measure::<2>(&scene, steps, before, ranks),
+        3 => measure::<3>(&scene, steps, before, ranks),
         _ => Err(format!("--dim must be 2 or 3, got {dim}").into()),
     }
 }
 
-fn measure<const D: usize>(scene: &Scene, steps: u64, rss0: f64) -> Result<BenchEntry, Error> {
+fn measure<const D: usize>(
+    scene: &Scene,
+    steps: u64,
+    rss0: f64,
+    ranks: Option<crate::parallel::Ranks>,
+) -> Result<BenchEntry, Error> {
     let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
     let (n, nf) = (counts.iter().sum::<usize>(), counts[0]);
+    let nranks = ranks.as_ref().map_or(1, |r| r.0.size());
+    if let Some(r) = &ranks {
+        crate::solve::dist::decompose(&mut sim, r.0.clone(), None)?;
+    }
     for _ in 0..3 {
         sim.advance(f64::INFINITY)?;
     }
+    let sent0 = sim.dist.as_ref().map_or(0, |d| d.traffic.bytes_sent);
     let t0 = Instant::now();
     for _ in 0..steps {
         sim.advance(f64::INFINITY)?;
     }
-    let wall = t0.elapsed().as_secs_f64();
-    let peak = status_kib("VmHWM:").unwrap_or(0.0) * 1024.0;
+    let wall = sim.max_all(t0.elapsed().as_secs_f64());
+    // Per-rank peaks add up (every rank built the full scene first: an upper bound).
+    let mut v = [
+        status_kib("VmHWM:").unwrap_or(0.0) * 1024.0 - rss0,
+        sim.dist
+            .as_ref()
+            .map_or(0, |d| d.traffic.bytes_sent - sent0) as f64,
+        sim.dist.as_ref().map_or(0, |d| d.traffic.ghosts) as f64,
+        (sim.ps.heap_bytes() + sim.scheme.heap_bytes()) as f64,
+    ];
+    sim.sum_all(&mut v);
+    let peak = v[0] + rss0;
     Ok(BenchEntry {
         scheme: sim.scheme.kind().name().into(),
         dimension: format!("{D}d"),
@@ -100,7 +139,10 @@ fn measure<const D: usize>(scene: &Scene, steps: u64, rss0: f64) -> Result<Bench
         wall_s: wall,
         particle_steps_per_s: n as f64 * steps as f64 / wall,
         bytes_per_particle: (peak - rss0) / n as f64,
-        array_bytes_per_particle: (sim.ps.heap_bytes() + sim.scheme.heap_bytes()) as f64 / n as f64,
+        array_bytes_per_particle: v[3] / n as f64,
+        ranks: nranks,
+        halo_fraction: v[2] / n as f64,
+        bytes_sent_per_step: v[1] / steps.max(1) as f64,
     })
 }
 
@@ -139,6 +181,7 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
             entries.push(e);
         }
     }
+    let scaling = rank_scaling(&exe, steps)?;
     let mut raster = Vec::new();
     for threads in [1usize, 2] {
         let mut cmd = std::process::Command::new(&exe);
@@ -171,6 +214,7 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
             "rasterize_particles_per_s_2_threads": 5.0e6,
         },
         "entries": entries,
+        "rank_scaling": scaling,
         "rasterize": raster,
     });
     if let Some(dir) = out.parent() {
@@ -179,4 +223,64 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
     std::fs::write(out, serde_json::to_string_pretty(&json)?)?;
     println!("wrote {}", out.display());
     Ok(())
+}
+
+/// 3-D EISPH on 1 and 2 MPI ranks of one thread each (≥ 200k particles): speed-up, parallel
+/// efficiency, halo fraction and bytes sent per step.
+fn rank_scaling(exe: &Path, steps: u64) -> Result<serde_json::Value, Error> {
+    let mut runs = Vec::new();
+    for ranks in [1usize, 2] {
+        let o = std::process::Command::new("mpirun")
+            .args([
+                "--allow-run-as-root",
+                "--oversubscribe",
+                "--bind-to",
+                "none",
+            ])
+            .args(["-np", &ranks.to_string(), "-x", "RAYON_NUM_THREADS=1"])
+            .arg(exe)
+            .args([
+                "bench-one",
+                "--dim",
+                "3",
+                "--particles",
+                "100000",
+                "--steps",
+            ])
+            .arg(steps.to_string())
+            .output()
+            .map_err(|e| format!("cannot start mpirun (openmpi-bin): {e}"))?;
+        if !o.status.success() {
+            return Err(format!(
+                "mpirun bench failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+            )
+            .into());
+        }
+        let e: BenchEntry = serde_json::from_slice(&o.stdout)?;
+        println!(
+            "{:>6} {:>4} {:>9} {:>7} {:>14.0} {:>8.0}  ranks {}, halo {:.1} %, {:.2} MB sent/step",
+            e.scheme,
+            e.dimension,
+            e.particles,
+            1,
+            e.particle_steps_per_s,
+            e.bytes_per_particle,
+            e.ranks,
+            100.0 * e.halo_fraction,
+            e.bytes_sent_per_step / 1e6
+        );
+        runs.push(e);
+    }
+    let speedup = runs[1].particle_steps_per_s / runs[0].particle_steps_per_s;
+    println!(
+        "1 → 2 ranks: speed-up {speedup:.2}, efficiency {:.0} %",
+        50.0 * speedup
+    );
+    Ok(serde_json::json!({
+        "runs": runs,
+        "speedup_1_to_2": speedup,
+        "efficiency_1_to_2": speedup / 2.0,
+        "target_efficiency": 0.9,
+    }))
 }

@@ -43,6 +43,12 @@ enum Command {
         /// Run on N MPI ranks (re-runs this command under mpirun).
         #[arg(long)]
         ranks: Option<usize>,
+        /// Steps between load-balance checks of a decomposed run (0: never).
+        #[arg(long, default_value_t = 50)]
+        rebalance_every: u64,
+        /// Largest / mean rank load above which the blocks are split again.
+        #[arg(long, default_value_t = 1.2)]
+        rebalance_threshold: f64,
     },
     /// Stage 2: split the particle cells of particles.h5 (or of a lab scene) into one part per
     /// rank with METIS; write partition.h5 and print edge cut, imbalance and halo size.
@@ -213,6 +219,8 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             out,
             scheme,
             partition,
+            rebalance_every,
+            rebalance_threshold,
             ..
         } => {
             let mut s = Scene::load(&scene)?;
@@ -226,6 +234,10 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 progress: true,
                 ranks,
                 partition,
+                rebalance: crate::parallel::rebalance::RebalancePolicy {
+                    every: rebalance_every,
+                    threshold: rebalance_threshold,
+                },
             };
             let (steps, wall, t) = if s.dim == 2 {
                 let r = run_scene::<2>(&s, &opts)?;
@@ -324,8 +336,12 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             particles,
             steps,
         } => {
-            let r = crate::bench::run_one(dim, particles, steps)?;
-            println!("{}", serde_json::to_string(&r)?);
+            let ranks = parallel::world()?;
+            let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
+            let r = crate::bench::run_one(dim, particles, steps, ranks)?;
+            if root {
+                println!("{}", serde_json::to_string(&r)?);
+            }
             Ok(ExitCode::SUCCESS)
         }
     }

@@ -26,6 +26,10 @@ pub struct Traffic {
     pub migrated: u64,
     /// Redistributions (steps).
     pub rounds: u64,
+    /// Load checks made.
+    pub checks: u64,
+    /// Repartitions made.
+    pub repartitions: u64,
 }
 
 /// The decomposition state of one rank.
@@ -45,6 +49,8 @@ pub struct Decomposition<const D: usize> {
     pub traffic: Traffic,
     /// Particles over all ranks, fixed at the start: checked every step.
     pub total: u64,
+    /// When to split the blocks again.
+    pub policy: super::rebalance::RebalancePolicy,
 }
 
 impl<const D: usize> Decomposition<D> {
@@ -72,6 +78,7 @@ impl<const D: usize> Decomposition<D> {
             near: Vec::new(),
             traffic: Traffic::default(),
             total: 0,
+            policy: Default::default(),
         }
     }
 
@@ -82,6 +89,12 @@ impl<const D: usize> Decomposition<D> {
 
     fn me(&self) -> u32 {
         self.comm.rank() as u32
+    }
+
+    /// A position clamped into the cell-grid window (as the grid bins it).
+    #[inline]
+    pub fn clamped(&self, x: &Vector<D>) -> Vector<D> {
+        self.clamp(x)
     }
 
     #[inline]
@@ -116,6 +129,7 @@ impl<const D: usize> Decomposition<D> {
     /// Drops the ghosts, migrates particles to the owners of their blocks and fetches fresh
     /// ghosts. Leaves the owned particles first, then the ghosts (the cell sort reorders).
     pub fn redistribute(&mut self, ps: &mut ParticleSet<D>) {
+        self.maybe_rebalance(ps);
         let (me, n) = (self.me(), self.comm.size());
         let mut kept = ParticleSet::default();
         let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();

@@ -11,6 +11,7 @@ pub mod graph;
 #[cfg(feature = "mpi")]
 pub mod mpi_comm;
 pub mod plan;
+pub mod rebalance;
 pub mod wire;
 
 pub use blocks::BlockMap;

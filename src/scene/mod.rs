@@ -42,6 +42,14 @@ pub enum ProbeSpec {
         /// Column name in probes.csv.
         name: String,
     },
+    /// L2 of (P − ρ0 g (H − z)) / (ρ0 g H) over interior fluid (spec §8.1), for a still
+    /// tank of water depth H (dimensionless).
+    HydrostaticError {
+        /// Column name in probes.csv.
+        name: String,
+        /// Water depth H above z = 0, m.
+        depth: f64,
+    },
 }
 
 impl ProbeSpec {
@@ -50,7 +58,8 @@ impl ProbeSpec {
         match self {
             ProbeSpec::Pressure { name, .. }
             | ProbeSpec::Height { name, .. }
-            | ProbeSpec::Front { name } => name,
+            | ProbeSpec::Front { name }
+            | ProbeSpec::HydrostaticError { name, .. } => name,
         }
     }
 }

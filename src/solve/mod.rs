@@ -1,6 +1,6 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
-mod dist;
+pub mod dist;
 pub mod probes;
 pub mod run;
 
@@ -201,6 +201,8 @@ impl<const D: usize> Simulation<D> {
                 value: cap,
                 limited_by: DtLimit::Output,
             }
+        } else if !cap.is_finite() {
+            dt
         } else {
             // Spread the approach to an output time over equal steps instead of ending on a
             // sliver: n = ⌈cap/Δt⌉ steps of cap/n ≤ Δt, still bound by the physical limit.

@@ -44,6 +44,21 @@ pub fn partial<const D: usize>(
             Combine::Sum,
         ),
         ProbeSpec::Front { .. } => ([surge_front(ps, core), 0.0], Combine::Max),
+        ProbeSpec::HydrostaticError { depth, .. } => {
+            let (rho0, g) = (core.params.rho0, core.params.gravity);
+            let (mut e2, mut n) = (0.0, 0.0);
+            for i in 0..ps.len() {
+                if ps.kind[i] == ParticleKind::Fluid
+                    && !core.is_ghost(i)
+                    && core.flags.get(i).is_some_and(|&f| f == 0)
+                {
+                    let e = (ps.p[i] - rho0 * g * (depth - ps.pos[i][D - 1])) / (rho0 * g * depth);
+                    e2 += e * e;
+                    n += 1.0;
+                }
+            }
+            ([e2, n], Combine::Sum)
+        }
     }
 }
 
@@ -57,6 +72,7 @@ pub fn finish(spec: &ProbeSpec, v: [f64; 2]) -> f64 {
                 0.0
             }
         }
+        ProbeSpec::HydrostaticError { .. } => (v[0] / v[1].max(1.0)).sqrt(),
         _ => v[0],
     }
 }

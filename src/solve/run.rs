@@ -21,6 +21,8 @@ pub struct RunOptions {
     pub ranks: Option<crate::parallel::Ranks>,
     /// Block map from `runup partition` (default: a METIS split made at start).
     pub partition: Option<PathBuf>,
+    /// When a decomposed run splits its blocks again.
+    pub rebalance: crate::parallel::rebalance::RebalancePolicy,
 }
 
 /// One probe sample.
@@ -108,6 +110,9 @@ pub fn run_scene<const D: usize>(
     let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
     if let Some(r) = &opts.ranks {
         super::dist::decompose(&mut sim, r.0.clone(), opts.partition.as_deref())?;
+        if let Some(d) = sim.dist.as_mut() {
+            d.policy = opts.rebalance;
+        }
     }
     let root = sim.is_root();
     tracing::info!(
@@ -219,6 +224,7 @@ pub fn run_scene<const D: usize>(
             ghosts = t.ghosts,
             migrated = t.migrated,
             bytes_per_step = t.bytes_sent / t.rounds.max(1),
+            repartitions = t.repartitions,
             "exchange"
         );
     }

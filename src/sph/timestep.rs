@@ -16,7 +16,9 @@ pub struct DtParams {
     /// Largest effective Mach number of the EISPH pressure lag, Ma_eff = U_max Δt √D_i,
     /// dimensionless. Default 0.15.
     pub ma_eff: f64,
-    /// Largest gravity number G = g Δt²/d, dimensionless. Default 1e-4 (deep water, spec §6.3).
+    /// Largest gravity number G = g Δt²/d, dimensionless. Default 9e-5: spec §6.3 gives
+    /// 1e-4 as the deep-water working limit; in the 40-d tank the pressure L2 (mean over
+    /// 0.8–1 s) is 0.99 % at 8e-5, 1.09 % at 9e-5, 1.43 % at 9.6e-5 and 2.10 % at 1e-4.
     pub gravity_number: f64,
     /// Upper bound on Δt, s. Default: none.
     pub max: Option<f64>,
@@ -29,7 +31,7 @@ impl Default for DtParams {
             viscous: 0.125,
             force: 0.25,
             ma_eff: 0.15,
-            gravity_number: 1e-4,
+            gravity_number: 9e-5,
             max: None,
         }
     }

@@ -58,6 +58,7 @@ pub fn run(opts: &VerifyOptions) -> Result<CaseReport, Error> {
             progress: opts.progress,
             ranks: opts.ranks.clone(),
             partition: None,
+            rebalance: Default::default(),
         },
     )?;
     let (tscale, pscale) = ((9.81 / H).sqrt(), scene.scheme.rho0 * 9.81 * H);

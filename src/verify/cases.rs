@@ -27,10 +27,16 @@ pub fn hydrostatic(dim: usize, spacing: f64, depth_layers: usize, end_time: f64)
         water: vec![b([0.0; 3], [w, wy, h])],
         obstacle: vec![],
         scheme: SchemeParams::default(),
-        probe: vec![ProbeSpec::Pressure {
-            name: "bottom".into(),
-            at: [0.5 * w, 0.5 * wy, 0.5 * spacing],
-        }],
+        probe: vec![
+            ProbeSpec::Pressure {
+                name: "bottom".into(),
+                at: [0.5 * w, 0.5 * wy, 0.5 * spacing],
+            },
+            ProbeSpec::HydrostaticError {
+                name: "l2".into(),
+                depth: h,
+            },
+        ],
     }
 }
 

@@ -6,8 +6,12 @@ use crate::solve::RunResult;
 /// Hydrostatic-tank errors (spec §8.1).
 #[derive(Clone, Copy, Debug)]
 pub struct HydroErrors {
-    /// L2 of (P − ρ0 g (H − z))/(ρ0 g H) over non-surface fluid at the end.
+    /// L2 of (P − ρ0 g (H − z))/(ρ0 g H) over non-surface fluid, mean over the last 20 % of
+    /// samples (the field still rings by ±0.3 % of L2 at t = 1 s: a single snapshot reads
+    /// the phase of that ringing).
     pub l2: f64,
+    /// The same at the last step alone.
+    pub l2_end: f64,
     /// L∞ of the same.
     pub linf: f64,
     /// Bottom probe over ρ0 g (H − d/2), mean over the last 20 % of samples.
@@ -39,9 +43,16 @@ pub fn hydrostatic_errors<const D: usize>(r: &RunResult<D>, depth: f64) -> Hydro
     let tail = &s[s.len() * 4 / 5..];
     let d = r.sim.scheme.core().spacing;
     let bottom = tail.iter().map(|x| x.probes[0]).sum::<f64>() / tail.len() as f64;
+    let l2_end = (e2 / n.max(1) as f64).sqrt();
+    let l2 = if s[0].probes.len() > 1 {
+        tail.iter().map(|x| x.probes[1]).sum::<f64>() / tail.len() as f64
+    } else {
+        l2_end
+    };
     let t_end = s.last().map_or(0.0, |x| x.t);
     HydroErrors {
-        l2: (e2 / n.max(1) as f64).sqrt(),
+        l2,
+        l2_end,
         linf: einf,
         bottom_ratio: bottom / (rho0 * g * (depth - 0.5 * d)),
         volume_drift: (s.last().map_or(0.0, |x| x.volume.volume) / s[0].volume.volume - 1.0).abs(),

@@ -188,6 +188,7 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         progress: opts.progress,
         ranks: opts.ranks.clone(),
         partition: None,
+        rebalance: Default::default(),
     };
     let report = match case {
         Case::Hydrostatic2d => hydro::<2>(case, d, 40, &run_opts, opts)?,
@@ -222,6 +223,7 @@ fn hydro<const D: usize>(
     let e = hydrostatic_errors(&r, depth);
     let metrics = BTreeMap::from([
         ("pressure_l2".into(), e.l2),
+        ("pressure_l2_end".into(), e.l2_end),
         ("pressure_linf".into(), e.linf),
         ("bottom_pressure_ratio".into(), e.bottom_ratio),
         ("volume_drift".into(), e.volume_drift),

@@ -128,6 +128,7 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
             progress: opts.progress,
             ranks: opts.ranks.clone(),
             partition: None,
+            rebalance: Default::default(),
         },
     )?;
     let sim =
