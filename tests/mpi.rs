@@ -235,3 +235,94 @@ fn ranks_without_fluid_run_and_foreign_partitions_are_refused() {
         .unwrap();
     check(&o, "solve with its partition");
 }
+
+/// Stage 2 on a real site: Merewether (EPSG:32756 DEM + 60 houses) at 2 m, 4 parts.
+#[test]
+fn partition_of_a_rasterized_site_balances_and_reports_its_halo() {
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether.toml");
+    let o = runup()
+        .arg("rasterize")
+        .arg(&site)
+        .args(["--res", "2", "-o"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    check(&o, "rasterize");
+    let particles = tmp.path().join("particles.h5");
+    let o = runup()
+        .arg("partition")
+        .arg(&particles)
+        .args(["--parts", "4"])
+        .output()
+        .unwrap();
+    check(&o, "partition");
+    let st: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let loads: Vec<u64> = st["loads"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert_eq!(loads.len(), 4);
+    assert!(loads.iter().all(|&l| l > 0), "{st}");
+    // METIS k-way default tolerance is 3 %.
+    assert!(st["imbalance"].as_f64().unwrap() < 1.05, "{st}");
+    let halo = st["halo_fraction"].as_f64().unwrap();
+    assert!(halo > 0.0 && halo < 0.3, "{st}");
+    assert!(tmp.path().join("partition.h5").exists());
+    // Named refusals: no such file, zero parts.
+    let o = runup()
+        .args(["partition", "/nonexistent/particles.h5", "--parts", "2"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/particles.h5"));
+    let o = runup()
+        .arg("partition")
+        .arg(&particles)
+        .args(["--parts", "0"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--parts"));
+}
+
+/// `runup verify <case> --ranks 2` re-runs itself under mpirun and writes the JSON of the
+/// serial run: the same front metrics, bit for bit (2-D dam break at L/20).
+#[test]
+fn verify_on_two_ranks_writes_the_serial_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut json = Vec::new();
+    for ranks in [None, Some("2")] {
+        let out = tmp.path().join(ranks.unwrap_or("serial"));
+        let mut c = runup();
+        c.args(["verify", "dambreak-ko-2d", "--res", "0.0073", "--out"])
+            .arg(&out);
+        if let Some(n) = ranks {
+            c.args(["--ranks", n]);
+        }
+        check(&c.output().unwrap(), "verify");
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("dambreak-ko-2d.json")).unwrap(),
+        )
+        .unwrap();
+        json.push(v);
+    }
+    let (a, b) = (&json[0]["metrics"], &json[1]["metrics"]);
+    for key in [
+        "front_rms_ko",
+        "front_rms_mm",
+        "front_max_lead_ko",
+        "t_end_star",
+    ] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    let (va, vb) = (
+        a["volume_drift_end"].as_f64().unwrap(),
+        b["volume_drift_end"].as_f64().unwrap(),
+    );
+    assert!((va - vb).abs() < 1e-12, "volume drift {va} vs {vb}");
+    assert_eq!(json[0]["steps"], json[1]["steps"]);
+    assert_eq!(json[1]["ranks"], 2);
+}

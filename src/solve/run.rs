@@ -48,6 +48,8 @@ pub struct RunResult<const D: usize> {
     pub wall_s: f64,
     /// Particle counts (fluid, wall, dummy).
     pub counts: [usize; 3],
+    /// MPI ranks the run was decomposed over (1: serial).
+    pub ranks: usize,
 }
 
 impl<const D: usize> RunResult<D> {
@@ -228,6 +230,7 @@ pub fn run_scene<const D: usize>(
             "exchange"
         );
     }
+    let ranks = sim.dist.as_ref().map_or(1, |d| d.comm().size());
     sim.collect();
     tracing::info!(
         steps = sim.step,
@@ -240,6 +243,7 @@ pub fn run_scene<const D: usize>(
         samples,
         wall_s,
         counts,
+        ranks,
     })
 }
 

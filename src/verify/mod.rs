@@ -130,6 +130,8 @@ pub struct CaseReport {
     pub fluid_particles: usize,
     /// Time steps.
     pub steps: u64,
+    /// MPI ranks (1: serial).
+    pub ranks: usize,
     /// Wall-clock time of the time loop, s.
     pub wall_s: f64,
     /// Resolved α.
@@ -164,6 +166,7 @@ fn record<const D: usize>(
         particles: r.particles(),
         fluid_particles: r.counts[0],
         steps: r.sim.step,
+        ranks: r.ranks,
         wall_s: r.wall_s,
         alpha: r.sim.scheme.core().alpha,
         dt_limits: r.sim.limit_counts.clone(),
