@@ -40,7 +40,7 @@ impl<const D: usize> Decomposition<D> {
     pub fn maybe_rebalance(&mut self, ps: &ParticleSet<D>) -> Option<f64> {
         let p = self.policy;
         self.traffic.checks += 1;
-        if p.every == 0 || self.traffic.checks % p.every != 0 {
+        if p.every == 0 || !self.traffic.checks.is_multiple_of(p.every) {
             return None;
         }
         let n = self.comm().size() as f64;
