@@ -9,11 +9,14 @@ use crate::particles::ParticleKind;
 use std::collections::VecDeque;
 
 /// Load weight of one particle: a fluid particle runs four neighbour passes (density,
-/// predictor, sweep, corrector), a wall or dummy particle at most the two wall extrapolations.
+/// predictor, sweep, corrector), a wall or dummy particle at most the two wall extrapolations
+/// and none at all away from the water (most solids of a dry tank or city). Fluid 8 : solid 1
+/// was measured best (3-D bench scene, 1 → 2 ranks: efficiency 82 % at 4 : 1, 88 % at 6,
+/// 90–91 % at 8, 90 % at 10 and 16).
 #[inline]
 pub fn particle_weight(kind: ParticleKind) -> u64 {
     match kind {
-        ParticleKind::Fluid => 4,
+        ParticleKind::Fluid => 8,
         ParticleKind::Wall | ParticleKind::Dummy => 1,
     }
 }
@@ -232,7 +235,7 @@ mod tests {
         let w = block_weights(&map, &pos, &kind);
         let cut = split(&mut map, &w, 2).unwrap();
         let (load, imb) = part_loads(&map, &w, 2);
-        assert_eq!(load.iter().sum::<u64>(), 16000);
+        assert_eq!(load.iter().sum::<u64>(), 32000);
         assert!(imb < 1.1, "imbalance {imb}");
         // A straight cut across 4 block rows costs about 3·4 − 2 = 10 edges.
         assert!(cut <= 20, "edge cut {cut}");

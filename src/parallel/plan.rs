@@ -43,7 +43,7 @@ pub struct SplitStats {
     pub blocks: usize,
     /// METIS edge cut.
     pub edge_cut: u64,
-    /// Load per part (fluid 4, solid 1 per particle).
+    /// Load per part (fluid 8, solid 1 per particle).
     pub loads: Vec<u64>,
     /// Largest part load / mean.
     pub imbalance: f64,
