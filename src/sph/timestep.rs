@@ -140,6 +140,7 @@ mod tests {
         assert!((dt.value - 0.15 * 0.012 / (5.0 * 4.091f64.sqrt())).abs() < 1e-9);
         let still = compute_dt(&DtParams::default(), &DtInputs { u_max: 0.0, ..x });
         assert_eq!(still.limited_by, DtLimit::GravityNumber);
-        assert!((still.value - (1e-4 * 0.01 / 9.81f64).sqrt()).abs() < 1e-12);
+        let g_max = DtParams::default().gravity_number;
+        assert!((still.value - (g_max * 0.01 / 9.81f64).sqrt()).abs() < 1e-12);
     }
 }
