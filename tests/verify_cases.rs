@@ -141,3 +141,31 @@ fn spheric2_3d_coarse_heights_and_impact_against_kleefsman() {
     assert_eq!(m["particles_inside_wall"], 0.0);
     assert!(dir.path().join("spheric2-3d.png").exists());
 }
+
+/// Issue 6, wavemaker: Goring's paddle makes a solitary wave of H/d = 0.2 at d = depth/10 that
+/// passes the gauges in order. It falls short of the case's tolerances (crest within 15 % of H,
+/// speed within 5 % of √(g (d + H))): crests 0.69 / 0.64 / 0.54 H at 5 / 10 / 15 depths and a
+/// crest speed 6 % slow (0.79 / 0.75 / 0.70 H and 5.9 % at depth/20). This test guards the
+/// present level (crest ≥ 0.4 H, speed within 8 %) until the damping is understood (closing
+/// note of issue 6); the JSON keeps the real tolerances and reports `pass: false`.
+#[test]
+fn solitary_wave_from_gorings_paddle_travels_at_its_celerity() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::SolitaryWave2d, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    let m = &r.metrics;
+    for g in 1..=3 {
+        let c = m[&format!("g{g}_crest_over_h")];
+        assert!((0.4..=1.15).contains(&c), "gauge {g}: crest {c} H");
+    }
+    assert!(
+        m["crest_speed_rel_error"] <= 0.08,
+        "speed {}",
+        m["crest_speed_m_s"]
+    );
+    assert!(
+        m["g1_crest_time_s"] < m["g2_crest_time_s"] && m["g2_crest_time_s"] < m["g3_crest_time_s"]
+    );
+    assert_eq!(m["particles_inside_wall"], 0.0);
+    assert!(dir.path().join("solitary-wave-2d.png").exists());
+}

@@ -98,6 +98,31 @@ pub struct Scene {
     /// Probes.
     #[serde(default)]
     pub probe: Vec<ProbeSpec>,
+    /// A piston wavemaker. Default: none.
+    #[serde(default)]
+    pub wavemaker: Option<WavemakerSpec>,
+}
+
+/// What a wavemaker generates.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum WaveKind {
+    /// A solitary wave by Goring's paddle motion.
+    Solitary,
+}
+
+/// A piston wavemaker: a solid paddle (built like an obstacle) pushed along +x.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WavemakerSpec {
+    /// The paddle at rest, m (a box inside the tank; the water starts at its +x face).
+    pub paddle: BoxSpec,
+    /// The wave.
+    pub wave: WaveKind,
+    /// Target wave height H, m.
+    pub height: f64,
+    /// Still-water depth in front of the paddle d, m.
+    pub depth: f64,
 }
 
 fn default_dim() -> usize {
@@ -227,6 +252,19 @@ impl Scene {
                 if at.iter().any(|v| !v.is_finite()) {
                     return Err(field(format!("probe[{i}].at"), at, "finite coordinates"));
                 }
+            }
+        }
+        if let Some(w) = &self.wavemaker {
+            check_box("wavemaker.paddle".into(), &w.paddle)?;
+            if !inside(&w.paddle) {
+                return Err(field("wavemaker.paddle", w.paddle, "a box inside the tank"));
+            }
+            if !(w.depth > 0.0 && w.depth.is_finite()) {
+                return Err(field("wavemaker.depth", w.depth, "a depth > 0 m"));
+            }
+            // Solitary waves break at H/d ≈ 0.78; Goring's paddle is first-order in H/d.
+            if !(w.height > 0.0 && w.height <= 0.6 * w.depth) {
+                return Err(field("wavemaker.height", w.height, "0 < H ≤ 0.6 depth (m)"));
             }
         }
         if let Some(n) = self.wall_layers {

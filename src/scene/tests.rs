@@ -59,3 +59,22 @@ fn missing_file_is_named() {
     let err = Scene::load(Path::new("/nonexistent/scene.toml")).unwrap_err();
     assert!(err.to_string().contains("/nonexistent/scene.toml"));
 }
+
+#[test]
+fn wavemaker_is_parsed_and_bad_heights_are_named() {
+    let text = format!(
+        "{DAM}\n[wavemaker]\nwave = \"solitary\"\nheight = 0.02\ndepth = 0.2\n\
+         [wavemaker.paddle]\nlo = [0.0, 0.0, 0.0]\nhi = [0.03, 0.0, 0.3]\n"
+    );
+    let s = Scene::parse(&text).unwrap();
+    let w = s.wavemaker.as_ref().unwrap();
+    assert_eq!((w.wave, w.height, w.depth), (WaveKind::Solitary, 0.02, 0.2));
+    let e = Scene::parse(&text.replace("height = 0.02", "height = 0.19"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("wavemaker.height"), "{e}");
+    let e = Scene::parse(&text.replace("hi = [0.03, 0.0, 0.3]", "hi = [0.03, 0.0, 0.5]"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("wavemaker.paddle"), "{e}");
+}

@@ -1,6 +1,7 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
 pub mod dist;
+pub mod paddle;
 pub mod probes;
 pub mod run;
 
@@ -77,6 +78,8 @@ pub struct Simulation<const D: usize> {
     pub max_inside: usize,
     /// Total non-penetration projections.
     pub corrections: u64,
+    /// The wavemaker paddle, if the scene has one.
+    pub paddle: Option<paddle::Paddle<D>>,
     /// This rank's share of a decomposed run; `None` in a serial run.
     pub dist: Option<crate::parallel::Decomposition<D>>,
     scratch: ReorderScratch<D>,
@@ -111,6 +114,7 @@ impl<const D: usize> Simulation<D> {
             limit_counts: BTreeMap::new(),
             max_inside: 0,
             corrections: 0,
+            paddle: None,
             dist: None,
             scratch: ReorderScratch::default(),
             window: None,
@@ -137,14 +141,20 @@ impl<const D: usize> Simulation<D> {
         let alpha = scene
             .scheme
             .resolve_alpha(scene.spacing, D, scene.max_depth())?;
-        let built = crate::scene::build_particles::<D>(scene);
+        // A wavemaker's paddle is built as one more (last) obstacle.
+        let mut with_paddle = scene.clone();
+        if let Some(w) = &scene.wavemaker {
+            with_paddle.obstacle.push(w.paddle);
+        }
+        let built = crate::scene::build_particles::<D>(&with_paddle);
+        let paddle = paddle::Paddle::from_scene(scene, &built.particles, scene.obstacle.len() + 1);
         let ps = &built.particles;
         let counts = [
             ps.count(ParticleKind::Fluid),
             ps.count(ParticleKind::Wall),
             ps.count(ParticleKind::Dummy),
         ];
-        let sim = Self::new(
+        let mut sim = Self::new(
             built.particles,
             built.geometry,
             scene.scheme.clone(),
@@ -152,6 +162,7 @@ impl<const D: usize> Simulation<D> {
             alpha,
             scene.max_depth(),
         );
+        sim.paddle = paddle;
         Ok((sim, counts))
     }
 
@@ -218,6 +229,16 @@ impl<const D: usize> Simulation<D> {
     pub fn advance(&mut self, cap: f64) -> Result<StepReport, SolveError> {
         let dt = self.next_dt(cap);
         self.sort();
+        let paddle_dx = match &self.paddle {
+            Some(p) => p.before_step(
+                &mut self.ps,
+                &mut self.geom,
+                &mut self.scheme.core_mut().solid_acc,
+                self.time,
+                dt.value,
+            ),
+            None => 0.0,
+        };
         let mut serial = crate::sph::halo::NoHalo;
         let halo: &mut dyn crate::sph::halo::HaloSync<D> = match self.dist.as_mut() {
             Some(d) => d,
@@ -226,6 +247,9 @@ impl<const D: usize> Simulation<D> {
         let mut rep = self
             .scheme
             .step(&mut self.ps, &self.grid, &self.geom, dt.value, halo);
+        if let Some(p) = &self.paddle {
+            p.after_step(&mut self.ps, paddle_dx);
+        }
         self.step += 1;
         self.time += dt.value;
         if let Some((got, expected)) = self.reduce_report(&mut rep) {

@@ -176,7 +176,8 @@ pub fn enforce_nonpenetration<const D: usize>(
 /// Writes into `out` the pressure of every particle: fluid values copied from `p`, solid values
 /// extrapolated from the fluid neighbours,
 /// P_w = [Σ_f P_f W_wf + ρ0 (g − a_w)·Σ_f (x_w − x_f) W_wf] / Σ_f W_wf (0 without neighbours).
-/// Walls are fixed here (a_w = 0). With `clamp`, negative results are set to 0. Solids with
+/// a_w is `acc[i]` (empty slice: fixed walls, a_w = 0). With `clamp`, negative results are set
+/// to 0. Solids with
 /// `active[i] == false` (no fluid in their neighbour cells) get 0 without a neighbour loop;
 /// `ghost` particles (empty slice: none) keep their value for the owning rank to refresh.
 #[allow(clippy::too_many_arguments)]
@@ -191,6 +192,7 @@ pub fn wall_pressures<const D: usize>(
     clamp: bool,
     active: &[bool],
     ghost: &[bool],
+    acc: &[Vector<D>],
     out: &mut Vec<f64>,
 ) {
     out.resize(p.len(), 0.0);
@@ -213,8 +215,12 @@ pub fn wall_pressures<const D: usize>(
                 add_scaled(&mut sx, w, r);
             }
         });
+        let ga = match acc.get(i) {
+            Some(a) => crate::math::sub(g, a),
+            None => *g,
+        };
         let pw = if sw > 0.0 {
-            (sp + rho0 * dot(g, &sx)) / sw
+            (sp + rho0 * dot(&ga, &sx)) / sw
         } else {
             0.0
         };

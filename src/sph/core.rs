@@ -67,6 +67,9 @@ pub struct SphCore<const D: usize> {
     /// Ghost particles of a decomposed domain (empty in a serial run): the passes skip them
     /// and take their values from the owning rank through [`HaloSync`].
     pub ghost: Vec<bool>,
+    /// Acceleration a_w of each solid particle for the Neumann wall pressure, m/s² (empty:
+    /// every wall fixed). Set by a moving paddle before each step.
+    pub solid_acc: Vec<Vector<D>>,
 }
 
 impl<const D: usize> SphCore<D> {
@@ -94,6 +97,7 @@ impl<const D: usize> SphCore<D> {
             summation_density: true,
             depth: 0.0,
             ghost: Vec::new(),
+            solid_acc: Vec::new(),
         }
     }
 
@@ -286,6 +290,7 @@ impl<const D: usize> SphCore<D> {
             self.params.clamp_wall_pressure,
             &self.active,
             &self.ghost,
+            &self.solid_acc,
             &mut self.p_tmp,
         );
         std::mem::swap(&mut ps.p, &mut self.p_tmp);

@@ -8,6 +8,7 @@ pub mod halo;
 pub mod isph;
 pub mod kernel;
 pub mod lattice;
+pub mod paddle;
 pub mod params;
 pub mod scheme;
 pub mod timestep;

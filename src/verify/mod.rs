@@ -11,6 +11,7 @@ mod reference;
 pub mod report;
 mod report_md;
 mod report_plot;
+pub mod solitary;
 pub mod spheric;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
@@ -50,6 +51,11 @@ pub enum Case {
     #[value(name = "spheric2-3d")]
     #[serde(rename = "spheric2-3d")]
     Spheric2_3d,
+    /// Solitary wave H/d = 0.2 from Goring's piston paddle: crest height and speed at three
+    /// gauges against H and √(g (d + H)).
+    #[value(name = "solitary-wave-2d")]
+    #[serde(rename = "solitary-wave-2d")]
+    SolitaryWave2d,
 }
 
 impl Case {
@@ -62,6 +68,7 @@ impl Case {
             Case::Dambreak3d => "dambreak-3d",
             Case::DambreakBuchner2d => "dambreak-buchner-2d",
             Case::Spheric2_3d => "spheric2-3d",
+            Case::SolitaryWave2d => "solitary-wave-2d",
         }
     }
 
@@ -73,6 +80,7 @@ impl Case {
             Case::Dambreak3d => cases::KO_L / 12.0,
             Case::DambreakBuchner2d => 0.6 / 40.0,
             Case::Spheric2_3d => 0.02,
+            Case::SolitaryWave2d => solitary::DEPTH / 10.0,
         }
     }
 }
@@ -203,6 +211,7 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
             ..opts.clone()
         })?,
         Case::Spheric2_3d => spheric::run(d, opts)?,
+        Case::SolitaryWave2d => solitary::run(d, opts)?,
     };
     if let Some(dir) = &opts.out_dir {
         let path = dir.join(format!("{}.json", case.name()));

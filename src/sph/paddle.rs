@@ -1,0 +1,92 @@
+//! Piston wavemaker motion: Goring's (1978) paddle trajectory for a solitary wave of height H
+//! on still water of depth d. The paddle follows the water under the target wave,
+//! dX/dt = c η(X, t) / (d + η(X, t)), η = H sech²(k (c (t − T0) − X)), k = √(3H / (4d³)),
+//! c = √(g (d + H)), started at T0 = acosh(√(1/0.002)) / (k c) (η at the paddle 0.2 % of H at
+//! t = 0) and stopped after 2 T0. Integrated once with RK4 on a fine table.
+
+/// A tabulated paddle trajectory X(t), m, with X(0) = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaddleMotion {
+    dt: f64,
+    x: Vec<f64>,
+}
+
+impl PaddleMotion {
+    /// Goring's solitary-wave paddle for wave height `h` (m) on depth `d` (m), gravity `g`
+    /// (m/s²). Panics on non-positive input (the scene validates it first).
+    pub fn solitary(h: f64, d: f64, g: f64) -> Self {
+        assert!(
+            h > 0.0 && d > 0.0 && g > 0.0,
+            "solitary paddle: H, d, g > 0"
+        );
+        let k = (3.0 * h / (4.0 * d * d * d)).sqrt();
+        let c = (g * (d + h)).sqrt();
+        let t0 = (1.0 / 0.002f64).sqrt().acosh() / (k * c);
+        let rate = |t: f64, x: f64| {
+            let s = 1.0 / (k * (c * (t - t0) - x)).cosh();
+            let eta = h * s * s;
+            c * eta / (d + eta)
+        };
+        let n = 4000;
+        let dt = 2.0 * t0 / n as f64;
+        let mut xs = Vec::with_capacity(n + 1);
+        let mut x = 0.0;
+        xs.push(x);
+        for i in 0..n {
+            let t = i as f64 * dt;
+            let k1 = rate(t, x);
+            let k2 = rate(t + 0.5 * dt, x + 0.5 * dt * k1);
+            let k3 = rate(t + 0.5 * dt, x + 0.5 * dt * k2);
+            let k4 = rate(t + dt, x + dt * k3);
+            x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            xs.push(x);
+        }
+        Self { dt, x: xs }
+    }
+
+    /// Displacement X(t), m (constant after the stroke).
+    pub fn position(&self, t: f64) -> f64 {
+        if t <= 0.0 {
+            return 0.0;
+        }
+        let f = t / self.dt;
+        let i = f.floor() as usize;
+        if i + 1 >= self.x.len() {
+            return *self.x.last().unwrap_or(&0.0);
+        }
+        let w = f - i as f64;
+        self.x[i] * (1.0 - w) + self.x[i + 1] * w
+    }
+
+    /// Total stroke, m.
+    pub fn stroke(&self) -> f64 {
+        *self.x.last().unwrap_or(&0.0)
+    }
+
+    /// Duration of the motion, s.
+    pub fn duration(&self) -> f64 {
+        self.dt * (self.x.len() - 1) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn goring_stroke_matches_the_closed_form() {
+        // Goring: stroke S = √(16 H d / 3), peak paddle speed c H / (d + H) under the crest.
+        let (h, d, g) = (0.04, 0.2, 9.81);
+        let m = PaddleMotion::solitary(h, d, g);
+        let s = (16.0 * h * d / 3.0).sqrt();
+        assert!((m.stroke() / s - 1.0).abs() < 0.01, "{} vs {s}", m.stroke());
+        let dt = 1e-3;
+        let umax = (0..(m.duration() / dt) as usize)
+            .map(|i| (m.position((i + 1) as f64 * dt) - m.position(i as f64 * dt)) / dt)
+            .fold(0.0, f64::max);
+        let expect = (g * (d + h)).sqrt() * h / (d + h);
+        assert!((umax / expect - 1.0).abs() < 0.01, "{umax} vs {expect}");
+        assert_eq!(m.position(-1.0), 0.0);
+        assert_eq!(m.position(1e3), m.stroke());
+    }
+}
