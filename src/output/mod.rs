@@ -141,7 +141,7 @@ impl ProbeCsv {
         };
         let names: Vec<&str> = probes.iter().map(|p| p.name()).collect();
         let header = format!(
-            "t,{}{}volume,mean_interior_density,kinetic_energy,u_max\n",
+            "t,{}{}volume,mean_interior_density,kinetic_energy,u_max,fluid_kg,outflow_kg,inflow_kg\n",
             names.join(","),
             if names.is_empty() { "" } else { "," }
         );
@@ -156,8 +156,14 @@ impl ProbeCsv {
             line += &format!(",{v:e}");
         }
         line += &format!(
-            ",{:e},{:e},{:e},{:e}\n",
-            s.volume.volume, s.volume.mean_interior_density, s.volume.kinetic_energy, s.u_max
+            ",{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            s.volume.volume,
+            s.volume.mean_interior_density,
+            s.volume.kinetic_energy,
+            s.u_max,
+            s.mass.in_domain,
+            s.mass.outflow,
+            s.mass.inflow
         );
         self.file
             .write_all(line.as_bytes())

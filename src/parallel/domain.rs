@@ -120,6 +120,19 @@ impl<const D: usize> Decomposition<D> {
         ps
     }
 
+    /// Keeps the owners of the particles with `keep[i]` (the caller compacts the particles
+    /// alike, before the next redistribution).
+    pub fn retain(&mut self, keep: &[bool]) {
+        let mut n = 0;
+        for i in 0..self.owner.len() {
+            if keep[i] {
+                self.owner[n] = self.owner[i];
+                n += 1;
+            }
+        }
+        self.owner.truncate(n);
+    }
+
     /// Particles owned here.
     pub fn owned(&self) -> usize {
         let me = self.me();

@@ -101,6 +101,10 @@ pub struct Scene {
     /// A piston wavemaker. Default: none.
     #[serde(default)]
     pub wavemaker: Option<WavemakerSpec>,
+    /// Outlets: fluid entering one of these boxes (m) leaves the simulation and is counted in
+    /// the mass budget. Default: none.
+    #[serde(default)]
+    pub outlet: Vec<BoxSpec>,
 }
 
 /// What a wavemaker generates.
@@ -246,6 +250,9 @@ impl Scene {
         }
         for (i, o) in self.obstacle.iter().enumerate() {
             check_box(format!("obstacle[{i}]"), o)?;
+        }
+        for (i, o) in self.outlet.iter().enumerate() {
+            check_box(format!("outlet[{i}]"), o)?;
         }
         for (i, p) in self.probe.iter().enumerate() {
             if let ProbeSpec::Pressure { at, .. } | ProbeSpec::Height { at, .. } = p {

@@ -1,6 +1,7 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
 pub mod dist;
+pub mod outflow;
 pub mod paddle;
 pub mod probes;
 pub mod run;
@@ -78,6 +79,10 @@ pub struct Simulation<const D: usize> {
     pub max_inside: usize,
     /// Total non-penetration projections.
     pub corrections: u64,
+    /// Outlet boxes (lo, hi), m: fluid entering one is removed at the next step.
+    pub outlets: Vec<(crate::math::Vector<D>, crate::math::Vector<D>)>,
+    /// Fluid particles removed through outlets so far (all ranks).
+    pub removed: u64,
     /// The wavemaker paddle, if the scene has one.
     pub paddle: Option<paddle::Paddle<D>>,
     /// This rank's share of a decomposed run; `None` in a serial run.
@@ -114,6 +119,8 @@ impl<const D: usize> Simulation<D> {
             limit_counts: BTreeMap::new(),
             max_inside: 0,
             corrections: 0,
+            outlets: Vec::new(),
+            removed: 0,
             paddle: None,
             dist: None,
             scratch: ReorderScratch::default(),
@@ -163,12 +170,23 @@ impl<const D: usize> Simulation<D> {
             scene.max_depth(),
         );
         sim.paddle = paddle;
+        sim.outlets = scene
+            .outlet
+            .iter()
+            .map(|b| {
+                (
+                    crate::math::from_xyz::<D>(b.lo),
+                    crate::math::from_xyz::<D>(b.hi),
+                )
+            })
+            .collect();
         Ok((sim, counts))
     }
 
     /// Sorts the particles by cell (by id inside a cell) and rebuilds the grid. In a
     /// decomposed run, migration and the ghost exchange come first.
     pub fn sort(&mut self) {
+        self.remove_outflow();
         if let Some(d) = self.dist.as_mut() {
             d.redistribute(&mut self.ps);
         }

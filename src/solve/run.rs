@@ -36,6 +36,8 @@ pub struct Sample {
     pub volume: VolumeStats,
     /// Largest fluid speed, m/s.
     pub u_max: f64,
+    /// Fluid mass in the domain, out through outlets, in through inflows, kg.
+    pub mass: super::outflow::MassBudget,
 }
 
 /// A finished run.
@@ -101,6 +103,7 @@ fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Sample {
         probes,
         volume: finish_volume([sums[n - 4], sums[n - 3], sums[n - 2], sums[n - 1]]),
         u_max: sim.max_all(u_max),
+        mass: sim.mass_budget(),
     }
 }
 
@@ -230,6 +233,14 @@ pub fn run_scene<const D: usize>(
             "exchange"
         );
     }
+    // Collective: before the state is gathered.
+    let budget = sim.mass_budget();
+    tracing::info!(
+        in_domain_kg = budget.in_domain,
+        outflow_kg = budget.outflow,
+        inflow_kg = budget.inflow,
+        "mass budget"
+    );
     let ranks = sim.dist.as_ref().map_or(1, |d| d.comm().size());
     sim.collect();
     tracing::info!(

@@ -26,6 +26,7 @@ pub fn hydrostatic(dim: usize, spacing: f64, depth_layers: usize, end_time: f64)
         tank: b([0.0; 3], [w, wy, h + 4.0 * spacing]),
         water: vec![b([0.0; 3], [w, wy, h])],
         obstacle: vec![],
+        outlet: vec![],
         wavemaker: None,
         scheme: SchemeParams::default(),
         probe: vec![
@@ -58,6 +59,7 @@ pub fn dambreak_ko(dim: usize, spacing: f64, t_end_star: f64, width: f64) -> Sce
         tank: b([0.0; 3], [4.0 * l, wy, 3.0 * l]),
         water: vec![b([0.0; 3], [l, wy, 2.0 * l])],
         obstacle: vec![],
+        outlet: vec![],
         wavemaker: None,
         scheme: SchemeParams::default(),
         probe: vec![
@@ -93,6 +95,7 @@ pub fn dambreak_buchner(spacing: f64, t_end_star: f64) -> Scene {
         tank: b([0.0; 3], [len, 0.0, 2.0 * hh]),
         water: vec![b([0.0; 3], [2.0 * hh, 0.0, hh])],
         obstacle: vec![],
+        outlet: vec![],
         wavemaker: None,
         scheme: SchemeParams::default(),
         probe: vec![
