@@ -1,7 +1,7 @@
 //! The parallel side of the command line: MPI start-up under mpirun, `--ranks N` (re-running
 //! this command under mpirun), and the `partition` stage.
 
-use crate::parallel::plan::{digest, grid_window, plan, PartitionMeta};
+use crate::parallel::plan::{digest, plan, PartitionMeta};
 use crate::parallel::Ranks;
 use crate::particles::ParticleKind;
 use std::ffi::OsString;
@@ -118,7 +118,7 @@ fn from_particles(input: &Path, parts: usize, out: &Path) -> Result<ExitCode, Er
     let radius = params.kernel(meta.spacing, 3).support();
     let reach = params.cell_reach.unwrap_or(2) as f64;
     let width = radius * (1.0 + 1.0 / reach);
-    let window = grid_window(&r.pos, radius / reach);
+    let window = crate::parallel::plan::grid_window(&r.pos, radius / reach);
     finish(&r.pos, &r.kind, window, width, parts, input, out)
 }
 
