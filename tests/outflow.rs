@@ -85,3 +85,107 @@ fn outlet_removes_fluid_and_the_mass_budget_closes() {
     }
     assert_eq!(runs[0], runs[1], "2 ranks changed the budget");
 }
+
+/// 2-D still tank 20 d deep with an inflow buffer at rest (η = still level, u = 0) over its
+/// first 5 columns, or plain: the largest fluid speed over the second half, / √(gH).
+fn still_tank_speed(with_inflow: bool) -> f64 {
+    let tmp = tempfile::tempdir().unwrap();
+    let x0 = if with_inflow { 0.05 } else { 0.0 };
+    let mut text = format!(
+        "dim = 2\nspacing = 0.01\nend_time = 1.0\nprobe_interval = 0.01\n\
+         [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.0, 0.3]\n\
+         [[water]]\nlo = [{x0}, 0.0, 0.0]\nhi = [0.4, 0.0, 0.2]\n"
+    );
+    if with_inflow {
+        text += "[inflow]\nx = 0.05\neta = 0.2\nu = 0.0\n";
+    }
+    let scene = tmp.path().join("tank.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = tmp.path().join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
+        .arg("solve")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let cu = head.iter().position(|h| *h == "u_max").unwrap();
+    let ci = head.iter().position(|h| *h == "inflow_kg").unwrap();
+    let mut umax: f64 = 0.0;
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v[ci], 0.0, "a buffer at rest lets nothing in");
+        if v[0] >= 0.5 {
+            umax = umax.max(v[cu]);
+        }
+    }
+    umax / (9.81f64 * 0.2).sqrt()
+}
+
+/// Issue 6: a still tank with an inflow of η = const, u = 0 stays about as still as the same
+/// tank without it: measured 0.054 √(gH) with the buffer, 0.045 without. The issue's 1 % of
+/// √(gH) is below what the plain EISPH tank reaches (4–5 % here; see the hydrostatic cases), so
+/// this test bounds the buffer's extra noise (≤ 25 %) and the level (< 0.06), not the issue's
+/// number (closing note).
+#[test]
+fn still_inflow_keeps_a_tank_about_as_still_as_without_it() {
+    let (with, without) = (still_tank_speed(true), still_tank_speed(false));
+    println!("spurious speed / √(gH): with inflow {with}, without {without}");
+    assert!(
+        with <= 1.25 * without,
+        "with inflow {with}, without {without}"
+    );
+    assert!(with < 0.06);
+}
+
+/// Issue 6: inflow u = 0.1 m/s, η = 0.1 m into a channel that drains through an outlet; the
+/// budget in + out = start + inflow closes exactly at every sample (1 and 2 ranks alike) and
+/// the inflow mass is the flux ρ0 u η t within one lattice column.
+#[test]
+fn inflow_flux_and_budget_close() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = 0.01;
+    let text = format!(
+        "dim = 2\nspacing = {d}\nend_time = 1.0\nprobe_interval = 0.02\n\
+         [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+         [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
+         [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+         [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n"
+    );
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, text).unwrap();
+    let mut runs = Vec::new();
+    for ranks in ["1", "2"] {
+        let out = tmp.path().join(format!("np{ranks}"));
+        let mut c = Command::new(env!("CARGO_BIN_EXE_runup"));
+        c.arg("solve").arg(&scene).arg("-o").arg(&out);
+        if ranks != "1" {
+            c.args(["--ranks", ranks]);
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let b = budget(&out);
+        let m = 1000.0 * d * d;
+        let m0 = b[0].0 + b[0].1 - b[0].2;
+        for &(f, o, i) in &b {
+            assert!(
+                ((f + o - i) / m0 - 1.0).abs() < 1e-12,
+                "budget {f} + {o} − {i} vs {m0}"
+            );
+        }
+        // ρ0 u η t over the 10 lattice rows of the buffer, within one column (10 particles).
+        let (_, _, inflow) = *b.last().unwrap();
+        let flux = 1000.0 * 0.1 * 0.1 * 1.0;
+        assert!(
+            (inflow - flux).abs() <= 10.0 * m + 1e-9,
+            "inflow {inflow} kg vs flux {flux} kg"
+        );
+        assert!(b.last().unwrap().1 > 0.0, "nothing reached the outlet");
+        runs.push(b);
+    }
+    assert_eq!(runs[0], runs[1], "2 ranks changed the budget");
+}

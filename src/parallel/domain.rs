@@ -133,6 +133,21 @@ impl<const D: usize> Decomposition<D> {
         self.owner.truncate(n);
     }
 
+    /// True when this rank owns the point `x` (m).
+    pub fn owns_point(&self, x: &Vector<D>) -> bool {
+        self.map.owner_of(&self.clamp(x)) == self.me()
+    }
+
+    /// Registers `n` particles appended to the local set as owned here (new inflow particles);
+    /// the count checked every step grows by the same over all ranks.
+    pub fn adopt(&mut self, n: usize) {
+        let me = self.me();
+        self.owner.extend(std::iter::repeat_n(me, n));
+        let mut t = [n as u64];
+        self.comm().sum_u64(&mut t);
+        self.total += t[0];
+    }
+
     /// Particles owned here.
     pub fn owned(&self) -> usize {
         let me = self.me();

@@ -105,6 +105,23 @@ pub struct Scene {
     /// the mass budget. Default: none.
     #[serde(default)]
     pub outlet: Vec<BoxSpec>,
+    /// An inflow boundary at the tank's −x wall. Default: none.
+    #[serde(default)]
+    pub inflow: Option<InflowSpec>,
+}
+
+/// An inflow boundary: a buffer between the tank's −x wall and the plane x, filled up to the
+/// level `eta` and moving with `u`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InflowSpec {
+    /// Inflow plane, m (at least one spacing from the tank's −x wall; the water starts here).
+    pub x: f64,
+    /// Water level in the buffer (z), m.
+    pub eta: f64,
+    /// Velocity along +x, m/s. Default 0.
+    #[serde(default)]
+    pub u: f64,
 }
 
 /// What a wavemaker generates.
@@ -253,6 +270,29 @@ impl Scene {
         }
         for (i, o) in self.outlet.iter().enumerate() {
             check_box(format!("outlet[{i}]"), o)?;
+        }
+        if let Some(f) = &self.inflow {
+            let (lo, hi) = (self.tank.lo, self.tank.hi);
+            if !(f.x >= lo[0] + self.spacing && f.x < hi[0]) {
+                return Err(field(
+                    "inflow.x",
+                    f.x,
+                    "a plane ≥ one spacing inside the tank (m)",
+                ));
+            }
+            if !(f.eta > lo[2] && f.eta <= hi[2]) {
+                return Err(field("inflow.eta", f.eta, "a level inside the tank (m)"));
+            }
+            if !(f.u.is_finite() && f.u >= 0.0) {
+                return Err(field("inflow.u", f.u, "a velocity ≥ 0 m/s"));
+            }
+            if self.water.iter().any(|w| w.lo[0] < f.x - 1e-9) {
+                return Err(field(
+                    "water",
+                    "a block behind inflow.x",
+                    "water at x ≥ inflow.x",
+                ));
+            }
         }
         for (i, p) in self.probe.iter().enumerate() {
             if let ProbeSpec::Pressure { at, .. } | ProbeSpec::Height { at, .. } = p {

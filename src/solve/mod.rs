@@ -1,6 +1,7 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
 pub mod dist;
+pub mod inflow;
 pub mod outflow;
 pub mod paddle;
 pub mod probes;
@@ -83,6 +84,8 @@ pub struct Simulation<const D: usize> {
     pub outlets: Vec<(crate::math::Vector<D>, crate::math::Vector<D>)>,
     /// Fluid particles removed through outlets so far (all ranks).
     pub removed: u64,
+    /// The inflow buffer, if the scene has one.
+    pub inflow: Option<inflow::Inflow<D>>,
     /// The wavemaker paddle, if the scene has one.
     pub paddle: Option<paddle::Paddle<D>>,
     /// This rank's share of a decomposed run; `None` in a serial run.
@@ -121,6 +124,7 @@ impl<const D: usize> Simulation<D> {
             corrections: 0,
             outlets: Vec::new(),
             removed: 0,
+            inflow: None,
             paddle: None,
             dist: None,
             scratch: ReorderScratch::default(),
@@ -153,8 +157,9 @@ impl<const D: usize> Simulation<D> {
         if let Some(w) = &scene.wavemaker {
             with_paddle.obstacle.push(w.paddle);
         }
-        let built = crate::scene::build_particles::<D>(&with_paddle);
+        let mut built = crate::scene::build_particles::<D>(&with_paddle);
         let paddle = paddle::Paddle::from_scene(scene, &built.particles, scene.obstacle.len() + 1);
+        let inflow = inflow::Inflow::build(scene, &mut built.particles);
         let ps = &built.particles;
         let counts = [
             ps.count(ParticleKind::Fluid),
@@ -170,6 +175,7 @@ impl<const D: usize> Simulation<D> {
             scene.max_depth(),
         );
         sim.paddle = paddle;
+        sim.inflow = inflow;
         sim.outlets = scene
             .outlet
             .iter()
@@ -186,7 +192,6 @@ impl<const D: usize> Simulation<D> {
     /// Sorts the particles by cell (by id inside a cell) and rebuilds the grid. In a
     /// decomposed run, migration and the ghost exchange come first.
     pub fn sort(&mut self) {
-        self.remove_outflow();
         if let Some(d) = self.dist.as_mut() {
             d.redistribute(&mut self.ps);
         }
@@ -246,7 +251,11 @@ impl<const D: usize> Simulation<D> {
     /// Takes one step no longer than `cap` (s).
     pub fn advance(&mut self, cap: f64) -> Result<StepReport, SolveError> {
         let dt = self.next_dt(cap);
+        self.remove_outflow();
         self.sort();
+        if let Some(inf) = &self.inflow {
+            inf.before_step(&mut self.ps);
+        }
         let paddle_dx = match &self.paddle {
             Some(p) => p.before_step(
                 &mut self.ps,
@@ -268,6 +277,7 @@ impl<const D: usize> Simulation<D> {
         if let Some(p) = &self.paddle {
             p.after_step(&mut self.ps, paddle_dx);
         }
+        self.inflow_after_step(dt.value);
         self.step += 1;
         self.time += dt.value;
         if let Some((got, expected)) = self.reduce_report(&mut rep) {

@@ -13,7 +13,7 @@ pub struct MassBudget {
     pub in_domain: f64,
     /// Removed through outlets so far.
     pub outflow: f64,
-    /// Added through inflows so far (no inflow boundary yet: 0).
+    /// Added through the inflow boundary so far.
     pub inflow: f64,
 }
 
@@ -86,7 +86,7 @@ impl<const D: usize> Simulation<D> {
         MassBudget {
             in_domain: v[0] * m,
             outflow: self.removed as f64 * m,
-            inflow: 0.0,
+            inflow: self.inflow_count() as f64 * m,
         }
     }
 }

@@ -34,6 +34,7 @@ pub fn scene(d: f64, end_time: f64) -> Scene {
         tank: b([0.0; 3], [LENGTH, 0.0, 2.0 * DEPTH]),
         water: vec![b([paddle_w, 0.0, 0.0], [LENGTH, 0.0, DEPTH])],
         obstacle: vec![],
+        inflow: None,
         outlet: vec![],
         wavemaker: Some(WavemakerSpec {
             paddle: b([0.0; 3], [paddle_w, 0.0, 2.0 * DEPTH]),
