@@ -188,4 +188,11 @@ fn inflow_flux_and_budget_close() {
         runs.push(b);
     }
     assert_eq!(runs[0], runs[1], "2 ranks changed the budget");
+    // And the particle state, bit for bit (particles that entered on one rank, moved on).
+    let h = Command::new("h5diff")
+        .arg(tmp.path().join("np1/snap_00001.h5"))
+        .arg(tmp.path().join("np2/snap_00001.h5"))
+        .output()
+        .unwrap();
+    assert!(h.status.success(), "{}", String::from_utf8_lossy(&h.stdout));
 }

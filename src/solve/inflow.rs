@@ -113,15 +113,17 @@ impl<const D: usize> Inflow<D> {
         n
     }
 
+    /// True for a particle still in the buffer. A rank that held no copy of a particle when it
+    /// crossed the plane keeps its id marked, so the kind decides too.
     #[inline]
-    fn is_buffer(&self, id: u32) -> bool {
-        self.by_id.get(id as usize).copied().unwrap_or(false)
+    fn is_buffer(&self, id: u32, kind: ParticleKind) -> bool {
+        kind != ParticleKind::Fluid && self.by_id.get(id as usize).copied().unwrap_or(false)
     }
 
     /// Before a step: the buffer particles carry the prescribed velocity.
     pub fn before_step(&self, ps: &mut ParticleSet<D>) {
         for i in 0..ps.len() {
-            if self.is_buffer(ps.id[i]) {
+            if self.is_buffer(ps.id[i], ps.kind[i]) {
                 ps.vel[i] = [0.0; D];
                 ps.vel[i][0] = self.u;
             }
@@ -140,7 +142,7 @@ impl<const D: usize> Simulation<D> {
         let mut entered = 0u64;
         for i in 0..self.ps.len() {
             let id = self.ps.id[i];
-            if !inf.is_buffer(id) {
+            if !inf.is_buffer(id, self.ps.kind[i]) {
                 continue;
             }
             self.ps.pos[i][0] += dx;
