@@ -91,6 +91,40 @@ impl<const D: usize> BlockMap<D> {
         self.owner[self.block_of(x)]
     }
 
+    /// Per block: true when it and every block touching it belong to `me`. With a halo width
+    /// ≤ the edge, no particle of such a block is near another rank, so the lookup of
+    /// [`BlockMap::ranks_near`] can be skipped for it.
+    pub fn inner_blocks(&self, me: u32) -> Vec<bool> {
+        (0..self.len())
+            .map(|b| {
+                let c = self.unlinear(b);
+                let (mut lo, mut hi) = (c, c);
+                for k in 0..D {
+                    lo[k] = c[k].saturating_sub(1);
+                    hi[k] = (c[k] + 1).min(self.dims[k] - 1);
+                }
+                let mut q = lo;
+                loop {
+                    if self.owner[self.linear(&q)] != me {
+                        return false;
+                    }
+                    let mut k = 0;
+                    loop {
+                        if k == D {
+                            return true;
+                        }
+                        if q[k] < hi[k] {
+                            q[k] += 1;
+                            break;
+                        }
+                        q[k] = lo[k];
+                        k += 1;
+                    }
+                }
+            })
+            .collect()
+    }
+
     /// Calls `f(rank)` once for each rank other than `me` owning a block that meets the box
     /// `x ± width` (ranks in increasing order).
     pub fn ranks_near(&self, x: &Vector<D>, width: f64, me: u32, out: &mut Vec<u32>) {
@@ -148,5 +182,50 @@ mod tests {
         assert!(out.is_empty());
         m.ranks_near(&[2.1, 1.5], 0.4, 1, &mut out);
         assert_eq!(out, vec![0]);
+        // Columns 0 and 3 only touch their own rank; 1 and 2 touch the other.
+        let inner = m.inner_blocks(0);
+        assert_eq!(
+            inner,
+            vec![true, false, false, false, true, false, false, false]
+        );
+        let inner = m.inner_blocks(1);
+        assert_eq!(
+            inner,
+            vec![false, false, false, true, false, false, false, true]
+        );
+    }
+}
+
+#[cfg(test)]
+mod inner_tests {
+    use super::*;
+
+    #[test]
+    fn a_point_of_an_inner_block_has_no_near_rank() {
+        let mut m = BlockMap::<3>::covering([0.0; 3], [0.99, 0.79, 0.59], 0.1);
+        let mut s = 7u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (b, o) in m.owner.iter_mut().enumerate() {
+            *o = u32::from((b % 10) >= 6 || (b / 10) % 8 >= 5);
+        }
+        let mut out = Vec::new();
+        for me in 0..2 {
+            let inner = m.inner_blocks(me);
+            for _ in 0..20000 {
+                let x = [rnd(), 0.8 * rnd(), 0.6 * rnd()];
+                if m.owner_of(&x) != me {
+                    continue;
+                }
+                m.ranks_near(&x, 0.1, me, &mut out);
+                if inner[m.block_of(&x)] {
+                    assert!(out.is_empty(), "{x:?}: {out:?}");
+                }
+            }
+        }
     }
 }

@@ -45,6 +45,8 @@ pub struct Decomposition<const D: usize> {
     send: Vec<Vec<u32>>,
     recv: Vec<Vec<u32>>,
     near: Vec<u32>,
+    /// Blocks with no other rank's block next to them ([`BlockMap::inner_blocks`]).
+    inner: Vec<bool>,
     /// Exchange counters.
     pub traffic: Traffic,
     /// Particles over all ranks, fixed at the start: checked every step.
@@ -61,15 +63,22 @@ impl<const D: usize> Decomposition<D> {
         width: f64,
         window: (Vector<D>, Vector<D>),
     ) -> Self {
+        // The halo box is padded against round-off in the cell indices (a particle the cell
+        // grid puts within `reach` cells is < width·(1 + 1e-15) away); blocks are wider still
+        // (plan::EDGE_MARGIN), so that the padded box spans ±1 block even when a particle sits
+        // on a block face, and inner blocks need no lookup.
+        let width = width * (1.0 + 1e-9);
         assert!(
-            map.edge >= width,
+            map.edge >= width * (1.0 + 1e-7),
             "block edge {} m below halo width {width} m",
             map.edge
         );
         let n = comm.size();
+        let inner = map.inner_blocks(comm.rank() as u32);
         Self {
             comm,
             map,
+            inner,
             width,
             window,
             owner: Vec::new(),
@@ -182,8 +191,7 @@ impl<const D: usize> Decomposition<D> {
         let owned = kept.len();
         let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
         for i in 0..owned {
-            let x = self.clamp(&kept.pos[i]);
-            self.map.ranks_near(&x, self.width, me, &mut self.near);
+            self.find_near(&kept.pos[i]);
             for &r in &self.near {
                 pack(&kept, i, &mut out[r as usize]);
             }
@@ -218,8 +226,7 @@ impl<const D: usize> Decomposition<D> {
             if o != me {
                 self.recv[o as usize].push(i as u32);
             } else {
-                let x = self.clamp(&ps.pos[i]);
-                self.map.ranks_near(&x, self.width, me, &mut self.near);
+                self.find_near(&ps.pos[i]);
                 for &r in &self.near {
                     self.send[r as usize].push(i as u32);
                 }
@@ -228,6 +235,23 @@ impl<const D: usize> Decomposition<D> {
         for l in self.send.iter_mut().chain(self.recv.iter_mut()) {
             l.sort_unstable_by_key(|&i| ps.id[i as usize]);
         }
+    }
+
+    /// The ranks other than this one that need a ghost of a particle at `x`, into `self.near`
+    /// (no lookup for a particle of an inner block).
+    fn find_near(&mut self, x: &Vector<D>) {
+        let x = self.clamp(x);
+        if self.inner[self.map.block_of(&x)] {
+            self.near.clear();
+        } else {
+            self.map
+                .ranks_near(&x, self.width, self.me(), &mut self.near);
+        }
+    }
+
+    /// Refreshes the inner-block table after the owners changed.
+    pub(super) fn owners_changed(&mut self) {
+        self.inner = self.map.inner_blocks(self.me());
     }
 
     /// True when local particle `i` is owned here.

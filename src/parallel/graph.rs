@@ -12,7 +12,8 @@ use std::collections::VecDeque;
 /// predictor, sweep, corrector), a wall or dummy particle at most the two wall extrapolations
 /// and none at all away from the water (most solids of a dry tank or city). Fluid 8 : solid 1
 /// was measured best (3-D bench scene, 1 → 2 ranks: efficiency 82 % at 4 : 1, 88 % at 6,
-/// 90–91 % at 8, 90 % at 10 and 16).
+/// 90–91 % at 8, 90 % at 10 and 16; after the block-edge margin 89–90 % at 8, 90 % at 10,
+/// 91 % at 12: within the ±2 % the split itself moves).
 #[inline]
 pub fn particle_weight(kind: ParticleKind) -> u64 {
     match kind {

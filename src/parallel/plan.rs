@@ -6,6 +6,9 @@ use super::BlockMap;
 use crate::math::Vector;
 use crate::particles::ParticleKind;
 
+/// Relative margin of the block edge over the halo width (see `Decomposition::new`).
+pub const EDGE_MARGIN: f64 = 1e-6;
+
 /// Most blocks a map may hold (dense owner array of 4 bytes each: 16 MB).
 pub const MAX_BLOCKS: usize = 4 << 20;
 
@@ -74,7 +77,7 @@ pub fn plan<const D: usize>(
     width: f64,
     parts: usize,
 ) -> Result<(BlockMap<D>, SplitStats), PartitionError> {
-    let mut edge = width;
+    let mut edge = width * (1.0 + EDGE_MARGIN);
     let mut map = BlockMap::covering(window.0, window.1, edge);
     while map.len() > MAX_BLOCKS {
         edge *= 1.25;

@@ -97,6 +97,7 @@ impl<const D: usize> Decomposition<D> {
         for o in self.map.owner.iter_mut() {
             *o = r.u32();
         }
+        self.owners_changed();
         self.traffic.repartitions += 1;
         Some(imbalance)
     }

@@ -221,7 +221,7 @@ pub fn decompose<const D: usize>(
                     ranks,
                 });
             }
-            if map.edge < width {
+            if map.edge < width * (1.0 + crate::parallel::plan::EDGE_MARGIN) * (1.0 - 1e-12) {
                 return Err(DecomposeError::Halo {
                     path: name,
                     edge: map.edge,

@@ -4,7 +4,7 @@
 
 use super::metrics::interp;
 use super::{cases, load_series, plot, record, CaseReport, Error, VerifyOptions};
-use crate::solve::{run_scene, RunOptions};
+use crate::solve::run_scene;
 use std::collections::BTreeMap;
 
 const H: f64 = 0.6;
@@ -51,16 +51,7 @@ pub fn run(opts: &VerifyOptions) -> Result<CaseReport, Error> {
     let data = load_series(&opts.data_dir.join("dambreak/buchner2002_P1.csv"))?;
     let mut scene = cases::dambreak_buchner(d, 7.0);
     scene.scheme.method = opts.scheme;
-    let r = run_scene::<2>(
-        &scene,
-        &RunOptions {
-            out_dir: None,
-            progress: opts.progress,
-            ranks: opts.ranks.clone(),
-            partition: None,
-            rebalance: Default::default(),
-        },
-    )?;
+    let r = run_scene::<2>(&scene, &opts.run_options())?;
     let (tscale, pscale) = ((9.81 / H).sqrt(), scene.scheme.rho0 * 9.81 * H);
     let sim: Vec<(f64, f64)> = r
         .samples

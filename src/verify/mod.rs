@@ -121,6 +121,20 @@ impl Default for VerifyOptions {
     }
 }
 
+impl VerifyOptions {
+    /// The run options every case uses: nothing written by the run itself (the case writes its
+    /// JSON and PNG), this process's ranks.
+    pub fn run_options(&self) -> RunOptions {
+        RunOptions {
+            out_dir: None,
+            progress: self.progress,
+            ranks: self.ranks.clone(),
+            partition: None,
+            rebalance: Default::default(),
+        }
+    }
+}
+
 /// The JSON record of one verification run.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseReport {
@@ -194,13 +208,7 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create output directory {}: {e}", dir.display()))?;
     }
-    let run_opts = RunOptions {
-        out_dir: None,
-        progress: opts.progress,
-        ranks: opts.ranks.clone(),
-        partition: None,
-        rebalance: Default::default(),
-    };
+    let run_opts = opts.run_options();
     let report = match case {
         Case::Hydrostatic2d => hydro::<2>(case, d, 40, &run_opts, opts)?,
         Case::Hydrostatic3d => hydro::<3>(case, d, 20, &run_opts, opts)?,

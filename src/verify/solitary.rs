@@ -6,7 +6,7 @@
 use super::plot_series::{panels, Panel};
 use super::{record, Case, CaseReport, Error, VerifyOptions};
 use crate::scene::{BoxSpec, ProbeSpec, Scene, WaveKind, WavemakerSpec};
-use crate::solve::{run_scene, RunOptions};
+use crate::solve::run_scene;
 use crate::sph::params::SchemeParams;
 use std::collections::BTreeMap;
 
@@ -67,16 +67,7 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     let mut sc = scene(d, 4.0);
     sc.scheme.method = opts.scheme;
     sc.scheme.gravity = g;
-    let r = run_scene::<2>(
-        &sc,
-        &RunOptions {
-            out_dir: None,
-            progress: opts.progress,
-            ranks: opts.ranks.clone(),
-            partition: None,
-            rebalance: Default::default(),
-        },
-    )?;
+    let r = run_scene::<2>(&sc, &opts.run_options())?;
     let series = |i: usize| -> Vec<(f64, f64)> {
         r.samples
             .iter()

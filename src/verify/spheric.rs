@@ -13,7 +13,7 @@ use super::plot_series::{panels, Panel};
 use super::reference::load_table;
 use super::{record, Case, CaseReport, Error, VerifyOptions};
 use crate::scene::{BoxSpec, ProbeSpec, Scene};
-use crate::solve::{run_scene, RunOptions};
+use crate::solve::run_scene;
 use crate::sph::params::SchemeParams;
 use std::collections::BTreeMap;
 
@@ -124,16 +124,7 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     if let Some(m) = opts.dt_ma_eff {
         scene.scheme.dt.ma_eff = m;
     }
-    let r = run_scene::<3>(
-        &scene,
-        &RunOptions {
-            out_dir: None,
-            progress: opts.progress,
-            ranks: opts.ranks.clone(),
-            partition: None,
-            rebalance: Default::default(),
-        },
-    )?;
+    let r = run_scene::<3>(&scene, &opts.run_options())?;
     let sim =
         |k: usize| -> Vec<(f64, f64)> { r.samples.iter().map(|s| (s.t, s.probes[k])).collect() };
     let t_run = r.sim.time;
