@@ -224,6 +224,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             ..
         } => {
             let mut s = Scene::load(&scene)?;
+            crate::io::dem::load_scene_terrain(&mut s)?;
             if let Some(k) = scheme {
                 s.scheme.method = k;
             }

@@ -83,7 +83,8 @@ pub fn partition(input: &Path, parts: usize, out: &Path) -> Result<ExitCode, Err
     }
     let is_scene = input.extension().is_some_and(|e| e == "toml");
     if is_scene {
-        let scene = crate::scene::Scene::load(input)?;
+        let mut scene = crate::scene::Scene::load(input)?;
+        crate::io::dem::load_scene_terrain(&mut scene)?;
         if scene.dim == 2 {
             from_scene::<2>(&scene, input, parts, out)
         } else {

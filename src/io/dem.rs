@@ -26,25 +26,7 @@ fn unreadable(path: &Path, e: impl std::fmt::Display) -> SiteError {
 
 /// Reads band 1 of any GDAL raster. `crs` overrides (or supplies) the CRS.
 pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
-    if !path.exists() {
-        return Err(SiteError::Missing {
-            what: "DEM",
-            path: path.into(),
-        });
-    }
-    let ds = Dataset::open(path).map_err(|e| unreadable(path, e))?;
-    if ds.raster_count() == 0 {
-        return Err(unreadable(path, "no raster band"));
-    }
-    let gt = ds
-        .geo_transform()
-        .map_err(|e| unreadable(path, format!("no geotransform ({e})")))?;
-    if gt[2] != 0.0 || gt[4] != 0.0 {
-        return Err(SiteError::Rotated {
-            path: path.into(),
-            gt,
-        });
-    }
+    let ds = open(path)?;
     let mut srs = match crs {
         Some(def) => SpatialRef::from_definition(def).map_err(|e| SiteError::Field {
             path: path.into(),
@@ -65,6 +47,43 @@ pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
         });
     }
     let wkt = srs.to_wkt().map_err(|e| unreadable(path, e))?;
+    Ok(Dem {
+        field: grid(path, &ds)?,
+        srs,
+        wkt,
+    })
+}
+
+/// Reads band 1 of any GDAL raster as a height field in its own units, without a CRS (a lab
+/// tank's bathymetry).
+pub fn read_heightfield(path: &Path) -> Result<HeightField, SiteError> {
+    grid(path, &open(path)?)
+}
+
+fn open(path: &Path) -> Result<Dataset, SiteError> {
+    if !path.exists() {
+        return Err(SiteError::Missing {
+            what: "DEM",
+            path: path.into(),
+        });
+    }
+    let ds = Dataset::open(path).map_err(|e| unreadable(path, e))?;
+    if ds.raster_count() == 0 {
+        return Err(unreadable(path, "no raster band"));
+    }
+    Ok(ds)
+}
+
+fn grid(path: &Path, ds: &Dataset) -> Result<HeightField, SiteError> {
+    let gt = ds
+        .geo_transform()
+        .map_err(|e| unreadable(path, format!("no geotransform ({e})")))?;
+    if gt[2] != 0.0 || gt[4] != 0.0 {
+        return Err(SiteError::Rotated {
+            path: path.into(),
+            gt,
+        });
+    }
     let band = ds.rasterband(1).map_err(|e| unreadable(path, e))?;
     let nodata = band.no_data_value();
     let (nx, ny) = band.size();
@@ -88,17 +107,31 @@ pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
     } else {
         gt[3]
     };
-    Ok(Dem {
-        field: HeightField {
-            x0: gt[0],
-            y0,
-            dx: gt[1],
-            dy,
-            nx,
-            ny,
-            z,
-        },
-        srs,
-        wkt,
+    Ok(HeightField {
+        x0: gt[0],
+        y0,
+        dx: gt[1],
+        dy,
+        nx,
+        ny,
+        z,
     })
+}
+
+/// Reads the terrain raster a lab scene names (if any) into the scene; node-registered
+/// values are shifted by half a cell, nodata holes filled.
+pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteError> {
+    let Some(t) = scene.terrain.as_mut() else {
+        return Ok(());
+    };
+    let mut hf = read_heightfield(&t.raster)?;
+    if t.nodes {
+        hf.x0 -= 0.5 * hf.dx;
+        hf.y0 -= 0.5 * hf.dy;
+    }
+    if hf.holes() > 0 && hf.fill_holes().is_none() {
+        return Err(unreadable(&t.raster, "no valid height to fill nodata from"));
+    }
+    t.field = Some(std::sync::Arc::new(hf));
+    Ok(())
 }

@@ -1,5 +1,7 @@
 //! Lattice generation for lab scenes: container walls (one wall layer + dummy layers), hollow
-//! obstacles, and fluid on the same lattice, with optional hydrostatic pressure.
+//! obstacles, and fluid on the same lattice, with optional hydrostatic pressure; plane beaches
+//! (wall and dummy layers on the slope), a terrain floor (the rasterizer's column pass) and an
+//! initial solitary wave ([`super::shore`]).
 
 use super::{BoxSpec, Scene};
 use crate::math::{from_xyz, Vector};
@@ -47,6 +49,7 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
     }
     let obstacles: Vec<(Vector<D>, Vector<D>)> = scene.obstacle.iter().map(lohi::<D>).collect();
     let waters: Vec<(Vector<D>, Vector<D>)> = scene.water.iter().map(lohi::<D>).collect();
+    let shore = super::shore::Shore::<D>::new(scene);
     // Walls and dummies: lattice of the tank extended by nw layers, except upwards.
     let ext = nw as i64;
     let mut idx = [-ext; D];
@@ -60,7 +63,9 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
             x[k] = tlo[k] + (idx[k] as f64 + 0.5) * d;
         }
         let inside_tank = (0..D).all(|k| idx[k] >= 0 && idx[k] < counts[k] as i64);
-        if !inside_tank {
+        if shore.replaces_floor() && idx[D - 1] < 0 || shore.is_solid(&idx, &x) {
+            // The terrain's own solid columns (below) take the place of the floor.
+        } else if !inside_tank {
             let kind = if layers_outside(&tlo, &thi, &x, d) == 0 {
                 ParticleKind::Wall
             } else {
@@ -82,8 +87,8 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
             }
         } else if let Some(top) = waters
             .iter()
-            .filter(|(a, b)| contains(a, b, &x))
-            .map(|(_, b)| b[D - 1])
+            .filter(|(a, b)| shore.in_water(a, b, &x))
+            .map(|(_, b)| b[D - 1] + shore.rise(&x))
             .reduce(f64::max)
         {
             let p = if scene.scheme.hydrostatic_init {
@@ -92,12 +97,16 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
                 0.0
             };
             ps.push(x, ParticleKind::Fluid, rho0, p);
+            if let Some(v) = ps.vel.last_mut() {
+                *v = shore.velocity(&x, top - shore.rise(&x), g);
+            }
         }
         // Odometer increment over the index box.
         let mut k = 0;
         loop {
             if k == D {
-                return finish(ps, tlo, thi, obstacles);
+                shore.push_solids(&mut ps, rho0);
+                return finish(ps, tlo, thi, obstacles, shore.solids());
             }
             idx[k] += 1;
             if idx[k] < hi_i[k] {
@@ -114,13 +123,16 @@ fn finish<const D: usize>(
     lo: Vector<D>,
     hi: Vector<D>,
     obstacles: Vec<(Vector<D>, Vector<D>)>,
+    extra: Vec<Solid<D>>,
 ) -> BuiltScene<D> {
+    // Obstacles first: a wavemaker's paddle is found as the last obstacle.
     let mut solids = vec![Solid::Container { lo, hi }];
     solids.extend(
         obstacles
             .into_iter()
             .map(|(lo, hi)| Solid::Block { lo, hi }),
     );
+    solids.extend(extra);
     BuiltScene {
         particles,
         geometry: SolidGeometry { solids },

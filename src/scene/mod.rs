@@ -2,8 +2,16 @@
 //! time, output interval and probes, validated with named errors before any compute starts.
 
 mod build;
+mod forcing;
+mod series;
+mod shore;
 
 pub use build::{build_particles, BuiltScene};
+pub use forcing::{
+    InflowSpec, InflowVelocity, InitialWave, SlopeSpec, SpongeSpec, TerrainSpec, Toward, WaveKind,
+    WavemakerSpec,
+};
+pub use series::{SeriesError, TimeSeries};
 
 use crate::sph::params::{ParamError, SchemeParams};
 use serde::{Deserialize, Serialize};
@@ -42,6 +50,22 @@ pub enum ProbeSpec {
         /// Column name in probes.csv.
         name: String,
     },
+    /// Water level (surface elevation) at (x, y): the ground under the point (top of the
+    /// solid column there) plus the water height, m.
+    Level {
+        /// Column name in probes.csv.
+        name: String,
+        /// Point (x, y), m (z ignored).
+        at: [f64; 3],
+    },
+    /// Run-up: elevation of the highest wetted point of an upward-facing solid surface (no
+    /// steeper than 60°; container side walls do not count): over the fluid particles that
+    /// are not isolated and lie within 1.5 d of a solid, the surface point below them
+    /// (x − φ n), m. The scene's solids must describe the shore (a `[[slope]]`).
+    Runup {
+        /// Column name in probes.csv.
+        name: String,
+    },
     /// L2 of (P − ρ0 g (H − z)) / (ρ0 g H) over interior fluid (spec §8.1), for a still
     /// tank of water depth H (dimensionless).
     HydrostaticError {
@@ -58,6 +82,8 @@ impl ProbeSpec {
         match self {
             ProbeSpec::Pressure { name, .. }
             | ProbeSpec::Height { name, .. }
+            | ProbeSpec::Level { name, .. }
+            | ProbeSpec::Runup { name }
             | ProbeSpec::Front { name }
             | ProbeSpec::HydrostaticError { name, .. } => name,
         }
@@ -108,42 +134,53 @@ pub struct Scene {
     /// An inflow boundary at the tank's −x wall. Default: none.
     #[serde(default)]
     pub inflow: Option<InflowSpec>,
-}
-
-/// An inflow boundary: a buffer between the tank's −x wall and the plane x, filled up to the
-/// level `eta` and moving with `u`.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct InflowSpec {
-    /// Inflow plane, m (at least one spacing from the tank's −x wall; the water starts here).
-    pub x: f64,
-    /// Water level in the buffer (z), m.
-    pub eta: f64,
-    /// Velocity along +x, m/s. Default 0.
+    /// Damping zones. Default: none.
     #[serde(default)]
-    pub u: f64,
+    pub sponge: Vec<SpongeSpec>,
+    /// Plane beaches. Default: none.
+    #[serde(default)]
+    pub slope: Vec<SlopeSpec>,
+    /// An initial solitary wave on the water. Default: none.
+    #[serde(default)]
+    pub initial_wave: Option<InitialWave>,
+    /// A terrain raster as the tank floor (3-D). Default: none.
+    #[serde(default)]
+    pub terrain: Option<TerrainSpec>,
+    /// Write the maximum run-up line (`runup_line.csv`: per y row of width d, the farthest x
+    /// towards +x that connected fluid reached and the ground z there). Default false.
+    #[serde(default)]
+    pub runup_line: bool,
 }
 
-/// What a wavemaker generates.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum WaveKind {
-    /// A solitary wave by Goring's paddle motion.
-    Solitary,
-}
-
-/// A piston wavemaker: a solid paddle (built like an obstacle) pushed along +x.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct WavemakerSpec {
-    /// The paddle at rest, m (a box inside the tank; the water starts at its +x face).
-    pub paddle: BoxSpec,
-    /// The wave.
-    pub wave: WaveKind,
-    /// Target wave height H, m.
-    pub height: f64,
-    /// Still-water depth in front of the paddle d, m.
-    pub depth: f64,
+impl Default for Scene {
+    /// A 3-D scene of 1 cm spacing, 1 s, in a unit tank with no water: a base for scenes built
+    /// in code (`Scene { water: …, ..Scene::default() }`); it does not validate as it is.
+    fn default() -> Self {
+        Scene {
+            dim: 3,
+            spacing: 0.01,
+            end_time: 1.0,
+            output_interval: 0.0,
+            probe_interval: None,
+            wall_layers: None,
+            tank: BoxSpec {
+                lo: [0.0; 3],
+                hi: [1.0; 3],
+            },
+            water: vec![],
+            obstacle: vec![],
+            scheme: SchemeParams::default(),
+            probe: vec![],
+            wavemaker: None,
+            outlet: vec![],
+            inflow: None,
+            sponge: vec![],
+            slope: vec![],
+            initial_wave: None,
+            terrain: None,
+            runup_line: false,
+        }
+    }
 }
 
 fn default_dim() -> usize {
@@ -161,6 +198,9 @@ pub enum SceneError {
         /// Cause.
         source: std::io::Error,
     },
+    /// A time series file named by the scene is unusable.
+    #[error("scene: {0}")]
+    Series(#[from] SeriesError),
     /// The TOML does not parse or does not match the schema.
     #[error("scene file {path} is not a valid scene: {message}")]
     Parse {
@@ -199,7 +239,8 @@ impl Scene {
             path: path.into(),
             source,
         })?;
-        Self::parse(&text).map_err(|e| match e {
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::parse_in(&text, base).map_err(|e| match e {
             SceneError::Parse { message, .. } => SceneError::Parse {
                 path: path.into(),
                 message,
@@ -208,12 +249,20 @@ impl Scene {
         })
     }
 
-    /// Parses and validates scene TOML text.
+    /// Parses and validates scene TOML text; files it names are taken from the working folder.
     pub fn parse(text: &str) -> Result<Self, SceneError> {
-        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
+        Self::parse_in(text, Path::new("."))
+    }
+
+    /// Parses scene TOML text, reads the series files it names (relative to `base`) and
+    /// validates it.
+    pub fn parse_in(text: &str, base: &Path) -> Result<Self, SceneError> {
+        let mut scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
             path: PathBuf::from("<text>"),
             message: e.to_string(),
         })?;
+        scene.validate()?;
+        scene.load_series(base)?;
         scene.validate()?;
         Ok(scene)
     }
@@ -271,31 +320,11 @@ impl Scene {
         for (i, o) in self.outlet.iter().enumerate() {
             check_box(format!("outlet[{i}]"), o)?;
         }
-        if let Some(f) = &self.inflow {
-            let (lo, hi) = (self.tank.lo, self.tank.hi);
-            if !(f.x >= lo[0] + self.spacing && f.x < hi[0]) {
-                return Err(field(
-                    "inflow.x",
-                    f.x,
-                    "a plane ≥ one spacing inside the tank (m)",
-                ));
-            }
-            if !(f.eta > lo[2] && f.eta <= hi[2]) {
-                return Err(field("inflow.eta", f.eta, "a level inside the tank (m)"));
-            }
-            if !(f.u.is_finite() && f.u >= 0.0) {
-                return Err(field("inflow.u", f.u, "a velocity ≥ 0 m/s"));
-            }
-            if self.water.iter().any(|w| w.lo[0] < f.x - 1e-9) {
-                return Err(field(
-                    "water",
-                    "a block behind inflow.x",
-                    "water at x ≥ inflow.x",
-                ));
-            }
-        }
         for (i, p) in self.probe.iter().enumerate() {
-            if let ProbeSpec::Pressure { at, .. } | ProbeSpec::Height { at, .. } = p {
+            if let ProbeSpec::Pressure { at, .. }
+            | ProbeSpec::Height { at, .. }
+            | ProbeSpec::Level { at, .. } = p
+            {
                 if at.iter().any(|v| !v.is_finite()) {
                     return Err(field(format!("probe[{i}].at"), at, "finite coordinates"));
                 }
@@ -306,14 +335,8 @@ impl Scene {
             if !inside(&w.paddle) {
                 return Err(field("wavemaker.paddle", w.paddle, "a box inside the tank"));
             }
-            if !(w.depth > 0.0 && w.depth.is_finite()) {
-                return Err(field("wavemaker.depth", w.depth, "a depth > 0 m"));
-            }
-            // Solitary waves break at H/d ≈ 0.78; Goring's paddle is first-order in H/d.
-            if !(w.height > 0.0 && w.height <= 0.6 * w.depth) {
-                return Err(field("wavemaker.height", w.height, "0 < H ≤ 0.6 depth (m)"));
-            }
         }
+        self.validate_forcing()?;
         if let Some(n) = self.wall_layers {
             if n == 0 {
                 return Err(field("wall_layers", n, ">= 1"));

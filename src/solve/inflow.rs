@@ -1,36 +1,61 @@
-//! Inflow boundary: a buffer of particles between the tank's −x wall and the inflow plane,
-//! filled on the lattice up to the water level η and moving with the prescribed velocity u.
+//! Inflow boundary: a buffer of lattice columns between the tank's −x wall and the inflow
+//! plane, filled up to the water level η(t) and moving with the prescribed velocity u(t)
+//! (constant, from a time series, or from linear long-wave theory given η only).
+//!
 //! Buffer particles are solids for the numerics (velocity prescribed, pressure by the Neumann
-//! extrapolation, which is hydrostatic in still water); one that crosses the plane becomes
-//! fluid and is counted as inflow, and a new lattice column enters at the wall each time the
-//! buffer has moved one spacing.
+//! extrapolation, hydrostatic in still water). All columns move together: column a sits at
+//! x_first + X(t) + a·d, X = ∫u dt, so every rank places them identically. A column past the
+//! plane turns fluid (counted in); when the buffer has moved one spacing away from the wall a
+//! new column enters there; when u < 0 the wall column leaves and a new column appears at the
+//! plane, and fluid more than d/2 behind the plane leaves the domain (counted out). Rows are
+//! added or removed so that the buffer holds round((level − floor) / d) layers.
 
 use super::Simulation;
 use crate::math::Vector;
 use crate::particles::{ParticleKind, ParticleSet};
-use crate::scene::Scene;
+use crate::scene::{InflowVelocity, Scene, TimeSeries};
+use std::sync::Arc;
+
+/// Column index of a particle that is not in the buffer.
+const NONE: i32 = i32::MIN;
 
 /// The inflow buffer of a scene.
 #[derive(Clone, Debug)]
 pub struct Inflow<const D: usize> {
     /// Inflow plane x, m.
     plane: f64,
-    /// Water level in the buffer, m.
-    eta: f64,
-    /// Prescribed velocity along +x, m/s.
-    u: f64,
-    /// Lattice of a new column: its points at x = 0 (shifted to the wall on entry).
-    column: Vec<Vector<D>>,
-    /// x of the wall-side column centre at rest, m.
+    /// Still level, m.
+    datum: f64,
+    /// Constant velocity part, m/s.
+    u0: f64,
+    rule: InflowVelocity,
+    series: Option<Arc<TimeSeries>>,
+    /// Series time at t = 0, s.
+    offset: f64,
+    /// √(g / h) of linear theory, 1/s.
+    linear: f64,
+    /// Tank floor z, m.
+    floor: f64,
+    /// y of the points of a row (one 0 in 2-D), m.
+    ys: Vec<f64>,
+    /// x of column 0 at rest (half a spacing from the wall), m.
     x_first: f64,
-    /// Buffer particles by id.
-    by_id: Vec<bool>,
-    /// Displacement since the last column entered, m.
-    fed: f64,
-    /// Next free particle id.
+    /// Buffer displacement ∫u dt, m.
+    shift: f64,
+    /// Columns present: a_min..=a_max.
+    a_min: i64,
+    a_max: i64,
+    /// Rows present.
+    rows: usize,
+    /// Column of each buffer particle by id (NONE: not in the buffer).
+    col: Vec<i32>,
+    /// Velocity now, m/s.
+    u_now: f64,
     next_id: u32,
     /// Buffer particles turned fluid so far (all ranks).
     pub entered: u64,
+    /// Fluid particles that left back through the plane so far (all ranks).
+    pub returned: u64,
     spacing: f64,
     rho0: f64,
     g: f64,
@@ -42,142 +67,264 @@ impl<const D: usize> Inflow<D> {
         let spec = scene.inflow.as_ref()?;
         let d = scene.spacing;
         let (lo, hi) = (scene.tank.lo, scene.tank.hi);
-        let mut column = Vec::new();
         let ny = if D == 3 {
             ((hi[1] - lo[1]) / d + 1e-6).floor() as usize
         } else {
             1
         };
-        let nz = ((spec.eta - lo[2]) / d + 1e-6).floor().max(0.0) as usize;
-        for j in 0..ny {
-            for k in 0..nz {
-                let mut x = [0.0; D];
-                if D == 3 {
-                    x[1] = lo[1] + (j as f64 + 0.5) * d;
-                }
-                x[D - 1] = lo[2] + (k as f64 + 0.5) * d;
-                column.push(x);
-            }
-        }
+        let g = scene.scheme.gravity;
+        // The buffer stands on the highest solid under it (a terrain floor), else the tank's.
+        let floor = (0..ps.len())
+            .filter(|&i| {
+                let p = &ps.pos[i];
+                let lateral = D == 2 || (p[1] > lo[1] && p[1] < hi[1]);
+                ps.kind[i].is_solid()
+                    && lateral
+                    && p[0] > lo[0]
+                    && p[0] < spec.x
+                    && p[D - 1] > lo[2]
+            })
+            .map(|i| ps.pos[i][D - 1] + 0.5 * d)
+            .fold(lo[2], f64::max);
+        let depth = (spec.eta - floor).max(d);
         let mut me = Self {
             plane: spec.x,
-            eta: spec.eta,
-            u: spec.u,
-            column,
+            datum: spec.eta,
+            u0: spec.u,
+            rule: spec.velocity_rule(),
+            series: spec.loaded.clone(),
+            offset: spec.time_offset,
+            linear: (g / depth).sqrt(),
+            floor,
+            ys: (0..ny).map(|j| lo[1] + (j as f64 + 0.5) * d).collect(),
             x_first: lo[0] + 0.5 * d,
-            by_id: Vec::new(),
-            fed: 0.0,
+            shift: 0.0,
+            a_min: 0,
+            a_max: -1,
+            rows: 0,
+            col: Vec::new(),
+            u_now: 0.0,
             next_id: ps.id.iter().map(|&i| i + 1).max().unwrap_or(0),
             entered: 0,
+            returned: 0,
             spacing: d,
             rho0: scene.scheme.rho0,
-            g: scene.scheme.gravity,
+            g,
         };
-        let ncol = ((spec.x - lo[0]) / d + 1e-6).floor() as usize;
-        for c in 0..ncol {
-            me.push_column(ps, me.x_first + c as f64 * d, |_| true);
+        me.rows = me.target_rows(0.0);
+        me.u_now = me.velocity(0.0);
+        let ncol = ((spec.x - lo[0]) / d + 1e-6).floor() as i64;
+        for a in 0..ncol {
+            me.push_points(ps, a, 0..me.rows, |_| true);
         }
+        me.a_max = ncol - 1;
         Some(me)
     }
 
-    /// Appends one lattice column at x (m), the points `keep` accepts.
-    fn push_column(
+    /// Water level at time t (s), m.
+    pub fn level(&self, t: f64) -> f64 {
+        self.datum
+            + self
+                .series
+                .as_ref()
+                .map_or(0.0, |s| s.at(0, t + self.offset))
+    }
+
+    /// Prescribed velocity at time t (s), m/s.
+    pub fn velocity(&self, t: f64) -> f64 {
+        match self.rule {
+            InflowVelocity::Constant => self.u0,
+            InflowVelocity::Linear => self.u0 + (self.level(t) - self.datum) * self.linear,
+            InflowVelocity::Series => {
+                self.u0
+                    + self
+                        .series
+                        .as_ref()
+                        .map_or(0.0, |s| s.at(1, t + self.offset))
+            }
+        }
+    }
+
+    fn target_rows(&self, t: f64) -> usize {
+        ((self.level(t) - self.floor) / self.spacing)
+            .round()
+            .max(1.0) as usize
+    }
+
+    fn column_x(&self, a: i64) -> f64 {
+        self.x_first + self.shift + a as f64 * self.spacing
+    }
+
+    /// Appends the points of column `a` in `rows` that `keep` accepts; every point takes an id
+    /// (on every rank alike). Returns how many were appended.
+    fn push_points(
         &mut self,
         ps: &mut ParticleSet<D>,
-        x: f64,
+        a: i64,
+        rows: std::ops::Range<usize>,
         keep: impl Fn(&Vector<D>) -> bool,
     ) -> usize {
         let mut n = 0;
-        for q in &self.column {
-            let mut p = *q;
-            p[0] = x;
-            let id = self.next_id;
-            self.next_id += 1;
-            if keep(&p) {
-                let pr = self.rho0 * self.g * (self.eta - p[D - 1]);
-                ps.pos.push(p);
-                let mut v = [0.0; D];
-                v[0] = self.u;
-                ps.vel.push(v);
-                ps.p.push(pr.max(0.0));
-                ps.rho.push(self.rho0);
-                ps.kind.push(ParticleKind::Dummy);
-                ps.id.push(id);
-                n += 1;
+        let x = self.column_x(a);
+        let level = self.floor + self.rows.max(rows.end) as f64 * self.spacing;
+        for k in rows {
+            for j in 0..self.ys.len() {
+                let mut p = [0.0; D];
+                p[0] = x;
+                if D == 3 {
+                    p[1] = self.ys[j];
+                }
+                p[D - 1] = self.floor + (k as f64 + 0.5) * self.spacing;
+                let id = self.next_id;
+                self.next_id += 1;
+                if self.col.len() <= id as usize {
+                    self.col.resize(id as usize + 1, NONE);
+                }
+                self.col[id as usize] = a as i32;
+                if keep(&p) {
+                    ps.pos.push(p);
+                    let mut v = [0.0; D];
+                    v[0] = self.u_now;
+                    ps.vel.push(v);
+                    ps.p.push((self.rho0 * self.g * (level - p[D - 1])).max(0.0));
+                    ps.rho.push(self.rho0);
+                    ps.kind.push(ParticleKind::Dummy);
+                    ps.id.push(id);
+                    n += 1;
+                }
             }
-            if self.by_id.len() <= id as usize {
-                self.by_id.resize(id as usize + 1, false);
-            }
-            self.by_id[id as usize] = true;
         }
         n
     }
 
-    /// True for a particle still in the buffer. A rank that held no copy of a particle when it
-    /// crossed the plane keeps its id marked, so the kind decides too.
+    /// The buffer column of a particle, if it is in the buffer. A rank that held no copy of
+    /// a particle when it crossed the plane keeps its id marked, so the kind decides too.
     #[inline]
-    fn is_buffer(&self, id: u32, kind: ParticleKind) -> bool {
-        kind != ParticleKind::Fluid && self.by_id.get(id as usize).copied().unwrap_or(false)
+    fn column_of(&self, id: u32, kind: ParticleKind) -> Option<i64> {
+        match self.col.get(id as usize) {
+            Some(&a) if a != NONE && kind != ParticleKind::Fluid => Some(a as i64),
+            _ => None,
+        }
     }
 
     /// Before a step: the buffer particles carry the prescribed velocity.
     pub fn before_step(&self, ps: &mut ParticleSet<D>) {
         for i in 0..ps.len() {
-            if self.is_buffer(ps.id[i], ps.kind[i]) {
+            if self.column_of(ps.id[i], ps.kind[i]).is_some() {
                 ps.vel[i] = [0.0; D];
-                ps.vel[i][0] = self.u;
+                ps.vel[i][0] = self.u_now;
             }
         }
     }
 }
 
 impl<const D: usize> Simulation<D> {
-    /// After a step of `dt` (s): moves the buffer, turns the particles past the plane into
-    /// fluid (counted over ranks), and lets a new column in at the wall per spacing moved.
+    /// After a step of `dt` (s) that ended at `self.time + dt`: moves the buffer, turns the
+    /// columns past the plane into fluid, removes fluid that went back behind it, lets columns
+    /// in and out at the wall and the plane, and adds or removes rows to follow the level.
     pub(super) fn inflow_after_step(&mut self, dt: f64) {
         let Some(mut inf) = self.inflow.take() else {
             return;
         };
-        let dx = inf.u * dt;
-        let mut entered = 0u64;
+        let d = inf.spacing;
+        let t_end = self.time + dt;
+        inf.shift += inf.u_now * dt;
+        // Columns that leave: past the plane (turn fluid) or behind the wall.
+        while inf.a_max >= inf.a_min && inf.column_x(inf.a_max) > inf.plane {
+            inf.a_max -= 1;
+        }
+        let wall_gone = |inf: &Inflow<D>, a: i64| inf.column_x(a) < inf.x_first - 1e-9 * d;
+        while inf.a_min <= inf.a_max && wall_gone(&inf, inf.a_min) {
+            inf.a_min += 1;
+        }
+        let target = inf.target_rows(t_end);
+        let (mut entered, mut returned) = (0u64, 0u64);
+        let mut keep = vec![true; self.ps.len()];
+        let mut any_removed = false;
         for i in 0..self.ps.len() {
-            let id = self.ps.id[i];
-            if !inf.is_buffer(id, self.ps.kind[i]) {
-                continue;
-            }
-            self.ps.pos[i][0] += dx;
-            if self.ps.pos[i][0] > inf.plane {
-                self.ps.kind[i] = ParticleKind::Fluid;
-                inf.by_id[id as usize] = false;
-                entered += u64::from(self.owns(i));
+            let (id, kind) = (self.ps.id[i], self.ps.kind[i]);
+            match inf.column_of(id, kind) {
+                Some(a) if a > inf.a_max => {
+                    self.ps.pos[i][0] = inf.column_x(a);
+                    self.ps.kind[i] = ParticleKind::Fluid;
+                    inf.col[id as usize] = NONE;
+                    entered += u64::from(self.owns(i));
+                }
+                Some(a) => {
+                    self.ps.pos[i][0] = inf.column_x(a);
+                    let row = ((self.ps.pos[i][D - 1] - inf.floor) / d).floor() as usize;
+                    if a < inf.a_min || row >= target {
+                        inf.col[id as usize] = NONE;
+                        keep[i] = !self.owns(i);
+                        any_removed |= !keep[i];
+                    }
+                }
+                None if kind == ParticleKind::Fluid
+                    && self.owns(i)
+                    && self.ps.pos[i][0] < inf.plane - 0.5 * d =>
+                {
+                    keep[i] = false;
+                    any_removed = true;
+                    returned += 1;
+                }
+                None => {}
             }
         }
-        let mut n = [entered];
-        if let Some(d) = &self.dist {
-            d.comm().sum_u64(&mut n);
+        let removed_here = keep.iter().filter(|k| !**k).count() as u64;
+        let mut n = [entered, returned, removed_here];
+        if let Some(dd) = &self.dist {
+            dd.comm().sum_u64(&mut n);
+        }
+        if any_removed {
+            if let Some(dd) = self.dist.as_mut() {
+                dd.retain(&keep);
+                dd.total -= n[2];
+            }
+            super::outflow::retain(&mut self.ps, &keep);
         }
         inf.entered += n[0];
-        inf.fed += dx;
-        while inf.fed >= inf.spacing {
-            inf.fed -= inf.spacing;
-            // Each rank keeps the points of the new column it owns.
-            let x = inf.x_first + inf.fed;
-            let before = self.ps.len();
-            let added = match &mut self.dist {
-                Some(d) => {
-                    let n = inf.push_column(&mut self.ps, x, |p| d.owns_point(p));
-                    d.adopt(n);
-                    n
-                }
-                None => inf.push_column(&mut self.ps, x, |_| true),
-            };
-            debug_assert_eq!(self.ps.len(), before + added);
+        inf.returned += n[1];
+        // Columns that come in: at the wall (u > 0) and at the plane (u < 0), then the rows.
+        let rows = inf.rows.min(target);
+        let mut new_cols = Vec::new();
+        while !wall_gone(&inf, inf.a_min - 1) {
+            inf.a_min -= 1;
+            new_cols.push(inf.a_min);
         }
+        while inf.column_x(inf.a_max + 1) <= inf.plane {
+            inf.a_max += 1;
+            new_cols.push(inf.a_max);
+        }
+        inf.rows = rows;
+        let mut added = 0;
+        for a in new_cols {
+            added += self.push_inflow(&mut inf, a, 0..rows);
+        }
+        if target > rows {
+            for a in inf.a_min..=inf.a_max {
+                added += self.push_inflow(&mut inf, a, rows..target);
+            }
+            inf.rows = target;
+        }
+        if let Some(dd) = self.dist.as_mut() {
+            dd.adopt(added);
+        }
+        inf.u_now = inf.velocity(t_end);
         self.inflow = Some(inf);
     }
 
-    /// Fluid particles that came in through the inflow so far (all ranks).
-    pub fn inflow_count(&self) -> u64 {
-        self.inflow.as_ref().map_or(0, |i| i.entered)
+    /// Appends the points of column `a` in `rows` that this rank owns.
+    fn push_inflow(&mut self, inf: &mut Inflow<D>, a: i64, rows: std::ops::Range<usize>) -> usize {
+        match &self.dist {
+            Some(dd) => inf.push_points(&mut self.ps, a, rows, |p| dd.owns_point(p)),
+            None => inf.push_points(&mut self.ps, a, rows, |_| true),
+        }
+    }
+
+    /// Net fluid particles that came in through the inflow so far (all ranks).
+    pub fn inflow_count(&self) -> i64 {
+        self.inflow
+            .as_ref()
+            .map_or(0, |i| i.entered as i64 - i.returned as i64)
     }
 }

@@ -6,6 +6,8 @@ pub mod outflow;
 pub mod paddle;
 pub mod probes;
 pub mod run;
+pub mod runup_line;
+pub mod sponge;
 
 pub use run::{run_scene, RunOptions, RunResult};
 
@@ -88,6 +90,8 @@ pub struct Simulation<const D: usize> {
     pub inflow: Option<inflow::Inflow<D>>,
     /// The wavemaker paddle, if the scene has one.
     pub paddle: Option<paddle::Paddle<D>>,
+    /// Damping zones.
+    pub sponges: Vec<sponge::Sponge<D>>,
     /// This rank's share of a decomposed run; `None` in a serial run.
     pub dist: Option<crate::parallel::Decomposition<D>>,
     scratch: ReorderScratch<D>,
@@ -126,6 +130,7 @@ impl<const D: usize> Simulation<D> {
             removed: 0,
             inflow: None,
             paddle: None,
+            sponges: Vec::new(),
             dist: None,
             scratch: ReorderScratch::default(),
             window: None,
@@ -176,6 +181,7 @@ impl<const D: usize> Simulation<D> {
         );
         sim.paddle = paddle;
         sim.inflow = inflow;
+        sim.sponges = sponge::Sponge::from_scene(scene);
         sim.outlets = scene
             .outlet
             .iter()
@@ -277,6 +283,7 @@ impl<const D: usize> Simulation<D> {
         if let Some(p) = &self.paddle {
             p.after_step(&mut self.ps, paddle_dx);
         }
+        self.damp(dt.value);
         self.inflow_after_step(dt.value);
         self.step += 1;
         self.time += dt.value;

@@ -27,6 +27,11 @@ impl<const D: usize> Paddle<D> {
         let w = scene.wavemaker.as_ref()?;
         let motion = match w.wave {
             WaveKind::Solitary => PaddleMotion::solitary(w.height, w.depth, scene.scheme.gravity),
+            // Validation makes sure that a series wavemaker has its record loaded.
+            WaveKind::Series => {
+                let s = w.loaded.as_ref()?;
+                PaddleMotion::tabulated(&s.t, &s.cols[0])
+            }
         };
         let (lo, hi) = (
             crate::math::from_xyz::<D>(w.paddle.lo),

@@ -4,6 +4,7 @@ use crate::math::{from_xyz, Vector};
 use crate::neighbour::CellGrid;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::ProbeSpec;
+use crate::sph::boundary::SolidGeometry;
 use crate::sph::core::SphCore;
 
 /// How the partial values of a probe combine over ranks.
@@ -22,6 +23,7 @@ pub fn partial<const D: usize>(
     ps: &ParticleSet<D>,
     grid: &CellGrid<D>,
     core: &SphCore<D>,
+    geom: &SolidGeometry<D>,
 ) -> ([f64; 2], Combine) {
     match spec {
         ProbeSpec::Pressure { at, .. } => {
@@ -36,7 +38,7 @@ pub fn partial<const D: usize>(
             });
             ([sp, sw], Combine::Sum)
         }
-        ProbeSpec::Height { at, .. } => (
+        ProbeSpec::Height { at, .. } | ProbeSpec::Level { at, .. } => (
             [
                 water_height(ps, core, &from_xyz::<D>(*at), core.spacing),
                 0.0,
@@ -44,6 +46,7 @@ pub fn partial<const D: usize>(
             Combine::Sum,
         ),
         ProbeSpec::Front { .. } => ([surge_front(ps, core), 0.0], Combine::Max),
+        ProbeSpec::Runup { .. } => ([runup(ps, core, geom), 0.0], Combine::Max),
         ProbeSpec::HydrostaticError { depth, .. } => {
             let (rho0, g) = (core.params.rho0, core.params.gravity);
             let (mut e2, mut n) = (0.0, 0.0);
@@ -83,8 +86,45 @@ pub fn sample<const D: usize>(
     ps: &ParticleSet<D>,
     grid: &CellGrid<D>,
     scheme: &SphCore<D>,
+    geom: &SolidGeometry<D>,
 ) -> f64 {
-    finish(spec, partial(spec, ps, grid, scheme).0)
+    finish(spec, partial(spec, ps, grid, scheme, geom).0)
+}
+
+/// Ground under (x, y) for a water-level probe: the top of the highest solid particle whose
+/// column (±d/2 horizontally) holds the point, m (−∞ when none is local).
+pub fn ground_at<const D: usize>(ps: &ParticleSet<D>, x: &Vector<D>, d: f64) -> f64 {
+    let mut g = f64::NEG_INFINITY;
+    for (p, k) in ps.pos.iter().zip(&ps.kind) {
+        if k.is_solid() && (0..D - 1).all(|a| (p[a] - x[a]).abs() <= 0.5 * d) {
+            g = g.max(p[D - 1] + 0.5 * d);
+        }
+    }
+    g
+}
+
+/// The run-up reading (see [`ProbeSpec::Runup`]) over the fluid this rank owns, m.
+pub fn runup<const D: usize>(
+    ps: &ParticleSet<D>,
+    core: &SphCore<D>,
+    geom: &SolidGeometry<D>,
+) -> f64 {
+    let nmin = (0.3 * core.lattice_neighbours() as f64) as u16;
+    let reach = 1.5 * core.spacing;
+    let mut best = f64::NEG_INFINITY;
+    for i in 0..ps.len() {
+        if ps.kind[i] != ParticleKind::Fluid
+            || core.is_ghost(i)
+            || core.neighbours.get(i).is_some_and(|&n| n < nmin)
+        {
+            continue;
+        }
+        let (phi, n) = geom.distance(&ps.pos[i]);
+        if phi < reach && n[D - 1] >= 0.5 {
+            best = best.max(ps.pos[i][D - 1] - phi * n[D - 1]);
+        }
+    }
+    best
 }
 
 /// Water depth at horizontal position `x` (m): the fluid volume over the probe per unit plan

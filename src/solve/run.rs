@@ -52,6 +52,8 @@ pub struct RunResult<const D: usize> {
     pub counts: [usize; 3],
     /// MPI ranks the run was decomposed over (1: serial).
     pub ranks: usize,
+    /// The maximum run-up line (y, x, z), m, when the scene asks for it; else empty.
+    pub runup_line: Vec<(f64, f64, f64)>,
 }
 
 impl<const D: usize> RunResult<D> {
@@ -61,7 +63,29 @@ impl<const D: usize> RunResult<D> {
     }
 }
 
-fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Sample {
+/// The ground under each water-level probe (0 for the other probes), m, over all ranks.
+fn probe_grounds<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Vec<f64> {
+    scene
+        .probe
+        .iter()
+        .map(|p| match p {
+            crate::scene::ProbeSpec::Level { at, .. } => {
+                let x = crate::math::from_xyz::<D>(*at);
+                let g = super::probes::ground_at(&sim.ps, &x, scene.spacing);
+                let g = sim.max_all(g);
+                if g.is_finite() {
+                    g
+                } else {
+                    // No solid column under the point: the tank floor.
+                    scene.tank.lo[2]
+                }
+            }
+            _ => 0.0,
+        })
+        .collect()
+}
+
+fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>, grounds: &[f64]) -> Sample {
     let core = sim.scheme.core();
     let u_max = sim
         .ps
@@ -76,7 +100,7 @@ fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Sample {
     let parts: Vec<([f64; 2], Combine)> = scene
         .probe
         .iter()
-        .map(|p| partial(p, &sim.ps, &sim.grid, core))
+        .map(|p| partial(p, &sim.ps, &sim.grid, core, &sim.geom))
         .collect();
     let mut sums: Vec<f64> = parts
         .iter()
@@ -94,7 +118,7 @@ fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Sample {
                 Combine::Sum => [sums[2 * k], sums[2 * k + 1]],
                 Combine::Max => [sim.max_all(v[0]), 0.0],
             };
-            finish(spec, v)
+            finish(spec, v) + grounds[k]
         })
         .collect();
     let n = sums.len();
@@ -150,13 +174,20 @@ pub fn run_scene<const D: usize>(
     let mut samples = Vec::new();
     let started = Instant::now();
     let eps = 1e-12 * scene.end_time;
+    let grounds = probe_grounds(scene, &sim);
+    let mut line = scene.runup_line.then(|| {
+        super::runup_line::RunupLine::new(scene.tank.lo[1], scene.tank.hi[1], scene.spacing, D)
+    });
     loop {
         if sim.time + eps >= next_probe {
-            let s = take_sample(scene, &sim);
+            let s = take_sample(scene, &sim, &grounds);
             if let Some(c) = csv.as_mut() {
                 c.write(&s)?;
             }
             samples.push(s);
+            if let Some(l) = line.as_mut() {
+                l.sample(&sim);
+            }
             // Probes are sampled at the first step at or past each probe time (with the true
             // time): they never shorten the step.
             while next_probe <= sim.time + eps {
@@ -241,6 +272,19 @@ pub fn run_scene<const D: usize>(
         inflow_kg = budget.inflow,
         "mass budget"
     );
+    let mut runup_line = Vec::new();
+    if let Some(l) = &line {
+        let combined = l.combine(&sim);
+        if let Some(dir) = out_dir {
+            l.write(&dir.join("runup_line.csv"), &combined)?;
+        }
+        runup_line = combined
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.0.is_finite())
+            .map(|(j, r)| (l.y(j), r.0, r.1))
+            .collect();
+    }
     let ranks = sim.dist.as_ref().map_or(1, |d| d.comm().size());
     sim.collect();
     tracing::info!(
@@ -255,6 +299,7 @@ pub fn run_scene<const D: usize>(
         wall_s,
         counts,
         ranks,
+        runup_line,
     })
 }
 

@@ -24,6 +24,13 @@ pub enum Solid<const D: usize> {
         /// Upper corner, m.
         hi: Vector<D>,
     },
+    /// The half-space below a plane (a beach): solid where (x − point)·normal < 0.
+    Plane {
+        /// A point of the plane, m.
+        point: Vector<D>,
+        /// Unit normal into the fluid.
+        normal: Vector<D>,
+    },
 }
 
 impl<const D: usize> Solid<D> {
@@ -84,6 +91,7 @@ impl<const D: usize> Solid<D> {
                 }
                 (d, n)
             }
+            Solid::Plane { point, normal } => (dot(&crate::math::sub(x, &point), &normal), normal),
         }
     }
 }

@@ -44,6 +44,29 @@ impl PaddleMotion {
         Self { dt, x: xs }
     }
 
+    /// A recorded displacement: `x[k]` (m) at `t[k]` (s, increasing, from 0), resampled
+    /// linearly on a table at the record's shortest interval; X is taken relative to x(0).
+    pub fn tabulated(t: &[f64], x: &[f64]) -> Self {
+        assert!(
+            t.len() >= 2 && t.len() == x.len(),
+            "paddle record: two samples or more"
+        );
+        let dt = t
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let end = t[t.len() - 1];
+        let n = (end / dt).ceil().max(1.0) as usize;
+        let at = |s: f64| {
+            let i = t.partition_point(|&v| v <= s).clamp(1, t.len() - 1);
+            let w = ((s - t[i - 1]) / (t[i] - t[i - 1])).clamp(0.0, 1.0);
+            x[i - 1] + w * (x[i] - x[i - 1])
+        };
+        let x0 = at(0.0);
+        let xs = (0..=n).map(|k| at(k as f64 * dt) - x0).collect();
+        Self { dt, x: xs }
+    }
+
     /// Displacement X(t), m (constant after the stroke).
     pub fn position(&self, t: f64) -> f64 {
         if t <= 0.0 {

@@ -25,10 +25,6 @@ pub fn hydrostatic(dim: usize, spacing: f64, depth_layers: usize, end_time: f64)
         wall_layers: None,
         tank: b([0.0; 3], [w, wy, h + 4.0 * spacing]),
         water: vec![b([0.0; 3], [w, wy, h])],
-        obstacle: vec![],
-        inflow: None,
-        outlet: vec![],
-        wavemaker: None,
         scheme: SchemeParams::default(),
         probe: vec![
             ProbeSpec::Pressure {
@@ -40,6 +36,7 @@ pub fn hydrostatic(dim: usize, spacing: f64, depth_layers: usize, end_time: f64)
                 depth: h,
             },
         ],
+        ..Scene::default()
     }
 }
 
@@ -59,10 +56,6 @@ pub fn dambreak_ko(dim: usize, spacing: f64, t_end_star: f64, width: f64) -> Sce
         wall_layers: None,
         tank: b([0.0; 3], [4.0 * l, wy, 3.0 * l]),
         water: vec![b([0.0; 3], [l, wy, 2.0 * l])],
-        obstacle: vec![],
-        inflow: None,
-        outlet: vec![],
-        wavemaker: None,
         scheme: SchemeParams::default(),
         probe: vec![
             ProbeSpec::Front {
@@ -73,6 +66,7 @@ pub fn dambreak_ko(dim: usize, spacing: f64, t_end_star: f64, width: f64) -> Sce
                 at: [0.5 * spacing, 0.5 * wy, 0.5 * spacing],
             },
         ],
+        ..Scene::default()
     }
 }
 
@@ -96,15 +90,12 @@ pub fn dambreak_buchner(spacing: f64, t_end_star: f64) -> Scene {
         wall_layers: None,
         tank: b([0.0; 3], [len, 0.0, 2.0 * hh]),
         water: vec![b([0.0; 3], [2.0 * hh, 0.0, hh])],
-        obstacle: vec![],
-        inflow: None,
-        outlet: vec![],
-        wavemaker: None,
         scheme: SchemeParams::default(),
         probe: vec![
             probe("p1_low", 0.16 - 0.0085),
             probe("p1_mid", 0.16 - 0.0045),
             probe("p1_high", 0.16 - 0.0005),
         ],
+        ..Scene::default()
     }
 }

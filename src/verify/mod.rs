@@ -11,6 +11,7 @@ mod reference;
 pub mod report;
 mod report_md;
 mod report_plot;
+pub mod runup;
 pub mod solitary;
 pub mod spheric;
 
@@ -56,6 +57,11 @@ pub enum Case {
     #[value(name = "solitary-wave-2d")]
     #[serde(rename = "solitary-wave-2d")]
     SolitaryWave2d,
+    /// Synolakis' solitary wave H/d = 0.0185 on a 1:19.85 beach: maximum run-up against the
+    /// run-up law R/d = 2.831 √(cot β) (H/d)^(5/4).
+    #[value(name = "runup-synolakis-2d")]
+    #[serde(rename = "runup-synolakis-2d")]
+    RunupSynolakis2d,
 }
 
 impl Case {
@@ -69,6 +75,7 @@ impl Case {
             Case::DambreakBuchner2d => "dambreak-buchner-2d",
             Case::Spheric2_3d => "spheric2-3d",
             Case::SolitaryWave2d => "solitary-wave-2d",
+            Case::RunupSynolakis2d => "runup-synolakis-2d",
         }
     }
 
@@ -81,6 +88,7 @@ impl Case {
             Case::DambreakBuchner2d => 0.6 / 40.0,
             Case::Spheric2_3d => 0.02,
             Case::SolitaryWave2d => solitary::DEPTH / 10.0,
+            Case::RunupSynolakis2d => runup::DEPTH / 10.0,
         }
     }
 }
@@ -220,6 +228,7 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         })?,
         Case::Spheric2_3d => spheric::run(d, opts)?,
         Case::SolitaryWave2d => solitary::run(d, opts)?,
+        Case::RunupSynolakis2d => runup::run(d, opts)?,
     };
     if let Some(dir) = &opts.out_dir {
         let path = dir.join(format!("{}.json", case.name()));

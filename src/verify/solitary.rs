@@ -33,14 +33,13 @@ pub fn scene(d: f64, end_time: f64) -> Scene {
         wall_layers: None,
         tank: b([0.0; 3], [LENGTH, 0.0, 2.0 * DEPTH]),
         water: vec![b([paddle_w, 0.0, 0.0], [LENGTH, 0.0, DEPTH])],
-        obstacle: vec![],
-        inflow: None,
-        outlet: vec![],
         wavemaker: Some(WavemakerSpec {
             paddle: b([0.0; 3], [paddle_w, 0.0, 2.0 * DEPTH]),
             wave: WaveKind::Solitary,
             height: H_OVER_D * DEPTH,
             depth: DEPTH,
+            series: None,
+            loaded: None,
         }),
         scheme: SchemeParams::default(),
         // Each gauge averages 5 height probes d apart (a 4 d window, ≪ the wave length).
@@ -54,6 +53,7 @@ pub fn scene(d: f64, end_time: f64) -> Scene {
                 })
             })
             .collect(),
+        ..Scene::default()
     }
 }
 

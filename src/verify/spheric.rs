@@ -67,11 +67,9 @@ pub fn scene(d: f64, end_time: f64) -> Scene {
         tank: b([0.0; 3], [3.22, 1.0, 1.0]),
         water: vec![b([1.992, 0.0, 0.0], [3.22, 1.0, 0.55])],
         obstacle: vec![b([0.6635, 0.2985, 0.0], [BOX_FRONT, 0.7015, BOX_TOP])],
-        inflow: None,
-        outlet: vec![],
-        wavemaker: None,
         scheme: SchemeParams::default(),
         probe,
+        ..Scene::default()
     }
 }
 

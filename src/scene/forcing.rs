@@ -1,0 +1,290 @@
+//! The forcing and shore parts of a lab scene: inflow boundary (constant or from a time
+//! series), wavemaker, damping zones, a plane beach, an initial solitary wave and a terrain
+//! raster as the tank floor.
+
+use super::series::TimeSeries;
+use super::{field, BoxSpec, SceneError};
+use crate::terrain::HeightField;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// How the inflow velocity u(t) follows the water level.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum InflowVelocity {
+    /// The constant `u`.
+    Constant,
+    /// Linear long-wave theory for a wave travelling along +x: u + η √(g / h), h the still
+    /// depth at the plane.
+    Linear,
+    /// `u` plus the series' second value column (m/s).
+    Series,
+}
+
+/// An inflow boundary: a buffer between the tank's −x wall and the plane x, filled on the
+/// lattice up to the level `eta` + η(t) and moving with u(t).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InflowSpec {
+    /// Inflow plane, m (at least one spacing from the tank's −x wall; the water starts here).
+    pub x: f64,
+    /// Still water level in the buffer (z), m.
+    pub eta: f64,
+    /// Velocity along +x, m/s. Default 0.
+    #[serde(default)]
+    pub u: f64,
+    /// Time series file: time (s), η (m, added to `eta`) and optionally u (m/s). Relative
+    /// paths are taken from the scene file's folder. Default: none (constant level).
+    #[serde(default)]
+    pub series: Option<PathBuf>,
+    /// Series time at the simulation's t = 0, s. Default 0.
+    #[serde(default)]
+    pub time_offset: f64,
+    /// How u(t) is set. Default: `series` when the file has a velocity column, `linear` when
+    /// it has η only, `constant` without a file.
+    #[serde(default)]
+    pub velocity: Option<InflowVelocity>,
+    /// The series, read when the scene is loaded.
+    #[serde(skip)]
+    pub loaded: Option<Arc<TimeSeries>>,
+}
+
+impl InflowSpec {
+    /// The velocity rule in effect.
+    pub fn velocity_rule(&self) -> InflowVelocity {
+        match (self.velocity, &self.loaded) {
+            (Some(v), _) => v,
+            (None, Some(s)) if s.width() >= 2 => InflowVelocity::Series,
+            (None, Some(_)) => InflowVelocity::Linear,
+            (None, None) => InflowVelocity::Constant,
+        }
+    }
+}
+
+/// What a wavemaker generates.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum WaveKind {
+    /// A solitary wave by Goring's paddle motion (needs `height` and `depth`).
+    Solitary,
+    /// The paddle displacement X(t) from the `series` file (time s, X m).
+    Series,
+}
+
+/// A piston wavemaker: a solid paddle (built like an obstacle) pushed along +x.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WavemakerSpec {
+    /// The paddle at rest, m (a box inside the tank; the water starts at its +x face).
+    pub paddle: BoxSpec,
+    /// The wave.
+    pub wave: WaveKind,
+    /// Target wave height H, m (solitary). Default 0.
+    #[serde(default)]
+    pub height: f64,
+    /// Still-water depth in front of the paddle d, m (solitary). Default 0.
+    #[serde(default)]
+    pub depth: f64,
+    /// Displacement file for `wave = "series"`: time (s), X (m). Default: none.
+    #[serde(default)]
+    pub series: Option<PathBuf>,
+    /// The displacement series, read when the scene is loaded.
+    #[serde(skip)]
+    pub loaded: Option<Arc<TimeSeries>>,
+}
+
+/// Direction in which a damping zone's strength grows.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+pub enum Toward {
+    /// Towards +x.
+    #[serde(rename = "+x")]
+    PlusX,
+    /// Towards −x.
+    #[serde(rename = "-x")]
+    MinusX,
+}
+
+/// A damping (sponge) zone: fluid velocity inside the box relaxes towards zero at the rate
+/// σ(s) = rate · s², s ∈ [0, 1] the position across the box in the direction `toward`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpongeSpec {
+    /// The zone, m.
+    pub zone: BoxSpec,
+    /// Direction of growing damping. Default "+x".
+    #[serde(default = "plus_x")]
+    pub toward: Toward,
+    /// Peak relaxation rate at the far face, 1/s. Default 2 √(g / L), L the zone's length.
+    #[serde(default)]
+    pub rate: Option<f64>,
+}
+
+fn plus_x() -> Toward {
+    Toward::PlusX
+}
+
+/// A plane beach: solid below the plane through (toe, tank floor) rising towards +x with
+/// slope 1 : cot, up to the tank's +x wall; wall and dummy particles lie on the slope.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SlopeSpec {
+    /// x of the toe on the tank floor, m.
+    pub toe: f64,
+    /// cot β, horizontal run per unit rise (19.85 for Synolakis' beach).
+    pub cot: f64,
+}
+
+/// An initial solitary wave on the water blocks (first order, Boussinesq): surface
+/// η = H sech²(γ (x − crest) / depth), γ = √(3H / 4 depth), u = η √(g / depth) along +x,
+/// w from continuity, hydrostatic pressure under the displaced surface.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InitialWave {
+    /// Wave height H, m.
+    pub height: f64,
+    /// Still depth, m.
+    pub depth: f64,
+    /// Crest position x, m.
+    pub crest: f64,
+}
+
+/// A raster (any GDAL format) as the tank floor: heights in metres on the scene's z axis,
+/// x and y in the scene's metres.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainSpec {
+    /// The raster file, relative to the scene file's folder.
+    pub raster: PathBuf,
+    /// The values are nodes at the cell corners' lattice (x = x0 + i·dx), not cell centres:
+    /// shift by half a cell. Default false.
+    #[serde(default)]
+    pub nodes: bool,
+    /// The height field, read by the io layer before the run.
+    #[serde(skip)]
+    pub field: Option<Arc<HeightField>>,
+}
+
+impl PartialEq for TerrainSpec {
+    fn eq(&self, o: &Self) -> bool {
+        self.raster == o.raster && self.nodes == o.nodes
+    }
+}
+
+impl super::Scene {
+    /// Validates the forcing and shore sections.
+    pub(super) fn validate_forcing(&self) -> Result<(), SceneError> {
+        let (lo, hi) = (self.tank.lo, self.tank.hi);
+        if let Some(f) = &self.inflow {
+            if !(f.x >= lo[0] + self.spacing && f.x < hi[0]) {
+                return Err(field(
+                    "inflow.x",
+                    f.x,
+                    "a plane ≥ one spacing inside the tank (m)",
+                ));
+            }
+            if !(f.eta > lo[2] && f.eta <= hi[2]) {
+                return Err(field("inflow.eta", f.eta, "a level inside the tank (m)"));
+            }
+            if !f.u.is_finite() {
+                return Err(field("inflow.u", f.u, "a finite velocity (m/s)"));
+            }
+            if !f.time_offset.is_finite() {
+                return Err(field("inflow.time_offset", f.time_offset, "a time (s)"));
+            }
+            if f.velocity == Some(InflowVelocity::Series)
+                && f.loaded.as_ref().is_some_and(|s| s.width() < 2)
+            {
+                return Err(field(
+                    "inflow.velocity",
+                    "series",
+                    "a series file with a velocity column (time, η, u)",
+                ));
+            }
+            if self.water.iter().any(|w| w.lo[0] < f.x - 1e-9) {
+                return Err(field(
+                    "water",
+                    "a block behind inflow.x",
+                    "water at x ≥ inflow.x",
+                ));
+            }
+        }
+        for (i, s) in self.sponge.iter().enumerate() {
+            if s.rate.is_some_and(|r| !(r > 0.0 && r.is_finite())) {
+                return Err(field(
+                    format!("sponge[{i}].rate"),
+                    s.rate,
+                    "a rate > 0 (1/s)",
+                ));
+            }
+            if s.zone.hi[0].partial_cmp(&s.zone.lo[0]) != Some(std::cmp::Ordering::Greater) {
+                return Err(field(format!("sponge[{i}].zone"), s.zone, "hi.x > lo.x"));
+            }
+        }
+        for (i, s) in self.slope.iter().enumerate() {
+            if !(s.cot > 0.0 && s.cot.is_finite()) {
+                return Err(field(format!("slope[{i}].cot"), s.cot, "cot β > 0"));
+            }
+            if !(s.toe >= lo[0] && s.toe < hi[0]) {
+                return Err(field(
+                    format!("slope[{i}].toe"),
+                    s.toe,
+                    "a toe inside the tank (m)",
+                ));
+            }
+        }
+        if let Some(w) = &self.initial_wave {
+            if !(w.depth > 0.0 && w.height > 0.0 && w.height <= 0.6 * w.depth) {
+                return Err(field(
+                    "initial_wave.height",
+                    w.height,
+                    "0 < H ≤ 0.6 depth, depth > 0 (m)",
+                ));
+            }
+            if !w.crest.is_finite() {
+                return Err(field("initial_wave.crest", w.crest, "a position (m)"));
+            }
+        }
+        if let Some(w) = &self.wavemaker {
+            match w.wave {
+                // Solitary waves break at H/d ≈ 0.78; Goring's paddle is first-order in H/d.
+                WaveKind::Solitary => {
+                    if !(w.depth > 0.0 && w.depth.is_finite()) {
+                        return Err(field("wavemaker.depth", w.depth, "a depth > 0 m"));
+                    }
+                    if !(w.height > 0.0 && w.height <= 0.6 * w.depth) {
+                        return Err(field("wavemaker.height", w.height, "0 < H ≤ 0.6 depth (m)"));
+                    }
+                }
+                WaveKind::Series if w.series.is_none() => {
+                    return Err(field("wavemaker.series", "none", "a displacement file"));
+                }
+                WaveKind::Series => {}
+            }
+        }
+        if self.terrain.is_some() && self.dim != 3 {
+            return Err(field("terrain", self.dim, "a 3-D scene (dim = 3)"));
+        }
+        Ok(())
+    }
+
+    /// Resolves the relative paths of series files against `base` and reads them.
+    pub(super) fn load_series(&mut self, base: &std::path::Path) -> Result<(), SceneError> {
+        if let Some(f) = self.inflow.as_mut() {
+            if let Some(p) = f.series.as_mut() {
+                *p = base.join(&*p);
+                f.loaded = Some(Arc::new(TimeSeries::load(p, 1)?));
+            }
+        }
+        if let Some(w) = self.wavemaker.as_mut() {
+            if let Some(p) = w.series.as_mut() {
+                *p = base.join(&*p);
+                w.loaded = Some(Arc::new(TimeSeries::load(p, 1)?));
+            }
+        }
+        if let Some(t) = self.terrain.as_mut() {
+            t.raster = base.join(&t.raster);
+        }
+        Ok(())
+    }
+}

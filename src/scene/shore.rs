@@ -1,0 +1,230 @@
+//! The shore parts of a lab scene's lattice: plane beaches (wall and dummy layers laid on the
+//! slope, off the lattice, so that a mild slope is a plane and not a staircase), a terrain floor
+//! (the rasterizer's column pass on the tank's lattice) and an initial solitary wave.
+
+use super::{InitialWave, Scene};
+use crate::math::Vector;
+use crate::particles::{ParticleKind, ParticleSet};
+use crate::sph::boundary::Solid;
+use crate::terrain::{columns, Columns, RasterParams};
+
+/// Fluid lattice points closer than this (× d) to a slope's surface are left out; the
+/// non-penetration guard moves the ones between it and its gap (0.5 d) on the first step.
+const SLOPE_CLEARANCE: f64 = 0.4;
+
+/// A plane beach in the x–z plane.
+struct Beach {
+    toe: f64,
+    floor: f64,
+    /// Unit tangent up the slope (cos β, sin β) and normal into the fluid (−sin β, cos β).
+    t: [f64; 2],
+    n: [f64; 2],
+}
+
+impl Beach {
+    /// Signed distance of (x, z) above the plane, m.
+    fn phi(&self, x: f64, z: f64) -> f64 {
+        (x - self.toe) * self.n[0] + (z - self.floor) * self.n[1]
+    }
+}
+
+/// The shore of a scene, for [`super::build_particles`].
+pub(super) struct Shore<const D: usize> {
+    d: f64,
+    layers: usize,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    counts: [usize; 2],
+    beaches: Vec<Beach>,
+    wave: Option<InitialWave>,
+    terrain: Option<Columns>,
+}
+
+impl<const D: usize> Shore<D> {
+    pub(super) fn new(scene: &Scene) -> Self {
+        let d = scene.spacing;
+        let (lo, hi) = (scene.tank.lo, scene.tank.hi);
+        let n_of = |k: usize| ((hi[k] - lo[k]) / d + 1e-6).floor() as usize;
+        let counts = [n_of(0), if D == 3 { n_of(1) } else { 1 }];
+        let beaches = scene
+            .slope
+            .iter()
+            .map(|s| {
+                let r = (1.0 + s.cot * s.cot).sqrt();
+                let (c, sn) = (s.cot / r, 1.0 / r);
+                Beach {
+                    toe: s.toe,
+                    floor: lo[2],
+                    t: [c, sn],
+                    n: [-sn, c],
+                }
+            })
+            .collect();
+        let terrain = scene
+            .terrain
+            .as_ref()
+            .and_then(|t| t.field.as_ref())
+            .map(|hf| {
+                let p = RasterParams {
+                    spacing: d,
+                    // Half a spacing beyond the last column so that round-off cannot drop it.
+                    roi: [
+                        lo[0],
+                        lo[1],
+                        lo[0] + (counts[0] as f64 + 0.5) * d,
+                        lo[1] + (counts[1] as f64 + 0.5) * d,
+                    ],
+                    roi_polygon: None,
+                    still_water: None,
+                    connected: false,
+                    water: vec![],
+                    layers: scene.wall_layers(),
+                };
+                columns(hf, &[], &p, lo[2])
+            });
+        Self {
+            d,
+            layers: scene.wall_layers(),
+            lo,
+            hi,
+            counts,
+            beaches,
+            wave: scene.initial_wave,
+            terrain,
+        }
+    }
+
+    /// The terrain's columns take the place of the tank floor.
+    pub(super) fn replaces_floor(&self) -> bool {
+        self.terrain.is_some()
+    }
+
+    fn column(&self, idx: &[i64; D]) -> Option<usize> {
+        let (i, j) = (idx[0], if D == 3 { idx[1] } else { 0 });
+        let ok = i >= 0 && j >= 0 && (i as usize) < self.counts[0] && (j as usize) < self.counts[1];
+        ok.then(|| j as usize * self.counts[0] + i as usize)
+    }
+
+    /// A tank lattice point at or below the terrain surface (its particles come from
+    /// [`Self::push_solids`]).
+    pub(super) fn is_solid(&self, idx: &[i64; D], _x: &Vector<D>) -> bool {
+        match (&self.terrain, self.column(idx)) {
+            (Some(t), Some(c)) => idx[D - 1] <= t.top[c],
+            _ => false,
+        }
+    }
+
+    /// Inside the water block (lo, hi) with the wave's rise, and clear of every beach.
+    pub(super) fn in_water(&self, lo: &Vector<D>, hi: &Vector<D>, x: &Vector<D>) -> bool {
+        let z = x[D - 1];
+        (0..D - 1).all(|k| x[k] > lo[k] && x[k] < hi[k])
+            && z > lo[D - 1]
+            && z < hi[D - 1] + self.rise(x)
+            && self
+                .beaches
+                .iter()
+                .all(|b| b.phi(x[0], z) >= SLOPE_CLEARANCE * self.d)
+    }
+
+    /// The initial wave's surface elevation above the still level at x, m.
+    pub(super) fn rise(&self, x: &Vector<D>) -> f64 {
+        self.wave.map_or(0.0, |w| {
+            let s = 1.0 / (gamma(&w) * (x[0] - w.crest) / w.depth).cosh();
+            w.height * s * s
+        })
+    }
+
+    /// The initial wave's velocity at x under a still surface at `still` (m), gravity g.
+    pub(super) fn velocity(&self, x: &Vector<D>, still: f64, g: f64) -> Vector<D> {
+        let mut v = [0.0; D];
+        if let Some(w) = self.wave {
+            let k = gamma(&w) / w.depth;
+            let arg = k * (x[0] - w.crest);
+            let s = 1.0 / arg.cosh();
+            let eta = w.height * s * s;
+            let deta_dx = -2.0 * w.height * s * s * arg.tanh() * k;
+            let c = (g / w.depth).sqrt();
+            let above_bottom = x[D - 1] - (still - w.depth);
+            v[0] = c * eta;
+            v[D - 1] = -above_bottom * c * deta_dx;
+        }
+        v
+    }
+
+    /// Appends the beach and terrain particles.
+    pub(super) fn push_solids(&self, ps: &mut ParticleSet<D>, rho0: f64) {
+        let d = self.d;
+        let ys: Vec<f64> = (0..self.counts[1])
+            .map(|j| self.lo[1] + (j as f64 + 0.5) * d)
+            .collect();
+        for b in &self.beaches {
+            let len = ((self.hi[0] - b.toe) / b.t[0]).max(0.0);
+            let ns = (len / d).ceil() as usize;
+            for &y in &ys {
+                for m in 0..ns {
+                    let s = (m as f64 + 0.5) * d;
+                    for l in 0..self.layers {
+                        let off = (l as f64 + 0.5) * d;
+                        let x = b.toe + s * b.t[0] - off * b.n[0];
+                        let z = b.floor + s * b.t[1] - off * b.n[1];
+                        if x <= self.lo[0] || x >= self.hi[0] || z < self.lo[2] || z > self.hi[2] {
+                            continue;
+                        }
+                        let mut p = [0.0; D];
+                        p[0] = x;
+                        if D == 3 {
+                            p[1] = y;
+                        }
+                        p[D - 1] = z;
+                        let kind = if l == 0 {
+                            ParticleKind::Wall
+                        } else {
+                            ParticleKind::Dummy
+                        };
+                        ps.push(p, kind, rho0, 0.0);
+                    }
+                }
+            }
+        }
+        if let Some(t) = &self.terrain {
+            for c in 0..t.nx * t.ny {
+                let (i, j) = (c % t.nx, c / t.nx);
+                if i >= self.counts[0] || j >= self.counts[1] {
+                    continue;
+                }
+                for k in t.low[c]..=t.top[c] {
+                    let mut p = [0.0; D];
+                    p[0] = self.lo[0] + (i as f64 + 0.5) * d;
+                    p[1] = self.lo[1] + (j as f64 + 0.5) * d;
+                    p[D - 1] = self.lo[2] + (k as f64 + 0.5) * d;
+                    let kind = if k >= t.wall_low[c] {
+                        ParticleKind::Wall
+                    } else {
+                        ParticleKind::Dummy
+                    };
+                    ps.push(p, kind, rho0, 0.0);
+                }
+            }
+        }
+    }
+
+    /// The beaches as solids for the non-penetration guard (the terrain has none: its wall
+    /// pressure keeps the fluid out).
+    pub(super) fn solids(&self) -> Vec<Solid<D>> {
+        self.beaches
+            .iter()
+            .map(|b| {
+                let (mut point, mut normal) = ([0.0; D], [0.0; D]);
+                point[0] = b.toe;
+                point[D - 1] = b.floor;
+                normal[0] = b.n[0];
+                normal[D - 1] = b.n[1];
+                Solid::Plane { point, normal }
+            })
+            .collect()
+    }
+}
+
+fn gamma(w: &InitialWave) -> f64 {
+    (0.75 * w.height / w.depth).sqrt()
+}
