@@ -115,7 +115,9 @@ pub struct SpongeSpec {
     /// Direction of growing damping. Default "+x".
     #[serde(default = "plus_x")]
     pub toward: Toward,
-    /// Peak relaxation rate at the far face, 1/s. Default 2 √(g / L), L the zone's length.
+    /// Peak relaxation rate at the far face, 1/s. Default 10 √(g / L), L the zone's length
+    /// (a 1 m zone on 0.1 m of water keeps 30 % of a solitary wave's energy where a wall
+    /// keeps 100 %: `tests/forcing.rs`).
     #[serde(default)]
     pub rate: Option<f64>,
 }

@@ -78,3 +78,125 @@ fn wavemaker_is_parsed_and_bad_heights_are_named() {
         .to_string();
     assert!(e.contains("wavemaker.paddle"), "{e}");
 }
+
+const BEACH: &str = r#"
+dim = 2
+spacing = 0.01
+end_time = 0.1
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [1.0, 0.0, 0.2]
+[[water]]
+lo = [0.0, 0.0, 0.0]
+hi = [1.0, 0.0, 0.1]
+[[slope]]
+toe = 0.4
+cot = 5.0
+[initial_wave]
+height = 0.02
+depth = 0.1
+crest = 0.2
+"#;
+
+#[test]
+fn a_beach_is_a_plane_of_wall_particles_and_the_water_stays_clear_of_it() {
+    use crate::particles::ParticleKind;
+    let s = Scene::parse(BEACH).unwrap();
+    let b = build_particles::<2>(&s);
+    let ps = &b.particles;
+    let (sn, cs) = (1.0 / 26f64.sqrt(), 5.0 / 26f64.sqrt());
+    let phi = |p: &[f64; 2]| (p[0] - 0.4) * -sn + p[1] * cs;
+    let d = 0.01;
+    let mut on_slope = 0;
+    for (p, k) in ps.pos.iter().zip(&ps.kind) {
+        let inside = p[0] > 0.0 && p[0] < 1.0 && p[1] >= 0.0;
+        match k {
+            // Wall layer centres half a spacing under the plane, dummies further down.
+            ParticleKind::Wall if inside => {
+                assert!((phi(p) + 0.5 * d).abs() < 1e-12, "wall at {p:?}");
+                on_slope += 1;
+            }
+            ParticleKind::Dummy if inside => assert!(phi(p) < -d, "dummy at {p:?}"),
+            ParticleKind::Fluid => assert!(phi(p) >= 0.4 * d - 1e-12, "fluid at {p:?}"),
+            _ => {}
+        }
+    }
+    // The slope from the floor to the +x wall is 0.6·√26/5 m long: one wall particle per d,
+    // less the first few whose centres would lie under the floor.
+    let n = 0.6 * 26f64.sqrt() / 5.0 / d;
+    assert!(
+        on_slope as f64 > n - 4.0 && on_slope as f64 <= n,
+        "{on_slope} of {n}"
+    );
+    // The guard knows the plane: a point 1 cm above it is 1 cm from the nearest solid.
+    let (dist, n) = b.geometry.distance(&[0.7, 0.06 + 0.01 / cs]);
+    assert!(
+        (dist - 0.01).abs() < 1e-9 && (n[1] - cs).abs() < 1e-12,
+        "{dist} {n:?}"
+    );
+}
+
+#[test]
+fn the_initial_solitary_wave_has_its_height_and_speed() {
+    use crate::particles::ParticleKind;
+    let s = Scene::parse(BEACH).unwrap();
+    let b = build_particles::<2>(&s);
+    let ps = &b.particles;
+    let fluid = |i: usize| ps.kind[i] == ParticleKind::Fluid;
+    let top = (0..ps.len())
+        .filter(|&i| fluid(i))
+        .map(|i| ps.pos[i][1] + 0.005)
+        .fold(0.0, f64::max);
+    // Crest 0.1 + 0.02 m, on the lattice (±d/2).
+    assert!((top - 0.12).abs() <= 0.005 + 1e-12, "top {top}");
+    let umax = (0..ps.len())
+        .filter(|&i| fluid(i))
+        .map(|i| ps.vel[i][0])
+        .fold(0.0, f64::max);
+    // u = η √(g/d) at the crest.
+    let expect = 0.02 * (9.81f64 / 0.1).sqrt();
+    assert!(
+        (umax - expect).abs() < 1e-3 * expect,
+        "u {umax} vs {expect}"
+    );
+    // The front rises (w > 0 ahead of the crest), the back falls.
+    let w_at = |x: f64| {
+        (0..ps.len())
+            .find(|&i| fluid(i) && (ps.pos[i][0] - x).abs() < 0.005 && ps.pos[i][1] > 0.05)
+            .map(|i| ps.vel[i][1])
+            .unwrap()
+    };
+    assert!(w_at(0.305) > 0.0 && w_at(0.105) < 0.0);
+}
+
+#[test]
+fn forcing_fields_are_checked_by_name() {
+    let cases = [
+        ("cot = 5.0", "cot = -1.0", "slope[0].cot"),
+        ("height = 0.02", "height = 0.09", "initial_wave.height"),
+        ("toe = 0.4", "toe = 2.0", "slope[0].toe"),
+    ];
+    for (from, to, name) in cases {
+        let err = Scene::parse(&BEACH.replace(from, to))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(name), "{err}");
+    }
+    let text = format!(
+        "{DAM}\n[wavemaker]\nwave = \"series\"\n\
+         [wavemaker.paddle]\nlo = [0.0, 0.0, 0.0]\nhi = [0.03, 0.0, 0.3]\n"
+    );
+    let err = Scene::parse(&text).unwrap_err().to_string();
+    assert!(err.contains("wavemaker.series"), "{err}");
+    let text = DAM
+        .replace(
+            "[[water]]",
+            "[inflow]\nx = 0.05\neta = 0.2\nseries = \"/nonexistent/eta.csv\"\n[[water]]",
+        )
+        .replace(
+            "lo = [0.0, 0.0, 0.0]\nhi = [0.1",
+            "lo = [0.05, 0.0, 0.0]\nhi = [0.1",
+        );
+    let err = Scene::parse(&text).unwrap_err().to_string();
+    assert!(err.contains("/nonexistent/eta.csv"), "{err}");
+}

@@ -7,7 +7,7 @@
 //! x_first + X(t) + a·d, X = ∫u dt, so every rank places them identically. A column past the
 //! plane turns fluid (counted in); when the buffer has moved one spacing away from the wall a
 //! new column enters there; when u < 0 the wall column leaves and a new column appears at the
-//! plane, and fluid more than d/2 behind the plane leaves the domain (counted out). Rows are
+//! plane, and fluid more than d behind the plane leaves the domain (counted out). Rows are
 //! added or removed so that the buffer holds round((level − floor) / d) layers.
 
 use super::Simulation;
@@ -261,7 +261,7 @@ impl<const D: usize> Simulation<D> {
                 }
                 None if kind == ParticleKind::Fluid
                     && self.owns(i)
-                    && self.ps.pos[i][0] < inf.plane - 0.5 * d =>
+                    && self.ps.pos[i][0] < inf.plane - d =>
                 {
                     keep[i] = false;
                     any_removed = true;
@@ -275,11 +275,14 @@ impl<const D: usize> Simulation<D> {
         if let Some(dd) = &self.dist {
             dd.comm().sum_u64(&mut n);
         }
-        if any_removed {
-            if let Some(dd) = self.dist.as_mut() {
+        if let Some(dd) = self.dist.as_mut() {
+            // The expected total drops on every rank, whichever removed the particles.
+            dd.total -= n[2];
+            if any_removed {
                 dd.retain(&keep);
-                dd.total -= n[2];
             }
+        }
+        if any_removed {
             super::outflow::retain(&mut self.ps, &keep);
         }
         inf.entered += n[0];

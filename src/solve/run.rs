@@ -203,6 +203,19 @@ pub fn run_scene<const D: usize>(
                     sn.write(&ps, sim.time, sim.step)?;
                 }
             }
+            if sim.inflow.is_some() || !sim.outlets.is_empty() {
+                // Collective: every rank adds its share.
+                let m = sim.mass_budget();
+                if root {
+                    tracing::info!(
+                        t = sim.time,
+                        in_domain_kg = m.in_domain,
+                        outflow_kg = m.outflow,
+                        inflow_kg = m.inflow,
+                        "mass budget"
+                    );
+                }
+            }
             while next_out <= sim.time + eps {
                 next_out += out_dt;
             }

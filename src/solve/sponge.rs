@@ -30,7 +30,7 @@ impl<const D: usize> Sponge<D> {
                     lo: from_xyz::<D>(s.zone.lo),
                     hi: from_xyz::<D>(s.zone.hi),
                     toward: s.toward,
-                    rate: s.rate.unwrap_or(2.0 * (g / len).sqrt()),
+                    rate: s.rate.unwrap_or(10.0 * (g / len).sqrt()),
                 }
             })
             .collect()
@@ -87,7 +87,7 @@ mod tests {
             rate: None,
         });
         let s = &Sponge::<3>::from_scene(&scene)[0];
-        let peak = 2.0 * 9.81f64.sqrt();
+        let peak = 10.0 * 9.81f64.sqrt();
         assert_eq!(s.sigma(&[0.5, 0.5, 0.5]), 0.0);
         assert!((s.sigma(&[1.5, 0.5, 0.5]) - 0.25 * peak).abs() < 1e-12);
         assert!((s.sigma(&[2.0, 0.5, 0.5]) - peak).abs() < 1e-12);

@@ -97,6 +97,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_recorded_stroke_is_followed_relative_to_its_start() {
+        // X = 0.1 + 0.2 t² sampled every 0.1 s (uneven tail), held after the record.
+        let t = [0.0, 0.1, 0.2, 0.3, 0.5, 1.0];
+        let x: Vec<f64> = t.iter().map(|t| 0.1 + 0.2 * t * t).collect();
+        let m = PaddleMotion::tabulated(&t, &x);
+        assert_eq!(m.position(0.0), 0.0);
+        assert!((m.position(0.2) - 0.2 * 0.04).abs() < 1e-12);
+        // Between samples the record is linear: at 0.25 s halfway between 0.2 and 0.3 s.
+        assert!((m.position(0.25) - 0.2 * 0.5 * (0.04 + 0.09)).abs() < 1e-12);
+        assert!((m.stroke() - 0.2).abs() < 1e-12);
+        assert!((m.position(5.0) - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
     fn goring_stroke_matches_the_closed_form() {
         // Goring: stroke S = √(16 H d / 3), peak paddle speed c H / (d + H) under the crest.
         let (h, d, g) = (0.04, 0.2, 9.81);

@@ -1,0 +1,197 @@
+//! Forcing and shores (issue 6): an inflow driven by a water-level record (linear long-wave
+//! velocity, in and out), a sponge that absorbs a solitary wave, the Synolakis run-up at a
+//! coarse spacing, and the Monai tank on its bathymetry with gauges and the run-up line.
+
+use std::path::Path;
+use std::process::Command;
+
+/// probes.csv as (header, rows).
+fn table(dir: &Path, file: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let csv = std::fs::read_to_string(dir.join(file)).unwrap();
+    let mut lines = csv.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (head, rows)
+}
+
+fn col(head: &[String], name: &str) -> usize {
+    head.iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
+}
+
+fn solve(scene: &Path, out: &Path, extra: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
+        .arg("solve")
+        .arg(scene)
+        .arg("-o")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The water-level record of the inflow test: up 3 cm, down to −2 cm, back (t s, η m).
+const RECORD: [(f64, f64); 5] = [
+    (0.0, 0.0),
+    (0.3, 0.03),
+    (0.6, 0.0),
+    (0.9, -0.02),
+    (1.2, 0.0),
+];
+
+fn record_eta(t: f64) -> f64 {
+    let i = RECORD
+        .iter()
+        .position(|r| r.0 > t)
+        .unwrap_or(RECORD.len() - 1)
+        .max(1);
+    let ((t0, e0), (t1, e1)) = (RECORD[i - 1], RECORD[i]);
+    e0 + (e1 - e0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+}
+
+/// Issue 6: an inflow driven by η(t) from a file, u = η √(g/h) (linear theory, so u < 0 in
+/// the trough), into a channel draining through an outlet: the budget (in domain + out − in =
+/// start) closes to round-off at every sample on 1 and 2 ranks alike, and the net inflow is
+/// ∫ ρ0 u(t) n(t) d dt (n(t) the buffer's rows) within 1.5 lattice columns.
+#[test]
+fn a_recorded_level_drives_the_inflow_and_the_budget_closes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = 0.01;
+    let series: String = std::iter::once("time(s) eta(m)\n".to_string())
+        .chain(RECORD.iter().map(|(t, e)| format!("{t} {e}\n")))
+        .collect();
+    std::fs::write(tmp.path().join("eta.txt"), series).unwrap();
+    let text = format!(
+        "dim = 2\nspacing = {d}\nend_time = 1.2\nprobe_interval = 0.02\noutput_interval = 0.6\n\
+         [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+         [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
+         [[outlet]]\nlo = [0.95, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+         [inflow]\nx = 0.05\neta = 0.1\nseries = \"eta.txt\"\n"
+    );
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, text).unwrap();
+    let m = 1000.0 * d * d;
+    let mut runs = Vec::new();
+    for ranks in ["1", "2"] {
+        let out = tmp.path().join(format!("np{ranks}"));
+        let extra: &[&str] = if ranks == "1" { &[] } else { &["--ranks", "2"] };
+        solve(&scene, &out, extra);
+        let (head, rows) = table(&out, "probes.csv");
+        let (f, o, i) = (
+            col(&head, "fluid_kg"),
+            col(&head, "outflow_kg"),
+            col(&head, "inflow_kg"),
+        );
+        let m0 = rows[0][f];
+        for r in &rows {
+            let total = r[f] + r[o] - r[i];
+            assert!(
+                ((total - m0) / m0).abs() < 1e-12,
+                "budget {total} vs {m0} at t = {}",
+                r[0]
+            );
+        }
+        runs.push(rows);
+    }
+    // The budget columns are exact sums of particle counts: equal on 1 and 2 ranks.
+    let (head, _) = table(&tmp.path().join("np1"), "probes.csv");
+    let cols: Vec<usize> = ["fluid_kg", "outflow_kg", "inflow_kg"]
+        .iter()
+        .map(|n| col(&head, n))
+        .collect();
+    let pick = |rows: &Vec<Vec<f64>>| -> Vec<Vec<f64>> {
+        rows.iter()
+            .map(|r| cols.iter().map(|&c| r[c]).collect())
+            .collect()
+    };
+    assert_eq!(pick(&runs[0]), pick(&runs[1]), "2 ranks changed the budget");
+    // Theory: the buffer moves at u(t) = η(t) √(g / 0.1 m) and holds round((0.1 + η)/d) rows.
+    let (mut theory, mut peak, mut t) = (0.0, 0.0f64, 0.0);
+    let dt = 1e-5;
+    while t < 1.2 {
+        let eta = record_eta(t + 0.5 * dt);
+        let rows = ((0.1 + eta) / d).round();
+        theory += 1000.0 * eta * (9.81f64 / 0.1).sqrt() * rows * d * d * (dt / d);
+        peak = peak.max(theory);
+        t += dt;
+    }
+    let (head, rows) = table(&tmp.path().join("np1"), "probes.csv");
+    let i = col(&head, "inflow_kg");
+    let got_peak = rows.iter().map(|r| r[i]).fold(0.0, f64::max);
+    let got_end = rows.last().unwrap()[i];
+    println!("net inflow: peak {got_peak} kg (theory {peak}), end {got_end} kg (theory {theory})");
+    let column = 13.0 * m;
+    assert!(
+        (got_peak - peak).abs() <= 1.5 * column,
+        "peak {got_peak} vs {peak}"
+    );
+    assert!(
+        (got_end - theory).abs() <= 1.5 * column,
+        "end {got_end} vs {theory}"
+    );
+    // The trough took water back out through the plane.
+    assert!(
+        got_end < got_peak - 10.0 * m,
+        "end {got_end}, peak {got_peak}"
+    );
+}
+
+/// 2-D flat channel 0.1 m deep with a solitary wave H = 0.02 m started at x = 1 m towards a
+/// wall at 3.5 m, to 4 s; a gauge at 1.5 m. With `sponge`, a damping zone fills 2.5–3.5 m.
+/// Returns the gauge's (t, η) and the fluid's kinetic energy (t, J/m).
+fn channel(sponge: bool) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut text = "dim = 2\nspacing = 0.0125\nend_time = 4.0\nprobe_interval = 0.02\n\
+         [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [3.5, 0.0, 0.2]\n\
+         [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [3.5, 0.0, 0.1]\n\
+         [initial_wave]\nheight = 0.02\ndepth = 0.1\ncrest = 1.0\n\
+         [[probe]]\nkind = \"level\"\nname = \"g\"\nat = [1.5, 0.0, 0.0]\n"
+        .to_string();
+    if sponge {
+        text += "[[sponge]]\ntoward = \"+x\"\n[sponge.zone]\nlo = [2.5, 0.0, 0.0]\nhi = [3.5, 0.0, 0.2]\n";
+    }
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = tmp.path().join("run");
+    solve(&scene, &out, &[]);
+    let (head, rows) = table(&out, "probes.csv");
+    let (g, k) = (col(&head, "g"), col(&head, "kinetic_energy"));
+    (
+        rows.iter().map(|r| (r[0], r[g] - 0.1)).collect(),
+        rows.iter().map(|r| (r[0], r[k])).collect(),
+    )
+}
+
+/// Issue 6: a damping zone absorbs a wave that a bare wall reflects. The initial wave's crest
+/// passes the gauge at (1.5 − 1.0)/c (c = √(g (d + H))) with at least 60 % of H (EISPH's
+/// decay over 5 depths at d/8). By 4 s the wave has reached the far end and come back: the
+/// kinetic energy left is at least 80 % of the start's with the wall, and with the sponge
+/// (default rate) less than half of what the wall leaves (measured 0.82 vs 0.34 J/m).
+#[test]
+fn a_sponge_absorbs_the_wave_a_wall_reflects() {
+    let (h, c) = (0.02, (9.81f64 * 0.12).sqrt());
+    let (gauge, wall) = channel(false);
+    let (_, sponge) = channel(true);
+    let t_in = 0.5 / c;
+    let (ti, hi) =
+        gauge
+            .iter()
+            .filter(|p| p.0 <= 1.5)
+            .fold(
+                (f64::NAN, f64::NEG_INFINITY),
+                |a, &b| if b.1 > a.1 { b } else { a },
+            );
+    let (k0, kw, ks) = (wall[0].1, wall.last().unwrap().1, sponge.last().unwrap().1);
+    println!("incident {hi} m at {ti} s (expected {t_in}); energy {k0} → wall {kw}, sponge {ks}");
+    assert!(
+        (ti - t_in).abs() < 0.15 * t_in + 0.04,
+        "incident crest at {ti} s, not {t_in}"
+    );
+    assert!(hi > 0.6 * h, "incident crest {hi}");
+    assert!(kw > 0.8 * k0, "the wall kept only {kw} of {k0}");
+    assert!(ks < 0.5 * kw, "sponge {ks} vs wall {kw}");
+}
