@@ -22,6 +22,31 @@ fn col(head: &[String], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
 }
 
+/// Asserts that in the domain + out − in stays the starting mass at every sample (to
+/// round-off) and returns the budget columns per sample.
+fn budget_closes(head: &[String], rows: &[Vec<f64>]) -> Vec<[f64; 3]> {
+    let (f, o, i) = (
+        col(head, "fluid_kg"),
+        col(head, "outflow_kg"),
+        col(head, "inflow_kg"),
+    );
+    let m0 = rows[0][f];
+    rows.iter()
+        .map(|r| {
+            let total = r[f] + r[o] - r[i];
+            assert!(
+                ((total - m0) / m0).abs() < 1e-12,
+                "budget {total} vs {m0} at t = {}",
+                r[0]
+            );
+            [r[f], r[o], r[i]]
+        })
+        .collect()
+}
+
+/// A sampled series (t s, value).
+type Series = Vec<(f64, f64)>;
+
 fn solve(scene: &Path, out: &Path, extra: &[&str]) {
     let o = Command::new(env!("CARGO_BIN_EXE_runup"))
         .arg("solve")
@@ -81,34 +106,10 @@ fn a_recorded_level_drives_the_inflow_and_the_budget_closes() {
         let extra: &[&str] = if ranks == "1" { &[] } else { &["--ranks", "2"] };
         solve(&scene, &out, extra);
         let (head, rows) = table(&out, "probes.csv");
-        let (f, o, i) = (
-            col(&head, "fluid_kg"),
-            col(&head, "outflow_kg"),
-            col(&head, "inflow_kg"),
-        );
-        let m0 = rows[0][f];
-        for r in &rows {
-            let total = r[f] + r[o] - r[i];
-            assert!(
-                ((total - m0) / m0).abs() < 1e-12,
-                "budget {total} vs {m0} at t = {}",
-                r[0]
-            );
-        }
-        runs.push(rows);
+        runs.push(budget_closes(&head, &rows));
     }
     // The budget columns are exact sums of particle counts: equal on 1 and 2 ranks.
-    let (head, _) = table(&tmp.path().join("np1"), "probes.csv");
-    let cols: Vec<usize> = ["fluid_kg", "outflow_kg", "inflow_kg"]
-        .iter()
-        .map(|n| col(&head, n))
-        .collect();
-    let pick = |rows: &Vec<Vec<f64>>| -> Vec<Vec<f64>> {
-        rows.iter()
-            .map(|r| cols.iter().map(|&c| r[c]).collect())
-            .collect()
-    };
-    assert_eq!(pick(&runs[0]), pick(&runs[1]), "2 ranks changed the budget");
+    assert_eq!(runs[0], runs[1], "2 ranks changed the budget");
     // Theory: the buffer moves at u(t) = η(t) √(g / 0.1 m) and holds round((0.1 + η)/d) rows.
     let (mut theory, mut peak, mut t) = (0.0, 0.0f64, 0.0);
     let dt = 1e-5;
@@ -143,7 +144,7 @@ fn a_recorded_level_drives_the_inflow_and_the_budget_closes() {
 /// 2-D flat channel 0.1 m deep with a solitary wave H = 0.02 m started at x = 1 m towards a
 /// wall at 3.5 m, to 4 s; a gauge at 1.5 m. With `sponge`, a damping zone fills 2.5–3.5 m.
 /// Returns the gauge's (t, η) and the fluid's kinetic energy (t, J/m).
-fn channel(sponge: bool) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn channel(sponge: bool) -> (Series, Series) {
     let tmp = tempfile::tempdir().unwrap();
     let mut text = "dim = 2\nspacing = 0.0125\nend_time = 4.0\nprobe_interval = 0.02\n\
          [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [3.5, 0.0, 0.2]\n\
@@ -194,4 +195,39 @@ fn a_sponge_absorbs_the_wave_a_wall_reflects() {
     assert!(hi > 0.6 * h, "incident crest {hi}");
     assert!(kw > 0.8 * k0, "the wall kept only {kw} of {k0}");
     assert!(ks < 0.5 * kw, "sponge {ks} vs wall {kw}");
+}
+
+/// Issue 6: the Monai valley tank (pipeline/lab/monai-3d.toml, d = 5 cm) on its bathymetry
+/// with the benchmark's incident wave, for its first 0.1 s (the record is below 0.1 mm then):
+/// the gauges ch5, ch7 and ch9 read the still level 0 within d/2, the run-up line covers the
+/// tank's width at the still shoreline (ground within −1.5 d … +0.5 d of still water: the
+/// lattice's last wet level), and the mass budget closes.
+#[test]
+fn the_monai_tank_writes_its_gauges_and_run_up_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/lab/monai-3d.toml");
+    let out = tmp.path().join("monai");
+    solve(&scene, &out, &["--end-time", "0.1"]);
+    let d = 0.05;
+    let (head, rows) = table(&out, "probes.csv");
+    for g in ["ch5", "ch7", "ch9"] {
+        let c = col(&head, g);
+        for r in &rows {
+            assert!(r[c].abs() <= 0.5 * d, "{g} = {} m at t = {}", r[c], r[0]);
+        }
+    }
+    budget_closes(&head, &rows);
+    let (head, line) = table(&out, "runup_line.csv");
+    assert_eq!(head, ["y_m", "x_m", "z_m"]);
+    assert!(line.len() >= 60, "{} rows of 68", line.len());
+    for r in &line {
+        assert!(r[0] > 0.0 && r[0] < 3.402, "row at y = {}", r[0]);
+        assert!(r[1] > 0.16 && r[1] < 5.488, "run-up x = {}", r[1]);
+        assert!(
+            r[2] >= -1.5 * d && r[2] <= 0.5 * d,
+            "run-up z = {} at y = {}",
+            r[2],
+            r[0]
+        );
+    }
 }

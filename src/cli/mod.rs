@@ -49,6 +49,12 @@ enum Command {
         /// Largest / mean rank load above which the blocks are split again.
         #[arg(long, default_value_t = 1.2)]
         rebalance_threshold: f64,
+        /// Particle spacing d, m (overrides the scene's `spacing`).
+        #[arg(long)]
+        res: Option<f64>,
+        /// Simulated end time, s (overrides the scene's `end_time`).
+        #[arg(long)]
+        end_time: Option<f64>,
     },
     /// Stage 2: split the particle cells of particles.h5 (or of a lab scene) into one part per
     /// rank with METIS; write partition.h5 and print edge cut, imbalance and halo size.
@@ -221,9 +227,18 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             partition,
             rebalance_every,
             rebalance_threshold,
+            res,
+            end_time,
             ..
         } => {
             let mut s = Scene::load(&scene)?;
+            if let Some(d) = res {
+                s.spacing = d;
+            }
+            if let Some(t) = end_time {
+                s.end_time = t;
+            }
+            s.validate()?;
             crate::io::dem::load_scene_terrain(&mut s)?;
             if let Some(k) = scheme {
                 s.scheme.method = k;
