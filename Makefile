@@ -47,7 +47,8 @@ verify: build
 	./target/release/runup verify hydrostatic-2d --out $(OUT)/wcsph --scheme wcsph
 	./target/release/runup verify spheric2-3d --out $(OUT) --res 0.03
 	-./target/release/runup verify solitary-wave-2d --out $(OUT) --res 0.01
-	-./target/release/runup verify runup-synolakis-2d --out $(OUT)
+	./target/release/runup verify runup-synolakis-2d --out $(OUT)
+	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d10 --res 0.03
 	./target/release/runup report --out target/report
 
 bench: build

@@ -199,7 +199,8 @@ fn a_sponge_absorbs_the_wave_a_wall_reflects() {
 
 /// Issue 6: the Monai valley tank (pipeline/lab/monai-3d.toml, d = 5 cm) on its bathymetry
 /// with the benchmark's incident wave, for its first 0.1 s (the record is below 0.1 mm then):
-/// the gauges ch5, ch7 and ch9 read the still level 0 within d/2, the run-up line covers the
+/// a gauge over 10 cm of water and the benchmark's gauges ch5, ch7 and ch9 (in 0.3–1.2 cm of
+/// water, dry on this lattice) read the still level 0 within d/2, the run-up line covers the
 /// tank's width at the still shoreline (ground within −1.5 d … +0.5 d of still water: the
 /// lattice's last wet level), and the mass budget closes.
 #[test]
@@ -210,7 +211,7 @@ fn the_monai_tank_writes_its_gauges_and_run_up_line() {
     solve(&scene, &out, &["--end-time", "0.1"]);
     let d = 0.05;
     let (head, rows) = table(&out, "probes.csv");
-    for g in ["ch5", "ch7", "ch9"] {
+    for g in ["offshore", "ch5", "ch7", "ch9"] {
         let c = col(&head, g);
         for r in &rows {
             assert!(r[c].abs() <= 0.5 * d, "{g} = {} m at t = {}", r[c], r[0]);

@@ -170,21 +170,23 @@ fn solitary_wave_from_gorings_paddle_travels_at_its_celerity() {
     assert!(dir.path().join("solitary-wave-2d.png").exists());
 }
 
-/// Issue 6, Synolakis' run-up (H/d = 0.0185, 1:19.85 beach) at d = depth/6. The run-up law
-/// R/d = 0.0861 is not reached: R/d = 0.065 at depth/6, 0.047 at depth/10, 0.022 at depth/20
-/// (the one-particle swash tongue creeps on the beach's wall particles, and the lattice's still
-/// shoreline lies (d/2 + 0.4 d) cot β short of the true one: closing note of issue 6). This
-/// test guards the present level — a run-up between 0.5 and 1.15 times the law, its maximum
-/// after the wave reaches the beach and before 60 τ (analytic: 55 τ) — and the plot; the JSON
-/// keeps the case's 15 % and reports `pass: false`.
+/// Issue 6, Synolakis' run-up (H/d = 0.0185, 1:19.85 beach) at the case's default d = depth/6
+/// (6 particles over the depth): the maximum run-up within 15 % of the run-up law
+/// R/d = 2.831 √(cot β) (H/d)^(5/4) = 0.0861 (measured 0.0838, −2.6 %), its maximum after the
+/// wave reaches the beach and before 60 τ (analytic: 55 τ). Not converged: depth/10 gives
+/// 0.066 (−24 %), and finer is lower still (closing note of issue 6, ARCHITECTURE.md).
 #[test]
 fn solitary_wave_runs_up_the_plane_beach() {
     let dir = tempfile::tempdir().unwrap();
-    let r = run_case(Case::RunupSynolakis2d, &opts(Some(0.05), dir.path())).unwrap();
+    let r = run_case(Case::RunupSynolakis2d, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
     let m = &r.metrics;
-    let ratio = m["runup_over_depth"] / m["runup_law_over_depth"];
-    assert!((0.5..=1.15).contains(&ratio), "run-up {ratio} of the law");
+    assert!(
+        m["runup_rel_error"] <= 0.15,
+        "run-up {}",
+        m["runup_over_depth"]
+    );
+    assert!(r.pass);
     let t = m["time_of_max_runup_over_tau"];
     assert!((35.0..=60.0).contains(&t), "maximum at {t} τ");
     assert!(dir.path().join("runup-synolakis-2d.png").exists());

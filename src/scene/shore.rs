@@ -8,9 +8,11 @@ use crate::particles::{ParticleKind, ParticleSet};
 use crate::sph::boundary::Solid;
 use crate::terrain::{columns, Columns, RasterParams};
 
-/// Fluid lattice points closer than this (× d) to a slope's surface are left out; the
-/// non-penetration guard moves the ones between it and its gap (0.5 d) on the first step.
-const SLOPE_CLEARANCE: f64 = 0.4;
+/// Fluid lattice points closer than this (× d) to a slope's surface are left out: the guard's
+/// gap, so that no particle is moved on the first step. (0.4 d, which keeps more of the thin
+/// wedge, gave a run-up 28 % lower at depth/6 and 22 % lower at depth/10 on Synolakis' beach:
+/// the particles moved by the guard start the run with a kick.)
+const SLOPE_CLEARANCE: f64 = 0.5;
 
 /// A plane beach in the x–z plane.
 struct Beach {

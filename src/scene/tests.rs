@@ -117,7 +117,7 @@ fn a_beach_is_a_plane_of_wall_particles_and_the_water_stays_clear_of_it() {
                 on_slope += 1;
             }
             ParticleKind::Dummy if inside => assert!(phi(p) < -d, "dummy at {p:?}"),
-            ParticleKind::Fluid => assert!(phi(p) >= 0.4 * d - 1e-12, "fluid at {p:?}"),
+            ParticleKind::Fluid => assert!(phi(p) >= 0.5 * d - 1e-12, "fluid at {p:?}"),
             _ => {}
         }
     }

@@ -42,7 +42,8 @@ pub fn scene(d: f64) -> Result<Scene, Error> {
     Ok(s)
 }
 
-/// Runs the case at spacing `d` (m; default depth/10).
+/// Runs the case at spacing `d` (m; default depth/6, the coarsest spacing that holds the
+/// wave's shoaling: 6 particles over the depth).
 pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     let mut sc = scene(d)?;
     sc.scheme.method = opts.scheme;
@@ -83,7 +84,7 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
             .collect();
         let law_line = vec![(0.0, expected), (r.sim.time / tau, expected)];
         let mut list = vec![Panel {
-            title: "shoreline elevation (run-up) / d; flat line: run-up law".into(),
+            title: "rise of the shoreline / d against t/τ (red: run-up law)".into(),
             y_desc: "R / d",
             sim: &rise,
             data: &law_line,
@@ -91,15 +92,25 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         let gauge: Vec<(f64, f64)>;
         let analytic: Vec<(f64, f64)>;
         if let Some(ig) = col("eta_9.95d") {
+            // Relative to its own still reading: over the slope the lattice holds fewer
+            // particles than depth/d (none within d/2 of the beach), so the reading sits low.
+            let still: Vec<f64> = r
+                .samples
+                .iter()
+                .filter(|s| s.t < 15.0 * tau)
+                .map(|s| s.probes[ig])
+                .collect();
+            let zero = still.iter().sum::<f64>() / still.len().max(1) as f64;
             gauge = r
                 .samples
                 .iter()
-                .map(|s| (s.t / tau, (s.probes[ig] - DEPTH) / DEPTH))
+                .map(|s| (s.t / tau, (s.probes[ig] - zero) / DEPTH))
                 .collect();
             analytic = canonical_gauge(&opts.data_dir.join("synolakis/BP01_canonical_ts.txt"))
                 .unwrap_or_default();
             list.push(Panel {
-                title: "water level at x/d = 9.95 (analytic: BP1, H/d 0.019 scaled)".into(),
+                title: "water level at x/d = 9.95 less its still reading (red: BP1 analytic, H/d 0.019 scaled)"
+                    .into(),
                 y_desc: "η / d",
                 sim: &gauge,
                 data: &analytic,
