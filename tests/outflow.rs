@@ -26,6 +26,17 @@ kind = "front"
 name = "front"
 "#;
 
+/// Runs `runup solve SCENE -o OUT` on `ranks` ranks ("1": serial) and asserts success.
+fn solve(scene: &Path, out: &Path, ranks: &str) {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_runup"));
+    c.arg("solve").arg(scene).arg("-o").arg(out);
+    if ranks != "1" {
+        c.args(["--ranks", ranks]);
+    }
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 fn budget(dir: &Path) -> Vec<(f64, f64, f64)> {
     let csv = std::fs::read_to_string(dir.join("probes.csv")).unwrap();
     let mut lines = csv.lines();
@@ -48,13 +59,7 @@ fn outlet_removes_fluid_and_the_mass_budget_closes() {
     let mut runs = Vec::new();
     for ranks in ["1", "2"] {
         let out = tmp.path().join(format!("np{ranks}"));
-        let mut c = Command::new(env!("CARGO_BIN_EXE_runup"));
-        c.arg("solve").arg(&scene).arg("-o").arg(&out);
-        if ranks != "1" {
-            c.args(["--ranks", ranks]);
-        }
-        let o = c.output().unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        solve(&scene, &out, ranks);
         let b = budget(&out);
         // Column of 20 × 40 particles of ρ0 d² each.
         let m0 = 20.0 * 40.0 * 1000.0 * 0.0073f64.powi(2);
@@ -102,14 +107,7 @@ fn still_tank_speed(with_inflow: bool) -> f64 {
     let scene = tmp.path().join("tank.toml");
     std::fs::write(&scene, text).unwrap();
     let out = tmp.path().join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
-        .arg("solve")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    solve(&scene, &out, "1");
     let csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
     let mut lines = csv.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -161,13 +159,7 @@ fn inflow_flux_and_budget_close() {
     let mut runs = Vec::new();
     for ranks in ["1", "2"] {
         let out = tmp.path().join(format!("np{ranks}"));
-        let mut c = Command::new(env!("CARGO_BIN_EXE_runup"));
-        c.arg("solve").arg(&scene).arg("-o").arg(&out);
-        if ranks != "1" {
-            c.args(["--ranks", ranks]);
-        }
-        let o = c.output().unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        solve(&scene, &out, ranks);
         let b = budget(&out);
         let m = 1000.0 * d * d;
         let m0 = b[0].0 + b[0].1 - b[0].2;
