@@ -10,6 +10,7 @@
 //! | [`sph`] | kernels, lattice constants, parameters, Δt limits, walls, the EISPH step |
 //! | [`scene`] | lab scene files (TOML) with named validation errors |
 //! | [`solve`] | the time loop, probes, snapshots |
+//! | [`hazard`] | fgmax accumulators (h, s, hss, arrival time) on a raster, summary.json |
 //! | [`output`] | HDF5 + XDMF snapshots, probe CSV |
 //! | [`parallel`] | block map, METIS block graph, MPI ghost exchange behind a `Comm` trait |
 //! | [`verify`] | verification cases against analytic and experimental references |
@@ -23,6 +24,7 @@
 
 pub mod bench;
 pub mod cli;
+pub mod hazard;
 pub mod io;
 pub mod math;
 pub mod neighbour;

@@ -1,9 +1,8 @@
 //! The `runup` command line: clap arguments turned into validated configurations.
 
 mod parallel;
+mod solve;
 
-use crate::scene::Scene;
-use crate::solve::{run_scene, RunOptions};
 use crate::sph::scheme::SchemeKind;
 use crate::verify::{run_case, Case, VerifyOptions};
 use clap::{Parser, Subcommand};
@@ -28,34 +27,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run a lab scene (TOML) and write HDF5 snapshots + XDMF and probes.csv.
-    Solve {
-        /// Scene file.
-        scene: PathBuf,
-        /// Output directory.
-        #[arg(short, long)]
-        out: PathBuf,
-        /// Pressure scheme (overrides the scene's `[scheme] method`).
-        #[arg(long, value_enum)]
-        scheme: Option<SchemeKind>,
-        /// Block map from `runup partition` for a run under mpirun (default: METIS at start).
-        #[arg(long)]
-        partition: Option<PathBuf>,
-        /// Run on N MPI ranks (re-runs this command under mpirun).
-        #[arg(long)]
-        ranks: Option<usize>,
-        /// Steps between load-balance checks of a decomposed run (0: never).
-        #[arg(long, default_value_t = 50)]
-        rebalance_every: u64,
-        /// Largest / mean rank load above which the blocks are split again.
-        #[arg(long, default_value_t = 1.2)]
-        rebalance_threshold: f64,
-        /// Particle spacing d, m (overrides the scene's `spacing`).
-        #[arg(long)]
-        res: Option<f64>,
-        /// Simulated end time, s (overrides the scene's `end_time`).
-        #[arg(long)]
-        end_time: Option<f64>,
-    },
+    Solve(solve::SolveArgs),
     /// Stage 2: split the particle cells of particles.h5 (or of a lab scene) into one part per
     /// rank with METIS; write partition.h5 and print edge cut, imbalance and halo size.
     Partition {
@@ -211,7 +183,8 @@ type Error = Box<dyn std::error::Error + Send + Sync>;
 
 fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
     match cmd {
-        Command::Solve { ranks: Some(n), .. } | Command::Verify { ranks: Some(n), .. }
+        Command::Solve(solve::SolveArgs { ranks: Some(n), .. })
+        | Command::Verify { ranks: Some(n), .. }
             if n > 1 && crate::parallel::launched_ranks().is_none() =>
         {
             parallel::respawn(n)
@@ -220,58 +193,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             let out = out.unwrap_or_else(|| parallel::default_out(&input));
             parallel::partition(&input, parts, &out)
         }
-        Command::Solve {
-            scene,
-            out,
-            scheme,
-            partition,
-            rebalance_every,
-            rebalance_threshold,
-            res,
-            end_time,
-            ..
-        } => {
-            let mut s = Scene::load(&scene)?;
-            if let Some(d) = res {
-                s.spacing = d;
-            }
-            if let Some(t) = end_time {
-                s.end_time = t;
-            }
-            s.validate()?;
-            crate::io::dem::load_scene_terrain(&mut s)?;
-            if let Some(k) = scheme {
-                s.scheme.method = k;
-            }
-            let ranks = parallel::world()?;
-            let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
-            let opts = RunOptions {
-                out_dir: Some(out.clone()),
-                progress: true,
-                ranks,
-                partition,
-                rebalance: crate::parallel::rebalance::RebalancePolicy {
-                    every: rebalance_every,
-                    threshold: rebalance_threshold,
-                },
-            };
-            let (steps, wall, t) = if s.dim == 2 {
-                let r = run_scene::<2>(&s, &opts)?;
-                (r.sim.step, r.wall_s, r.sim.time)
-            } else {
-                let r = run_scene::<3>(&s, &opts)?;
-                (r.sim.step, r.wall_s, r.sim.time)
-            };
-            if !root {
-                return Ok(ExitCode::SUCCESS);
-            }
-            println!(
-                "solved {} to t = {t:.4} s in {steps} steps, {wall:.1} s; output in {}",
-                scene.display(),
-                out.display()
-            );
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Solve(args) => solve::solve(args),
         Command::Rasterize {
             site,
             res,

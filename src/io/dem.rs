@@ -125,6 +125,10 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteErr
         return Ok(());
     };
     let mut hf = read_heightfield(&t.raster)?;
+    t.crs_wkt = open(&t.raster)?
+        .spatial_ref()
+        .ok()
+        .and_then(|s| s.to_wkt().ok());
     if t.nodes {
         hf.x0 -= 0.5 * hf.dx;
         hf.y0 -= 0.5 * hf.dy;

@@ -2,6 +2,11 @@
 
 #[cfg(feature = "hdf5")]
 mod h5;
+mod hazard;
+
+#[cfg(feature = "hdf5")]
+pub use hazard::read_hazard;
+pub use hazard::{geotransform, north_up, write_hazard, HazardMaps, MapMeta, FIELDS};
 
 use crate::math::to_xyz;
 use crate::particles::ParticleSet;
@@ -58,6 +63,18 @@ impl Snapshots {
             dir: dir.into(),
             written: Vec::new(),
         })
+    }
+
+    /// Continues a series of which `written` (time s, file, particles) exist already.
+    pub fn resume(dir: &Path, written: Vec<(f64, String, usize)>) -> Result<Self, OutputError> {
+        let mut me = Self::create(dir)?;
+        me.written = written;
+        Ok(me)
+    }
+
+    /// The snapshots written: (time s, file, particles).
+    pub fn written(&self) -> &[(f64, String, usize)] {
+        &self.written
     }
 
     /// Path of the last snapshot written.

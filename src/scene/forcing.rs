@@ -165,6 +165,9 @@ pub struct TerrainSpec {
     /// The height field, read by the io layer before the run.
     #[serde(skip)]
     pub field: Option<Arc<HeightField>>,
+    /// The raster's CRS as WKT (empty: none), read with the field.
+    #[serde(skip)]
+    pub crs_wkt: Option<String>,
 }
 
 impl PartialEq for TerrainSpec {

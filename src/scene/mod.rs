@@ -3,6 +3,7 @@
 
 mod build;
 mod forcing;
+mod hazard;
 mod series;
 mod shore;
 
@@ -11,6 +12,7 @@ pub use forcing::{
     InflowSpec, InflowVelocity, InitialWave, SlopeSpec, SpongeSpec, TerrainSpec, Toward, WaveKind,
     WavemakerSpec,
 };
+pub use hazard::{GaugeSpec, HazardSpec};
 pub use series::{SeriesError, TimeSeries};
 
 use crate::sph::params::{ParamError, SchemeParams};
@@ -150,6 +152,12 @@ pub struct Scene {
     /// towards +x that connected fluid reached and the ground z there). Default false.
     #[serde(default)]
     pub runup_line: bool,
+    /// Hazard maps' raster and update rate. Default: cell = spacing, every 5 steps.
+    #[serde(default)]
+    pub hazard: HazardSpec,
+    /// Gauges written to gauges.csv. Default: none.
+    #[serde(default)]
+    pub gauge: Vec<GaugeSpec>,
 }
 
 impl Default for Scene {
@@ -179,6 +187,8 @@ impl Default for Scene {
             initial_wave: None,
             terrain: None,
             runup_line: false,
+            hazard: HazardSpec::default(),
+            gauge: vec![],
         }
     }
 }
@@ -337,6 +347,7 @@ impl Scene {
             }
         }
         self.validate_forcing()?;
+        self.validate_hazard()?;
         if let Some(n) = self.wall_layers {
             if n == 0 {
                 return Err(field("wall_layers", n, ">= 1"));

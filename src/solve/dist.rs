@@ -264,6 +264,27 @@ pub fn decompose<const D: usize>(
     sim.distribute(comm, map).map_err(DecomposeError::Other)
 }
 
+/// Decomposes over `comm` by a block map given as its owners and block edge (m), as a
+/// checkpoint records it.
+pub fn decompose_as<const D: usize>(
+    sim: &mut Simulation<D>,
+    comm: Rc<dyn Comm>,
+    owner: Vec<u32>,
+    edge: f64,
+) -> Result<(), DecomposeError> {
+    let (lo, hi) = sim.window();
+    let mut map = BlockMap::covering(lo, hi, edge);
+    if map.owner.len() != owner.len() {
+        return Err(DecomposeError::Other(format!(
+            "the checkpoint's block map has {} blocks, this scene {}",
+            owner.len(),
+            map.owner.len()
+        )));
+    }
+    map.owner = owner;
+    sim.distribute(comm, map).map_err(DecomposeError::Other)
+}
+
 #[cfg(feature = "hdf5")]
 fn read_partition<const D: usize>(
     path: &std::path::Path,

@@ -61,7 +61,49 @@ pub struct Inflow<const D: usize> {
     g: f64,
 }
 
+/// The moving part of a buffer, for checkpoints (the rest follows from the scene).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct InflowState {
+    shift: f64,
+    a_min: i64,
+    a_max: i64,
+    rows: usize,
+    col: Vec<i32>,
+    u_now: f64,
+    next_id: u32,
+    entered: u64,
+    returned: u64,
+}
+
 impl<const D: usize> Inflow<D> {
+    /// The moving part, for a checkpoint.
+    pub fn state(&self) -> InflowState {
+        InflowState {
+            shift: self.shift,
+            a_min: self.a_min,
+            a_max: self.a_max,
+            rows: self.rows,
+            col: self.col.clone(),
+            u_now: self.u_now,
+            next_id: self.next_id,
+            entered: self.entered,
+            returned: self.returned,
+        }
+    }
+
+    /// Takes the moving part back from a checkpoint.
+    pub fn set_state(&mut self, s: InflowState) {
+        self.shift = s.shift;
+        self.a_min = s.a_min;
+        self.a_max = s.a_max;
+        self.rows = s.rows;
+        self.col = s.col;
+        self.u_now = s.u_now;
+        self.next_id = s.next_id;
+        self.entered = s.entered;
+        self.returned = s.returned;
+    }
+
     /// Builds the buffer of `scene` and appends its particles to `ps` (ids after the last).
     pub fn build(scene: &Scene, ps: &mut ParticleSet<D>) -> Option<Self> {
         let spec = scene.inflow.as_ref()?;

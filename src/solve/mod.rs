@@ -1,12 +1,15 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
+pub mod checkpoint;
 pub mod dist;
+pub mod hazard_run;
 pub mod inflow;
 pub mod outflow;
 pub mod paddle;
 pub mod probes;
 pub mod run;
 pub mod runup_line;
+mod sample;
 pub mod sponge;
 
 pub use run::{run_scene, RunOptions, RunResult};

@@ -7,7 +7,7 @@ use crate::math::Vector;
 use crate::particles::{ParticleKind, ParticleSet};
 
 /// Mass budget of the fluid, kg (per unit length in 2-D).
-#[derive(Clone, Copy, Debug, Default, serde::Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize, PartialEq)]
 pub struct MassBudget {
     /// Fluid in the domain now.
     pub in_domain: f64,

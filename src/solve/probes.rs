@@ -170,7 +170,7 @@ pub fn surge_front<const D: usize>(ps: &ParticleSet<D>, scheme: &SphCore<D>) -> 
 }
 
 /// Volume and density diagnostics of the fluid.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct VolumeStats {
     /// Fluid volume Σ m/ρ_i over interior particles + m/ρ0 over surface particles, m^D.
     pub volume: f64,

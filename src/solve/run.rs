@@ -1,9 +1,10 @@
 //! Runs a scene to its end time with probes, snapshots and a progress bar.
 
-use super::probes::{finish, finish_volume, partial, volume_partial, Combine, VolumeStats};
+use super::checkpoint::{CheckpointPolicy, LoopState};
+use super::probes::VolumeStats;
+use super::sample::{probe_grounds, take_sample};
 use super::{Simulation, SolveError};
 use crate::output::{ProbeCsv, Snapshots};
-use crate::particles::ParticleKind;
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -23,10 +24,14 @@ pub struct RunOptions {
     pub partition: Option<PathBuf>,
     /// When a decomposed run splits its blocks again.
     pub rebalance: crate::parallel::rebalance::RebalancePolicy,
+    /// When to write `checkpoint.bin` into the output directory.
+    pub checkpoint: CheckpointPolicy,
+    /// Continue from this checkpoint file (written by a run of the same scene).
+    pub resume: Option<PathBuf>,
 }
 
 /// One probe sample.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     /// Time, s.
     pub t: f64,
@@ -54,6 +59,10 @@ pub struct RunResult<const D: usize> {
     pub ranks: usize,
     /// The maximum run-up line (y, x, z), m, when the scene asks for it; else empty.
     pub runup_line: Vec<(f64, f64, f64)>,
+    /// Hazard fields (on rank 0), unless the scene turns them off.
+    pub hazard: Option<crate::hazard::Accumulators>,
+    /// Gauge rows [t, then h, η, u, v, hss per gauge] (rank 0).
+    pub gauges: Vec<Vec<f64>>,
 }
 
 impl<const D: usize> RunResult<D> {
@@ -63,82 +72,33 @@ impl<const D: usize> RunResult<D> {
     }
 }
 
-/// The ground under each water-level probe (0 for the other probes), m, over all ranks.
-fn probe_grounds<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Vec<f64> {
-    scene
-        .probe
-        .iter()
-        .map(|p| match p {
-            crate::scene::ProbeSpec::Level { at, .. } => {
-                let x = crate::math::from_xyz::<D>(*at);
-                let g = super::probes::ground_at(&sim.ps, &x, scene.spacing);
-                let g = sim.max_all(g);
-                if g.is_finite() {
-                    g
-                } else {
-                    // No solid column under the point: the tank floor.
-                    scene.tank.lo[2]
-                }
-            }
-            _ => 0.0,
-        })
-        .collect()
-}
-
-fn take_sample<const D: usize>(scene: &Scene, sim: &Simulation<D>, grounds: &[f64]) -> Sample {
-    let core = sim.scheme.core();
-    let u_max = sim
-        .ps
-        .vel
-        .iter()
-        .zip(&sim.ps.kind)
-        .enumerate()
-        .filter(|(i, (_, k))| **k == ParticleKind::Fluid && !core.is_ghost(*i))
-        .map(|(_, (u, _))| crate::math::norm(u))
-        .fold(0.0, f64::max);
-    // Partials of every probe, then one sum and one max over ranks for all of them.
-    let parts: Vec<([f64; 2], Combine)> = scene
-        .probe
-        .iter()
-        .map(|p| partial(p, &sim.ps, &sim.grid, core, &sim.geom))
-        .collect();
-    let mut sums: Vec<f64> = parts
-        .iter()
-        .flat_map(|(v, c)| if *c == Combine::Sum { *v } else { [0.0; 2] })
-        .collect();
-    sums.extend(volume_partial(&sim.ps, core));
-    sim.sum_all(&mut sums);
-    let probes = scene
-        .probe
-        .iter()
-        .zip(&parts)
-        .enumerate()
-        .map(|(k, (spec, (v, c)))| {
-            let v = match c {
-                Combine::Sum => [sums[2 * k], sums[2 * k + 1]],
-                Combine::Max => [sim.max_all(v[0]), 0.0],
-            };
-            finish(spec, v) + grounds[k]
-        })
-        .collect();
-    let n = sums.len();
-    Sample {
-        t: sim.time,
-        probes,
-        volume: finish_volume([sums[n - 4], sums[n - 3], sums[n - 2], sums[n - 1]]),
-        u_max: sim.max_all(u_max),
-        mass: sim.mass_budget(),
-    }
-}
-
 /// Builds and runs a validated scene in `D` dimensions.
 pub fn run_scene<const D: usize>(
     scene: &Scene,
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
     let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
+    let mut st = LoopState {
+        next_log: 0.1,
+        hazard: opts
+            .out_dir
+            .as_ref()
+            .and_then(|_| sim.hazard_accumulators(scene)),
+        ..Default::default()
+    };
+    if let Some(path) = &opts.resume {
+        let cp = super::checkpoint::load(path, D)?;
+        sim.restore(cp.sim);
+        st = cp.run;
+        tracing::info!(t = sim.time, step = sim.step, file = %path.display(), "resumed");
+    }
     if let Some(r) = &opts.ranks {
-        super::dist::decompose(&mut sim, r.0.clone(), opts.partition.as_deref())?;
+        match st.blocks.take().filter(|b| b.2 == r.0.size()) {
+            Some((owner, edge, _)) => {
+                super::dist::decompose_as(&mut sim, r.0.clone(), owner, edge)?
+            }
+            None => super::dist::decompose(&mut sim, r.0.clone(), opts.partition.as_deref())?,
+        }
         if let Some(d) = sim.dist.as_mut() {
             d.policy = opts.rebalance;
         }
@@ -155,13 +115,18 @@ pub fn run_scene<const D: usize>(
     );
     let out_dir = opts.out_dir.as_ref().filter(|_| root);
     let mut snaps = match out_dir {
-        Some(dir) => Some(Snapshots::create(dir)?),
+        Some(dir) => Some(Snapshots::resume(dir, st.snapshots.clone())?),
         None => None,
     };
     let mut csv = match out_dir {
         Some(dir) => Some(ProbeCsv::create(&dir.join("probes.csv"), &scene.probe)?),
         None => None,
     };
+    if let Some(c) = csv.as_mut() {
+        for s in &st.samples {
+            c.write(s)?;
+        }
+    }
     let bar = progress_bar(opts.progress && root, scene.end_time);
     let probe_dt = scene.probe_interval();
     let out_dt = if scene.output_interval > 0.0 {
@@ -169,33 +134,50 @@ pub fn run_scene<const D: usize>(
     } else {
         f64::INFINITY
     };
-    let (mut next_probe, mut next_out) = (0.0, 0.0);
-    let mut next_log = 0.1;
-    let mut samples = Vec::new();
     let started = Instant::now();
+    let (step0, t0, mut last_cp) = (sim.step, sim.time, Instant::now());
     let eps = 1e-12 * scene.end_time;
     let grounds = probe_grounds(scene, &sim);
-    let mut line = scene.runup_line.then(|| {
-        super::runup_line::RunupLine::new(scene.tank.lo[1], scene.tank.hi[1], scene.spacing, D)
+    let mut line = st.runup_line.take().or_else(|| {
+        scene.runup_line.then(|| {
+            super::runup_line::RunupLine::new(scene.tank.lo[1], scene.tank.hi[1], scene.spacing, D)
+        })
     });
+    let gauge_cells: Vec<Option<usize>> = match &st.hazard {
+        Some(a) => scene
+            .gauge
+            .iter()
+            .map(|g| a.grid.index(g.at[0], g.at[1]))
+            .collect(),
+        None => Vec::new(),
+    };
+    let every = scene.hazard.every.max(1);
+    if st.hazard.as_ref().is_some_and(|a| a.updates == 0) {
+        hazard_update(&sim, &mut st, root);
+    }
     loop {
-        if sim.time + eps >= next_probe {
+        if sim.time + eps >= st.next_probe {
             let s = take_sample(scene, &sim, &grounds);
             if let Some(c) = csv.as_mut() {
                 c.write(&s)?;
             }
-            samples.push(s);
+            st.samples.push(s);
             if let Some(l) = line.as_mut() {
                 l.sample(&sim);
             }
+            if let (Some(a), false) = (&st.hazard, gauge_cells.is_empty()) {
+                let mut row = vec![sim.time];
+                row.extend(sim.gauge_readings(a, &gauge_cells));
+                st.gauges.push(row);
+            }
             // Probes are sampled at the first step at or past each probe time (with the true
             // time): they never shorten the step.
-            while next_probe <= sim.time + eps {
-                next_probe += probe_dt;
+            while st.next_probe <= sim.time + eps {
+                st.next_probe += probe_dt;
             }
         }
         let done = sim.time + eps >= scene.end_time;
-        if sim.time + eps >= next_out || done {
+        if sim.time + eps >= st.next_out || done {
             // Snapshots hold the particles in id order: the same file for any rank count.
             // (The gather is collective: every rank asks, rank 0 writes.)
             if opts.out_dir.is_some() {
@@ -216,14 +198,14 @@ pub fn run_scene<const D: usize>(
                     );
                 }
             }
-            while next_out <= sim.time + eps {
-                next_out += out_dt;
+            while st.next_out <= sim.time + eps {
+                st.next_out += out_dt;
             }
         }
         if done {
             break;
         }
-        let cap = (next_out.min(scene.end_time) - sim.time).max(eps);
+        let cap = (st.next_out.min(scene.end_time) - sim.time).max(eps);
         if let Err(mut e) = sim.advance(cap) {
             if let SolveError::NonFinite { last_good, .. } = &mut e {
                 *last_good = snaps
@@ -235,21 +217,34 @@ pub fn run_scene<const D: usize>(
             bar.abandon();
             return Err(Box::new(e));
         }
-        if sim.time >= next_log * scene.end_time && root {
+        if st.hazard.is_some() && sim.step.is_multiple_of(every) {
+            hazard_update(&sim, &mut st, root);
+        }
+        if opts.out_dir.is_some() && checkpoint_due(&sim, &opts.checkpoint, &last_cp, root) {
+            write_checkpoint(
+                &sim,
+                &mut st,
+                &line,
+                snaps.as_ref(),
+                opts.out_dir.as_deref(),
+            )?;
+            last_cp = Instant::now();
+        }
+        if sim.time >= st.next_log * scene.end_time && root {
             // The bar is hidden off a terminal (CI, mpirun): progress also goes to the log.
             let el = started.elapsed().as_secs_f64();
-            let frac = sim.time / scene.end_time;
+            let frac = (sim.time - t0) / (scene.end_time - t0).max(eps);
             tracing::info!(
                 t = sim.time,
                 steps = sim.step,
-                steps_per_s = sim.step as f64 / el.max(1e-9),
+                steps_per_s = (sim.step - step0) as f64 / el.max(1e-9),
                 eta_s = el * (1.0 - frac) / frac.max(1e-9),
                 dt = sim.last_dt.map_or(0.0, |d| d.value),
                 limit = ?sim.last_dt.map(|d| d.limited_by),
                 "progress {:.0} %",
                 frac * 100.0
             );
-            next_log += 0.1;
+            st.next_log += 0.1;
         }
         if sim.step % 50 == 0 {
             let el = started.elapsed().as_secs_f64();
@@ -258,7 +253,7 @@ pub fn run_scene<const D: usize>(
                 "t = {:.4} s, {} steps, {:.0} steps/s, dt {:.2e} ({:?})",
                 sim.time,
                 sim.step,
-                sim.step as f64 / el.max(1e-9),
+                (sim.step - step0) as f64 / el.max(1e-9),
                 sim.last_dt.map_or(0.0, |d| d.value),
                 sim.last_dt.map(|d| d.limited_by)
             ));
@@ -298,6 +293,21 @@ pub fn run_scene<const D: usize>(
             .map(|(j, r)| (l.y(j), r.0, r.1))
             .collect();
     }
+    if let (Some(dir), Some(a)) = (out_dir, &st.hazard) {
+        crate::output::write_hazard(&dir.join("hazard.h5"), a, &scene_maps(scene))?;
+        tracing::info!(
+            updates = a.updates,
+            cost_s = a.cost_s,
+            share_of_solve = a.cost_s / wall_s.max(1e-9),
+            "hazard fields"
+        );
+        if !scene.gauge.is_empty() {
+            let names: Vec<String> = scene.gauge.iter().map(|g| g.name.clone()).collect();
+            let path = dir.join("gauges.csv");
+            super::hazard_run::write_gauges(&path, &names, &st.gauges)
+                .map_err(|e| SolveError::Output(format!("{}: {e}", path.display())))?;
+        }
+    }
     let ranks = sim.dist.as_ref().map_or(1, |d| d.comm().size());
     sim.collect();
     tracing::info!(
@@ -308,12 +318,111 @@ pub fn run_scene<const D: usize>(
     );
     Ok(RunResult {
         sim,
-        samples,
+        samples: st.samples,
         wall_s,
         counts,
         ranks,
         runup_line,
+        hazard: st.hazard.filter(|_| root),
+        gauges: st.gauges,
     })
+}
+
+/// Georeferencing and buildings of a lab scene's maps: local = map coordinates, the terrain
+/// raster's CRS, the obstacles' plans as footprints.
+fn scene_maps(scene: &Scene) -> crate::output::MapMeta {
+    crate::output::MapMeta {
+        offset: [0.0, 0.0],
+        crs_wkt: scene
+            .terrain
+            .as_ref()
+            .and_then(|t| t.crs_wkt.clone())
+            .unwrap_or_default(),
+        buildings: scene
+            .obstacle
+            .iter()
+            .enumerate()
+            .map(|(k, b)| crate::hazard::summary::Footprint {
+                name: format!("obstacle {k}"),
+                ring: vec![
+                    [b.lo[0], b.lo[1]],
+                    [b.hi[0], b.lo[1]],
+                    [b.hi[0], b.hi[1]],
+                    [b.lo[0], b.hi[1]],
+                ],
+            })
+            .collect(),
+        dim: scene.dim,
+    }
+}
+
+/// One accumulator update (collective sums; rank 0 takes them in).
+fn hazard_update<const D: usize>(sim: &Simulation<D>, st: &mut LoopState, root: bool) {
+    let Some(a) = st.hazard.as_mut() else {
+        return;
+    };
+    let t = Instant::now();
+    let sums = sim.column_sums(&a.grid);
+    if root {
+        a.update(sim.time, &sums);
+    }
+    a.cost_s += t.elapsed().as_secs_f64();
+}
+
+/// True when a checkpoint is due (the same answer on every rank).
+fn checkpoint_due<const D: usize>(
+    sim: &Simulation<D>,
+    p: &CheckpointPolicy,
+    last: &Instant,
+    root: bool,
+) -> bool {
+    if p.every_steps > 0 && sim.step.is_multiple_of(p.every_steps) {
+        return true;
+    }
+    if p.every_minutes > 0.0 && sim.step.is_multiple_of(10) {
+        let late = root && last.elapsed().as_secs_f64() >= 60.0 * p.every_minutes;
+        return sim.max_all(if late { 1.0 } else { 0.0 }) > 0.0;
+    }
+    false
+}
+
+/// Gathers the state and writes `checkpoint.bin` on rank 0 (collective).
+fn write_checkpoint<const D: usize>(
+    sim: &Simulation<D>,
+    st: &mut LoopState,
+    line: &Option<super::runup_line::RunupLine>,
+    snaps: Option<&Snapshots>,
+    dir: Option<&std::path::Path>,
+) -> Result<(), SolveError> {
+    let t = Instant::now();
+    let combined = line.as_ref().map(|l| {
+        let mut c = l.clone();
+        c.reach = l.combine(sim);
+        c
+    });
+    let Some(state) = sim.capture() else {
+        return Ok(());
+    };
+    let (Some(dir), Some(sn)) = (dir, snaps) else {
+        return Ok(());
+    };
+    let mut run = st.clone();
+    run.blocks = sim
+        .dist
+        .as_ref()
+        .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
+    run.snapshots = sn.written().to_vec();
+    run.runup_line = combined;
+    let cp = super::checkpoint::Checkpoint { sim: state, run };
+    let path = super::checkpoint::save(dir, &cp).map_err(|e| SolveError::Output(e.to_string()))?;
+    tracing::info!(
+        step = sim.step,
+        t = sim.time,
+        file = %path.display(),
+        write_s = t.elapsed().as_secs_f64(),
+        "checkpoint"
+    );
+    Ok(())
 }
 
 fn progress_bar(show: bool, end: f64) -> ProgressBar {

@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::Path;
 
 /// The farthest wet point per row.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RunupLine {
     y0: f64,
     d: f64,

@@ -38,7 +38,7 @@ impl Default for DtParams {
 }
 
 /// Which limit bound the step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Hash)]
 #[serde(rename_all = "kebab-case")]
 pub enum DtLimit {
     /// Δt ≤ C_u h / U_max.
@@ -60,7 +60,7 @@ pub enum DtLimit {
 }
 
 /// A time step and the limit that set it.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Dt {
     /// Step length, s.
     pub value: f64,

@@ -139,6 +139,8 @@ impl VerifyOptions {
             ranks: self.ranks.clone(),
             partition: None,
             rebalance: Default::default(),
+            checkpoint: crate::solve::checkpoint::CheckpointPolicy::NEVER,
+            resume: None,
         }
     }
 }

@@ -1,0 +1,168 @@
+//! `runup solve`: run a scene, or resume a run from its checkpoint.
+//!
+//! A run writes `run.json` into its output directory (the scene file's path and digest and the
+//! command-line overrides), so that `runup solve --resume DIR` rebuilds the same scene and
+//! refuses a scene file that changed since.
+
+use super::{parallel, Error};
+use crate::scene::Scene;
+use crate::solve::checkpoint::{CheckpointPolicy, FILE};
+use crate::solve::{run_scene, RunOptions};
+use crate::sph::scheme::SchemeKind;
+use serde::{Deserialize, Serialize};
+use sha2::Digest;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Arguments of `runup solve`.
+#[derive(clap::Args, Debug)]
+pub struct SolveArgs {
+    /// Scene file (not with --resume).
+    #[arg(required_unless_present = "resume")]
+    pub scene: Option<PathBuf>,
+    /// Output directory (with --resume: the run's directory, default the resumed one).
+    #[arg(short, long, required_unless_present = "resume")]
+    pub out: Option<PathBuf>,
+    /// Continue the run in DIR from its last checkpoint (DIR/checkpoint.bin).
+    #[arg(long, value_name = "DIR", conflicts_with = "scene")]
+    pub resume: Option<PathBuf>,
+    /// Pressure scheme (overrides the scene's `[scheme] method`).
+    #[arg(long, value_enum)]
+    pub scheme: Option<SchemeKind>,
+    /// Block map from `runup partition` for a run under mpirun (default: METIS at start).
+    #[arg(long)]
+    pub partition: Option<PathBuf>,
+    /// Run on N MPI ranks (re-runs this command under mpirun).
+    #[arg(long)]
+    pub ranks: Option<usize>,
+    /// Steps between load-balance checks of a decomposed run (0: never).
+    #[arg(long, default_value_t = 50)]
+    pub rebalance_every: u64,
+    /// Largest / mean rank load above which the blocks are split again.
+    #[arg(long, default_value_t = 1.2)]
+    pub rebalance_threshold: f64,
+    /// Particle spacing d, m (overrides the scene's `spacing`).
+    #[arg(long)]
+    pub res: Option<f64>,
+    /// Simulated end time, s (overrides the scene's `end_time`; with --resume: extends it).
+    #[arg(long)]
+    pub end_time: Option<f64>,
+    /// Checkpoint every N steps (0: not by steps).
+    #[arg(long, default_value_t = 0)]
+    pub checkpoint_steps: u64,
+    /// Checkpoint every M minutes of wall-clock time (0: not by time).
+    #[arg(long, default_value_t = 10.0)]
+    pub checkpoint_minutes: f64,
+}
+
+/// What a run directory records of how it was started.
+#[derive(Debug, Serialize, Deserialize)]
+struct RunRecord {
+    scene: PathBuf,
+    scene_sha256: String,
+    res: Option<f64>,
+    end_time: Option<f64>,
+    scheme: Option<SchemeKind>,
+}
+
+fn digest(path: &Path) -> Result<String, Error> {
+    let text = std::fs::read(path)
+        .map_err(|e| format!("cannot read scene file {}: {e}", path.display()))?;
+    Ok(format!("{:x}", sha2::Sha256::digest(&text)))
+}
+
+/// Runs `runup solve`.
+pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
+    let (record, out, resume) = match &a.resume {
+        Some(dir) => {
+            let path = dir.join("run.json");
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("--resume {}: no run.json ({e})", dir.display()))?;
+            let mut r: RunRecord = serde_json::from_str(&text)
+                .map_err(|e| format!("{}: not a runup run record ({e})", path.display()))?;
+            let now = digest(&r.scene)?;
+            if now != r.scene_sha256 {
+                return Err(format!(
+                    "--resume {}: the scene file {} changed since the run started \
+                     (sha256 {} then, {now} now)",
+                    dir.display(),
+                    r.scene.display(),
+                    r.scene_sha256
+                )
+                .into());
+            }
+            let cp = dir.join(FILE);
+            if !cp.exists() {
+                return Err(format!("--resume {}: no {FILE} written yet", dir.display()).into());
+            }
+            if a.end_time.is_some() {
+                r.end_time = a.end_time;
+            }
+            (r, a.out.clone().unwrap_or_else(|| dir.clone()), Some(cp))
+        }
+        None => {
+            let scene = a.scene.clone().ok_or("a scene file is needed")?;
+            let scene = std::fs::canonicalize(&scene)
+                .map_err(|e| format!("cannot read scene file {}: {e}", scene.display()))?;
+            let r = RunRecord {
+                scene_sha256: digest(&scene)?,
+                scene,
+                res: a.res,
+                end_time: a.end_time,
+                scheme: a.scheme,
+            };
+            (r, a.out.clone().ok_or("-o DIR is needed")?, None)
+        }
+    };
+    let mut s = Scene::load(&record.scene)?;
+    if let Some(d) = record.res {
+        s.spacing = d;
+    }
+    if let Some(t) = record.end_time {
+        s.end_time = t;
+    }
+    s.validate()?;
+    crate::io::dem::load_scene_terrain(&mut s)?;
+    if let Some(k) = record.scheme {
+        s.scheme.method = k;
+    }
+    let ranks = parallel::world()?;
+    let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
+    if root {
+        std::fs::create_dir_all(&out)
+            .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+        let path = out.join("run.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&record)?)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    let opts = RunOptions {
+        out_dir: Some(out.clone()),
+        progress: true,
+        ranks,
+        partition: a.partition,
+        rebalance: crate::parallel::rebalance::RebalancePolicy {
+            every: a.rebalance_every,
+            threshold: a.rebalance_threshold,
+        },
+        checkpoint: CheckpointPolicy {
+            every_steps: a.checkpoint_steps,
+            every_minutes: a.checkpoint_minutes,
+        },
+        resume,
+    };
+    let (steps, wall, t) = if s.dim == 2 {
+        let r = run_scene::<2>(&s, &opts)?;
+        (r.sim.step, r.wall_s, r.sim.time)
+    } else {
+        let r = run_scene::<3>(&s, &opts)?;
+        (r.sim.step, r.wall_s, r.sim.time)
+    };
+    if root {
+        println!(
+            "solved {} to t = {t:.4} s in {steps} steps, {wall:.1} s; output in {}",
+            record.scene.display(),
+            out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,79 @@
+//! The `[hazard]` section (the maps' raster and its update rate) and `[[gauge]]` points.
+
+use serde::{Deserialize, Serialize};
+
+/// Hazard accumulators of a run (see `crate::hazard`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HazardSpec {
+    /// Raster cell, m. Default: the particle spacing.
+    pub cell: Option<f64>,
+    /// Steps between updates (0: no hazard fields). Default 5.
+    pub every: u64,
+    /// Rise of the depth above its initial value that counts as arrival, m. Default: half of
+    /// the depth one particle gives a cell (d^D / (2 cell^(D−1))).
+    pub arrival_depth: Option<f64>,
+}
+
+impl Default for HazardSpec {
+    fn default() -> Self {
+        Self {
+            cell: None,
+            every: 5,
+            arrival_depth: None,
+        }
+    }
+}
+
+/// A gauge: a point where the run writes h, η, u, v and h·u² at every probe time to
+/// `gauges.csv`, read over the fluid in the hazard cell around the point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaugeSpec {
+    /// Name (a column prefix in gauges.csv).
+    pub name: String,
+    /// Position (x, y), m, in the scene's coordinates (2-D: y ignored).
+    pub at: [f64; 2],
+}
+
+impl super::Scene {
+    /// Validates the hazard section and the gauges.
+    pub(super) fn validate_hazard(&self) -> Result<(), super::SceneError> {
+        if let Some(c) = self.hazard.cell {
+            if !(c > 0.0 && c.is_finite()) {
+                return Err(super::field("hazard.cell", c, "a cell > 0 m"));
+            }
+        }
+        if let Some(a) = self.hazard.arrival_depth {
+            if !(a >= 0.0 && a.is_finite()) {
+                return Err(super::field("hazard.arrival_depth", a, "a depth ≥ 0 m"));
+            }
+        }
+        if !self.gauge.is_empty() && self.hazard.every == 0 {
+            return Err(super::field(
+                "hazard.every",
+                0,
+                "≥ 1 step: gauges read the hazard raster's cells",
+            ));
+        }
+        let (lo, hi) = (self.tank.lo, self.tank.hi);
+        for (k, g) in self.gauge.iter().enumerate() {
+            let off = g.at[0] < lo[0]
+                || g.at[0] > hi[0]
+                || (self.dim == 3 && (g.at[1] < lo[1] || g.at[1] > hi[1]));
+            if off {
+                return Err(super::field(
+                    format!("gauge[{k}].at"),
+                    format!("{:?}", g.at),
+                    "a point inside the tank",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The hazard cell, m.
+    pub fn hazard_cell(&self) -> f64 {
+        self.hazard.cell.unwrap_or(self.spacing)
+    }
+}

@@ -1,0 +1,141 @@
+//! Hazard accumulators and gauges during a run: column sums over the fluid each rank owns,
+//! one sum over ranks, the update on rank 0.
+
+use super::Simulation;
+use crate::hazard::{ground_from_solids, Accumulators, ColumnSums, HazardGrid};
+use crate::particles::ParticleKind;
+use crate::scene::Scene;
+
+/// The raster of a scene: the tank's plan at the hazard cell, snapped onto the terrain
+/// raster's grid when the scene has one.
+pub fn grid_of(scene: &Scene) -> HazardGrid {
+    let align = scene
+        .terrain
+        .as_ref()
+        .and_then(|t| t.field.as_ref())
+        .map(|f| ([f.x0, f.y0], [f.dx, f.dy]));
+    HazardGrid::covering(
+        [scene.tank.lo[0], scene.tank.lo[1]],
+        [scene.tank.hi[0], scene.tank.hi[1]],
+        scene.hazard_cell(),
+        align,
+        scene.dim,
+    )
+}
+
+/// (x, y) of a position (y = 0 in 2-D) and its horizontal velocity.
+#[inline]
+fn plan<const D: usize>(p: &[f64; D]) -> (f64, f64) {
+    (p[0], if D == 3 { p[1] } else { 0.0 })
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Empty accumulators for `scene`, ground from the solids of this (still serial) state;
+    /// `None` when the scene turns them off.
+    pub fn hazard_accumulators(&self, scene: &Scene) -> Option<Accumulators> {
+        if scene.hazard.every == 0 {
+            return None;
+        }
+        let grid = grid_of(scene);
+        let half = 0.5 * scene.spacing;
+        let solids = (0..self.ps.len())
+            .filter(|&i| self.ps.kind[i].is_solid())
+            .map(|i| {
+                let (x, y) = plan(&self.ps.pos[i]);
+                ([x, y, self.ps.pos[i][D - 1]], half)
+            });
+        let ground = ground_from_solids(&grid, solids);
+        Some(Accumulators::new(
+            grid,
+            scene.spacing,
+            D,
+            scene.hazard.arrival_depth,
+            ground,
+        ))
+    }
+
+    /// Column sums of the fluid over all ranks on `grid` (collective).
+    pub fn column_sums(&self, grid: &HazardGrid) -> ColumnSums {
+        let mut s = ColumnSums::zeros(grid.len());
+        self.add_fluid(|x, y, u, v| {
+            if let Some(k) = grid.index(x, y) {
+                s.add(k, u, v);
+            }
+        });
+        self.sum_all(&mut s.v);
+        s
+    }
+
+    /// Calls `f(x, y, u, v)` for every fluid particle this rank owns.
+    fn add_fluid(&self, mut f: impl FnMut(f64, f64, f64, f64)) {
+        let ghost = &self.scheme.core().ghost;
+        for i in 0..self.ps.len() {
+            if self.ps.kind[i] != ParticleKind::Fluid || ghost.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            let (x, y) = plan(&self.ps.pos[i]);
+            let w = &self.ps.vel[i];
+            f(x, y, w[0], if D == 3 { w[1] } else { 0.0 });
+        }
+    }
+
+    /// Gauge readings [h, η, u, v, h·(u²+v²)] per gauge cell (collective). `cells` are the
+    /// gauges' hazard cells (`None`: outside the raster, read as NaN).
+    pub fn gauge_readings(&self, acc: &Accumulators, cells: &[Option<usize>]) -> Vec<f64> {
+        let mut sums = vec![0.0; 3 * cells.len()];
+        self.add_fluid(|x, y, u, v| {
+            if let Some(k) = acc.grid.index(x, y) {
+                for (g, c) in cells.iter().enumerate() {
+                    if *c == Some(k) {
+                        sums[3 * g] += 1.0;
+                        sums[3 * g + 1] += u;
+                        sums[3 * g + 2] += v;
+                    }
+                }
+            }
+        });
+        self.sum_all(&mut sums);
+        let mut out = Vec::with_capacity(5 * cells.len());
+        for (g, c) in cells.iter().enumerate() {
+            let Some(k) = *c else {
+                out.extend([f64::NAN; 5]);
+                continue;
+            };
+            let n = sums[3 * g];
+            let h = n * acc.unit;
+            let (u, v) = if n > 0.0 {
+                (sums[3 * g + 1] / n, sums[3 * g + 2] / n)
+            } else {
+                (0.0, 0.0)
+            };
+            let ground = if acc.ground[k].is_finite() {
+                acc.ground[k]
+            } else {
+                0.0
+            };
+            out.extend([h, ground + h, u, v, h * (u * u + v * v)]);
+        }
+        out
+    }
+}
+
+/// gauges.csv: `t,<g>_h,<g>_eta,<g>_u,<g>_v,<g>_hss,…` (m, m, m/s, m/s, m³/s²).
+pub fn write_gauges(
+    path: &std::path::Path,
+    names: &[String],
+    rows: &[Vec<f64>],
+) -> std::io::Result<()> {
+    let mut s = String::from("t");
+    for n in names {
+        for q in ["h", "eta", "u", "v", "hss"] {
+            s += &format!(",{n}_{q}");
+        }
+    }
+    s.push('\n');
+    for r in rows {
+        let cols: Vec<String> = r.iter().map(|v| format!("{v:e}")).collect();
+        s += &cols.join(",");
+        s.push('\n');
+    }
+    std::fs::write(path, s)
+}

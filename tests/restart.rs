@@ -1,0 +1,172 @@
+//! Issue 7: a run killed with SIGKILL and resumed from its checkpoint ends bit for bit where
+//! the uninterrupted run ends (same ranks and threads), redoing at most one checkpoint interval.
+
+use std::os::unix::process::CommandExt;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// An inflow channel (u = 0.1 m/s, η = 0.1 m) draining through an outlet, with a gauge: the
+/// state carries the inflow buffer, the outflow count, probes, gauges and hazard fields.
+const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval = 0.02\n\
+    output_interval = 0.3\n\
+    [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+    [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
+    [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+    [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
+    [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n";
+
+/// Checkpoint interval, steps.
+const EVERY: u64 = 300;
+
+fn solve(args: &[&str], ranks: &str) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_runup"));
+    c.arg("-v").arg("solve").args(args);
+    c.args(["--checkpoint-steps", &EVERY.to_string()]);
+    c.env("RAYON_NUM_THREADS", "2");
+    if ranks != "1" {
+        c.args(["--ranks", ranks]);
+    }
+    c
+}
+
+fn dataset(path: &Path, name: &str) -> Vec<u8> {
+    let f = hdf5::File::open(path).unwrap();
+    let d = f.dataset(name).unwrap();
+    match name {
+        "kind" => d.read_raw::<u8>().unwrap(),
+        "id" => d
+            .read_raw::<u32>()
+            .unwrap()
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect(),
+        _ => d
+            .read_raw::<f64>()
+            .unwrap()
+            .iter()
+            .flat_map(|v| v.to_bits().to_le_bytes())
+            .collect(),
+    }
+}
+
+/// The log without its colour codes.
+fn strip_ansi(s: &str) -> String {
+    let mut out = String::new();
+    let mut esc = false;
+    for c in s.chars() {
+        match (esc, c) {
+            (false, '\u{1b}') => esc = true,
+            (true, 'm') => esc = false,
+            (true, _) => {}
+            (false, c) => out.push(c),
+        }
+    }
+    out
+}
+
+fn kill_and_resume(ranks: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, CHANNEL).unwrap();
+    let (full, cut) = (tmp.path().join("full"), tmp.path().join("cut"));
+    let s = scene.to_str().unwrap();
+    let o = solve(&[s, "-o", full.to_str().unwrap()], ranks)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    // The same run, killed (its whole process group: mpirun and the ranks) right after its
+    // first checkpoint.
+    let mut child = solve(&[s, "-o", cut.to_str().unwrap()], ranks)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .process_group(0)
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !cut.join("checkpoint.bin").exists() {
+        assert!(start.elapsed() < Duration::from_secs(300), "no checkpoint");
+        assert!(child.try_wait().unwrap().is_none(), "run ended early");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let pg = child.id().to_string();
+    let k = Command::new("kill")
+        .args(["-9", "--", &format!("-{pg}")])
+        .status();
+    assert!(k.unwrap().success());
+    child.wait().unwrap();
+    assert!(
+        !cut.join("hazard.h5").exists(),
+        "the run had finished before the kill"
+    );
+
+    let o = solve(&["--resume", cut.to_str().unwrap()], ranks)
+        .output()
+        .unwrap();
+    let log = strip_ansi(&String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{log}");
+    // Resumed from the first checkpoint: at most one interval redone.
+    let resumed = log
+        .lines()
+        .find(|l| l.contains("resumed"))
+        .expect("no resume line");
+    assert!(
+        resumed.contains(&format!("step={EVERY}")),
+        "resumed from another step: {resumed}"
+    );
+
+    for f in ["probes.csv", "gauges.csv", "snapshots.xmf"] {
+        let (a, b) = (
+            std::fs::read(full.join(f)).unwrap(),
+            std::fs::read(cut.join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs after resume");
+    }
+    let last = "snap_00004.h5";
+    for name in ["position", "velocity", "pressure", "density", "kind", "id"] {
+        assert!(
+            dataset(&full.join(last), name) == dataset(&cut.join(last), name),
+            "{last}:/{name} differs after resume ({ranks} ranks)"
+        );
+    }
+    for name in ["h", "s", "hss", "arrival_time"] {
+        assert!(
+            dataset(&full.join("hazard.h5"), name) == dataset(&cut.join("hazard.h5"), name),
+            "hazard.h5:/{name} differs after resume"
+        );
+    }
+}
+
+#[test]
+fn sigkill_and_resume_gives_the_uninterrupted_run_serial() {
+    kill_and_resume("1");
+}
+
+#[test]
+fn sigkill_and_resume_gives_the_uninterrupted_run_on_two_ranks() {
+    kill_and_resume("2");
+}
+
+/// A resume refuses a scene file that changed since the run started, naming it.
+#[test]
+fn resume_refuses_a_changed_scene() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, CHANNEL.replace("end_time = 1.2", "end_time = 0.1")).unwrap();
+    let out = tmp.path().join("run");
+    let o = solve(&[scene.to_str().unwrap(), "-o", out.to_str().unwrap()], "1")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    std::fs::write(&scene, CHANNEL).unwrap();
+    let o = solve(&["--resume", out.to_str().unwrap()], "1")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("changed since the run started") && err.contains("channel.toml"),
+        "{err}"
+    );
+}
