@@ -201,6 +201,62 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
+/// True when a checkpoint is due (the same answer on every rank).
+pub fn due<const D: usize>(
+    sim: &Simulation<D>,
+    p: &CheckpointPolicy,
+    last: &std::time::Instant,
+    root: bool,
+) -> bool {
+    if p.every_steps > 0 && sim.step.is_multiple_of(p.every_steps) {
+        return true;
+    }
+    if p.every_minutes > 0.0 && sim.step.is_multiple_of(10) {
+        let late = root && last.elapsed().as_secs_f64() >= 60.0 * p.every_minutes;
+        return sim.max_all(if late { 1.0 } else { 0.0 }) > 0.0;
+    }
+    false
+}
+
+/// Gathers the state and writes `checkpoint.bin` on rank 0 (collective).
+pub fn write<const D: usize>(
+    sim: &Simulation<D>,
+    st: &mut LoopState,
+    line: &Option<super::runup_line::RunupLine>,
+    snaps: Option<&crate::output::Snapshots>,
+    dir: Option<&std::path::Path>,
+) -> Result<(), super::SolveError> {
+    let t = std::time::Instant::now();
+    let combined = line.as_ref().map(|l| {
+        let mut c = l.clone();
+        c.reach = l.combine(sim);
+        c
+    });
+    let Some(state) = sim.capture() else {
+        return Ok(());
+    };
+    let (Some(dir), Some(sn)) = (dir, snaps) else {
+        return Ok(());
+    };
+    let mut run = st.clone();
+    run.blocks = sim
+        .dist
+        .as_ref()
+        .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
+    run.snapshots = sn.written().to_vec();
+    run.runup_line = combined;
+    let cp = Checkpoint { sim: state, run };
+    let path = save(dir, &cp).map_err(|e| super::SolveError::Output(e.to_string()))?;
+    tracing::info!(
+        step = sim.step,
+        t = sim.time,
+        file = %path.display(),
+        write_s = t.elapsed().as_secs_f64(),
+        "checkpoint"
+    );
+    Ok(())
+}
+
 /// Writes `cp` to `dir/checkpoint.bin` through a temporary file.
 pub fn save(dir: &Path, cp: &Checkpoint) -> Result<PathBuf, CheckpointError> {
     let path = dir.join(FILE);

@@ -119,6 +119,51 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
+/// Georeferencing and buildings of a lab scene's maps: local = map coordinates, the terrain
+/// raster's CRS, the obstacles' plans as footprints.
+pub fn scene_maps(scene: &Scene) -> crate::output::MapMeta {
+    crate::output::MapMeta {
+        offset: [0.0, 0.0],
+        crs_wkt: scene
+            .terrain
+            .as_ref()
+            .and_then(|t| t.crs_wkt.clone())
+            .unwrap_or_default(),
+        buildings: scene
+            .obstacle
+            .iter()
+            .enumerate()
+            .map(|(k, b)| crate::hazard::summary::Footprint {
+                name: format!("obstacle {k}"),
+                ring: vec![
+                    [b.lo[0], b.lo[1]],
+                    [b.hi[0], b.lo[1]],
+                    [b.hi[0], b.hi[1]],
+                    [b.lo[0], b.hi[1]],
+                ],
+            })
+            .collect(),
+        dim: scene.dim,
+    }
+}
+
+/// One accumulator update (collective sums; rank 0 takes them in).
+pub fn hazard_update<const D: usize>(
+    sim: &Simulation<D>,
+    st: &mut super::checkpoint::LoopState,
+    root: bool,
+) {
+    let Some(a) = st.hazard.as_mut() else {
+        return;
+    };
+    let t = std::time::Instant::now();
+    let sums = sim.column_sums(&a.grid);
+    if root {
+        a.update(sim.time, &sums);
+    }
+    a.cost_s += t.elapsed().as_secs_f64();
+}
+
 /// gauges.csv: `t,<g>_h,<g>_eta,<g>_u,<g>_v,<g>_hss,…` (m, m, m/s, m/s, m³/s²).
 pub fn write_gauges(
     path: &std::path::Path,

@@ -153,7 +153,7 @@ pub fn run_scene<const D: usize>(
     };
     let every = scene.hazard.every.max(1);
     if st.hazard.as_ref().is_some_and(|a| a.updates == 0) {
-        hazard_update(&sim, &mut st, root);
+        super::hazard_run::hazard_update(&sim, &mut st, root);
     }
     loop {
         if sim.time + eps >= st.next_probe {
@@ -218,9 +218,10 @@ pub fn run_scene<const D: usize>(
             return Err(Box::new(e));
         }
         if st.hazard.is_some() && sim.step.is_multiple_of(every) {
-            hazard_update(&sim, &mut st, root);
+            super::hazard_run::hazard_update(&sim, &mut st, root);
         }
-        if opts.out_dir.is_some() && checkpoint_due(&sim, &opts.checkpoint, &last_cp, root) {
+        if opts.out_dir.is_some() && super::checkpoint::due(&sim, &opts.checkpoint, &last_cp, root)
+        {
             write_checkpoint(
                 &sim,
                 &mut st,
@@ -294,7 +295,11 @@ pub fn run_scene<const D: usize>(
             .collect();
     }
     if let (Some(dir), Some(a)) = (out_dir, &st.hazard) {
-        crate::output::write_hazard(&dir.join("hazard.h5"), a, &scene_maps(scene))?;
+        crate::output::write_hazard(
+            &dir.join("hazard.h5"),
+            a,
+            &super::hazard_run::scene_maps(scene),
+        )?;
         tracing::info!(
             updates = a.updates,
             cost_s = a.cost_s,
@@ -326,103 +331,6 @@ pub fn run_scene<const D: usize>(
         hazard: st.hazard.filter(|_| root),
         gauges: st.gauges,
     })
-}
-
-/// Georeferencing and buildings of a lab scene's maps: local = map coordinates, the terrain
-/// raster's CRS, the obstacles' plans as footprints.
-fn scene_maps(scene: &Scene) -> crate::output::MapMeta {
-    crate::output::MapMeta {
-        offset: [0.0, 0.0],
-        crs_wkt: scene
-            .terrain
-            .as_ref()
-            .and_then(|t| t.crs_wkt.clone())
-            .unwrap_or_default(),
-        buildings: scene
-            .obstacle
-            .iter()
-            .enumerate()
-            .map(|(k, b)| crate::hazard::summary::Footprint {
-                name: format!("obstacle {k}"),
-                ring: vec![
-                    [b.lo[0], b.lo[1]],
-                    [b.hi[0], b.lo[1]],
-                    [b.hi[0], b.hi[1]],
-                    [b.lo[0], b.hi[1]],
-                ],
-            })
-            .collect(),
-        dim: scene.dim,
-    }
-}
-
-/// One accumulator update (collective sums; rank 0 takes them in).
-fn hazard_update<const D: usize>(sim: &Simulation<D>, st: &mut LoopState, root: bool) {
-    let Some(a) = st.hazard.as_mut() else {
-        return;
-    };
-    let t = Instant::now();
-    let sums = sim.column_sums(&a.grid);
-    if root {
-        a.update(sim.time, &sums);
-    }
-    a.cost_s += t.elapsed().as_secs_f64();
-}
-
-/// True when a checkpoint is due (the same answer on every rank).
-fn checkpoint_due<const D: usize>(
-    sim: &Simulation<D>,
-    p: &CheckpointPolicy,
-    last: &Instant,
-    root: bool,
-) -> bool {
-    if p.every_steps > 0 && sim.step.is_multiple_of(p.every_steps) {
-        return true;
-    }
-    if p.every_minutes > 0.0 && sim.step.is_multiple_of(10) {
-        let late = root && last.elapsed().as_secs_f64() >= 60.0 * p.every_minutes;
-        return sim.max_all(if late { 1.0 } else { 0.0 }) > 0.0;
-    }
-    false
-}
-
-/// Gathers the state and writes `checkpoint.bin` on rank 0 (collective).
-fn write_checkpoint<const D: usize>(
-    sim: &Simulation<D>,
-    st: &mut LoopState,
-    line: &Option<super::runup_line::RunupLine>,
-    snaps: Option<&Snapshots>,
-    dir: Option<&std::path::Path>,
-) -> Result<(), SolveError> {
-    let t = Instant::now();
-    let combined = line.as_ref().map(|l| {
-        let mut c = l.clone();
-        c.reach = l.combine(sim);
-        c
-    });
-    let Some(state) = sim.capture() else {
-        return Ok(());
-    };
-    let (Some(dir), Some(sn)) = (dir, snaps) else {
-        return Ok(());
-    };
-    let mut run = st.clone();
-    run.blocks = sim
-        .dist
-        .as_ref()
-        .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
-    run.snapshots = sn.written().to_vec();
-    run.runup_line = combined;
-    let cp = super::checkpoint::Checkpoint { sim: state, run };
-    let path = super::checkpoint::save(dir, &cp).map_err(|e| SolveError::Output(e.to_string()))?;
-    tracing::info!(
-        step = sim.step,
-        t = sim.time,
-        file = %path.display(),
-        write_s = t.elapsed().as_secs_f64(),
-        "checkpoint"
-    );
-    Ok(())
 }
 
 fn progress_bar(show: bool, end: f64) -> ProgressBar {
