@@ -222,7 +222,7 @@ pub fn run_scene<const D: usize>(
         }
         if opts.out_dir.is_some() && super::checkpoint::due(&sim, &opts.checkpoint, &last_cp, root)
         {
-            write_checkpoint(
+            super::checkpoint::write(
                 &sim,
                 &mut st,
                 &line,
