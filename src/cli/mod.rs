@@ -1,5 +1,6 @@
 //! The `runup` command line: clap arguments turned into validated configurations.
 
+mod extract;
 mod parallel;
 mod solve;
 
@@ -28,6 +29,15 @@ pub struct Cli {
 enum Command {
     /// Run a lab scene (TOML) and write HDF5 snapshots + XDMF and probes.csv.
     Solve(solve::SolveArgs),
+    /// Stage 4: the hazard maps of a finished run (hazard.h5) as GeoTIFFs in the DEM's CRS
+    /// (h, s, hss, arrival_time, tmax_h, eta), PNG quicklooks and summary.json.
+    Extract {
+        /// The run's output directory.
+        run: PathBuf,
+        /// Directory for the maps.
+        #[arg(short, long)]
+        out: PathBuf,
+    },
     /// Stage 2: split the particle cells of particles.h5 (or of a lab scene) into one part per
     /// rank with METIS; write partition.h5 and print edge cut, imbalance and halo size.
     Partition {
@@ -194,6 +204,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             parallel::partition(&input, parts, &out)
         }
         Command::Solve(args) => solve::solve(args),
+        Command::Extract { run, out } => extract::extract(&run, &out),
         Command::Rasterize {
             site,
             res,

@@ -113,6 +113,20 @@ impl ColumnSums {
     }
 }
 
+/// Column sums on `grid` of fluid particles given as (x, y, u, v) (m, m/s).
+pub fn column_sums(
+    grid: &HazardGrid,
+    fluid: impl Iterator<Item = (f64, f64, f64, f64)>,
+) -> ColumnSums {
+    let mut s = ColumnSums::zeros(grid.len());
+    for (x, y, u, v) in fluid {
+        if let Some(k) = grid.index(x, y) {
+            s.add(k, u, v);
+        }
+    }
+    s
+}
+
 /// The fgmax fields of a run. Times in s, depths in m, speeds in m/s, hss in m³/s².
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Accumulators {

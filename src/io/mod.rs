@@ -5,6 +5,8 @@
 pub mod dem;
 #[cfg(feature = "gdal")]
 pub mod footprints;
+#[cfg(feature = "gdal")]
+pub mod geotiff;
 #[cfg(feature = "hdf5")]
 pub mod particles_h5;
 #[cfg(feature = "hdf5")]

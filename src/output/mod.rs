@@ -3,10 +3,12 @@
 #[cfg(feature = "hdf5")]
 mod h5;
 mod hazard;
+mod quicklook;
 
 #[cfg(feature = "hdf5")]
 pub use hazard::read_hazard;
 pub use hazard::{geotransform, north_up, write_hazard, HazardMaps, MapMeta, FIELDS};
+pub use quicklook::{quicklook, viridis};
 
 use crate::math::to_xyz;
 use crate::particles::ParticleSet;

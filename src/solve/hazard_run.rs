@@ -56,12 +56,9 @@ impl<const D: usize> Simulation<D> {
 
     /// Column sums of the fluid over all ranks on `grid` (collective).
     pub fn column_sums(&self, grid: &HazardGrid) -> ColumnSums {
-        let mut s = ColumnSums::zeros(grid.len());
-        self.add_fluid(|x, y, u, v| {
-            if let Some(k) = grid.index(x, y) {
-                s.add(k, u, v);
-            }
-        });
+        let mut fluid = Vec::new();
+        self.add_fluid(|x, y, u, v| fluid.push((x, y, u, v)));
+        let mut s = crate::hazard::column_sums(grid, fluid.into_iter());
         self.sum_all(&mut s.v);
         s
     }

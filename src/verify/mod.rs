@@ -5,7 +5,7 @@
 mod buchner;
 pub mod cases;
 mod metrics;
-mod plot;
+pub(crate) mod plot;
 mod plot_series;
 mod reference;
 pub mod report;

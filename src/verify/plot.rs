@@ -11,7 +11,7 @@ type Error = Box<dyn std::error::Error + Send + Sync>;
 const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 /// Registers DejaVu Sans as the plots' sans-serif font.
-pub(super) fn register_font() -> Result<(), Error> {
+pub(crate) fn register_font() -> Result<(), Error> {
     let bytes = std::fs::read(FONT)
         .map_err(|e| format!("plot font {FONT} missing ({e}); install fonts-dejavu-core"))?;
     let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
