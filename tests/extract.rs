@@ -236,7 +236,7 @@ fn dam_break_maps_pass_gdalinfo_stats() {
         .parse()
         .unwrap();
     assert!(
-        max >= 0.292 - 0.0073 && max < 0.292 + 4.0 * 0.0073,
+        (0.292 - 0.0073..0.292 + 4.0 * 0.0073).contains(&max),
         "h max {max}"
     );
     assert!(info.contains("LAYOUT=COG"), "{info}");
