@@ -180,11 +180,14 @@ fn still_basin_depth_map_is_level_minus_ground() {
         "dim = 3\nspacing = {d}\nend_time = 0.1\n\
          [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.2, 0.25]\n\
          [[obstacle]]\nlo = [0.2, 0.0, 0.0]\nhi = [0.4, 0.2, 0.05]\n\
-         [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.2, 0.15]\n"
+         [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.2, 0.15]\n\
+         [hazard]\ngauges = \"gauges.csv\"\n\
+         [[gauge]]\nname = \"deep\"\nat = [0.1, 0.1]\n"
     );
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("basin.toml");
     std::fs::write(&path, scene).unwrap();
+    std::fs::write(tmp.path().join("gauges.csv"), "name,x,y\nstep,0.31,0.09\n").unwrap();
     let run = tmp.path().join("run");
     let maps = tmp.path().join("maps");
     runup(&["solve", path.to_str().unwrap(), "-o", run.to_str().unwrap()]);
@@ -204,6 +207,52 @@ fn still_basin_depth_map_is_level_minus_ground() {
     }
     println!("still basin: max |h − (level − ground)| = {worst:.4} m (d = {d})");
     assert!(worst <= 0.5 * d + 1e-9, "depth off by {worst} m");
+    // Gauges (one from the scene, one from the CSV file): h = level − ground, η = level, at rest.
+    let csv = std::fs::read_to_string(run.join("gauges.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |n: &str| last[head.iter().position(|h| *h == n).unwrap()];
+    for (g, ground) in [("deep", 0.0), ("step", 0.05)] {
+        let (h, eta) = (col(&format!("{g}_h")), col(&format!("{g}_eta")));
+        assert!((h - (0.15 - ground)).abs() <= 0.5 * d + 1e-9, "{g}: h {h}");
+        assert!((eta - 0.15).abs() <= 0.5 * d + 1e-9, "{g}: eta {eta}");
+        assert!(col(&format!("{g}_u")).abs() < 0.02 && col(&format!("{g}_hss")) < 1e-4);
+    }
+}
+
+/// A CSV gauge file with a CRS in a scene that has none is refused by name before compute.
+#[test]
+fn gauge_file_with_a_crs_needs_a_scene_crs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("tank.toml");
+    std::fs::write(
+        &path,
+        "dim = 3\nspacing = 0.02\nend_time = 0.1\n[tank]\nlo = [0.0, 0.0, 0.0]\n\
+         hi = [0.4, 0.2, 0.25]\n[[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.2, 0.15]\n\
+         [hazard]\ngauges = \"g.csv\"\ngauge_crs = \"EPSG:4326\"\n",
+    )
+    .unwrap();
+    std::fs::write(tmp.path().join("g.csv"), "name,x,y\na,151.7,-32.9\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
+        .args(["solve", path.to_str().unwrap(), "-o"])
+        .arg(tmp.path().join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("g.csv") && err.contains("has a CRS"),
+        "{err}"
+    );
+    assert!(
+        !tmp.path().join("run").join("probes.csv").exists(),
+        "computed anyway"
+    );
 }
 
 /// The 2-D dam break's maps: GeoTIFFs that gdalinfo reads with statistics, the depth peak

@@ -123,6 +123,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     }
     s.validate()?;
     crate::io::dem::load_scene_terrain(&mut s)?;
+    crate::io::gauges::load_scene_gauges(&mut s)?;
     if let Some(k) = record.scheme {
         s.scheme.method = k;
     }

@@ -6,6 +6,8 @@ pub mod dem;
 #[cfg(feature = "gdal")]
 pub mod footprints;
 #[cfg(feature = "gdal")]
+pub mod gauges;
+#[cfg(feature = "gdal")]
 pub mod geotiff;
 #[cfg(feature = "hdf5")]
 pub mod particles_h5;

@@ -163,7 +163,7 @@ pub fn quicklook(path: &Path, maps: &HazardMaps, name: &str, unit: &str) -> Resu
     .map_err(e)?;
     c.draw_series(std::iter::once(Text::new(
         format!("{l} m"),
-        (sx, sy + 0.02 * (y1 - y0)),
+        (sx, sy + 0.06 * (y1 - y0)),
         ("sans-serif", 15),
     )))
     .map_err(e)?;

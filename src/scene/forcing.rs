@@ -290,6 +290,9 @@ impl super::Scene {
         if let Some(t) = self.terrain.as_mut() {
             t.raster = base.join(&t.raster);
         }
+        if let Some(g) = self.hazard.gauges.as_mut() {
+            *g = base.join(&*g);
+        }
         Ok(())
     }
 }

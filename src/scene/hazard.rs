@@ -13,6 +13,13 @@ pub struct HazardSpec {
     /// Rise of the depth above its initial value that counts as arrival, m. Default: half of
     /// the depth one particle gives a cell (d^D / (2 cell^(D−1))).
     pub arrival_depth: Option<f64>,
+    /// More gauges from a file (relative to the scene): CSV with columns name, x, y (header
+    /// line), or a vector file of points (GeoJSON, GeoPackage, Shapefile; OGR) with a `name`
+    /// attribute. Default: none.
+    pub gauges: Option<std::path::PathBuf>,
+    /// CRS of a CSV gauge file ("EPSG:4326", WKT, PROJ), reprojected to the terrain raster's
+    /// CRS. Default: the scene's coordinates. (A vector file carries its own CRS.)
+    pub gauge_crs: Option<String>,
 }
 
 impl Default for HazardSpec {
@@ -21,6 +28,8 @@ impl Default for HazardSpec {
             cell: None,
             every: 5,
             arrival_depth: None,
+            gauges: None,
+            gauge_crs: None,
         }
     }
 }
@@ -37,8 +46,8 @@ pub struct GaugeSpec {
 }
 
 impl super::Scene {
-    /// Validates the hazard section and the gauges.
-    pub(super) fn validate_hazard(&self) -> Result<(), super::SceneError> {
+    /// Validates the hazard section and the gauges (again after a gauge file is read).
+    pub fn validate_hazard(&self) -> Result<(), super::SceneError> {
         if let Some(c) = self.hazard.cell {
             if !(c > 0.0 && c.is_finite()) {
                 return Err(super::field("hazard.cell", c, "a cell > 0 m"));
