@@ -9,8 +9,11 @@ use std::path::Path;
 
 type Error = Box<dyn std::error::Error + Send + Sync>;
 
+/// Gauge rows: name, x, y.
+type Rows = Vec<(String, f64, f64)>;
+
 /// (name, x, y) rows of a CSV file with a header naming the columns name, x, y.
-fn read_csv(path: &Path) -> Result<Vec<(String, f64, f64)>, Error> {
+fn read_csv(path: &Path) -> Result<Rows, Error> {
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("gauge file {}: {e}", path.display()))?;
     let mut lines = text
@@ -49,7 +52,7 @@ fn read_csv(path: &Path) -> Result<Vec<(String, f64, f64)>, Error> {
 }
 
 /// (name, x, y) of the points of an OGR layer and its CRS.
-fn read_vector(path: &Path) -> Result<(Vec<(String, f64, f64)>, Option<SpatialRef>), Error> {
+fn read_vector(path: &Path) -> Result<(Rows, Option<SpatialRef>), Error> {
     let bad = |e: &dyn std::fmt::Display| format!("gauge file {}: {e}", path.display());
     let ds = Dataset::open(path).map_err(|e| bad(&e))?;
     let mut layer = ds.layer(0).map_err(|e| bad(&e))?;
