@@ -260,7 +260,7 @@ mod tests {
         );
         assert_eq!((g.x0, g.y0, g.nx, g.ny), (1.0, 2.0, 8, 4));
         assert_eq!(g.index(1.0, 2.0), Some(0));
-        assert_eq!(g.index(1.74, 2.6), Some(8));
+        assert_eq!(g.index(1.74, 2.6), Some(9));
         assert_eq!(g.index(0.99, 2.5), None);
         assert_eq!(g.centre(9), [1.75, 2.75]);
     }

@@ -121,6 +121,7 @@ fn grid(path: &Path, ds: &Dataset) -> Result<HeightField, SiteError> {
 /// Reads the terrain raster a lab scene names (if any) into the scene; node-registered
 /// values are shifted by half a cell, nodata holes filled.
 pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteError> {
+    let (o, lo, hi) = (scene.origin, scene.tank.lo, scene.tank.hi);
     let Some(t) = scene.terrain.as_mut() else {
         return Ok(());
     };
@@ -132,6 +133,29 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteErr
     if t.nodes {
         hf.x0 -= 0.5 * hf.dx;
         hf.y0 -= 0.5 * hf.dy;
+    }
+    // Local coordinates: the scene's origin subtracted.
+    hf.x0 -= o[0];
+    hf.y0 -= o[1];
+    if let Some(b) = &t.buildings {
+        let srs = match &t.crs_wkt {
+            Some(w) => gdal::spatial_ref::SpatialRef::from_wkt(w)
+                .map_err(|e| unreadable(&t.raster, format!("CRS unreadable ({e})")))?,
+            None => {
+                return Err(unreadable(
+                    &t.raster,
+                    "has no CRS: terrain buildings need one to reproject the footprints to",
+                ))
+            }
+        };
+        let roi = [lo[0] + o[0], lo[1] + o[1], hi[0] + o[0], hi[1] + o[1]];
+        let (mut bs, stats) = super::footprints::read_buildings(b, &srs, roi)?;
+        for b in &mut bs {
+            use geo::Translate;
+            b.polygon.translate_mut(-o[0], -o[1]);
+        }
+        tracing::info!(buildings = bs.len(), ?stats, "terrain footprints");
+        t.footprints = Some(std::sync::Arc::new(bs));
     }
     if hf.holes() > 0 && hf.fill_holes().is_none() {
         return Err(unreadable(&t.raster, "no valid height to fill nodata from"));

@@ -168,6 +168,13 @@ pub struct TerrainSpec {
     /// The raster's CRS as WKT (empty: none), read with the field.
     #[serde(skip)]
     pub crs_wkt: Option<String>,
+    /// Building footprints standing on the terrain (any OGR vector, reprojected to the
+    /// raster's CRS; height rules as in site files). Default: none (no footprint work).
+    #[serde(default)]
+    pub buildings: Option<crate::site::Buildings>,
+    /// The footprints, read by the io layer and shifted to local coordinates.
+    #[serde(skip)]
+    pub footprints: Option<Arc<Vec<crate::terrain::Building>>>,
 }
 
 impl PartialEq for TerrainSpec {
@@ -289,6 +296,9 @@ impl super::Scene {
         }
         if let Some(t) = self.terrain.as_mut() {
             t.raster = base.join(&t.raster);
+            if let Some(b) = t.buildings.as_mut() {
+                b.path = base.join(&b.path);
+            }
         }
         if let Some(g) = self.hazard.gauges.as_mut() {
             *g = base.join(&*g);

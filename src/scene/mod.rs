@@ -158,6 +158,11 @@ pub struct Scene {
     /// Gauges written to gauges.csv. Default: none.
     #[serde(default)]
     pub gauge: Vec<GaugeSpec>,
+    /// Map coordinates (CRS of the terrain raster, m) of the local origin: every other
+    /// coordinate of the scene is local (map − origin), so that UTM-scale sites keep their
+    /// precision. Default [0, 0].
+    #[serde(default)]
+    pub origin: [f64; 2],
 }
 
 impl Default for Scene {
@@ -189,6 +194,7 @@ impl Default for Scene {
             runup_line: false,
             hazard: HazardSpec::default(),
             gauge: vec![],
+            origin: [0.0, 0.0],
         }
     }
 }

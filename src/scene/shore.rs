@@ -82,7 +82,12 @@ impl<const D: usize> Shore<D> {
                     water: vec![],
                     layers: scene.wall_layers(),
                 };
-                columns(hf, &[], &p, lo[2])
+                let buildings = scene
+                    .terrain
+                    .as_ref()
+                    .and_then(|t| t.footprints.as_deref())
+                    .map_or(&[][..], |b| &b[..]);
+                columns(hf, buildings, &p, lo[2])
             });
         Self {
             d,

@@ -63,7 +63,7 @@ pub struct Site {
 
 /// Building footprint layer and height rules: `height_attribute` (m), else
 /// `levels_attribute` × `storey_height`, else `default_height`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Buildings {
     /// Any OGR vector (GeoJSON, Shapefile, GeoPackage), path relative to the site file.
