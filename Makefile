@@ -6,7 +6,7 @@ DEB_PKGS := build-essential pkg-config clang libclang-dev libgdal-dev gdal-bin l
 STAMP := target/.deps-ok
 OUT ?= target/verify
 
-.PHONY: deps build test verify bench pipeline lint fmt clean
+.PHONY: deps build test verify bench lint fmt clean
 
 # Installs only what is missing; a no-op once every package is present.
 deps: $(STAMP)
@@ -54,10 +54,8 @@ verify: build
 bench: build
 	./target/release/runup bench --out target/bench.json
 
-# Until the pipeline issue lands, the pipeline target runs the 2-D dam-break scene end to end.
-pipeline: build
-	./target/release/runup -v solve pipeline/dambreak-2d.toml -o runs/dambreak-2d
-	@echo "snapshots: runs/dambreak-2d/snapshots.xmf (open in ParaView); probes: runs/dambreak-2d/probes.csv"
+# make pipeline / make sweep: the site stages (pipeline/pipeline.mk).
+include pipeline/pipeline.mk
 
 clean:
 	$(CARGO) clean

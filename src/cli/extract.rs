@@ -43,8 +43,57 @@ fn accumulators(m: &HazardMaps) -> Accumulators {
     a
 }
 
+/// Extract settings (`--settings FILE`, TOML).
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Settings {
+    /// GeoTIFFs to write. Default: all six.
+    #[serde(default = "all")]
+    products: Vec<String>,
+    /// PNG quicklooks to draw. Default: h, s, hss, arrival_time.
+    #[serde(default = "looks")]
+    quicklooks: Vec<String>,
+}
+
+fn all() -> Vec<String> {
+    PRODUCTS.iter().map(|p| p.0.to_string()).collect()
+}
+
+fn looks() -> Vec<String> {
+    PRODUCTS
+        .iter()
+        .filter(|p| p.3)
+        .map(|p| p.0.to_string())
+        .collect()
+}
+
+fn settings(path: Option<&Path>) -> Result<Settings, Error> {
+    let Some(p) = path else {
+        return Ok(Settings {
+            products: all(),
+            quicklooks: looks(),
+        });
+    };
+    let text =
+        std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+    let s: Settings =
+        toml::from_str(&text).map_err(|e| format!("extract settings {}: {e}", p.display()))?;
+    for n in s.products.iter().chain(&s.quicklooks) {
+        if !PRODUCTS.iter().any(|p| p.0 == n) {
+            return Err(format!(
+                "extract settings {}: unknown product `{n}` (expected one of h, s, hss, \
+                 arrival_time, tmax_h, eta)",
+                p.display()
+            )
+            .into());
+        }
+    }
+    Ok(s)
+}
+
 /// Runs `runup extract`.
-pub fn extract(run: &Path, out: &Path) -> Result<ExitCode, Error> {
+pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<ExitCode, Error> {
+    let set = settings(settings_file)?;
     let file = run.join("hazard.h5");
     if !file.exists() {
         return Err(format!(
@@ -58,7 +107,11 @@ pub fn extract(run: &Path, out: &Path) -> Result<ExitCode, Error> {
     let (ny, nx) = maps.shape;
     let mut written = Vec::new();
     let mut driver = "";
-    for (name, unit, what, look) in PRODUCTS {
+    for (name, unit, what, _) in PRODUCTS {
+        if !set.products.iter().any(|p| p == name) {
+            continue;
+        }
+        let look = set.quicklooks.iter().any(|p| p == name);
         let v = &maps
             .fields
             .iter()

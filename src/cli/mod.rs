@@ -2,7 +2,9 @@
 
 mod extract;
 mod parallel;
+mod scene_stages;
 mod solve;
+mod sweep;
 
 use crate::sph::scheme::SchemeKind;
 use crate::verify::{run_case, Case, VerifyOptions};
@@ -29,6 +31,17 @@ pub struct Cli {
 enum Command {
     /// Run a lab scene (TOML) and write HDF5 snapshots + XDMF and probes.csv.
     Solve(solve::SolveArgs),
+    /// The resolution sweep's report: table, observed order and GCI, PNG (after `make sweep`).
+    Sweep {
+        /// runs/<site>: one folder per spacing.
+        site_runs: PathBuf,
+        /// Spacings, m, e.g. "4 2 1".
+        #[arg(long)]
+        res: String,
+        /// Output directory.
+        #[arg(short, long)]
+        out: PathBuf,
+    },
     /// Stage 4: the hazard maps of a finished run (hazard.h5) as GeoTIFFs in the DEM's CRS
     /// (h, s, hss, arrival_time, tmax_h, eta), PNG quicklooks and summary.json.
     Extract {
@@ -37,6 +50,9 @@ enum Command {
         /// Directory for the maps.
         #[arg(short, long)]
         out: PathBuf,
+        /// Extract settings (TOML: `products`, `quicklooks`). Default: every product.
+        #[arg(long)]
+        settings: Option<PathBuf>,
     },
     /// Stage 2: split the particle cells of particles.h5 (or of a lab scene) into one part per
     /// rank with METIS; write partition.h5 and print edge cut, imbalance and halo size.
@@ -53,7 +69,7 @@ enum Command {
     /// Stage 1: DEM + building footprints of a site (TOML) → wall, dummy and fluid particles in
     /// DIR/particles.h5 (and DIR/rasterize.json).
     Rasterize {
-        /// Site file.
+        /// Site file (`[site]`: DEM + footprints) or a scene (tank, terrain, water, forcing).
         site: PathBuf,
         /// Particle spacing d, m (default: the site's `spacing`).
         #[arg(long)]
@@ -204,13 +220,31 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             parallel::partition(&input, parts, &out)
         }
         Command::Solve(args) => solve::solve(args),
-        Command::Extract { run, out } => extract::extract(&run, &out),
+        Command::Sweep {
+            site_runs,
+            res,
+            out,
+        } => sweep::sweep(&site_runs, &res, &out),
+        Command::Extract { run, out, settings } => {
+            extract::extract(&run, &out, settings.as_deref())
+        }
         Command::Rasterize {
             site,
             res,
             out,
             dry_run,
-        } => rasterize(site, res, out, dry_run),
+        } => {
+            let text = std::fs::read_to_string(&site)
+                .map_err(|e| format!("cannot read {}: {e}", site.display()))?;
+            let is_site = text
+                .parse::<toml::Table>()
+                .is_ok_and(|t| t.contains_key("site"));
+            if is_site {
+                rasterize(site, res, out, dry_run)
+            } else {
+                scene_stages::rasterize_scene(&site, res, &out, dry_run)
+            }
+        }
         Command::Verify {
             case,
             out,

@@ -47,6 +47,10 @@ pub struct SolveArgs {
     /// Simulated end time, s (overrides the scene's `end_time`; with --resume: extends it).
     #[arg(long)]
     pub end_time: Option<f64>,
+    /// particles.h5 of `runup rasterize SCENE` at this spacing: checked to be this scene's
+    /// particles (refused if the scene or the spacing changed since).
+    #[arg(long)]
+    pub particles: Option<PathBuf>,
     /// Checkpoint every N steps (0: not by steps).
     #[arg(long, default_value_t = 0)]
     pub checkpoint_steps: u64,
@@ -123,9 +127,18 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     }
     s.validate()?;
     crate::io::dem::load_scene_terrain(&mut s)?;
-    crate::io::gauges::load_scene_gauges(&mut s)?;
     if let Some(k) = record.scheme {
         s.scheme.method = k;
+    }
+    crate::io::gauges::load_scene_gauges(&mut s)?;
+    if let Some(file) = &a.particles {
+        if s.dim == 2 {
+            let (sim, _) = crate::solve::Simulation::<2>::from_scene(&s)?;
+            super::scene_stages::check_particles(&sim, file)?;
+        } else {
+            let (sim, _) = crate::solve::Simulation::<3>::from_scene(&s)?;
+            super::scene_stages::check_particles(&sim, file)?;
+        }
     }
     let ranks = parallel::world()?;
     let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
@@ -151,14 +164,27 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         },
         resume,
     };
-    let (steps, wall, t) = if s.dim == 2 {
+    let (steps, wall, t, n) = if s.dim == 2 {
         let r = run_scene::<2>(&s, &opts)?;
-        (r.sim.step, r.wall_s, r.sim.time)
+        (r.sim.step, r.wall_s, r.sim.time, r.particles())
     } else {
         let r = run_scene::<3>(&s, &opts)?;
-        (r.sim.step, r.wall_s, r.sim.time)
+        (r.sim.step, r.wall_s, r.sim.time, r.particles())
     };
     if root {
+        let info = serde_json::json!({
+            "particles": n,
+            "steps": steps,
+            "end_time_s": t,
+            "wall_s": wall,
+            "particle_steps_per_s": n as f64 * steps as f64 / wall.max(1e-9),
+            "peak_rss_bytes": peak_rss(),
+            "ranks": opts.ranks.as_ref().map_or(1, |r| r.0.size()),
+            "threads": rayon::current_num_threads(),
+        });
+        let path = out.join("solve.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&info)?)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         println!(
             "solved {} to t = {t:.4} s in {steps} steps, {wall:.1} s; output in {}",
             record.scene.display(),
@@ -166,4 +192,16 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Peak resident memory of this process (VmHWM), bytes; 0 where unknown.
+fn peak_rss() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+        })
+        .map_or(0, |kib| kib * 1024)
 }

@@ -76,7 +76,9 @@ fn read_vector(path: &Path) -> Result<(Rows, Option<SpatialRef>), Error> {
     Ok((out, srs))
 }
 
-/// Reads the scene's gauge file, if any, into its gauges (scene coordinates).
+/// Reads the scene's gauge file, if any, into its gauges (local coordinates: a file with a
+/// CRS is reprojected to the terrain's and shifted by the scene's origin; one without is taken
+/// in local coordinates).
 pub fn load_scene_gauges(scene: &mut Scene) -> Result<(), Error> {
     let Some(path) = scene.hazard.gauges.clone() else {
         return Ok(());
@@ -122,8 +124,9 @@ pub fn load_scene_gauges(scene: &mut Scene) -> Result<(), Error> {
         let mut ys: Vec<f64> = pts.iter().map(|p| p.2).collect();
         ct.transform_coords(&mut xs, &mut ys, &mut [])
             .map_err(|e| format!("gauge file {}: reprojection failed ({e})", path.display()))?;
+        // Map coordinates → local: the scene's origin subtracted.
         for (k, p) in pts.iter_mut().enumerate() {
-            (p.1, p.2) = (xs[k], ys[k]);
+            (p.1, p.2) = (xs[k] - scene.origin[0], ys[k] - scene.origin[1]);
         }
     }
     for (name, x, y) in pts {

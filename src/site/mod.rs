@@ -8,7 +8,9 @@ mod rasterize;
 
 pub use error::SiteError;
 #[cfg(all(feature = "gdal", feature = "hdf5"))]
-pub use rasterize::{rasterize_site, RasterizeOptions, RasterizeSummary};
+pub use rasterize::{
+    mem_available, rasterize_site, RasterizeOptions, RasterizeSummary, SOLVE_BYTES_PER_PARTICLE,
+};
 
 use crate::terrain::{NodataPolicy, WaterRegion};
 use serde::Deserialize;

@@ -64,7 +64,8 @@ pub struct RasterizeSummary {
     pub output: Option<PathBuf>,
 }
 
-fn mem_available() -> f64 {
+/// MemAvailable of /proc/meminfo, bytes (∞ where unknown).
+pub fn mem_available() -> f64 {
     std::fs::read_to_string("/proc/meminfo")
         .ok()
         .and_then(|s| {
