@@ -12,7 +12,7 @@ RES ?= $(SITE_RES)
 NP ?= 1
 RUNUP := ./target/release/runup
 SITE_DIR := pipeline/sites/$(SITE)
-SCENE := $(SITE_DIR)/scene.toml
+SCENE := $(or $(SITE_SCENE),$(SITE_DIR)/scene.toml)
 RUN := runs/$(SITE)/$(RES)
 # One rank: no partition stage.
 PART := $(if $(filter-out 1,$(NP)),$(RUN)/partition.h5,)
