@@ -293,3 +293,51 @@ fn dam_break_maps_pass_gdalinfo_stats() {
         gdalinfo(&maps.join(format!("{f}.tif")));
     }
 }
+
+/// The default sample site (Merewether: real DEM, 60 houses) at a coarse 4 m for 3 s: its maps
+/// open with `gdalinfo -stats` in the DEM's CRS (UTM 56 S), on the DEM's grid, with water on
+/// them and the houses in summary.json.
+#[test]
+fn sample_site_maps_are_in_the_dem_crs_and_grid() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = repo.join("pipeline/sites/merewether/scene.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let (run, maps) = (tmp.path().join("run"), tmp.path().join("maps"));
+    let s = scene.to_str().unwrap();
+    runup(&[
+        "solve",
+        s,
+        "--res",
+        "4",
+        "--end-time",
+        "3",
+        "-o",
+        run.to_str().unwrap(),
+    ]);
+    runup(&[
+        "extract",
+        run.to_str().unwrap(),
+        "-o",
+        maps.to_str().unwrap(),
+    ]);
+    let dem = Dataset::open(repo.join(DEM)).unwrap();
+    let gt = dem.geo_transform().unwrap();
+    for f in ["h", "s", "hss", "arrival_time"] {
+        let info = gdalinfo(&maps.join(format!("{f}.tif")));
+        assert!(info.contains("UTM zone 56S"), "{f}.tif: {info}");
+    }
+    let (h, mgt, _) = read_tif(&maps.join("h.tif"));
+    for (k, step) in [(0, gt[1]), (3, gt[5])] {
+        let n = (mgt[k] - gt[k]) / step;
+        assert!(
+            (n - n.round()).abs() < 1e-6,
+            "maps off the DEM grid: {mgt:?} vs {gt:?}"
+        );
+    }
+    // The reservoir (up to 28 m AHD over ground of ~22–25 m) reads several metres deep.
+    let hmax = h.iter().copied().fold(0.0, f64::max);
+    assert!((2.0..=14.0).contains(&hmax), "h max {hmax}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(maps.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["buildings"].as_array().unwrap().len(), 60);
+}

@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HazardSpec {
-    /// Raster cell, m. Default: the particle spacing.
+    /// Raster cell, m, at least the spacing. Default: the particle spacing (snapped to a whole
+    /// multiple of the terrain raster's pixel when within 1 % of one).
     pub cell: Option<f64>,
     /// Steps between updates (0: no hazard fields). Default 5.
     pub every: u64,
@@ -51,6 +52,15 @@ impl super::Scene {
         if let Some(c) = self.hazard.cell {
             if !(c > 0.0 && c.is_finite()) {
                 return Err(super::field("hazard.cell", c, "a cell > 0 m"));
+            }
+            // Depth is volume per area: a cell smaller than a particle's plan reads one
+            // particle as (d / cell)^(D−1) spacings deep and its neighbours as dry.
+            if c < 0.99 * self.spacing {
+                return Err(super::field(
+                    "hazard.cell",
+                    c,
+                    &format!("a cell ≥ the particle spacing {} m", self.spacing),
+                ));
             }
         }
         if let Some(a) = self.hazard.arrival_depth {

@@ -17,10 +17,26 @@ pub fn grid_of(scene: &Scene) -> HazardGrid {
     HazardGrid::covering(
         [scene.tank.lo[0], scene.tank.lo[1]],
         [scene.tank.hi[0], scene.tank.hi[1]],
-        scene.hazard_cell(),
+        snap_cell(scene.hazard_cell(), align.map(|a| a.1[0])),
         align,
         scene.dim,
     )
+}
+
+/// A cell within 1 % of a whole multiple (or fraction) of the raster's pixel becomes exactly
+/// that, so that every map line falls on a DEM line (Merewether: 2 m → 2 × 0.99994 m).
+fn snap_cell(cell: f64, pixel: Option<f64>) -> f64 {
+    let Some(px) = pixel else {
+        return cell;
+    };
+    let (k, f) = ((cell / px).round(), (px / cell).round());
+    if k >= 1.0 && (cell - k * px).abs() < 0.01 * cell {
+        k * px
+    } else if f >= 1.0 && (cell - px / f).abs() < 0.01 * cell {
+        px / f
+    } else {
+        cell
+    }
 }
 
 /// (x, y) of a position (y = 0 in 2-D) and its horizontal velocity.
