@@ -6,7 +6,7 @@ DEB_PKGS := build-essential pkg-config clang libclang-dev libgdal-dev gdal-bin l
 STAMP := target/.deps-ok
 OUT ?= target/verify
 
-.PHONY: deps build test verify bench lint fmt clean
+.PHONY: deps build test verify bench stability lint fmt clean
 
 # Installs only what is missing; a no-op once every package is present.
 deps: $(STAMP)
@@ -50,6 +50,10 @@ verify: build
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
 	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d10 --res 0.03
 	./target/release/runup report --out target/report
+
+# The stability matrix (target/stability/stability.md).
+stability: build
+	./target/release/runup -v stability --out target/stability
 
 bench: build
 	./target/release/runup bench --out target/bench.json

@@ -31,6 +31,12 @@ pub struct Cli {
 enum Command {
     /// Run a lab scene (TOML) and write HDF5 snapshots + XDMF and probes.csv.
     Solve(solve::SolveArgs),
+    /// The stability matrix: stiff and extreme cases with their outcomes (stability.md/json).
+    Stability {
+        /// Output directory.
+        #[arg(long, default_value = "target/stability")]
+        out: PathBuf,
+    },
     /// The resolution sweep's report: table, observed order and GCI, PNG (after `make sweep`).
     Sweep {
         /// runs/<site>: one folder per spacing.
@@ -220,6 +226,16 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             parallel::partition(&input, parts, &out)
         }
         Command::Solve(args) => solve::solve(args),
+        Command::Stability { out } => {
+            let res = crate::verify::stability::run(&out)?;
+            print!("{}", std::fs::read_to_string(out.join("stability.md"))?);
+            let bad = res.iter().filter(|o| o.outcome == "FAILED").count();
+            Ok(if bad == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
+        }
         Command::Sweep {
             site_runs,
             res,

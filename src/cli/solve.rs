@@ -51,6 +51,10 @@ pub struct SolveArgs {
     /// particles (refused if the scene or the spacing changed since).
     #[arg(long)]
     pub particles: Option<PathBuf>,
+    /// On a stability-monitor violation: stop with a named error, or go back to the last good
+    /// sample and halve Δt (up to 4 times; one rank).
+    #[arg(long, value_enum, default_value_t = crate::solve::monitor::OnInstability::Stop)]
+    pub on_instability: crate::solve::monitor::OnInstability,
     /// Checkpoint every N steps (0: not by steps).
     #[arg(long, default_value_t = 0)]
     pub checkpoint_steps: u64,
@@ -163,6 +167,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             every_minutes: a.checkpoint_minutes,
         },
         resume,
+        on_instability: a.on_instability,
     };
     let (steps, wall, t, n) = if s.dim == 2 {
         let r = run_scene::<2>(&s, &opts)?;

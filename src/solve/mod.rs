@@ -4,6 +4,7 @@ pub mod checkpoint;
 pub mod dist;
 pub mod hazard_run;
 pub mod inflow;
+pub mod monitor;
 pub mod outflow;
 pub mod paddle;
 pub mod probes;
@@ -44,6 +45,32 @@ pub enum SolveError {
         particle: u32,
         /// "pressure" or "velocity".
         quantity: &'static str,
+        /// Where the last good state is.
+        last_good: String,
+    },
+    /// A stability monitor bound was crossed ([`monitor`]).
+    #[error(
+        "unstable at step {step} (t = {time:.6} s): {quantity} = {value:.4e} past its limit \
+         {limit:.4e} (Δt {dt:.3e} s, G = g Δt²/d = {g_number:.2e}); last good state: {last_good}. \
+         Remedy: {remedy}"
+    )]
+    Unstable {
+        /// Step number.
+        step: u64,
+        /// Simulated time, s.
+        time: f64,
+        /// What grew.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+        /// Its limit.
+        limit: f64,
+        /// The last step, s.
+        dt: f64,
+        /// Gravity number of the last step.
+        g_number: f64,
+        /// What to change.
+        remedy: &'static str,
         /// Where the last good state is.
         last_good: String,
     },
@@ -97,6 +124,8 @@ pub struct Simulation<const D: usize> {
     pub sponges: Vec<sponge::Sponge<D>>,
     /// This rank's share of a decomposed run; `None` in a serial run.
     pub dist: Option<crate::parallel::Decomposition<D>>,
+    /// Multiplier of the limited Δt set by instability retries (1: none).
+    pub dt_scale: f64,
     scratch: ReorderScratch<D>,
     report: StepReport,
     window: Option<(crate::math::Vector<D>, crate::math::Vector<D>)>,
@@ -135,6 +164,7 @@ impl<const D: usize> Simulation<D> {
             paddle: None,
             sponges: Vec::new(),
             dist: None,
+            dt_scale: 1.0,
             scratch: ReorderScratch::default(),
             window: None,
             report: StepReport {
@@ -230,7 +260,7 @@ impl<const D: usize> Simulation<D> {
     pub fn next_dt(&self, cap: f64) -> Dt {
         let core = self.scheme.core();
         let params = &core.params;
-        let dt = self.scheme.max_dt(&DtInputs {
+        let mut dt = self.scheme.max_dt(&DtInputs {
             h: core.kernel.h,
             spacing: core.spacing,
             viscosity: params.viscosity + self.nu_t_max(),
@@ -239,6 +269,7 @@ impl<const D: usize> Simulation<D> {
             u_max: self.report.u_max,
             a_max: self.report.a_max,
         });
+        dt.value *= params.dt.factor * self.dt_scale;
         if cap < dt.value {
             Dt {
                 value: cap,

@@ -28,6 +28,8 @@ pub struct RunOptions {
     pub checkpoint: CheckpointPolicy,
     /// Continue from this checkpoint file (written by a run of the same scene).
     pub resume: Option<PathBuf>,
+    /// Stop on a monitor violation, or go back and halve Δt.
+    pub on_instability: super::monitor::OnInstability,
 }
 
 /// One probe sample.
@@ -155,9 +157,27 @@ pub fn run_scene<const D: usize>(
     if st.hazard.as_ref().is_some_and(|a| a.updates == 0) {
         super::hazard_run::hazard_update(&sim, &mut st, root);
     }
+    let mut monitor = super::monitor::Monitor::new(scene);
+    let halve = opts.on_instability == super::monitor::OnInstability::HalveDt && sim.dist.is_none();
+    let (mut good, mut retries) = (None, 0u32);
     loop {
+        let mut failed = None;
+        let mut sample = None;
         if sim.time + eps >= st.next_probe {
             let s = take_sample(scene, &sim, &grounds);
+            let (ke, rho) = (s.volume.kinetic_energy, s.volume.mean_interior_density);
+            match monitor.check(&sim, ke, rho) {
+                Err(e) => failed = Some(e),
+                Ok(used) => sample = Some((s, used)),
+            }
+        }
+        if sample.as_ref().is_some_and(|s| s.1 < 0.5) && halve {
+            let mut ls = st.clone();
+            ls.snapshots = snaps.as_ref().map_or(vec![], |s| s.written().to_vec());
+            ls.runup_line = line.clone();
+            good = sim.capture().map(|c| (c, ls));
+        }
+        if let Some((s, _)) = sample {
             if let Some(c) = csv.as_mut() {
                 c.write(&s)?;
             }
@@ -176,8 +196,8 @@ pub fn run_scene<const D: usize>(
                 st.next_probe += probe_dt;
             }
         }
-        let done = sim.time + eps >= scene.end_time;
-        if sim.time + eps >= st.next_out || done {
+        let done = failed.is_none() && sim.time + eps >= scene.end_time;
+        if failed.is_none() && (sim.time + eps >= st.next_out || done) {
             // Snapshots hold the particles in id order: the same file for any rank count.
             // (The gather is collective: every rank asks, rank 0 writes.)
             if opts.out_dir.is_some() {
@@ -206,13 +226,43 @@ pub fn run_scene<const D: usize>(
             break;
         }
         let cap = (st.next_out.min(scene.end_time) - sim.time).max(eps);
-        if let Err(mut e) = sim.advance(cap) {
-            if let SolveError::NonFinite { last_good, .. } = &mut e {
-                *last_good = snaps
-                    .as_ref()
-                    .and_then(|s| s.last_path())
-                    .map(|p| p.display().to_string())
-                    .unwrap_or_else(|| "none written (no output directory)".into());
+        if failed.is_none() {
+            failed = sim.advance(cap).err();
+        }
+        if let Some(mut e) = failed {
+            let unstable = matches!(
+                e,
+                SolveError::NonFinite { .. } | SolveError::Unstable { .. }
+            );
+            if let (true, true, Some((ss, ls))) = (
+                unstable,
+                retries < super::monitor::MAX_RETRIES,
+                good.clone(),
+            ) {
+                retries += 1;
+                tracing::warn!(
+                    retry = retries,
+                    back_to = ss.time,
+                    "{e}: going back with Δt halved"
+                );
+                sim.restore(ss);
+                sim.dt_scale *= 0.5;
+                st = ls;
+                line = st.runup_line.take();
+                if let Some(dir) = out_dir {
+                    snaps = Some(Snapshots::resume(dir, st.snapshots.clone())?);
+                    let mut c = ProbeCsv::create(&dir.join("probes.csv"), &scene.probe)?;
+                    for s in &st.samples {
+                        c.write(s)?;
+                    }
+                    csv = Some(c);
+                }
+                continue;
+            }
+            if let SolveError::NonFinite { last_good, .. }
+            | SolveError::Unstable { last_good, .. } = &mut e
+            {
+                *last_good = last_good_state(opts.out_dir.as_deref(), snaps.as_ref());
             }
             bar.abandon();
             return Err(Box::new(e));
@@ -331,6 +381,16 @@ pub fn run_scene<const D: usize>(
         hazard: st.hazard.filter(|_| root),
         gauges: st.gauges,
     })
+}
+
+/// The newest state on disk: the checkpoint, else the last snapshot.
+fn last_good_state(dir: Option<&std::path::Path>, snaps: Option<&Snapshots>) -> String {
+    let cp = dir
+        .map(|d| d.join(super::checkpoint::FILE))
+        .filter(|p| p.exists());
+    cp.or_else(|| snaps.and_then(|s| s.last_path()))
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "none written (no output directory)".into())
 }
 
 fn progress_bar(show: bool, end: f64) -> ProgressBar {

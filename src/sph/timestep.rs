@@ -22,6 +22,9 @@ pub struct DtParams {
     pub gravity_number: f64,
     /// Upper bound on Δt, s. Default: none.
     pub max: Option<f64>,
+    /// Multiplier of the limited step, dimensionless: above 1 the run steps past the limits
+    /// (stability tests: the monitor must catch it). Default 1.
+    pub factor: f64,
 }
 
 impl Default for DtParams {
@@ -33,6 +36,7 @@ impl Default for DtParams {
             ma_eff: 0.15,
             gravity_number: 9e-5,
             max: None,
+            factor: 1.0,
         }
     }
 }

@@ -14,6 +14,7 @@ mod report_plot;
 pub mod runup;
 pub mod solitary;
 pub mod spheric;
+pub mod stability;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
 pub use reference::{load_series, RefSeries};
@@ -141,6 +142,7 @@ impl VerifyOptions {
             rebalance: Default::default(),
             checkpoint: crate::solve::checkpoint::CheckpointPolicy::NEVER,
             resume: None,
+            on_instability: Default::default(),
         }
     }
 }

@@ -1,0 +1,112 @@
+//! Stability monitor, checked at every probe sample (spec §4.3, §6): mechanical energy must
+//! not grow in an unforced scene (gravity and viscosity only take energy out), the mean
+//! interior density must stay near ρ0, and no particle may stay inside a solid after the
+//! non-penetration pass. Non-finite values are caught every step by the step itself.
+//!
+//! `--on-instability halve-dt` keeps the state of the last sample that passed and, on a
+//! violation, goes back to it with half the step (at most [`MAX_RETRIES`] times, one rank).
+
+use super::{Simulation, SolveError};
+use crate::particles::ParticleKind;
+use crate::scene::Scene;
+
+/// Halvings before a run gives up.
+pub const MAX_RETRIES: u32 = 4;
+
+/// What a run does when the monitor trips.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OnInstability {
+    /// Stop with a named error (default).
+    #[default]
+    Stop,
+    /// Go back to the last good sample and halve Δt.
+    HalveDt,
+}
+
+/// The monitor's bounds and reference.
+#[derive(Clone, Debug)]
+pub struct Monitor {
+    /// Energy may grow by this share of M g H over its start value (unforced scenes). 0.05.
+    pub energy_tol: f64,
+    /// |mean interior ρ/ρ0 − 1| limit. 0.05.
+    pub density_tol: f64,
+    /// The scene adds energy (inflow, wavemaker): no energy bound.
+    forced: bool,
+    /// (E0, M g H) at the first sample, J.
+    reference: Option<(f64, f64)>,
+    depth: f64,
+    gravity: f64,
+}
+
+impl Monitor {
+    /// The monitor of `scene`.
+    pub fn new(scene: &Scene) -> Self {
+        Self {
+            energy_tol: 0.05,
+            density_tol: 0.05,
+            forced: scene.inflow.is_some() || scene.wavemaker.is_some(),
+            reference: None,
+            depth: scene.max_depth().max(scene.spacing),
+            gravity: scene.scheme.gravity,
+        }
+    }
+
+    /// Checks the state of `sim` at a sample with kinetic energy `ke` (J) and mean interior
+    /// density `rho_ratio` (collective: every rank calls it). Returns the largest share of a
+    /// limit used (a state below ½ is kept as the one to go back to).
+    pub fn check<const D: usize>(
+        &mut self,
+        sim: &Simulation<D>,
+        ke: f64,
+        rho_ratio: f64,
+    ) -> Result<f64, SolveError> {
+        let core = sim.scheme.core();
+        let (m, g) = (core.mass, self.gravity);
+        let mut s = [0.0, 0.0];
+        for i in 0..sim.ps.len() {
+            if sim.ps.kind[i] == ParticleKind::Fluid && !core.is_ghost(i) {
+                s[0] += m * g * sim.ps.pos[i][D - 1];
+                s[1] += m;
+            }
+        }
+        sim.sum_all(&mut s);
+        let e = ke + s[0];
+        let (e0, scale) = *self
+            .reference
+            .get_or_insert((e, (s[1] * g * self.depth).max(f64::MIN_POSITIVE)));
+        let fail = |quantity, value, limit, remedy| {
+            let dt = sim.last_dt.map_or(0.0, |d| d.value);
+            Err(SolveError::Unstable {
+                step: sim.step,
+                time: sim.time,
+                quantity,
+                value,
+                limit,
+                dt,
+                g_number: g * dt * dt / core.spacing,
+                remedy,
+                last_good: String::new(),
+            })
+        };
+        if !self.forced && (e - e0) / scale > self.energy_tol {
+            return fail(
+                "mechanical energy growth (E − E0)/(M g H)",
+                (e - e0) / scale,
+                self.energy_tol,
+                "lower Δt (scheme.dt.factor, dt.gravity_number, dt.ma_eff) or alpha",
+            );
+        }
+        let growth = if self.forced { 0.0 } else { (e - e0) / scale };
+        let used = (growth / self.energy_tol).max((rho_ratio - 1.0).abs() / self.density_tol);
+        if (rho_ratio - 1.0).abs() > self.density_tol {
+            return fail(
+                "mean interior density deviation |ρ/ρ0 − 1|",
+                (rho_ratio - 1.0).abs(),
+                self.density_tol,
+                "lower Δt or raise scheme sweeps; check fluid placed inside solids",
+            );
+        }
+        Ok(used)
+    }
+}

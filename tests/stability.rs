@@ -1,0 +1,125 @@
+//! Issue 9: the stability matrix ends every case within its tolerance or with a named error and
+//! a saved last good state, never a panic or a non-finite output; the dam break at the default
+//! Δt has no particle inside a wall, at 5× the limit the monitor stops it by name and halving Δt
+//! recovers it. The scene parser never panics on mangled input (a property test).
+
+use runup::scene::Scene;
+use runup::verify::stability;
+
+#[test]
+fn stability_matrix_outcomes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let res = stability::run(tmp.path()).unwrap();
+    assert!(res.len() >= 20, "{} cases", res.len());
+    for o in &res {
+        assert_ne!(o.outcome, "FAILED", "{}: {}", o.name, o.detail);
+        if o.outcome == "stopped" && o.detail.contains("unstable") {
+            // A run stopped mid-way names its last good state, and that file exists.
+            let path = o.detail.split("last good state: ").nth(1).unwrap();
+            let path = path.split(". Remedy").next().unwrap();
+            assert!(std::path::Path::new(path).exists(), "{}: {path}", o.name);
+        }
+    }
+    let get = |n: &str| res.iter().find(|o| o.name.starts_with(n)).unwrap();
+    let one = get("dam break, Δt 1×");
+    assert_eq!(one.outcome, "stable");
+    assert!(
+        one.detail.contains("max inside solids before projection 0"),
+        "{}",
+        one.detail
+    );
+    let five = get("dam break, Δt 5× the limit");
+    assert_eq!(five.outcome, "stopped");
+    assert!(five.detail.contains("unstable at step"), "{}", five.detail);
+    assert_eq!(
+        get("dam break, Δt 5×, --on-instability").outcome,
+        "recovered"
+    );
+    // α past the depth limit: refused or caught, never silently wrong (volume bound holds).
+    let deep = get("tank 40 d deep, α = 0.3");
+    assert_eq!(deep.outcome, "stopped", "{}", deep.detail);
+    assert_eq!(get("fluid placed overlapping").outcome, "stopped");
+    assert!(tmp.path().join("stability.md").exists());
+}
+
+/// A tiny deterministic generator (no dependency).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+}
+
+#[test]
+fn scene_parser_never_panics_on_mangled_input() {
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/dambreak-2d.toml"),
+    )
+    .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let tokens = [
+        "-1",
+        "0",
+        "1e308",
+        "nan",
+        "inf",
+        "\"x\"",
+        "[]",
+        "[1.0]",
+        "true",
+        "=",
+        "[[",
+        "]]",
+        "\n",
+        "dim = 7",
+        "spacing = -0.1",
+        "[inflow]",
+        "[[slope]]",
+        "cot = 0",
+        "[terrain]",
+        "raster = \"missing.tif\"",
+        "[hazard]",
+        "cell = 0",
+        "series = \"nope.txt\"",
+    ];
+    let (mut rng, mut named) = (Lcg(12345), 0);
+    for _ in 0..3000 {
+        let mut t: Vec<char> = base.chars().collect();
+        for _ in 0..1 + rng.next() % 4 {
+            let at = (rng.next() as usize) % t.len().max(1);
+            match rng.next() % 3 {
+                0 if !t.is_empty() => {
+                    t.remove(at);
+                }
+                1 => {
+                    let tok = tokens[(rng.next() as usize) % tokens.len()];
+                    for (k, c) in tok.chars().enumerate() {
+                        t.insert((at + k).min(t.len()), c);
+                    }
+                }
+                2 => t.truncate(at),
+                _ => {}
+            }
+        }
+        let text: String = t.into_iter().collect();
+        let r = std::panic::catch_unwind(|| {
+            Scene::parse_in(&text, tmp.path()).and_then(|s| s.validate().map(|_| s))
+        });
+        match r {
+            Err(_) => panic!("the scene parser panicked on:\n{text}"),
+            Ok(Err(e)) => {
+                assert!(!e.to_string().is_empty());
+                named += 1;
+            }
+            Ok(Ok(_)) => {}
+        }
+    }
+    assert!(
+        named > 1000,
+        "only {named} of 3000 mangled scenes were refused"
+    );
+}
