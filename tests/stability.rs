@@ -123,3 +123,51 @@ fn scene_parser_never_panics_on_mangled_input() {
         "only {named} of 3000 mangled scenes were refused"
     );
 }
+
+fn runup(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_runup"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Truncated or wrong files (raster, particles.h5, checkpoint, hazard.h5) give a named error
+/// with the file, never a panic, before any compute.
+#[test]
+fn truncated_and_wrong_inputs_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = |n: &str| tmp.path().join(n);
+    let s = |n: &str| p(n).to_str().unwrap().to_string();
+    let basin = "dim = 3\nspacing = 0.02\nend_time = 0.02\n[tank]\nlo = [0.0, 0.0, -0.1]\n\
+                 hi = [0.2, 0.2, 0.2]\n[[water]]\nlo = [0.0, 0.0, -0.1]\nhi = [0.2, 0.2, 0.0]\n";
+    let check = |o: std::process::Output, file: &str| {
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(!o.status.success(), "accepted {file}");
+        assert!(err.contains(file), "error does not name {file}: {err}");
+        assert!(!err.contains("panicked"), "panic on {file}: {err}");
+    };
+    // A terrain raster cut in half.
+    let dem = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("data-samples/okushiri_monai/monai_bathymetry.tif"),
+    )
+    .unwrap();
+    std::fs::write(p("cut.tif"), &dem[..dem.len() / 2]).unwrap();
+    std::fs::write(p("t.toml"), format!("{basin}[terrain]\nraster = \"cut.tif\"\n")).unwrap();
+    check(runup(&["solve", &s("t.toml"), "-o", &s("r1")]), "cut.tif");
+    // A text file as particles.h5, as checkpoint.bin and as hazard.h5.
+    std::fs::write(p("b.toml"), basin).unwrap();
+    std::fs::write(p("bad.h5"), "not hdf5").unwrap();
+    check(
+        runup(&["solve", &s("b.toml"), "--particles", &s("bad.h5"), "-o", &s("r2")]),
+        "bad.h5",
+    );
+    let o = runup(&["solve", &s("b.toml"), "-o", &s("r3"), "--checkpoint-steps", "1"]);
+    assert!(o.status.success());
+    let cp = p("r3").join("checkpoint.bin");
+    let bytes = std::fs::read(&cp).unwrap();
+    std::fs::write(&cp, &bytes[..bytes.len() / 3]).unwrap();
+    check(runup(&["solve", "--resume", &s("r3")]), "checkpoint.bin");
+    std::fs::write(p("r3").join("hazard.h5"), "garbage").unwrap();
+    check(runup(&["extract", &s("r3"), "-o", &s("maps")]), "hazard.h5");
+}
