@@ -153,16 +153,34 @@ fn truncated_and_wrong_inputs_are_named() {
     )
     .unwrap();
     std::fs::write(p("cut.tif"), &dem[..dem.len() / 2]).unwrap();
-    std::fs::write(p("t.toml"), format!("{basin}[terrain]\nraster = \"cut.tif\"\n")).unwrap();
+    std::fs::write(
+        p("t.toml"),
+        format!("{basin}[terrain]\nraster = \"cut.tif\"\n"),
+    )
+    .unwrap();
     check(runup(&["solve", &s("t.toml"), "-o", &s("r1")]), "cut.tif");
     // A text file as particles.h5, as checkpoint.bin and as hazard.h5.
     std::fs::write(p("b.toml"), basin).unwrap();
     std::fs::write(p("bad.h5"), "not hdf5").unwrap();
     check(
-        runup(&["solve", &s("b.toml"), "--particles", &s("bad.h5"), "-o", &s("r2")]),
+        runup(&[
+            "solve",
+            &s("b.toml"),
+            "--particles",
+            &s("bad.h5"),
+            "-o",
+            &s("r2"),
+        ]),
         "bad.h5",
     );
-    let o = runup(&["solve", &s("b.toml"), "-o", &s("r3"), "--checkpoint-steps", "1"]);
+    let o = runup(&[
+        "solve",
+        &s("b.toml"),
+        "-o",
+        &s("r3"),
+        "--checkpoint-steps",
+        "1",
+    ]);
     assert!(o.status.success());
     let cp = p("r3").join("checkpoint.bin");
     let bytes = std::fs::read(&cp).unwrap();

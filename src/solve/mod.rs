@@ -8,6 +8,7 @@ pub mod monitor;
 pub mod outflow;
 pub mod paddle;
 pub mod probes;
+mod progress;
 pub mod run;
 pub mod runup_line;
 mod sample;

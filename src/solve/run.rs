@@ -2,11 +2,11 @@
 
 use super::checkpoint::{CheckpointPolicy, LoopState};
 use super::probes::VolumeStats;
+use super::progress::{last_good_state, progress_bar};
 use super::sample::{probe_grounds, take_sample};
 use super::{Simulation, SolveError};
 use crate::output::{ProbeCsv, Snapshots};
 use crate::scene::Scene;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -381,27 +381,4 @@ pub fn run_scene<const D: usize>(
         hazard: st.hazard.filter(|_| root),
         gauges: st.gauges,
     })
-}
-
-/// The newest state on disk: the checkpoint, else the last snapshot.
-fn last_good_state(dir: Option<&std::path::Path>, snaps: Option<&Snapshots>) -> String {
-    let cp = dir
-        .map(|d| d.join(super::checkpoint::FILE))
-        .filter(|p| p.exists());
-    cp.or_else(|| snaps.and_then(|s| s.last_path()))
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|| "none written (no output directory)".into())
-}
-
-fn progress_bar(show: bool, end: f64) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(1000);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {percent:>3}% ETA {eta} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    tracing::info!(end_time = end, "solving");
-    bar
 }
