@@ -52,7 +52,8 @@ pub enum SolveError {
     /// A stability monitor bound was crossed ([`monitor`]).
     #[error(
         "unstable at step {step} (t = {time:.6} s): {quantity} = {value:.4e} past its limit \
-         {limit:.4e} (Δt {dt:.3e} s, G = g Δt²/d = {g_number:.2e}); last good state: {last_good}. \
+         {limit:.4e} (Δt {dt:.3e} s, G = g Δt²/d = {g_number:.2e}, Ma_eff = {ma_eff:.3}); last \
+         good state: {last_good}. \
          Remedy: {remedy}"
     )]
     Unstable {
@@ -70,6 +71,8 @@ pub enum SolveError {
         dt: f64,
         /// Gravity number of the last step.
         g_number: f64,
+        /// Effective Mach number of the EISPH lag, U_max Δt √D (spec §6).
+        ma_eff: f64,
         /// What to change.
         remedy: &'static str,
         /// Where the last good state is.

@@ -1,7 +1,7 @@
 //! Stability monitor, checked at every probe sample (spec §4.3, §6): mechanical energy must
 //! not grow in an unforced scene (gravity and viscosity only take energy out), the mean
-//! interior density must stay near ρ0, and no particle may stay inside a solid after the
-//! non-penetration pass. Non-finite values are caught every step by the step itself.
+//! interior density must stay near ρ0, and no more than 1 % of the fluid may be found inside
+//! a solid in one step (before the non-penetration pass projects it out). Non-finite values are caught every step by the step itself.
 //!
 //! `--on-instability halve-dt` keeps the state of the last sample that passed and, on a
 //! violation, goes back to it with half the step (at most [`MAX_RETRIES`] times, one rank).
@@ -31,6 +31,8 @@ pub struct Monitor {
     pub energy_tol: f64,
     /// |mean interior ρ/ρ0 − 1| limit. 0.05.
     pub density_tol: f64,
+    /// Share of the fluid found inside solids in one step. 0.01.
+    pub penetration_tol: f64,
     /// The scene adds energy (inflow, wavemaker): no energy bound.
     forced: bool,
     /// (E0, M g H) at the first sample, J.
@@ -45,6 +47,7 @@ impl Monitor {
         Self {
             energy_tol: 0.05,
             density_tol: 0.05,
+            penetration_tol: 0.01,
             forced: scene.inflow.is_some() || scene.wavemaker.is_some(),
             reference: None,
             depth: scene.max_depth().max(scene.spacing),
@@ -85,6 +88,7 @@ impl Monitor {
                 limit,
                 dt,
                 g_number: g * dt * dt / core.spacing,
+                ma_eff: sim.report.u_max * dt * core.lattice_diag.sqrt(),
                 remedy,
                 last_good: String::new(),
             })
@@ -99,6 +103,16 @@ impl Monitor {
         }
         let growth = if self.forced { 0.0 } else { (e - e0) / scale };
         let used = (growth / self.energy_tol).max((rho_ratio - 1.0).abs() / self.density_tol);
+        // Particles found inside a solid in the last step (before they were projected out).
+        let inside = sim.report.penetration.inside as f64 / s[1].max(m) * m;
+        if inside > self.penetration_tol {
+            return fail(
+                "share of the fluid found inside solids in one step",
+                inside,
+                self.penetration_tol,
+                "lower Δt (dt.cfl, dt.ma_eff); check fluid placed inside solids",
+            );
+        }
         if (rho_ratio - 1.0).abs() > self.density_tol {
             return fail(
                 "mean interior density deviation |ρ/ρ0 − 1|",
