@@ -303,6 +303,23 @@ fn sample_site_maps_are_in_the_dem_crs_and_grid() {
     let scene = repo.join("pipeline/sites/merewether/scene.toml");
     let tmp = tempfile::tempdir().unwrap();
     let (run, maps) = (tmp.path().join("run"), tmp.path().join("maps"));
+    // The site's scene with another gauge file: a GeoJSON point in WGS 84 lon/lat at the
+    // reservoir (UTM 56 S 382330, 6354330), reprojected to the DEM's CRS by the io layer.
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let dir = scene.parent().unwrap().display().to_string();
+    let text = text
+        .replace("\"../../../", &format!("\"{dir}/../../../"))
+        .replace("gauges = \"gauges.csv\"", "gauges = \"g.geojson\"")
+        .replace("gauge_crs = \"EPSG:32756\"", "");
+    let scene = tmp.path().join("merewether.toml");
+    std::fs::write(&scene, text).unwrap();
+    std::fs::write(
+        tmp.path().join("g.geojson"),
+        r#"{"type": "FeatureCollection", "features": [{"type": "Feature",
+            "properties": {"name": "inlet"},
+            "geometry": {"type": "Point", "coordinates": [151.741214069539, -32.9429915297743]}}]}"#,
+    )
+    .unwrap();
     let s = scene.to_str().unwrap();
     runup(&[
         "solve",
@@ -314,6 +331,20 @@ fn sample_site_maps_are_in_the_dem_crs_and_grid() {
         "-o",
         run.to_str().unwrap(),
     ]);
+    let gauges = std::fs::read_to_string(run.join("gauges.csv")).unwrap();
+    let first: Vec<f64> = gauges
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // inlet_h and inlet_eta at t = 0: inside the reservoir, whose level is 28 m AHD.
+    assert!(gauges.starts_with("t,inlet_h,inlet_eta"), "{gauges}");
+    assert!(
+        first[1] > 0.0 && (first[2] - 28.0).abs() <= 6.0,
+        "inlet at t = 0: {first:?}"
+    );
     runup(&[
         "extract",
         run.to_str().unwrap(),
