@@ -75,6 +75,11 @@ fn gci(d: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, Option<f64>, Stri
             "oscillatory or stalled: no observed order".into(),
         );
     }
+    let ratio = (e32 / e21).abs();
+    if !(1e-3..=1e3).contains(&ratio) {
+        let why = format!("changes {e21:.2e} then {e32:.2e}: one pair of levels stalled");
+        return (None, None, None, why);
+    }
     let (r21, r32) = (d[1] / d[0], d[2] / d[1]);
     let s = (e32 / e21).signum();
     let mut p = ((e32 / e21).abs().ln() / r21.ln()).abs();
@@ -219,12 +224,8 @@ fn plot(path: &Path, levels: &[Level]) -> Result<(), Error> {
     let root = BitMapBackend::new(path, (1100, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
     let (a, b) = root.split_horizontally(560);
-    let dmin = levels
-        .iter()
-        .map(|l| l.spacing)
-        .fold(f64::INFINITY, f64::min);
     let dmax = levels.iter().map(|l| l.spacing).fold(0.0, f64::max);
-    let (x0, x1) = (dmin * 0.8, dmax * 1.25);
+    let (x0, x1) = (0.0, dmax * 1.15);
     let finest = levels.last().ok_or("no level")?;
     let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
     let mut c = ChartBuilder::on(&a)
@@ -232,7 +233,7 @@ fn plot(path: &Path, levels: &[Level]) -> Result<(), Error> {
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(55)
-        .build_cartesian_2d((x0..x1).log_scale(), 0.0..2.0)
+        .build_cartesian_2d(x0..x1, 0.0..2.0)
         .map_err(e)?;
     c.configure_mesh()
         .x_desc("particle spacing d (m)")
@@ -255,22 +256,18 @@ fn plot(path: &Path, levels: &[Level]) -> Result<(), Error> {
             .map_err(e)?;
     }
     c.configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
         .map_err(e)?;
     let tmax = levels.iter().map(|l| l.wall_s).fold(1.0, f64::max);
-    let tmin = levels
-        .iter()
-        .map(|l| l.wall_s)
-        .fold(tmax, f64::min)
-        .max(0.01);
     let mut t = ChartBuilder::on(&b)
         .caption("Solve wall time", ("sans-serif", 20))
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(55)
-        .build_cartesian_2d((x0..x1).log_scale(), (tmin * 0.5..tmax * 2.0).log_scale())
+        .build_cartesian_2d(x0..x1, 0.0..tmax * 1.15)
         .map_err(e)?;
     t.configure_mesh()
         .x_desc("particle spacing d (m)")
