@@ -141,14 +141,7 @@ pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<E
         .meta
         .buildings
         .iter()
-        .map(|b| Footprint {
-            name: b.name.clone(),
-            ring: b
-                .ring
-                .iter()
-                .map(|p| [p[0] - off[0], p[1] - off[1]])
-                .collect(),
-        })
+        .map(|b| b.shifted([-off[0], -off[1]]))
         .collect();
     let summary = summarize(&accumulators(&maps), &local, off, maps.meta.dim);
     let mut json = serde_json::to_value(&summary)?;

@@ -13,6 +13,20 @@ pub struct Footprint {
     pub ring: Vec<[f64; 2]>,
 }
 
+impl Footprint {
+    /// The footprint moved by `by` (m): local ↔ map coordinates.
+    pub fn shifted(&self, by: [f64; 2]) -> Self {
+        Self {
+            name: self.name.clone(),
+            ring: self
+                .ring
+                .iter()
+                .map(|p| [p[0] + by[0], p[1] + by[1]])
+                .collect(),
+        }
+    }
+}
+
 /// A maximum and where it is.
 #[derive(Clone, Debug, Serialize)]
 pub struct Peak {

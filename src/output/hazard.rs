@@ -103,14 +103,7 @@ pub fn write_hazard(path: &Path, a: &Accumulators, meta: &MapMeta) -> Result<(),
     let shifted: Vec<Footprint> = meta
         .buildings
         .iter()
-        .map(|b| Footprint {
-            name: b.name.clone(),
-            ring: b
-                .ring
-                .iter()
-                .map(|p| [p[0] + meta.offset[0], p[1] + meta.offset[1]])
-                .collect(),
-        })
+        .map(|b| b.shifted(meta.offset))
         .collect();
     let bjson = serde_json::to_vec(&shifted).unwrap_or_default();
     let gjson = serde_json::to_vec(g).unwrap_or_default();

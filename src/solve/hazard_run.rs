@@ -72,31 +72,30 @@ impl<const D: usize> Simulation<D> {
 
     /// Column sums of the fluid over all ranks on `grid` (collective).
     pub fn column_sums(&self, grid: &HazardGrid) -> ColumnSums {
-        let mut fluid = Vec::new();
-        self.add_fluid(|x, y, u, v| fluid.push((x, y, u, v)));
-        let mut s = crate::hazard::column_sums(grid, fluid.into_iter());
+        let mut s = crate::hazard::column_sums(grid, self.owned_fluid());
         self.sum_all(&mut s.v);
         s
     }
 
-    /// Calls `f(x, y, u, v)` for every fluid particle this rank owns.
-    fn add_fluid(&self, mut f: impl FnMut(f64, f64, f64, f64)) {
+    /// (x, y, u, v) of every fluid particle this rank owns (m, m/s; y = v = 0 in 2-D).
+    fn owned_fluid(&self) -> impl Iterator<Item = (f64, f64, f64, f64)> + '_ {
         let ghost = &self.scheme.core().ghost;
-        for i in 0..self.ps.len() {
-            if self.ps.kind[i] != ParticleKind::Fluid || ghost.get(i).copied().unwrap_or(false) {
-                continue;
-            }
-            let (x, y) = plan(&self.ps.pos[i]);
-            let w = &self.ps.vel[i];
-            f(x, y, w[0], if D == 3 { w[1] } else { 0.0 });
-        }
+        (0..self.ps.len())
+            .filter(move |&i| {
+                self.ps.kind[i] == ParticleKind::Fluid && !ghost.get(i).copied().unwrap_or(false)
+            })
+            .map(move |i| {
+                let (x, y) = plan(&self.ps.pos[i]);
+                let w = &self.ps.vel[i];
+                (x, y, w[0], if D == 3 { w[1] } else { 0.0 })
+            })
     }
 
     /// Gauge readings [h, η, u, v, h·(u²+v²)] per gauge cell (collective). `cells` are the
     /// gauges' hazard cells (`None`: outside the raster, read as NaN).
     pub fn gauge_readings(&self, acc: &Accumulators, cells: &[Option<usize>]) -> Vec<f64> {
         let mut sums = vec![0.0; 3 * cells.len()];
-        self.add_fluid(|x, y, u, v| {
+        for (x, y, u, v) in self.owned_fluid() {
             if let Some(k) = acc.grid.index(x, y) {
                 for (g, c) in cells.iter().enumerate() {
                     if *c == Some(k) {
@@ -106,7 +105,7 @@ impl<const D: usize> Simulation<D> {
                     }
                 }
             }
-        });
+        }
         self.sum_all(&mut sums);
         let mut out = Vec::with_capacity(5 * cells.len());
         for (g, c) in cells.iter().enumerate() {
