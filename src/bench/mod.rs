@@ -45,6 +45,10 @@ pub struct BenchEntry {
     /// Bytes sent per step over all ranks (migration, ghosts, per-pass refreshes).
     #[serde(default)]
     pub bytes_sent_per_step: f64,
+    /// Seconds per step in each phase of the step (rank 0's clock); `other` is the rest of
+    /// the wall time (Δt, forcing, non-penetration, checks).
+    #[serde(default)]
+    pub phases_s_per_step: Vec<(String, f64)>,
 }
 
 fn one() -> usize {
@@ -113,11 +117,23 @@ fn measure<const D: usize>(
         sim.advance(f64::INFINITY)?;
     }
     let sent0 = sim.dist.as_ref().map_or(0, |d| d.traffic.bytes_sent);
+    sim.scheme.core_mut().phases.reset();
     let t0 = Instant::now();
     for _ in 0..steps {
         sim.advance(f64::INFINITY)?;
     }
-    let wall = sim.max_all(t0.elapsed().as_secs_f64());
+    let own = t0.elapsed().as_secs_f64();
+    let wall = sim.max_all(own);
+    let per_step = |s: f64| s / steps.max(1) as f64;
+    let mut phases: Vec<(String, f64)> = Vec::new();
+    let mut timed = 0.0;
+    for ph in sim.scheme.core().phases.breakdown() {
+        if ph.phase != "other" {
+            timed += ph.seconds;
+            phases.push((ph.phase.into(), per_step(ph.seconds)));
+        }
+    }
+    phases.push(("other".into(), per_step(own - timed)));
     // Per-rank peaks add up (every rank built the full scene first: an upper bound).
     let mut v = [
         status_kib("VmHWM:").unwrap_or(0.0) * 1024.0 - rss0,
@@ -143,6 +159,7 @@ fn measure<const D: usize>(
         ranks: nranks,
         halo_fraction: v[2] / n as f64,
         bytes_sent_per_step: v[1] / steps.max(1) as f64,
+        phases_s_per_step: phases,
     })
 }
 

@@ -23,9 +23,7 @@ pub struct CellGrid<const D: usize> {
     dims: [usize; D],
     /// `cell_start[c]..cell_start[c + 1]` are the (sorted) particles of cell `c`.
     cell_start: Vec<u32>,
-    cell_of: Vec<u32>,
     perm: Vec<u32>,
-    cursor: Vec<u32>,
 }
 
 impl<const D: usize> CellGrid<D> {
@@ -48,9 +46,7 @@ impl<const D: usize> CellGrid<D> {
             origin: [0; D],
             dims: [1; D],
             cell_start: Vec::new(),
-            cell_of: Vec::new(),
             perm: Vec::new(),
-            cursor: Vec::new(),
         }
     }
 
@@ -114,27 +110,26 @@ impl<const D: usize> CellGrid<D> {
         }
         let nc = self.num_cells();
         let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
-        self.cell_of.resize(n, 0);
-        self.cell_of
-            .par_iter_mut()
-            .zip(pos.par_iter())
-            .for_each(|(c, p)| *c = linear(&cell_coords(p, &origin, inv, &dims), &dims) as u32);
+        let cell = |p: &Vector<D>| linear(&cell_coords(p, &origin, inv, &dims), &dims);
+        // Counting sort without per-particle cell or cursor arrays: the cell of a particle is
+        // found again in the scatter (three floors), and `cell_start` serves as the cursor,
+        // shifted back by one cell afterwards.
         self.cell_start.clear();
         self.cell_start.resize(nc + 1, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
+        for p in pos {
+            self.cell_start[cell(p) + 1] += 1;
         }
         for c in 0..nc {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.cell_start[..nc]);
         self.perm.resize(n, 0);
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut self.cursor[c as usize];
+        for (i, p) in pos.iter().enumerate() {
+            let slot = &mut self.cell_start[cell(p)];
             self.perm[*slot as usize] = i as u32;
             *slot += 1;
         }
+        self.cell_start.copy_within(0..nc, 1);
+        self.cell_start[0] = 0;
         if let Some(ids) = ids {
             // Insertion sort per cell: the counting sort is stable, so a cell is already in id
             // order except for the few particles that entered it during the last step.

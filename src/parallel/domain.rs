@@ -340,6 +340,16 @@ impl<const D: usize> HaloSync<D> for Decomposition<D> {
     fn bytes(&mut self, v: &mut [u8]) {
         self.sync(v, |w, x| w.u8(*x), |r| r.u8());
     }
+    fn scalars32(&mut self, v: &mut [f32]) {
+        self.sync(v, |w, x| w.f32(*x), |r| r.f32());
+    }
+    fn vectors32(&mut self, v: &mut [[f32; D]]) {
+        self.sync(
+            v,
+            |w, x| x.iter().for_each(|c| w.f32(*c)),
+            |r| std::array::from_fn(|_| r.f32()),
+        );
+    }
 }
 
 fn copy_one<const D: usize>(from: &ParticleSet<D>, i: usize, to: &mut ParticleSet<D>) {

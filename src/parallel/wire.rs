@@ -18,6 +18,10 @@ impl Writer {
             self.f64(*x);
         }
     }
+    /// A single-precision float.
+    pub fn f32(&mut self, v: f32) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
     /// A 32-bit counter or id.
     pub fn u32(&mut self, v: u32) {
         self.0.extend_from_slice(&v.to_le_bytes());
@@ -62,6 +66,10 @@ impl<'a> Reader<'a> {
             *x = self.f64();
         }
         v
+    }
+    /// A single-precision float.
+    pub fn f32(&mut self) -> f32 {
+        f32::from_le_bytes(self.take())
     }
     /// A 32-bit counter or id.
     pub fn u32(&mut self) -> u32 {

@@ -68,15 +68,63 @@ impl<const D: usize> ParticleSet<D> {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
 
-    /// Applies a permutation: new index `n` takes the particle that was at `perm[n]`.
-    /// `scratch` holds one array of f64 per call to avoid allocation in the step loop.
-    pub fn reorder(&mut self, perm: &[u32], tmp: &mut ReorderScratch<D>) {
-        gather(&mut self.pos, perm, &mut tmp.v);
-        gather(&mut self.vel, perm, &mut tmp.v);
-        gather(&mut self.p, perm, &mut tmp.s);
-        gather(&mut self.rho, perm, &mut tmp.s);
-        gather(&mut self.kind, perm, &mut tmp.k);
-        gather(&mut self.id, perm, &mut tmp.u);
+    /// Applies a permutation in place: new index `n` takes the particle that was at `perm[n]`.
+    /// One walk along the permutation's cycles moves every array together, so no array-sized
+    /// scratch is held (the last of the cell sort's buffers, 37 B per particle in 3-D, went
+    /// with it). `visited` is a reusable bit set (n/8 bytes). After the first sort a step's
+    /// permutation is close to the identity: its cycles are short and local.
+    pub fn reorder(&mut self, perm: &[u32], visited: &mut Vec<u64>) {
+        let n = self.len();
+        assert_eq!(perm.len(), n, "permutation length");
+        visited.clear();
+        visited.resize(n.div_ceil(64), 0);
+        for start in 0..n {
+            if visited[start / 64] >> (start % 64) & 1 == 1 {
+                continue;
+            }
+            if perm[start] as usize == start {
+                continue;
+            }
+            let keep = (
+                self.pos[start],
+                self.vel[start],
+                self.p[start],
+                self.rho[start],
+                self.kind[start],
+                self.id[start],
+            );
+            let mut k = start;
+            loop {
+                visited[k / 64] |= 1 << (k % 64);
+                let next = perm[k] as usize;
+                if next == start {
+                    self.pos[k] = keep.0;
+                    self.vel[k] = keep.1;
+                    self.p[k] = keep.2;
+                    self.rho[k] = keep.3;
+                    self.kind[k] = keep.4;
+                    self.id[k] = keep.5;
+                    break;
+                }
+                self.pos[k] = self.pos[next];
+                self.vel[k] = self.vel[next];
+                self.p[k] = self.p[next];
+                self.rho[k] = self.rho[next];
+                self.kind[k] = self.kind[next];
+                self.id[k] = self.id[next];
+                k = next;
+            }
+        }
+    }
+
+    /// Drops the spare capacity that building by `push` left (up to half of every array).
+    pub fn shrink_to_fit(&mut self) {
+        self.pos.shrink_to_fit();
+        self.vel.shrink_to_fit();
+        self.p.shrink_to_fit();
+        self.rho.shrink_to_fit();
+        self.kind.shrink_to_fit();
+        self.id.shrink_to_fit();
     }
 
     /// Bytes held by the arrays of the set (capacity, not length).
@@ -86,27 +134,6 @@ impl<const D: usize> ParticleSet<D> {
             + self.kind.capacity()
             + self.id.capacity() * 4
     }
-}
-
-/// Reusable buffers for [`ParticleSet::reorder`].
-#[derive(Default, Debug)]
-pub struct ReorderScratch<const D: usize> {
-    v: Vec<Vector<D>>,
-    s: Vec<f64>,
-    k: Vec<ParticleKind>,
-    u: Vec<u32>,
-}
-
-/// Reorders `data` by `perm` through `buf`, then swaps, so no allocation happens once the
-/// buffer has grown to size.
-pub fn gather<T: Copy + Send + Sync>(data: &mut Vec<T>, perm: &[u32], buf: &mut Vec<T>) {
-    use rayon::prelude::*;
-    buf.clear();
-    buf.reserve(data.len());
-    perm.par_iter()
-        .map(|&i| data[i as usize])
-        .collect_into_vec(buf);
-    std::mem::swap(data, buf);
 }
 
 #[cfg(test)]
@@ -120,12 +147,40 @@ mod tests {
             ps.push([i as f64, 0.0], ParticleKind::Fluid, 1000.0, i as f64);
         }
         let perm = [4u32, 2, 0, 1, 3];
-        let mut tmp = ReorderScratch::default();
-        ps.reorder(&perm, &mut tmp);
+        ps.reorder(&perm, &mut Vec::new());
         for n in 0..5 {
             assert_eq!(ps.id[n], perm[n]);
             assert_eq!(ps.pos[n][0], perm[n] as f64);
             assert_eq!(ps.p[n], perm[n] as f64);
+        }
+    }
+
+    #[test]
+    fn reorder_in_place_matches_a_gather_for_many_cycles() {
+        let n = 1000usize;
+        let mut ps = ParticleSet::<3>::default();
+        for i in 0..n {
+            ps.push(
+                [i as f64, 1.0, 2.0],
+                ParticleKind::Wall,
+                1000.0,
+                2.0 * i as f64,
+            );
+        }
+        // A permutation with cycles of many lengths (and fixed points).
+        let perm: Vec<u32> = (0..n).map(|i| ((i * 7 + 3) % n) as u32).collect::<Vec<_>>();
+        let mut fixed = perm.clone();
+        fixed[10] = 10;
+        fixed[perm.iter().position(|&v| v == 10).unwrap()] = perm[10];
+        for perm in [perm, fixed] {
+            let mut q = ps.clone();
+            q.reorder(&perm, &mut Vec::new());
+            for k in 0..n {
+                let from = perm[k] as usize;
+                assert_eq!(q.id[k], ps.id[from]);
+                assert_eq!(q.pos[k], ps.pos[from]);
+                assert_eq!(q.p[k], ps.p[from]);
+            }
         }
     }
 }

@@ -194,7 +194,7 @@ impl<const D: usize> Simulation<D> {
         // Only its maximum carries over (into the next Δt); the step recomputes it.
         let core = self.scheme.core_mut();
         core.nu_t.clear();
-        core.nu_t.push(s.nu_t_max);
+        core.nu_t.push(s.nu_t_max as f32);
         if let (Some(inf), Some(st)) = (self.inflow.as_mut(), s.inflow) {
             inf.set_state(st);
         }

@@ -111,7 +111,7 @@ impl<const D: usize> Simulation<D> {
                 order.sort_unstable_by_key(|&i| self.ps.id[i]);
                 let perm: Vec<u32> = order.iter().map(|&i| i as u32).collect();
                 let mut ps = self.ps.clone();
-                ps.reorder(&perm, &mut Default::default());
+                ps.reorder(&perm, &mut Vec::new());
                 let f = order
                     .iter()
                     .map(|&i| flags.get(i).copied().unwrap_or(0))

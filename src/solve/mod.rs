@@ -17,7 +17,7 @@ pub mod sponge;
 pub use run::{run_scene, RunOptions, RunResult};
 
 use crate::neighbour::CellGrid;
-use crate::particles::{ParticleSet, ReorderScratch};
+use crate::particles::ParticleSet;
 use crate::sph::boundary::SolidGeometry;
 use crate::sph::core::{SphCore, StepReport};
 use crate::sph::params::SchemeParams;
@@ -130,7 +130,7 @@ pub struct Simulation<const D: usize> {
     pub dist: Option<crate::parallel::Decomposition<D>>,
     /// Multiplier of the limited Δt set by instability retries (1: none).
     pub dt_scale: f64,
-    scratch: ReorderScratch<D>,
+    visited: Vec<u64>,
     report: StepReport,
     window: Option<(crate::math::Vector<D>, crate::math::Vector<D>)>,
 }
@@ -169,7 +169,7 @@ impl<const D: usize> Simulation<D> {
             sponges: Vec::new(),
             dist: None,
             dt_scale: 1.0,
-            scratch: ReorderScratch::default(),
+            visited: Vec::new(),
             window: None,
             report: StepReport {
                 a_max: 0.0,
@@ -180,6 +180,7 @@ impl<const D: usize> Simulation<D> {
             &sim.ps.pos,
             sim.grid.cell_size(),
         ));
+        sim.ps.shrink_to_fit();
         sim.sort();
         sim.scheme.core_mut().density(&mut sim.ps, &sim.grid);
         sim
@@ -235,16 +236,21 @@ impl<const D: usize> Simulation<D> {
     /// Sorts the particles by cell (by id inside a cell) and rebuilds the grid. In a
     /// decomposed run, migration and the ghost exchange come first.
     pub fn sort(&mut self) {
+        let t = std::time::Instant::now();
         if let Some(d) = self.dist.as_mut() {
             d.redistribute(&mut self.ps);
         }
         let perm = self
             .grid
             .sort_within(&self.ps.pos, Some(&self.ps.id), self.window);
-        self.ps.reorder(perm, &mut self.scratch);
+        self.ps.reorder(perm, &mut self.visited);
         if let Some(d) = self.dist.as_mut() {
             d.after_sort(perm, &self.ps, &mut self.scheme.core_mut().ghost);
         }
+        self.scheme
+            .core_mut()
+            .phases
+            .lap(crate::sph::phases::Phase::Sort, t);
     }
 
     /// Largest eddy viscosity of the last density pass, m²/s (over all ranks).
@@ -255,7 +261,7 @@ impl<const D: usize> Simulation<D> {
             .core()
             .nu_t
             .par_iter()
-            .cloned()
+            .map(|&v| v as f64)
             .reduce(|| 0.0, f64::max);
         self.max_all(m)
     }

@@ -49,9 +49,12 @@ pub struct SphCore<const D: usize> {
     pub(crate) min_neighbours: usize,
     lat_neighbours: usize,
     pub(crate) gvec: Vector<D>,
-    pub(crate) u_star: Vec<Vector<D>>,
+    /// Predictor increment δu_i = u*_i − u_i = Δt(ν⟨∇²u⟩ + g), m/s, in f32: it is small
+    /// (Δt g ≈ 1e-3 m/s), so f32 keeps it to ~1e-10 m/s while u stays f64 (12 B per
+    /// particle saved in 3-D). Zero for solids (u* = u_w).
+    pub(crate) du: Vec<[f32; D]>,
     /// Eddy viscosity ν_t of the last step, m²/s.
-    pub nu_t: Vec<f64>,
+    pub nu_t: Vec<f32>,
     pub(crate) p_tmp: Vec<f64>,
     active: Vec<bool>,
     fluid_before: Vec<u32>,
@@ -70,6 +73,8 @@ pub struct SphCore<const D: usize> {
     /// Acceleration a_w of each solid particle for the Neumann wall pressure, m/s² (empty:
     /// every wall fixed). Set by a moving paddle before each step.
     pub solid_acc: Vec<Vector<D>>,
+    /// Wall-clock time per phase, summed over steps (EISPH fills it; the bench reads it).
+    pub phases: super::phases::PhaseTimes,
 }
 
 impl<const D: usize> SphCore<D> {
@@ -87,7 +92,7 @@ impl<const D: usize> SphCore<D> {
             alpha,
             spacing,
             params,
-            u_star: Vec::new(),
+            du: Vec::new(),
             nu_t: Vec::new(),
             p_tmp: Vec::new(),
             active: Vec::new(),
@@ -98,6 +103,7 @@ impl<const D: usize> SphCore<D> {
             depth: 0.0,
             ghost: Vec::new(),
             solid_acc: Vec::new(),
+            phases: Default::default(),
         }
     }
 
@@ -115,8 +121,28 @@ impl<const D: usize> SphCore<D> {
         }
         halo.bytes(&mut self.flags);
         if self.params.eddy_viscosity != EddyViscosity::None {
-            halo.scalars(&mut self.nu_t);
+            halo.scalars32(&mut self.nu_t);
         }
+    }
+
+    /// u*_i = u_i + δu_i, m/s, from the velocity `u` of particle `i`.
+    #[inline(always)]
+    pub(crate) fn u_star_of(&self, u: &Vector<D>, i: usize) -> Vector<D> {
+        let mut r = *u;
+        for k in 0..D {
+            r[k] += self.du[i][k] as f64;
+        }
+        r
+    }
+
+    /// u*_j − u*_i, m/s, for the velocities `vel`.
+    #[inline(always)]
+    pub(crate) fn du_star(&self, vel: &[Vector<D>], j: usize, i: usize) -> Vector<D> {
+        let mut r = sub(&vel[j], &vel[i]);
+        for k in 0..D {
+            r[k] += (self.du[j][k] - self.du[i][k]) as f64;
+        }
+        r
     }
 
     /// Neighbour count of an interior lattice particle (self included).
@@ -125,7 +151,7 @@ impl<const D: usize> SphCore<D> {
     }
 
     pub(crate) fn resize(&mut self, n: usize) {
-        self.u_star.resize(n, [0.0; D]);
+        self.du.resize(n, [0.0; D]);
         self.nu_t.resize(n, 0.0);
         self.p_tmp.resize(n, 0.0);
         self.flags.resize(n, 0);
@@ -134,8 +160,9 @@ impl<const D: usize> SphCore<D> {
 
     /// Bytes of scratch held by the scheme.
     pub fn heap_bytes(&self) -> usize {
-        self.u_star.capacity() * std::mem::size_of::<Vector<D>>()
-            + (self.nu_t.capacity() + self.p_tmp.capacity()) * 8
+        self.du.capacity() * std::mem::size_of::<[f32; D]>()
+            + self.nu_t.capacity() * 4
+            + self.p_tmp.capacity() * 8
             + self.flags.capacity()
             + self.active.capacity()
             + self.fluid_before.capacity() * 4
@@ -200,7 +227,7 @@ impl<const D: usize> SphCore<D> {
                             ss += sab * sab;
                         }
                     }
-                    cs2 * (2.0 * ss).sqrt()
+                    (cs2 * (2.0 * ss).sqrt()) as f32
                 } else {
                     0.0
                 };
@@ -305,9 +332,9 @@ impl<const D: usize> SphCore<D> {
         let vol = self.mass / self.params.rho0;
         let eta2 = (self.params.eta_over_h * k.h).powi(2);
         let ghost = &self.ghost;
-        self.u_star.par_iter_mut().enumerate().for_each(|(i, us)| {
+        self.du.par_iter_mut().enumerate().for_each(|(i, us)| {
             if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
-                *us = vel[i];
+                *us = [0.0; D];
                 return;
             }
             let mut lap = [0.0; D];
@@ -317,9 +344,9 @@ impl<const D: usize> SphCore<D> {
                         let r = r2.sqrt();
                         // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
                         let nt = if kind[j].is_solid() {
-                            nu_t[i]
+                            nu_t[i] as f64
                         } else {
-                            0.5 * (nu_t[i] + nu_t[j])
+                            0.5 * (nu_t[i] as f64 + nu_t[j] as f64)
                         };
                         let a = -2.0 * vol * r * k.dw(r) / (r2 + eta2) * (nu + nt);
                         let du = sub(&vel[j], &vel[i]);
@@ -329,7 +356,9 @@ impl<const D: usize> SphCore<D> {
             }
             let mut f = g;
             add_scaled(&mut f, 1.0, &lap);
-            *us = axpy(&vel[i], dt, &f);
+            for k in 0..D {
+                us[k] = (dt * f[k]) as f32;
+            }
         });
     }
 
@@ -337,7 +366,8 @@ impl<const D: usize> SphCore<D> {
     pub fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
         let (pos, kind, rho, p, vel) = (&ps.pos, &ps.kind, &ps.rho, &ps.p, &mut ps.vel);
         let (k, m) = (self.kernel, self.mass);
-        let (u_star, ghost) = (&self.u_star, &self.ghost);
+        let ghost = &self.ghost;
+        let core = &*self;
         let (u2, a2) = vel
             .par_iter_mut()
             .enumerate()
@@ -354,7 +384,7 @@ impl<const D: usize> SphCore<D> {
                         add_scaled(&mut grad, c, r);
                     }
                 });
-                let new = axpy(&u_star[i], -dt, &grad);
+                let new = axpy(&core.u_star_of(u, i), -dt, &grad);
                 let acc = sub(&new, u);
                 *u = new;
                 (norm2(&new), norm2(&acc) / (dt * dt))

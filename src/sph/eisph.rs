@@ -5,7 +5,7 @@
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
 use super::halo::HaloSync;
-use crate::math::{dot, sub};
+use crate::math::dot;
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
@@ -43,22 +43,39 @@ impl<const D: usize> Eisph<D> {
         dt: f64,
         halo: &mut dyn HaloSync<D>,
     ) -> StepReport {
+        use super::phases::Phase;
+        let t = std::time::Instant::now();
         self.core.prepare(ps, grid);
         self.core.sync_density(ps, halo);
-        self.src.resize(ps.len(), 0.0);
-        self.diag.resize(ps.len(), 0.0);
+        let mut t = self.core.phases.lap(Phase::Density, t);
+        // B_i and D_i are kept only for later sweeps: one sweep (the default) computes them
+        // where they are used and holds no array for them (16 B per particle).
+        let keep = if self.core.params.sweeps > 1 {
+            ps.len()
+        } else {
+            0
+        };
+        self.src.resize(keep, 0.0);
+        self.diag.resize(keep, 0.0);
         self.core.predict(ps, grid, dt);
-        halo.vectors(&mut self.core.u_star);
+        halo.vectors32(&mut self.core.du);
+        t = self.core.phases.lap(Phase::Predict, t);
         for sweep in 0..self.core.params.sweeps {
             self.core.extrapolate_walls(ps, grid);
             halo.scalars(&mut ps.p);
+            t = self.core.phases.lap(Phase::Walls, t);
             self.sweep(ps, grid, dt, sweep == 0);
             halo.scalars(&mut ps.p);
+            t = self.core.phases.lap(Phase::Sweep, t);
         }
         self.core.extrapolate_walls(ps, grid);
         halo.scalars(&mut ps.p);
+        t = self.core.phases.lap(Phase::Walls, t);
         let (u_max, a_max) = self.core.correct(ps, grid, dt);
-        self.core.finish(ps, geom, u_max, a_max)
+        t = self.core.phases.lap(Phase::Correct, t);
+        let rep = self.core.finish(ps, geom, u_max, a_max);
+        self.core.phases.lap(Phase::Other, t);
+        rep
     }
 
     /// Explicit pressure sweep (step 5). On the first sweep the source B_i and D_i are computed
@@ -73,45 +90,52 @@ impl<const D: usize> Eisph<D> {
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
         let clamp = c.params.clamp_negative;
         let diag_min = c.diag_min();
-        let (u_star, flags) = (&c.u_star, &c.flags);
-        p_new
-            .par_iter_mut()
-            .zip(self.src.par_iter_mut())
-            .zip(self.diag.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, ((pn, b), dg))| {
-                if kind[i].is_solid() || c.is_ghost(i) {
-                    *pn = p[i];
-                    return;
-                }
-                if flags[i] != 0 {
-                    *pn = 0.0;
-                    return;
-                }
-                let (mut q, mut dsum, mut div) = (0.0, 0.0, 0.0);
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
-                    if r2 > 0.0 {
-                        let rr = r2.sqrt();
-                        let dw = k.dw(rr);
-                        let a = -2.0 * vol * rr * dw / (r2 + eta2);
-                        q += a * p[j];
-                        if first {
-                            dsum += a;
-                            let du = sub(&u_star[j], &u_star[i]);
-                            div += vol * dw / rr * dot(&du, r);
-                        }
+        let (vel, flags) = (&ps.vel, &c.flags);
+        // New P_i from the stored (b, dg) or, on the first sweep, from the pass's own sums.
+        let solve = |i: usize, b: &mut f64, dg: &mut f64| -> f64 {
+            if kind[i].is_solid() || c.is_ghost(i) {
+                return p[i];
+            }
+            if flags[i] != 0 {
+                return 0.0;
+            }
+            let (mut q, mut dsum, mut div) = (0.0, 0.0, 0.0);
+            grid.for_each_neighbour(pos, i, |j, r, r2| {
+                if r2 > 0.0 {
+                    let rr = r2.sqrt();
+                    let dw = k.dw(rr);
+                    let a = -2.0 * vol * rr * dw / (r2 + eta2);
+                    q += a * p[j];
+                    if first {
+                        dsum += a;
+                        let du = c.du_star(vel, j, i);
+                        div += vol * dw / rr * dot(&du, r);
                     }
-                });
-                if first {
-                    *b = c.source(div, rho[i], dt);
-                    *dg = dsum;
                 }
-                let mut pi = if *dg > diag_min { (*b + q) / *dg } else { 0.0 };
-                if clamp && pi < 0.0 {
-                    pi = 0.0;
-                }
-                *pn = pi;
             });
+            if first {
+                *b = c.source(div, rho[i], dt);
+                *dg = dsum;
+            }
+            let mut pi = if *dg > diag_min { (*b + q) / *dg } else { 0.0 };
+            if clamp && pi < 0.0 {
+                pi = 0.0;
+            }
+            pi
+        };
+        if self.src.is_empty() {
+            assert!(first, "later sweeps need the stored source");
+            p_new.par_iter_mut().enumerate().for_each(|(i, pn)| {
+                *pn = solve(i, &mut 0.0, &mut 0.0);
+            });
+        } else {
+            p_new
+                .par_iter_mut()
+                .zip(self.src.par_iter_mut())
+                .zip(self.diag.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, ((pn, b), dg))| *pn = solve(i, b, dg));
+        }
         std::mem::swap(&mut ps.p, &mut p_new);
         self.core.p_tmp = p_new;
     }

@@ -13,6 +13,10 @@ pub trait HaloSync<const D: usize> {
     fn vectors(&mut self, v: &mut [Vector<D>]);
     /// Ghost entries of a byte field (surface flags).
     fn bytes(&mut self, v: &mut [u8]);
+    /// Ghost entries of an f32 scalar field (eddy viscosity).
+    fn scalars32(&mut self, v: &mut [f32]);
+    /// Ghost entries of an f32 vector field (the predictor increment).
+    fn vectors32(&mut self, v: &mut [[f32; D]]);
 }
 
 /// A run without ghosts: every call is a no-op.
@@ -23,4 +27,6 @@ impl<const D: usize> HaloSync<D> for NoHalo {
     fn scalars(&mut self, _: &mut [f64]) {}
     fn vectors(&mut self, _: &mut [Vector<D>]) {}
     fn bytes(&mut self, _: &mut [u8]) {}
+    fn scalars32(&mut self, _: &mut [f32]) {}
+    fn vectors32(&mut self, _: &mut [[f32; D]]) {}
 }

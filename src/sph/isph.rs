@@ -9,7 +9,7 @@ use super::core::{SphCore, StepReport};
 use super::halo::HaloSync;
 use super::scheme::{core_access, PressureScheme, SchemeKind, SolveStats};
 use super::timestep::{compute_dt, Dt, DtInputs};
-use crate::math::{dot, sub};
+use crate::math::dot;
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
@@ -79,7 +79,7 @@ impl<const D: usize> Isph<D> {
         let vol = c.mass / c.params.rho0;
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
         let diag_min = c.diag_min();
-        let (u_star, flags) = (&c.u_star, &c.flags);
+        let (vel, flags) = (&ps.vel, &c.flags);
         self.src
             .par_iter_mut()
             .zip(self.diag.par_iter_mut())
@@ -98,7 +98,7 @@ impl<const D: usize> Isph<D> {
                         let rr = r2.sqrt();
                         let dw = k.dw(rr);
                         dsum += -2.0 * vol * rr * dw / (r2 + eta2);
-                        div += vol * dw / rr * dot(&sub(&u_star[j], &u_star[i]), r);
+                        div += vol * dw / rr * dot(&c.du_star(vel, j, i), r);
                     }
                 });
                 *b = c.source(div, rho[i], dt);

@@ -10,6 +10,7 @@ pub mod kernel;
 pub mod lattice;
 pub mod paddle;
 pub mod params;
+pub mod phases;
 pub mod scheme;
 pub mod timestep;
 pub mod wcsph;

@@ -197,16 +197,16 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
                 }
             });
         self.core.predict(ps, grid, dt);
-        halo.vectors(&mut self.core.u_star);
+        halo.vectors32(&mut self.core.du);
         self.accelerations(ps, grid);
-        let (u_star, acc, core) = (&self.core.u_star, &self.acc, &self.core);
+        let (acc, core) = (&self.acc, &self.core);
         let (u2, a2) = ps
             .vel
             .par_iter_mut()
             .enumerate()
             .filter(|(i, _)| ps.kind[*i] == ParticleKind::Fluid && !core.is_ghost(*i))
             .map(|(i, u)| {
-                let new = axpy(&u_star[i], dt, &acc[i]);
+                let new = axpy(&core.u_star_of(u, i), dt, &acc[i]);
                 let da = norm2(&sub(&new, u)) / (dt * dt);
                 *u = new;
                 (norm2(u), da)
