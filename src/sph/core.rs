@@ -210,7 +210,7 @@ impl<const D: usize> SphCore<D> {
                     c += 1;
                     if smag && r2 > 0.0 {
                         // ∇u_i = Σ V_j (u_j − u_i) ⊗ ∇_i W_ij.
-                        let f = k.dw(rr) / rr * m / rho0;
+                        let f = k.f_inside(rr) * m / rho0;
                         let du = sub(&vel[j], &vel[i]);
                         for a in 0..D {
                             for b in 0..D {
@@ -348,7 +348,7 @@ impl<const D: usize> SphCore<D> {
                         } else {
                             0.5 * (nu_t[i] as f64 + nu_t[j] as f64)
                         };
-                        let a = -2.0 * vol * r * k.dw(r) / (r2 + eta2) * (nu + nt);
+                        let a = -2.0 * vol * r2 * k.f_inside(r) / (r2 + eta2) * (nu + nt);
                         let du = sub(&vel[j], &vel[i]);
                         add_scaled(&mut lap, a, &du);
                     }
@@ -365,9 +365,16 @@ impl<const D: usize> SphCore<D> {
     /// Corrector u = u* − Δt⟨∇P/ρ⟩ and position update (steps 7–8); returns (max |u|, max |a|).
     pub fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
         let (pos, kind, rho, p, vel) = (&ps.pos, &ps.kind, &ps.rho, &ps.p, &mut ps.vel);
+        // P_j/ρ_j² once per particle (in the free pressure scratch), not once per pair.
+        self.p_tmp.resize(p.len(), 0.0);
+        self.p_tmp
+            .par_iter_mut()
+            .zip(p.par_iter().zip(rho.par_iter()))
+            .for_each(|(o, (p, r))| *o = p / (r * r));
         let (k, m) = (self.kernel, self.mass);
         let ghost = &self.ghost;
         let core = &*self;
+        let pr2 = &self.p_tmp;
         let (u2, a2) = vel
             .par_iter_mut()
             .enumerate()
@@ -375,12 +382,11 @@ impl<const D: usize> SphCore<D> {
                 if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     return (0.0, 0.0);
                 }
-                let pi = p[i] / (rho[i] * rho[i]);
+                let pi = pr2[i];
                 let mut grad = [0.0; D];
                 grid.for_each_neighbour(pos, i, |j, r, r2| {
                     if r2 > 0.0 {
-                        let rr = r2.sqrt();
-                        let c = m * (pi + p[j] / (rho[j] * rho[j])) * k.dw(rr) / rr;
+                        let c = m * (pi + pr2[j]) * k.f_inside(r2.sqrt());
                         add_scaled(&mut grad, c, r);
                     }
                 });

@@ -103,13 +103,13 @@ impl<const D: usize> Eisph<D> {
             grid.for_each_neighbour(pos, i, |j, r, r2| {
                 if r2 > 0.0 {
                     let rr = r2.sqrt();
-                    let dw = k.dw(rr);
-                    let a = -2.0 * vol * rr * dw / (r2 + eta2);
+                    let f = k.f_inside(rr);
+                    let a = -2.0 * vol * r2 * f / (r2 + eta2);
                     q += a * p[j];
                     if first {
                         dsum += a;
                         let du = c.du_star(vel, j, i);
-                        div += vol * dw / rr * dot(&du, r);
+                        div += vol * f * dot(&du, r);
                     }
                 }
             });

@@ -103,6 +103,30 @@ impl Kernel {
         }
     }
 
+    /// F(r) = W'(r)/r, 1/m^(dim+2), for 0 < r < 2h (a neighbour inside the support), without
+    /// a division where the kernel allows: Wendland C2 F = −5σ/h² (1 − q/2)³; the cubic
+    /// spline's inner branch σ/h² (−3 + 9q/4). The inner loops multiply by it instead of
+    /// dividing W' by r (one division per pair fewer in every pass).
+    #[inline(always)]
+    pub fn f_inside(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        let s2 = self.sigma * self.inv_h * self.inv_h;
+        match self.kind {
+            KernelKind::WendlandC2 => {
+                let t = 1.0 - 0.5 * q;
+                -5.0 * s2 * t * t * t
+            }
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    s2 * (-3.0 + 2.25 * q)
+                } else {
+                    let t = 2.0 - q;
+                    -0.75 * s2 * t * t / q
+                }
+            }
+        }
+    }
+
     /// W'(r)/r, the factor with ∇_i W_ij = (W'/r) r_ij; finite at r → 0 for both kernels.
     #[inline(always)]
     pub fn dw_over_r(&self, r: f64) -> f64 {
@@ -148,6 +172,20 @@ mod tests {
                 }
                 assert_eq!(k.w(k.support()), 0.0);
                 assert_eq!(k.dw(k.support() * 1.0001), 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn division_free_gradient_factor_matches_dw_over_r() {
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            for dim in [2, 3] {
+                let k = Kernel::new(kind, 0.7, dim);
+                for s in 1..400 {
+                    let r = s as f64 * k.support() / 400.0;
+                    let (a, b) = (k.f_inside(r), k.dw(r) / r);
+                    assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-300), "{kind:?} {r}");
+                }
             }
         }
     }
