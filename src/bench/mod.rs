@@ -3,7 +3,9 @@
 //! its peak RSS is its own. Also the rasterize throughput ([`raster`]). Writes
 //! `target/bench.json`.
 
+pub mod ko;
 pub mod raster;
+mod table;
 
 use crate::scene::Scene;
 use crate::solve::Simulation;
@@ -163,88 +165,11 @@ fn measure<const D: usize>(
     })
 }
 
-/// Runs every configuration (2-D and 3-D, 100k fluid particles, 1 and 2 threads) as child
-/// processes, prints a table and writes `out`.
-pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
-    let exe = std::env::current_exe()?;
-    let steps = if quick { 3 } else { 30 };
-    let mut entries = Vec::new();
-    println!(
-        "{:>6} {:>4} {:>9} {:>7} {:>14} {:>8}",
-        "scheme", "dim", "particles", "threads", "p-steps/s", "B/part"
-    );
-    for dim in [2usize, 3] {
-        for threads in [1usize, 2] {
-            let o = std::process::Command::new(&exe)
-                .args(["--threads", &threads.to_string(), "bench-one", "--dim"])
-                .arg(dim.to_string())
-                .args(["--particles", "100000", "--steps", &steps.to_string()])
-                .output()?;
-            if !o.status.success() {
-                return Err(
-                    format!("bench child failed: {}", String::from_utf8_lossy(&o.stderr)).into(),
-                );
-            }
-            let e: BenchEntry = serde_json::from_slice(&o.stdout)?;
-            println!(
-                "{:>6} {:>4} {:>9} {:>7} {:>14.0} {:>8.0}",
-                e.scheme,
-                e.dimension,
-                e.particles,
-                e.threads,
-                e.particle_steps_per_s,
-                e.bytes_per_particle
-            );
-            entries.push(e);
-        }
-    }
-    let scaling = rank_scaling(&exe, steps)?;
-    let mut raster = Vec::new();
-    for threads in [1usize, 2] {
-        let mut cmd = std::process::Command::new(&exe);
-        cmd.args(["--threads", &threads.to_string(), "bench-raster"]);
-        if quick {
-            cmd.arg("--quick");
-        }
-        let o = cmd.output()?;
-        if !o.status.success() {
-            return Err(
-                format!("bench child failed: {}", String::from_utf8_lossy(&o.stderr)).into(),
-            );
-        }
-        let r: raster::RasterBench = serde_json::from_slice(&o.stdout)?;
-        println!(
-            "rasterize d = {} m, {} threads: {} particles in {:.3} s, {:.2} M particles/s",
-            r.spacing_m,
-            r.threads,
-            r.particles,
-            r.seconds,
-            r.particles_per_s / 1e6
-        );
-        raster.push(r);
-    }
-    let json = serde_json::json!({
-        "machine": { "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) },
-        "targets": {
-            "particle_steps_per_s_3d_2_threads": 2.0e6,
-            "bytes_per_particle": 120.0,
-            "rasterize_particles_per_s_2_threads": 5.0e6,
-        },
-        "entries": entries,
-        "rank_scaling": scaling,
-        "rasterize": raster,
-    });
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    std::fs::write(out, serde_json::to_string_pretty(&json)?)?;
-    println!("wrote {}", out.display());
-    Ok(())
-}
+pub use table::run_all;
 
 /// 3-D EISPH on 1 and 2 MPI ranks of one thread each (≥ 200k particles): speed-up, parallel
 /// efficiency, halo fraction and bytes sent per step.
-fn rank_scaling(exe: &Path, steps: u64) -> Result<serde_json::Value, Error> {
+pub(crate) fn rank_scaling(exe: &Path, steps: u64) -> Result<serde_json::Value, Error> {
     let mut runs = Vec::new();
     for ranks in [1usize, 2] {
         let o = std::process::Command::new("mpirun")

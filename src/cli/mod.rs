@@ -148,6 +148,19 @@ enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// The bench's comparison case (KO dam break at L = 1 m) in this process (used by `bench`).
+    #[command(hide = true)]
+    BenchKo {
+        /// Particle spacing, m.
+        #[arg(long, default_value_t = 0.01)]
+        res: f64,
+        /// Simulated time, s.
+        #[arg(long, default_value_t = 1.0)]
+        end_time: f64,
+        /// Reference data folder (holds dambreak/).
+        #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/data-samples"))]
+        data_dir: PathBuf,
+    },
     /// One benchmark configuration in this process (used by `bench`).
     #[command(hide = true)]
     BenchOne {
@@ -328,6 +341,15 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
                 "{}",
                 serde_json::to_string(&crate::bench::raster::run(quick))?
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::BenchKo {
+            res,
+            end_time,
+            data_dir,
+        } => {
+            let r = crate::bench::ko::run(&data_dir, res, end_time)?;
+            println!("{}", serde_json::to_string(&r)?);
             Ok(ExitCode::SUCCESS)
         }
         Command::BenchOne {

@@ -204,36 +204,39 @@ pub fn wall_pressures<const D: usize>(
     out: &mut Vec<f64>,
 ) {
     out.resize(p.len(), 0.0);
-    out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
-            *o = p[i];
-            return;
-        }
-        if !active[i] {
-            *o = 0.0;
-            return;
-        }
-        let (mut sp, mut sw) = (0.0, 0.0);
-        let mut sx = [0.0; D];
-        grid.for_each_neighbour(pos, i, |j, r, r2| {
-            if kind[j] == ParticleKind::Fluid {
-                let w = kernel.w(r2.sqrt());
-                sp += p[j] * w;
-                sw += w;
-                add_scaled(&mut sx, w, r);
+    out.par_iter_mut()
+        .enumerate()
+        .with_max_len(super::core::PASS_CHUNK)
+        .for_each(|(i, o)| {
+            if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
+                *o = p[i];
+                return;
             }
+            if !active[i] {
+                *o = 0.0;
+                return;
+            }
+            let (mut sp, mut sw) = (0.0, 0.0);
+            let mut sx = [0.0; D];
+            grid.for_each_neighbour(pos, i, |j, r, r2| {
+                if kind[j] == ParticleKind::Fluid {
+                    let w = kernel.w(r2.sqrt());
+                    sp += p[j] * w;
+                    sw += w;
+                    add_scaled(&mut sx, w, r);
+                }
+            });
+            let ga = match acc.get(i) {
+                Some(a) => crate::math::sub(g, a),
+                None => *g,
+            };
+            let pw = if sw > 0.0 {
+                (sp + rho0 * dot(&ga, &sx)) / sw
+            } else {
+                0.0
+            };
+            *o = if clamp { pw.max(0.0) } else { pw };
         });
-        let ga = match acc.get(i) {
-            Some(a) => crate::math::sub(g, a),
-            None => *g,
-        };
-        let pw = if sw > 0.0 {
-            (sp + rho0 * dot(&ga, &sx)) / sw
-        } else {
-            0.0
-        };
-        *o = if clamp { pw.max(0.0) } else { pw };
-    });
 }
 
 /// Marks solid particles that have at least one fluid particle in their neighbour cells (all

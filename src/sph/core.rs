@@ -13,6 +13,11 @@ use crate::neighbour::CellGrid;
 use crate::particles::{ParticleKind, ParticleSet};
 use rayon::prelude::*;
 
+/// Most particles one rayon task of a neighbour pass takes. Solid particles (most of a 3-D
+/// tank's, in long index runs) cost nothing, fluid ones a neighbour loop: small tasks let the
+/// threads share such uneven ranges (3-D bench, 1 → 2 threads: see the commit that set it).
+pub const PASS_CHUNK: usize = 256;
+
 /// Per-particle flag: free surface or isolated (Dirichlet P = 0).
 pub const FLAG_SURFACE: u8 = 1;
 
@@ -190,6 +195,7 @@ impl<const D: usize> SphCore<D> {
             .zip(self.neighbours.par_iter_mut())
             .zip(self.nu_t.par_iter_mut())
             .enumerate()
+            .with_max_len(PASS_CHUNK)
             .for_each(|(i, (((rho, flag), nb), nut))| {
                 if kind[i].is_solid() {
                     if write_rho {
@@ -332,34 +338,41 @@ impl<const D: usize> SphCore<D> {
         let vol = self.mass / self.params.rho0;
         let eta2 = (self.params.eta_over_h * k.h).powi(2);
         let ghost = &self.ghost;
-        self.du.par_iter_mut().enumerate().for_each(|(i, us)| {
-            if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
-                *us = [0.0; D];
-                return;
-            }
-            let mut lap = [0.0; D];
-            if nu > 0.0 || turbulent {
-                grid.for_each_neighbour(pos, i, |j, _, r2| {
-                    if r2 > 0.0 {
-                        let r = r2.sqrt();
-                        // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
-                        let nt = if kind[j].is_solid() {
-                            nu_t[i] as f64
-                        } else {
-                            0.5 * (nu_t[i] as f64 + nu_t[j] as f64)
-                        };
-                        let a = -2.0 * vol * r2 * k.f_inside(r) / (r2 + eta2) * (nu + nt);
-                        let du = sub(&vel[j], &vel[i]);
-                        add_scaled(&mut lap, a, &du);
-                    }
-                });
-            }
-            let mut f = g;
-            add_scaled(&mut f, 1.0, &lap);
-            for k in 0..D {
-                us[k] = (dt * f[k]) as f32;
-            }
-        });
+        self.du
+            .par_iter_mut()
+            .enumerate()
+            .with_max_len(PASS_CHUNK)
+            .for_each(|(i, us)| {
+                if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
+                    *us = [0.0; D];
+                    return;
+                }
+                let mut lap = [0.0; D];
+                if nu > 0.0 || turbulent {
+                    grid.for_each_neighbour(pos, i, |j, _, r2| {
+                        if r2 > 0.0 {
+                            let r = r2.sqrt();
+                            // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
+                            let nt = if kind[j].is_solid() {
+                                nu_t[i] as f64
+                            } else {
+                                0.5 * (nu_t[i] as f64 + nu_t[j] as f64)
+                            };
+                            let l = r2 + eta2;
+                            let inv = 1.0 / (r * l);
+                            let f = k.f_inside_inv(r, l * inv);
+                            let a = -2.0 * vol * r2 * f * (r * inv) * (nu + nt);
+                            let du = sub(&vel[j], &vel[i]);
+                            add_scaled(&mut lap, a, &du);
+                        }
+                    });
+                }
+                let mut f = g;
+                add_scaled(&mut f, 1.0, &lap);
+                for k in 0..D {
+                    us[k] = (dt * f[k]) as f32;
+                }
+            });
     }
 
     /// Corrector u = u* − Δt⟨∇P/ρ⟩ and position update (steps 7–8); returns (max |u|, max |a|).
@@ -378,6 +391,7 @@ impl<const D: usize> SphCore<D> {
         let (u2, a2) = vel
             .par_iter_mut()
             .enumerate()
+            .with_max_len(PASS_CHUNK)
             .map(|(i, u)| {
                 if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     return (0.0, 0.0);

@@ -3,7 +3,7 @@
 //! P_i = (B_i + Σ A_ij P_j^n)/Σ A_ij, then the shared corrector.
 
 use super::boundary::SolidGeometry;
-use super::core::{SphCore, StepReport};
+use super::core::{SphCore, StepReport, PASS_CHUNK};
 use super::halo::HaloSync;
 use crate::math::dot;
 use crate::neighbour::CellGrid;
@@ -102,9 +102,12 @@ impl<const D: usize> Eisph<D> {
             let (mut q, mut dsum, mut div) = (0.0, 0.0, 0.0);
             grid.for_each_neighbour(pos, i, |j, r, r2| {
                 if r2 > 0.0 {
+                    // One division per pair: 1/(r (r² + η²)) gives both 1/r and 1/(r² + η²).
                     let rr = r2.sqrt();
-                    let f = k.f_inside(rr);
-                    let a = -2.0 * vol * r2 * f / (r2 + eta2);
+                    let l = r2 + eta2;
+                    let inv = 1.0 / (rr * l);
+                    let f = k.f_inside_inv(rr, l * inv);
+                    let a = -2.0 * vol * r2 * f * (rr * inv);
                     q += a * p[j];
                     if first {
                         dsum += a;
@@ -125,15 +128,20 @@ impl<const D: usize> Eisph<D> {
         };
         if self.src.is_empty() {
             assert!(first, "later sweeps need the stored source");
-            p_new.par_iter_mut().enumerate().for_each(|(i, pn)| {
-                *pn = solve(i, &mut 0.0, &mut 0.0);
-            });
+            p_new
+                .par_iter_mut()
+                .enumerate()
+                .with_max_len(PASS_CHUNK)
+                .for_each(|(i, pn)| {
+                    *pn = solve(i, &mut 0.0, &mut 0.0);
+                });
         } else {
             p_new
                 .par_iter_mut()
                 .zip(self.src.par_iter_mut())
                 .zip(self.diag.par_iter_mut())
                 .enumerate()
+                .with_max_len(PASS_CHUNK)
                 .for_each(|(i, ((pn, b), dg))| *pn = solve(i, b, dg));
         }
         std::mem::swap(&mut ps.p, &mut p_new);

@@ -127,6 +127,28 @@ impl Kernel {
         }
     }
 
+    /// [`Kernel::f_inside`] given 1/r as well (a pass that needs 1/r for another term
+    /// anyway): no division at all.
+    #[inline(always)]
+    pub fn f_inside_inv(&self, r: f64, inv_r: f64) -> f64 {
+        let q = r * self.inv_h;
+        let s2 = self.sigma * self.inv_h * self.inv_h;
+        match self.kind {
+            KernelKind::WendlandC2 => {
+                let t = 1.0 - 0.5 * q;
+                -5.0 * s2 * t * t * t
+            }
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    s2 * (-3.0 + 2.25 * q)
+                } else {
+                    let t = 2.0 - q;
+                    -0.75 * self.sigma * self.inv_h * t * t * inv_r
+                }
+            }
+        }
+    }
+
     /// W'(r)/r, the factor with ∇_i W_ij = (W'/r) r_ij; finite at r → 0 for both kernels.
     #[inline(always)]
     pub fn dw_over_r(&self, r: f64) -> f64 {
@@ -185,6 +207,8 @@ mod tests {
                     let r = s as f64 * k.support() / 400.0;
                     let (a, b) = (k.f_inside(r), k.dw(r) / r);
                     assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-300), "{kind:?} {r}");
+                    let c = k.f_inside_inv(r, 1.0 / r);
+                    assert!((c - b).abs() <= 1e-12 * b.abs().max(1e-300), "{kind:?} {r}");
                 }
             }
         }

@@ -43,9 +43,13 @@ pub fn hydrostatic(dim: usize, spacing: f64, depth_layers: usize, end_time: f64)
 /// The Koshizuka & Oka dam break: column L × 2L in a tank 4L wide (3-L high, open top), to
 /// T = t √(2g/L) = `t_end_star`. In 3-D the tank is `width` deep in y.
 pub fn dambreak_ko(dim: usize, spacing: f64, t_end_star: f64, width: f64) -> Scene {
-    let l = KO_L;
-    let g = 9.81;
-    let end_time = t_end_star / (2.0 * g / l).sqrt();
+    let end_time = t_end_star / (2.0 * 9.81 / KO_L).sqrt();
+    dambreak_ko_at(dim, spacing, KO_L, end_time, width)
+}
+
+/// The Koshizuka & Oka proportions at column width `l` (m), run to `end_time` (s): column
+/// l × 2l in a tank 4l long and 3l high (the bench's comparison case uses l = 1 m).
+pub fn dambreak_ko_at(dim: usize, spacing: f64, l: f64, end_time: f64, width: f64) -> Scene {
     let wy = if dim == 2 { 0.0 } else { width };
     Scene {
         dim,
