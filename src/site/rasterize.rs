@@ -9,8 +9,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Solve memory per particle, bytes: the 3-D EISPH state measured by `runup bench`
-/// (164–191 B, ARCHITECTURE.md) rounded up.
+/// Solve memory per particle, bytes: the 3-D EISPH state measured by `runup bench` (113 B
+/// peak since issue 10) plus the snapshot's gather and conversion buffers, rounded up.
 pub const SOLVE_BYTES_PER_PARTICLE: f64 = 200.0;
 /// Column-pass memory per lattice column, bytes (grids of ground, building, three levels,
 /// water, and two sliding-minimum buffers).
