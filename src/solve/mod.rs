@@ -25,8 +25,11 @@ use crate::sph::scheme::{build, PressureScheme};
 use crate::sph::timestep::{Dt, DtInputs, DtLimit};
 use std::collections::BTreeMap;
 
-/// Default cells per support in 2-D and 3-D (bench, 2 threads, 100k fluid: 2-D reach 1 3.11 M
-/// particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M).
+/// Default cells per support in 2-D and 3-D (earlier machine, 2 threads, 100k fluid: 2-D reach
+/// 1 3.11 M particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M). Issue 10,
+/// this machine, 3-D, 2 threads: at 293k particles reach 2 0.415 M, 3 0.449 M, 4 0.362 M; at 1M
+/// reach 3 is 0.338 M against 0.303 M but takes 119.8 B/particle against 110 (the cell array
+/// covers the air too), so 3-D stays at 2 (`cell_reach = 3` where memory allows).
 const REACH_DEFAULT: [usize; 2] = [1, 2];
 
 /// A run that had to stop.
