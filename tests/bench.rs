@@ -49,6 +49,10 @@ fn quick_bench_writes_every_field_the_issue_names() {
             (phases / per_step - 1.0).abs() < 0.02,
             "{phases} vs {per_step}"
         );
+        assert!(
+            e["snapshot_write_s"].as_f64().unwrap() > 0.0,
+            "the output phase"
+        );
     }
     assert_eq!(j["thread_efficiency"].as_array().unwrap().len(), 2);
     let ko = &j["comparison_ko_dambreak"];

@@ -51,6 +51,10 @@ pub struct BenchEntry {
     /// the wall time (Δt, forcing, non-penetration, checks).
     #[serde(default)]
     pub phases_s_per_step: Vec<(String, f64)>,
+    /// Seconds to write one HDF5 snapshot of every particle (the output phase; a run writes
+    /// one every `output_interval`, not every step), after the timed steps.
+    #[serde(default)]
+    pub snapshot_write_s: f64,
 }
 
 fn one() -> usize {
@@ -83,6 +87,23 @@ pub fn bench_scene(dim: usize, fluid: usize) -> Scene {
         2.0 * l
     );
     toml::from_str(&text).expect("the bench scene text is fixed and valid")
+}
+
+/// Seconds to write one snapshot of `sim` (serial: rank 0 only, id order) to a temporary folder.
+fn time_snapshot<const D: usize>(sim: &Simulation<D>) -> Result<f64, Error> {
+    if sim.dist.is_some() {
+        return Ok(0.0);
+    }
+    let dir = std::env::temp_dir().join(format!("runup-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let t = Instant::now();
+    let mut sn = crate::output::Snapshots::create(&dir)?;
+    let mut order: Vec<u32> = (0..sim.ps.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| sim.ps.id[i as usize]);
+    sn.write(&sim.ps, Some(&order), sim.time, sim.step)?;
+    let s = t.elapsed().as_secs_f64();
+    std::fs::remove_dir_all(&dir)?;
+    Ok(s)
 }
 
 /// Runs one configuration in this process (threads = the current rayon pool; `ranks`: the
@@ -146,6 +167,8 @@ fn measure<const D: usize>(
         (sim.ps.heap_bytes() + sim.scheme.heap_bytes()) as f64,
     ];
     sim.sum_all(&mut v);
+    // After the peak was read: HDF5's own buffers are not the step's.
+    let snapshot_write_s = time_snapshot(&sim)?;
     let peak = v[0] + rss0;
     Ok(BenchEntry {
         scheme: sim.scheme.kind().name().into(),
@@ -162,6 +185,7 @@ fn measure<const D: usize>(
         halo_fraction: v[2] / n as f64,
         bytes_sent_per_step: v[1] / steps.max(1) as f64,
         phases_s_per_step: phases,
+        snapshot_write_s,
     })
 }
 

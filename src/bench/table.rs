@@ -107,14 +107,15 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
                     .map(|(_, s)| format!("{:.1}", s * 1e3))
                     .collect();
                 println!(
-                    "{:>6} {:>4} {:>9} {:>7} {:>12.0} {:>7.0}  {}",
+                    "{:>6} {:>4} {:>9} {:>7} {:>12.0} {:>7.0}  {}; snapshot {:.0} ms",
                     e.scheme,
                     e.dimension,
                     e.particles,
                     e.threads,
                     e.particle_steps_per_s,
                     e.bytes_per_particle,
-                    ms.join(" ")
+                    ms.join(" "),
+                    e.snapshot_write_s * 1e3
                 );
                 pair.push(e.particle_steps_per_s);
                 entries.push(e);

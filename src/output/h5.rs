@@ -11,47 +11,60 @@ fn h5err(path: &Path) -> impl Fn(hdf5::Error) -> OutputError + '_ {
     }
 }
 
+/// Particles per write of a snapshot dataset: the buffers stay this small whatever the run.
+const CHUNK: usize = 1 << 16;
+
 /// Writes one snapshot: datasets position/velocity (N×3, f64, z up), pressure, density (f64),
-/// kind (u8: 0 fluid, 1 wall, 2 dummy), id (u32); attributes time (s), step, dim.
+/// kind (u8: 0 fluid, 1 wall, 2 dummy), id (u32); attributes time (s), step, dim. Row k holds
+/// particle `order[k]` (or k without an order), written CHUNK rows at a time, so that a
+/// snapshot adds about 4 B per particle (the order) to the solve's memory, not a copy of the
+/// particles.
 pub fn write_snapshot<const D: usize>(
     path: &Path,
     ps: &ParticleSet<D>,
-    pos: &[[f64; 3]],
-    vel: &[[f64; 3]],
+    order: Option<&[u32]>,
     t: f64,
     step: u64,
 ) -> Result<(), OutputError> {
     let e = h5err(path);
     let f = hdf5::File::create(path).map_err(&e)?;
     let n = ps.len();
-    let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
-    f.new_dataset::<f64>()
-        .shape((n, 3))
-        .create("position")
-        .and_then(|d| d.write_raw(&flat(pos)))
-        .map_err(&e)?;
-    f.new_dataset::<f64>()
-        .shape((n, 3))
-        .create("velocity")
-        .and_then(|d| d.write_raw(&flat(vel)))
-        .map_err(&e)?;
-    f.new_dataset_builder()
-        .with_data(&ps.p)
-        .create("pressure")
-        .map_err(&e)?;
-    f.new_dataset_builder()
-        .with_data(&ps.rho)
-        .create("density")
-        .map_err(&e)?;
-    let kind: Vec<u8> = ps.kind.iter().map(|k| *k as u8).collect();
-    f.new_dataset_builder()
-        .with_data(&kind)
-        .create("kind")
-        .map_err(&e)?;
-    f.new_dataset_builder()
-        .with_data(&ps.id)
-        .create("id")
-        .map_err(&e)?;
+    let at = |k: usize| order.map_or(k, |o| o[k] as usize);
+    let vector = |name: &str, v: &[crate::math::Vector<D>]| -> hdf5::Result<()> {
+        let ds = f.new_dataset::<f64>().shape((n, 3)).create(name)?;
+        let mut buf = Vec::with_capacity(3 * CHUNK.min(n));
+        for a in (0..n).step_by(CHUNK) {
+            let b = (a + CHUNK).min(n);
+            buf.clear();
+            buf.extend((a..b).flat_map(|k| crate::math::to_xyz(&v[at(k)])));
+            let view = ndarray::ArrayView2::from_shape((b - a, 3), &buf)
+                .map_err(|x| hdf5::Error::from(x.to_string().as_str()))?;
+            ds.write_slice(view, (a..b, ..))?;
+        }
+        Ok(())
+    };
+    vector("position", &ps.pos).map_err(&e)?;
+    vector("velocity", &ps.vel).map_err(&e)?;
+    fn scalar<T: hdf5::H5Type + Copy>(
+        f: &hdf5::File,
+        name: &str,
+        n: usize,
+        get: impl Fn(usize) -> T,
+    ) -> hdf5::Result<()> {
+        let ds = f.new_dataset::<T>().shape(n).create(name)?;
+        let mut buf = Vec::with_capacity(CHUNK.min(n));
+        for a in (0..n).step_by(CHUNK) {
+            let b = (a + CHUNK).min(n);
+            buf.clear();
+            buf.extend((a..b).map(&get));
+            ds.write_slice(&buf[..], a..b)?;
+        }
+        Ok(())
+    }
+    scalar(&f, "pressure", n, |k| ps.p[at(k)]).map_err(&e)?;
+    scalar(&f, "density", n, |k| ps.rho[at(k)]).map_err(&e)?;
+    scalar(&f, "kind", n, |k| ps.kind[at(k)] as u8).map_err(&e)?;
+    scalar(&f, "id", n, |k| ps.id[at(k)]).map_err(&e)?;
     f.new_attr::<f64>()
         .create("time")
         .and_then(|a| a.write_scalar(&t))

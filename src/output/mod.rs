@@ -10,7 +10,6 @@ pub use hazard::read_hazard;
 pub use hazard::{geotransform, north_up, write_hazard, HazardMaps, MapMeta, FIELDS};
 pub use quicklook::{quicklook, viridis};
 
-use crate::math::to_xyz;
 use crate::particles::ParticleSet;
 use crate::scene::ProbeSpec;
 use crate::solve::run::Sample;
@@ -85,20 +84,20 @@ impl Snapshots {
     }
 
     /// Writes one snapshot at time `t` (s) and step `step`, then rewrites the XDMF index.
+    /// Row k of every dataset is particle `order[k]` (particle k without an order).
     pub fn write<const D: usize>(
         &mut self,
         ps: &ParticleSet<D>,
+        order: Option<&[u32]>,
         t: f64,
         step: u64,
     ) -> Result<(), OutputError> {
         let name = format!("snap_{:05}.h5", self.written.len());
         let path = self.dir.join(&name);
-        let pos: Vec<[f64; 3]> = ps.pos.iter().map(to_xyz).collect();
-        let vel: Vec<[f64; 3]> = ps.vel.iter().map(to_xyz).collect();
         #[cfg(feature = "hdf5")]
-        h5::write_snapshot(&path, ps, &pos, &vel, t, step)?;
+        h5::write_snapshot(&path, ps, order, t, step)?;
         #[cfg(not(feature = "hdf5"))]
-        let _ = (&pos, &vel, step, &path);
+        let _ = (order, step, &path);
         self.written.push((t, name, ps.len()));
         self.write_xdmf()
     }
