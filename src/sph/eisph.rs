@@ -91,6 +91,8 @@ impl<const D: usize> Eisph<D> {
         let clamp = c.params.clamp_negative;
         let diag_min = c.diag_min();
         let (vel, flags) = (&ps.vel, &c.flags);
+        // One sweep (the default) keeps no B_i, D_i (`step` left the arrays empty).
+        let stored = c.params.sweeps > 1;
         // New P_i from the stored (b, dg) or, on the first sweep, from the pass's own sums.
         let solve = |i: usize, b: &mut f64, dg: &mut f64| -> f64 {
             if kind[i].is_solid() || c.is_ghost(i) {
@@ -126,8 +128,7 @@ impl<const D: usize> Eisph<D> {
             }
             pi
         };
-        if self.src.is_empty() {
-            assert!(first, "later sweeps need the stored source");
+        if !stored {
             p_new
                 .par_iter_mut()
                 .enumerate()
