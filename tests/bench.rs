@@ -53,6 +53,15 @@ fn quick_bench_writes_every_field_the_issue_names() {
             e["snapshot_write_s"].as_f64().unwrap() > 0.0,
             "the output phase"
         );
+        // Every neighbour pass was timed, and no phase was counted twice (the remainder
+        // "other" would go negative).
+        for p in e["phases_s_per_step"].as_array().unwrap() {
+            let (name, v) = (p[0].as_str().unwrap(), p[1].as_f64().unwrap());
+            match name {
+                "other" => assert!(v >= 0.0, "phases overlap: other = {v}"),
+                _ => assert!(v > 0.0, "phase {name} not timed"),
+            }
+        }
     }
     assert_eq!(j["thread_efficiency"].as_array().unwrap().len(), 2);
     let ko = &j["comparison_ko_dambreak"];

@@ -69,12 +69,7 @@ pub fn run(data_dir: &Path, d: f64, end_time: f64) -> Result<KoBench, Error> {
     let t0 = Instant::now();
     let r = crate::solve::run_scene::<2>(&scene, &Default::default())?;
     let wall = t0.elapsed().as_secs_f64();
-    let tscale = (2.0 * scene.scheme.gravity / L).sqrt();
-    let front: Vec<(f64, f64)> = r
-        .samples
-        .iter()
-        .map(|s| (s.t * tscale, (s.probes[0] + 0.5 * d) / L))
-        .collect();
+    let front = crate::verify::cases::ko_front(&r.samples, scene.scheme.gravity, L, d);
     let fk = front_errors(&front, &ko, 3.0);
     let particles = r.sim.ps.len();
     Ok(KoBench {

@@ -98,9 +98,7 @@ fn time_snapshot<const D: usize>(sim: &Simulation<D>) -> Result<f64, Error> {
     std::fs::create_dir_all(&dir)?;
     let t = Instant::now();
     let mut sn = crate::output::Snapshots::create(&dir)?;
-    let mut order: Vec<u32> = (0..sim.ps.len() as u32).collect();
-    order.sort_unstable_by_key(|&i| sim.ps.id[i as usize]);
-    sn.write(&sim.ps, Some(&order), sim.time, sim.step)?;
+    sn.write(&sim.ps, Some(&sim.ps.id_order()), sim.time, sim.step)?;
     let s = t.elapsed().as_secs_f64();
     std::fs::remove_dir_all(&dir)?;
     Ok(s)

@@ -7,20 +7,25 @@ use std::process::Command;
 
 /// Fluid particles of the bench scene whose total (fluid + wall + dummy) is about `total`.
 pub fn fluid_for_total(dim: usize, total: usize) -> usize {
-    let count = |f: usize| match dim {
-        2 => crate::scene::build_particles::<2>(&bench_scene(2, f))
-            .particles
-            .len(),
-        _ => crate::scene::build_particles::<3>(&bench_scene(3, f))
-            .particles
-            .len(),
-    };
+    let count = |f: usize| particles_of(dim, f);
     let mut f = total / 3;
     for _ in 0..3 {
         let n = count(f).max(1);
         f = ((f as f64) * total as f64 / n as f64).round() as usize;
     }
     f
+}
+
+/// All particles (fluid + wall + dummy) of the bench scene with about `fluid` fluid particles.
+fn particles_of(dim: usize, fluid: usize) -> usize {
+    match dim {
+        2 => crate::scene::build_particles::<2>(&bench_scene(2, fluid))
+            .particles
+            .len(),
+        _ => crate::scene::build_particles::<3>(&bench_scene(3, fluid))
+            .particles
+            .len(),
+    }
 }
 
 fn child(exe: &Path, args: &[String]) -> Result<Vec<u8>, Error> {
@@ -218,15 +223,7 @@ mod tests {
     #[test]
     fn bench_scene_total_is_near_the_target() {
         for (dim, total) in [(2usize, 20_000usize), (3, 30_000)] {
-            let f = fluid_for_total(dim, total);
-            let n = match dim {
-                2 => crate::scene::build_particles::<2>(&bench_scene(2, f))
-                    .particles
-                    .len(),
-                _ => crate::scene::build_particles::<3>(&bench_scene(3, f))
-                    .particles
-                    .len(),
-            };
+            let n = particles_of(dim, fluid_for_total(dim, total));
             let err = (n as f64 / total as f64 - 1.0).abs();
             assert!(err < 0.03, "{dim}-D: {n} particles for a target of {total}");
         }

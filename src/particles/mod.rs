@@ -117,6 +117,13 @@ impl<const D: usize> ParticleSet<D> {
         }
     }
 
+    /// Indices of the particles in id order (row k of a snapshot is particle `order[k]`).
+    pub fn id_order(&self) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..self.len() as u32).collect();
+        order.sort_unstable_by_key(|&i| self.id[i as usize]);
+        order
+    }
+
     /// Drops the spare capacity that building by `push` left (up to half of every array).
     pub fn shrink_to_fit(&mut self) {
         self.pos.shrink_to_fit();

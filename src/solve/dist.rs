@@ -107,14 +107,12 @@ impl<const D: usize> Simulation<D> {
         match &self.dist {
             Some(d) => d.gather_by_id(&self.ps, flags),
             None => {
-                let mut order: Vec<usize> = (0..self.ps.len()).collect();
-                order.sort_unstable_by_key(|&i| self.ps.id[i]);
-                let perm: Vec<u32> = order.iter().map(|&i| i as u32).collect();
+                let perm = self.ps.id_order();
                 let mut ps = self.ps.clone();
                 ps.reorder(&perm, &mut Vec::new());
-                let f = order
+                let f = perm
                     .iter()
-                    .map(|&i| flags.get(i).copied().unwrap_or(0))
+                    .map(|&i| flags.get(i as usize).copied().unwrap_or(0))
                     .collect();
                 Some((ps, f))
             }

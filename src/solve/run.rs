@@ -204,9 +204,7 @@ pub fn run_scene<const D: usize>(
                 if sim.dist.is_none() {
                     // Serial: rows in id order through a 4 B/particle order, no copy.
                     if let Some(sn) = snaps.as_mut() {
-                        let mut order: Vec<u32> = (0..sim.ps.len() as u32).collect();
-                        order.sort_unstable_by_key(|&i| sim.ps.id[i as usize]);
-                        sn.write(&sim.ps, Some(&order), sim.time, sim.step)?;
+                        sn.write(&sim.ps, Some(&sim.ps.id_order()), sim.time, sim.step)?;
                     }
                 } else if let (Some(sn), Some((ps, _))) = (snaps.as_mut(), sim.gather_by_id()) {
                     sn.write(&ps, None, sim.time, sim.step)?;

@@ -109,28 +109,19 @@ impl Kernel {
     /// dividing W' by r (one division per pair fewer in every pass).
     #[inline(always)]
     pub fn f_inside(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        let s2 = self.sigma * self.inv_h * self.inv_h;
-        match self.kind {
-            KernelKind::WendlandC2 => {
-                let t = 1.0 - 0.5 * q;
-                -5.0 * s2 * t * t * t
-            }
-            KernelKind::CubicSpline => {
-                if q < 1.0 {
-                    s2 * (-3.0 + 2.25 * q)
-                } else {
-                    let t = 2.0 - q;
-                    -0.75 * s2 * t * t / q
-                }
-            }
-        }
+        self.f_with(r, || 1.0 / r)
     }
 
     /// [`Kernel::f_inside`] given 1/r as well (a pass that needs 1/r for another term
     /// anyway): no division at all.
     #[inline(always)]
     pub fn f_inside_inv(&self, r: f64, inv_r: f64) -> f64 {
+        self.f_with(r, || inv_r)
+    }
+
+    /// F(r), taking 1/r from `inv_r` only where the kernel needs it (the cubic outer branch).
+    #[inline(always)]
+    fn f_with(&self, r: f64, inv_r: impl Fn() -> f64) -> f64 {
         let q = r * self.inv_h;
         let s2 = self.sigma * self.inv_h * self.inv_h;
         match self.kind {
@@ -143,7 +134,7 @@ impl Kernel {
                     s2 * (-3.0 + 2.25 * q)
                 } else {
                     let t = 2.0 - q;
-                    -0.75 * self.sigma * self.inv_h * t * t * inv_r
+                    -0.75 * self.sigma * self.inv_h * t * t * inv_r()
                 }
             }
         }

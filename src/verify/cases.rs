@@ -47,6 +47,16 @@ pub fn dambreak_ko(dim: usize, spacing: f64, t_end_star: f64, width: f64) -> Sce
     dambreak_ko_at(dim, spacing, KO_L, end_time, width)
 }
 
+/// The surge front of a KO dam break in KO's units: (t √(2g/L), x_front / L), the front
+/// probe (the foremost particle centre) taken half a spacing `d` further, from the run's samples.
+pub fn ko_front(samples: &[crate::solve::run::Sample], g: f64, l: f64, d: f64) -> Vec<(f64, f64)> {
+    let tscale = (2.0 * g / l).sqrt();
+    samples
+        .iter()
+        .map(|s| (s.t * tscale, (s.probes[0] + 0.5 * d) / l))
+        .collect()
+}
+
 /// The Koshizuka & Oka proportions at column width `l` (m), run to `end_time` (s): column
 /// l × 2l in a tank 4l long and 3l high (the bench's comparison case uses l = 1 m).
 pub fn dambreak_ko_at(dim: usize, spacing: f64, l: f64, end_time: f64, width: f64) -> Scene {

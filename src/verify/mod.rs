@@ -303,11 +303,7 @@ fn dam<const D: usize>(
     )?;
     let r = run_scene::<D>(&scene, run_opts)?;
     let tscale = (2.0 * scene.scheme.gravity / l).sqrt();
-    let front: Vec<(f64, f64)> = r
-        .samples
-        .iter()
-        .map(|s| (s.t * tscale, (s.probes[0] + 0.5 * d) / l))
-        .collect();
+    let front = cases::ko_front(&r.samples, scene.scheme.gravity, l, d);
     let fk = front_errors(&front, &ko, 3.0);
     let fm = front_errors(&front, &mm, 3.0);
     let v0 = r.samples[0].volume.volume;
