@@ -8,9 +8,9 @@ use super::boundary::{
 use super::halo::HaloSync;
 use super::kernel::Kernel;
 use super::params::{EddyViscosity, SchemeParams};
-use crate::math::{add_scaled, axpy, gravity, norm2, sub, Vector};
+use crate::math::{add_scaled, gravity, sub, Vector};
 use crate::neighbour::CellGrid;
-use crate::particles::{ParticleKind, ParticleSet};
+use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
 /// Most particles one rayon task of a neighbour pass takes. Solid particles (most of a 3-D
@@ -20,6 +20,14 @@ pub const PASS_CHUNK: usize = 256;
 
 /// Per-particle flag: free surface or isolated (Dirichlet P = 0).
 pub const FLAG_SURFACE: u8 = 1;
+
+/// Per-particle flag: short of kernel support, ρ_i < [`THIN_DENSITY`] ρ0, whatever β is. The
+/// diagnostics (interior density, volume, hydrostatic error) count only particles without
+/// either flag, so they read the same for every free-surface condition.
+pub const FLAG_THIN: u8 = 2;
+
+/// ρ_i/ρ0 below which a particle is short of support for the diagnostics (the spec's β).
+pub const THIN_DENSITY: f64 = 0.95;
 
 /// What one step measured.
 #[derive(Clone, Copy, Debug, Default)]
@@ -63,7 +71,7 @@ pub struct SphCore<const D: usize> {
     pub(crate) p_tmp: Vec<f64>,
     active: Vec<bool>,
     fluid_before: Vec<u32>,
-    /// Surface/isolated flags of the last step ([`FLAG_SURFACE`]).
+    /// Flags of the last step ([`FLAG_SURFACE`], [`FLAG_THIN`]).
     pub flags: Vec<u8>,
     /// Neighbour count (all kinds, self included) of the last step.
     pub neighbours: Vec<u16>,
@@ -185,7 +193,7 @@ impl<const D: usize> SphCore<D> {
             self.kernel,
             self.mass,
             self.params.rho0,
-            self.params.beta,
+            self.params.beta(),
             self.min_neighbours,
         );
         let ghost = &self.ghost;
@@ -242,7 +250,9 @@ impl<const D: usize> SphCore<D> {
                     *rho = summed;
                 }
                 *nb = c.min(u16::MAX as u32) as u16;
-                *flag = u8::from(summed < beta * rho0 || (c as usize) < nmin) * FLAG_SURFACE;
+                let surface = summed < beta * rho0 || (c as usize) < nmin;
+                *flag = (u8::from(surface) * FLAG_SURFACE)
+                    | (u8::from(summed < THIN_DENSITY * rho0) * FLAG_THIN);
             });
     }
 
@@ -303,7 +313,7 @@ impl<const D: usize> SphCore<D> {
                 .flags
                 .par_iter()
                 .enumerate()
-                .filter(|&(i, &f)| f != 0 && !self.is_ghost(i))
+                .filter(|&(i, &f)| f & FLAG_SURFACE != 0 && !self.is_ghost(i))
                 .count(),
             penetration,
             non_finite,
@@ -373,53 +383,5 @@ impl<const D: usize> SphCore<D> {
                     us[k] = (dt * f[k]) as f32;
                 }
             });
-    }
-
-    /// Corrector u = u* − Δt⟨∇P/ρ⟩ and position update (steps 7–8); returns (max |u|, max |a|).
-    pub fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
-        let (pos, kind, rho, p, vel) = (&ps.pos, &ps.kind, &ps.rho, &ps.p, &mut ps.vel);
-        // P_j/ρ_j² once per particle (in the free pressure scratch), not once per pair.
-        self.p_tmp.resize(p.len(), 0.0);
-        self.p_tmp
-            .par_iter_mut()
-            .zip(p.par_iter().zip(rho.par_iter()))
-            .for_each(|(o, (p, r))| *o = p / (r * r));
-        let (k, m) = (self.kernel, self.mass);
-        let ghost = &self.ghost;
-        let core = &*self;
-        let pr2 = &self.p_tmp;
-        let (u2, a2) = vel
-            .par_iter_mut()
-            .enumerate()
-            .with_max_len(PASS_CHUNK)
-            .map(|(i, u)| {
-                if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
-                    return (0.0, 0.0);
-                }
-                let pi = pr2[i];
-                let mut grad = [0.0; D];
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
-                    if r2 > 0.0 {
-                        let c = m * (pi + pr2[j]) * k.f_inside(r2.sqrt());
-                        add_scaled(&mut grad, c, r);
-                    }
-                });
-                let new = axpy(&core.u_star_of(u, i), -dt, &grad);
-                let acc = sub(&new, u);
-                *u = new;
-                (norm2(&new), norm2(&acc) / (dt * dt))
-            })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-        let vel = &ps.vel;
-        ps.pos
-            .par_iter_mut()
-            .zip(vel.par_iter())
-            .zip(kind.par_iter())
-            .for_each(|((x, u), kd)| {
-                if *kd == ParticleKind::Fluid {
-                    add_scaled(x, dt, u);
-                }
-            });
-        (u2.sqrt(), a2.sqrt())
     }
 }

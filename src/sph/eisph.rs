@@ -3,8 +3,9 @@
 //! P_i = (B_i + Σ A_ij P_j^n)/Σ A_ij, then the shared corrector.
 
 use super::boundary::SolidGeometry;
-use super::core::{SphCore, StepReport, PASS_CHUNK};
+use super::core::{SphCore, StepReport, FLAG_SURFACE, PASS_CHUNK};
 use super::halo::HaloSync;
+use super::params::FreeSurface;
 use crate::math::dot;
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
@@ -93,12 +94,16 @@ impl<const D: usize> Eisph<D> {
         let (vel, flags) = (&ps.vel, &c.flags);
         // One sweep (the default) keeps no B_i, D_i (`step` left the arrays empty).
         let stored = c.params.sweeps > 1;
+        // Mirror free surface: the missing (air) part of a particle's support counts as
+        // neighbours at −P_i, so P → 0 half a spacing above the last particle row.
+        let mirror = c.params.free_surface == FreeSurface::Mirror;
+        let lat = c.lattice_diag;
         // New P_i from the stored (b, dg) or, on the first sweep, from the pass's own sums.
         let solve = |i: usize, b: &mut f64, dg: &mut f64| -> f64 {
             if kind[i].is_solid() || c.is_ghost(i) {
                 return p[i];
             }
-            if flags[i] != 0 {
+            if flags[i] & FLAG_SURFACE != 0 {
                 return 0.0;
             }
             let (mut q, mut dsum, mut div) = (0.0, 0.0, 0.0);
@@ -120,7 +125,11 @@ impl<const D: usize> Eisph<D> {
             });
             if first {
                 *b = c.source(div, rho[i], dt);
-                *dg = dsum;
+                *dg = if mirror && dsum > diag_min {
+                    dsum + 2.0 * (lat - dsum).max(0.0)
+                } else {
+                    dsum
+                };
             }
             let mut pi = if *dg > diag_min { (*b + q) / *dg } else { 0.0 };
             if clamp && pi < 0.0 {

@@ -87,7 +87,7 @@ impl<const D: usize> Isph<D> {
             .enumerate()
             .for_each(|(i, ((b, dg), unk))| {
                 *unk = false;
-                if kind[i].is_solid() || flags[i] != 0 {
+                if kind[i].is_solid() || flags[i] & crate::sph::core::FLAG_SURFACE != 0 {
                     *b = 0.0;
                     *dg = 0.0;
                     return;

@@ -3,6 +3,7 @@
 
 pub mod boundary;
 pub mod core;
+pub mod corrector;
 pub mod eisph;
 pub mod halo;
 pub mod isph;

@@ -4,6 +4,7 @@ use super::kernel::{Kernel, KernelKind};
 use super::lattice::{lattice_stats, LatticeStats};
 use serde::{Deserialize, Serialize};
 
+pub use super::corrector::{ShiftingLaw, ShiftingParams};
 pub use super::isph::IsphParams;
 pub use super::timestep::DtParams;
 pub use super::wcsph::WcsphParams;
@@ -17,6 +18,20 @@ pub enum AlphaPolicy {
     Refuse,
     /// Start anyway and log a warning naming α, the limit and the depth.
     Warn,
+}
+
+/// Free-surface pressure condition of the EISPH sweep (spec §5.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum FreeSurface {
+    /// P = 0 on surface particles, and the missing (air) part of every other particle's
+    /// support counts as neighbours at −P_i: D_i + 2 (D_lattice − D_i)⁺ in the sweep's
+    /// denominator, so P falls to 0 half a spacing above the last row. The default: a still
+    /// tank stays at 0.4 % of √(gH) where `zero` reaches 4.7 % by 1 s and 18 % by 3 s.
+    #[default]
+    Mirror,
+    /// P = 0 on surface particles only (the spec's literal step 5).
+    Zero,
 }
 
 /// Turbulence closure added to the molecular viscosity.
@@ -59,8 +74,13 @@ pub struct SchemeParams {
     pub gravity: f64,
     /// Laplacian regulariser η/h, dimensionless. Default 0.1.
     pub eta_over_h: f64,
-    /// Free-surface threshold β on ρ_i/ρ0, dimensionless. Default 0.95.
-    pub beta: f64,
+    /// Free-surface threshold β on ρ_i/ρ0: below it a particle is a surface particle with
+    /// P = 0, dimensionless. Default: 0.8 for EISPH with the mirror free surface (the mirror
+    /// term already takes P to 0 above the last row; at 0.95 it would never act), 0.95
+    /// otherwise (spec §5.1).
+    pub beta: Option<f64>,
+    /// How the EISPH sweep imposes P = 0 at the free surface. Default: mirror.
+    pub free_surface: FreeSurface,
     /// Density-relaxation coefficient α, dimensionless. Default: none = automatic,
     /// `alpha_auto_fraction` × the stability limit for the deepest water (spec §4.3).
     pub alpha: Option<f64>,
@@ -90,6 +110,8 @@ pub struct SchemeParams {
     /// Neighbour-grid cells per kernel support (1: cells of 2h and a 3-cell stencil per axis;
     /// 2: cells of h and a 5-cell stencil, fewer candidate pairs). Default: by dimension.
     pub cell_reach: Option<usize>,
+    /// Particle shifting (`[scheme.shifting]`, spec §3 "optional shifting").
+    pub shifting: ShiftingParams,
     /// Time-step limits.
     pub dt: DtParams,
 }
@@ -108,7 +130,8 @@ impl Default for SchemeParams {
             smagorinsky_cs: 0.12,
             gravity: 9.81,
             eta_over_h: 0.1,
-            beta: 0.95,
+            beta: None,
+            free_surface: FreeSurface::Mirror,
             alpha: None,
             alpha_auto_fraction: 0.0,
             alpha_min_density: 0.99,
@@ -120,6 +143,7 @@ impl Default for SchemeParams {
             wall_gap: 0.5,
             hydrostatic_init: true,
             cell_reach: None,
+            shifting: ShiftingParams::default(),
             dt: DtParams::default(),
         }
     }
@@ -178,8 +202,8 @@ impl SchemeParams {
             ("gravity", self.gravity, self.gravity >= 0.0, ">= 0 m/s²"),
             (
                 "beta",
-                self.beta,
-                self.beta > 0.0 && self.beta < 1.0,
+                self.beta(),
+                self.beta() > 0.0 && self.beta() < 1.0,
                 "0 < beta < 1",
             ),
             ("sweeps", self.sweeps as f64, self.sweeps >= 1, ">= 1"),
@@ -213,6 +237,13 @@ impl SchemeParams {
                 expected: "0 ..= 1",
             });
         }
+        if let Some((name, value, expected)) = self.shifting.out_of_range() {
+            return Err(ParamError::OutOfRange {
+                name,
+                value,
+                expected,
+            });
+        }
         if let Some(a) = self.alpha {
             if !(0.0..2.0).contains(&a) {
                 return Err(ParamError::OutOfRange {
@@ -223,6 +254,13 @@ impl SchemeParams {
             }
         }
         Ok(())
+    }
+
+    /// The free-surface threshold β in use (given, or the default of [`SchemeParams::beta`]).
+    pub fn beta(&self) -> f64 {
+        let mirror = self.method == super::scheme::SchemeKind::Eisph
+            && self.free_surface == FreeSurface::Mirror;
+        self.beta.unwrap_or(if mirror { 0.8 } else { 0.95 })
     }
 
     /// The kernel kind for a dimension (given, or the dimension's default).
@@ -339,7 +377,7 @@ mod tests {
     #[test]
     fn bad_values_are_named() {
         let p = SchemeParams {
-            beta: 1.5,
+            beta: Some(1.5),
             ..Default::default()
         };
         assert!(matches!(

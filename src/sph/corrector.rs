@@ -1,0 +1,262 @@
+//! Corrector and position update (spec §3 steps 7–8), with optional Fickian particle shifting
+//! (Lind et al. 2012, diffusion coefficient of Skillen et al. 2013) fused into the same
+//! neighbour pass.
+//!
+//! Off by default (spec §3). Measured in the 2-D still tank 20 d deep (max speed over
+//! 0.5–3 s): 0.52 % of √(gH) with shifting against 0.43 % without it, with the mirror free
+//! surface; with the P = 0-only surface it did not stop the convection that surface drives
+//! (ARCHITECTURE.md "Free surface"). It is here for flows that disorder the particles (the
+//! spec's Taylor–Green note). Velocities are not Taylor-corrected after the shift.
+
+use super::core::{SphCore, FLAG_SURFACE, PASS_CHUNK};
+use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
+use crate::neighbour::CellGrid;
+use crate::particles::{ParticleKind, ParticleSet};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Particle-shifting law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShiftingLaw {
+    /// No shifting: particles move with their velocity only. The default.
+    #[default]
+    Off,
+    /// Fickian shifting δr_i = −A h |u_i| Δt ∇C_i, with the concentration gradient
+    /// ∇C_i = Σ_j V_j (1 + R (W_ij/W(d))⁴) ∇_iW_ij over fluid and solid neighbours; near the
+    /// free surface only the part along the surface is kept.
+    Fickian,
+}
+
+/// Particle-shifting settings. Every field has its unit and default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShiftingParams {
+    /// Shifting law. Default: off (spec §3; in the still tank it did not help, see the
+    /// module note).
+    pub law: ShiftingLaw,
+    /// A in the diffusion coefficient D = A h |u_i| Δt, dimensionless. Default 2 (Skillen et
+    /// al. 2013 use 1–6).
+    pub coefficient: f64,
+    /// R of the anti-clumping term 1 + R (W_ij/W(d))⁴, dimensionless. Default 0.2 (Lind et al.
+    /// 2012).
+    pub tensile: f64,
+    /// Largest shift per step as a fraction of the spacing d, dimensionless. Default 0.1.
+    pub max_fraction: f64,
+    /// A particle with ρ_i/ρ0 below this (or flagged free surface) is near the surface and is
+    /// shifted only along it: the normal part is removed with the normal −Σ V_j ∇W_ij,
+    /// dimensionless. Default 0.99.
+    pub full_support_density: f64,
+}
+
+impl Default for ShiftingParams {
+    fn default() -> Self {
+        Self {
+            law: ShiftingLaw::Off,
+            coefficient: 2.0,
+            tensile: 0.2,
+            max_fraction: 0.1,
+            full_support_density: 0.99,
+        }
+    }
+}
+
+impl ShiftingParams {
+    /// The first out-of-range field: (name, value, expected range).
+    pub fn out_of_range(&self) -> Option<(&'static str, f64, &'static str)> {
+        let checks = [
+            (
+                "shifting.coefficient",
+                self.coefficient,
+                (0.0..=10.0).contains(&self.coefficient),
+                "0 ..= 10",
+            ),
+            (
+                "shifting.tensile",
+                self.tensile,
+                (0.0..=1.0).contains(&self.tensile),
+                "0 ..= 1",
+            ),
+            (
+                "shifting.max_fraction",
+                self.max_fraction,
+                self.max_fraction > 0.0 && self.max_fraction <= 0.5,
+                "0 < max_fraction <= 0.5",
+            ),
+            (
+                "shifting.full_support_density",
+                self.full_support_density,
+                self.full_support_density > 0.0 && self.full_support_density <= 1.0,
+                "0 < full_support_density <= 1",
+            ),
+        ];
+        checks
+            .into_iter()
+            .find(|c| !c.2 || !c.1.is_finite())
+            .map(|(n, v, _, e)| (n, v, e))
+    }
+}
+
+/// Constants of the shifting law for one step.
+#[derive(Clone, Copy)]
+struct Shift {
+    /// A h Δt, m·s.
+    a_h_dt: f64,
+    tensile: f64,
+    inv_wd: f64,
+    cap: f64,
+    near_rho: f64,
+}
+
+impl<const D: usize> SphCore<D> {
+    /// Corrector u = u* − Δt⟨∇P/ρ⟩ and position update x += Δt u + δr (steps 7–8), the shift
+    /// δr from [`ShiftingParams`]; returns (max |u|, max |a|).
+    pub fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
+        // P_j/ρ_j² once per particle (in the free pressure scratch), not once per pair.
+        self.p_tmp.resize(ps.p.len(), 0.0);
+        self.p_tmp
+            .par_iter_mut()
+            .zip(ps.p.par_iter().zip(ps.rho.par_iter()))
+            .for_each(|(o, (p, r))| *o = p / (r * r));
+        let sh = &self.params.shifting;
+        let shift = Shift {
+            a_h_dt: sh.coefficient * self.kernel.h * dt,
+            tensile: sh.tensile,
+            inv_wd: 1.0 / self.kernel.w(self.spacing),
+            cap: sh.max_fraction * self.spacing,
+            near_rho: sh.full_support_density * self.params.rho0,
+        };
+        // δu is read once per particle (its own u*), then its slot holds the shift δr.
+        let mut du = std::mem::take(&mut self.du);
+        let r = if sh.law == ShiftingLaw::Fickian {
+            self.correct_pass::<true>(ps, grid, dt, &mut du, shift)
+        } else {
+            self.correct_pass::<false>(ps, grid, dt, &mut du, shift)
+        };
+        let vel = &ps.vel;
+        ps.pos
+            .par_iter_mut()
+            .zip(vel.par_iter().zip(du.par_iter()))
+            .zip(ps.kind.par_iter())
+            .for_each(|((x, (u, s)), kd)| {
+                if *kd == ParticleKind::Fluid {
+                    for k in 0..D {
+                        x[k] += dt * u[k] + s[k] as f64;
+                    }
+                }
+            });
+        self.du = du;
+        r
+    }
+
+    fn correct_pass<const SHIFT: bool>(
+        &self,
+        ps: &mut ParticleSet<D>,
+        grid: &CellGrid<D>,
+        dt: f64,
+        du: &mut [[f32; D]],
+        sh: Shift,
+    ) -> (f64, f64) {
+        let (pos, kind, rho, vel) = (&ps.pos, &ps.kind, &ps.rho, &mut ps.vel);
+        let (k, m) = (self.kernel, self.mass);
+        let vol = m / self.params.rho0;
+        let (ghost, flags, pr2) = (&self.ghost, &self.flags, &self.p_tmp);
+        let (u2, a2) = vel
+            .par_iter_mut()
+            .zip(du.par_iter_mut())
+            .enumerate()
+            .with_max_len(PASS_CHUNK)
+            .map(|(i, (u, dui))| {
+                if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
+                    *dui = [0.0; D];
+                    return (0.0, 0.0);
+                }
+                let pi = pr2[i];
+                let (mut grad, mut gc, mut gn) = ([0.0; D], [0.0; D], [0.0; D]);
+                grid.for_each_neighbour(pos, i, |j, r, r2| {
+                    if r2 > 0.0 {
+                        let rr = r2.sqrt();
+                        let f = k.f_inside(rr);
+                        add_scaled(&mut grad, m * (pi + pr2[j]) * f, r);
+                        if SHIFT {
+                            let q = k.w(rr) * sh.inv_wd;
+                            let q2 = q * q;
+                            add_scaled(&mut gc, vol * f * (1.0 + sh.tensile * q2 * q2), r);
+                            add_scaled(&mut gn, vol * f, r);
+                        }
+                    }
+                });
+                let mut us = *u;
+                for (a, d) in us.iter_mut().zip(dui.iter()) {
+                    *a += *d as f64;
+                }
+                let new = axpy(&us, -dt, &grad);
+                let acc = sub(&new, u);
+                *u = new;
+                *dui = if SHIFT {
+                    let near = flags[i] & FLAG_SURFACE != 0 || rho[i] < sh.near_rho;
+                    shift_of(&gc, &gn, near, -sh.a_h_dt * norm2(&new).sqrt(), sh.cap)
+                } else {
+                    [0.0; D]
+                };
+                (norm2(&new), norm2(&acc) / (dt * dt))
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        (u2.sqrt(), a2.sqrt())
+    }
+}
+
+/// δr = scale ∇C (scale = −D), its part normal to the surface removed when `near`, capped at
+/// `cap` m.
+fn shift_of<const D: usize>(
+    gc: &Vector<D>,
+    gn: &Vector<D>,
+    near: bool,
+    scale: f64,
+    cap: f64,
+) -> [f32; D] {
+    let mut s = [0.0; D];
+    add_scaled(&mut s, scale, gc);
+    let nn = norm2(gn);
+    if near && nn > 0.0 {
+        let c = dot(&s, gn) / nn;
+        add_scaled(&mut s, -c, gn);
+    }
+    let len = norm2(&s).sqrt();
+    let f = if len > cap { cap / len } else { 1.0 };
+    let mut out = [0.0f32; D];
+    for k in 0..D {
+        out[k] = (s[k] * f) as f32;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn near_surface_shift_keeps_only_the_tangential_part() {
+        // Normal along z; the raw shift has both components: only x survives.
+        let s = shift_of(&[1.0, 2.0], &[0.0, -5.0], true, -1e-3, 1.0);
+        assert!((s[0] + 1e-3).abs() < 1e-9 && s[1].abs() < 1e-9, "{s:?}");
+        let s = shift_of(&[1.0, 2.0], &[0.0, -5.0], false, -1e-3, 1.0);
+        assert!((s[1] + 2e-3).abs() < 1e-9, "{s:?}");
+    }
+
+    #[test]
+    fn shift_is_capped() {
+        let s = shift_of(&[3.0, 4.0], &[0.0, 1.0], false, -1.0, 0.5);
+        let len = ((s[0] * s[0] + s[1] * s[1]) as f64).sqrt();
+        assert!((len - 0.5).abs() < 1e-6, "{len}");
+    }
+
+    #[test]
+    fn bad_coefficient_is_named() {
+        let p = ShiftingParams {
+            coefficient: -1.0,
+            ..Default::default()
+        };
+        assert_eq!(p.out_of_range().map(|e| e.0), Some("shifting.coefficient"));
+    }
+}
