@@ -125,13 +125,13 @@ fn still_tank_speed(with_inflow: bool, end: f64) -> f64 {
 }
 
 /// Issue 6: a still tank with an inflow of η = const, u = 0 stays still: spurious speed
-/// < 1 % of √(gH) (the issue's bound). Measured with the mirror free surface: 0.80 % with the
-/// buffer over 0.5–1 s, 0.43 % without it over 0.5–3 s (ARCHITECTURE.md "Free surface"). The
-/// plain tank is checked to 2 s: with the older P = 0-only surface it passed 1 % by 0.1 s and
-/// grew to 18 % by 3 s. (With the buffer the speed grows past 1 % after ~1.2 s: closing note.)
+/// < 1 % of √(gH) (the issue's bound), checked over 0.5–2 s. Measured with the mirror free
+/// surface over 0.5–3 s: 0.72 % with the buffer, 0.46 % without it (ARCHITECTURE.md "Free
+/// surface"); with the older P = 0-only surface the plain tank passed 1 % by 0.1 s, reached
+/// 4.7 % at 1 s and 18 % at 3 s.
 #[test]
 fn still_inflow_keeps_a_tank_still() {
-    let (with, without) = (still_tank_speed(true, 1.0), still_tank_speed(false, 2.0));
+    let (with, without) = (still_tank_speed(true, 2.0), still_tank_speed(false, 2.0));
     println!("spurious speed / √(gH): with inflow {with}, without {without}");
     assert!(with < 0.01, "with inflow {with} √(gH)");
     assert!(without < 0.01, "without inflow {without} √(gH)");

@@ -27,7 +27,7 @@ pub enum FreeSurface {
     /// P = 0 on surface particles, and the missing (air) part of every other particle's
     /// support counts as neighbours at −P_i: D_i + 2 (D_lattice − D_i)⁺ in the sweep's
     /// denominator, so P falls to 0 half a spacing above the last row. The default: a still
-    /// tank stays at 0.4 % of √(gH) where `zero` reaches 4.7 % by 1 s and 18 % by 3 s.
+    /// tank stays below 0.5 % of √(gH) over 3 s where `zero` reaches 4.7 % by 1 s and 18 % by 3 s.
     #[default]
     Mirror,
     /// P = 0 on surface particles only (the spec's literal step 5).
@@ -75,7 +75,7 @@ pub struct SchemeParams {
     /// Laplacian regulariser η/h, dimensionless. Default 0.1.
     pub eta_over_h: f64,
     /// Free-surface threshold β on ρ_i/ρ0: below it a particle is a surface particle with
-    /// P = 0, dimensionless. Default: 0.8 for EISPH with the mirror free surface (the mirror
+    /// P = 0, dimensionless. Default: 0.7 for EISPH with the mirror free surface (the mirror
     /// term already takes P to 0 above the last row; at 0.95 it would never act), 0.95
     /// otherwise (spec §5.1).
     pub beta: Option<f64>,
@@ -260,7 +260,7 @@ impl SchemeParams {
     pub fn beta(&self) -> f64 {
         let mirror = self.method == super::scheme::SchemeKind::Eisph
             && self.free_surface == FreeSurface::Mirror;
-        self.beta.unwrap_or(if mirror { 0.8 } else { 0.95 })
+        self.beta.unwrap_or(if mirror { 0.7 } else { 0.95 })
     }
 
     /// The kernel kind for a dimension (given, or the dimension's default).
