@@ -126,7 +126,7 @@ fn still_tank_speed(with_inflow: bool, end: f64) -> f64 {
 
 /// Issue 6: a still tank with an inflow of η = const, u = 0 stays still: spurious speed
 /// < 1 % of √(gH) (the issue's bound), checked over 0.5–2 s. Measured with the mirror free
-/// surface over 0.5–3 s: 0.72 % with the buffer, 0.46 % without it (ARCHITECTURE.md "Free
+/// surface over 0.5–3 s: 0.74 % with the buffer, 0.48 % without it (ARCHITECTURE.md "Free
 /// surface"); with the older P = 0-only surface the plain tank passed 1 % by 0.1 s, reached
 /// 4.7 % at 1 s and 18 % at 3 s.
 #[test]

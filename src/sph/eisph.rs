@@ -11,6 +11,11 @@ use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
+/// ρ_i/ρ0 below which the mirror free surface adds the missing support (spec §4.3's "full
+/// support" bound). Still tank 0.5–3 s: 0.48 % of √(gH) at 0.99, 7.2 % at 0.95 (the second row
+/// needs it too); coarse KO dam break volume drift 0.33 % at 0.99, 1.34 % for every particle.
+const MIRROR_BELOW: f64 = 0.99;
+
 /// EISPH: the shared core plus the source and diagonal of the sweep.
 #[derive(Debug)]
 pub struct Eisph<const D: usize> {
@@ -98,6 +103,10 @@ impl<const D: usize> Eisph<D> {
         // neighbours at −P_i, so P → 0 half a spacing above the last particle row.
         let mirror = c.params.free_surface == FreeSurface::Mirror;
         let lat = c.lattice_diag;
+        // Only particles short of full support: a disordered interior particle with
+        // D_i < D_lattice is not next to air (mirroring there too took the coarse KO dam break's
+        // volume drift from 0.33 % to 1.34 %).
+        let thin = MIRROR_BELOW * c.params.rho0;
         // New P_i from the stored (b, dg) or, on the first sweep, from the pass's own sums.
         let solve = |i: usize, b: &mut f64, dg: &mut f64| -> f64 {
             if kind[i].is_solid() || c.is_ghost(i) {
@@ -125,7 +134,7 @@ impl<const D: usize> Eisph<D> {
             });
             if first {
                 *b = c.source(div, rho[i], dt);
-                *dg = if mirror && dsum > diag_min {
+                *dg = if mirror && rho[i] < thin && dsum > diag_min {
                     dsum + 2.0 * (lat - dsum).max(0.0)
                 } else {
                     dsum

@@ -24,8 +24,8 @@ pub enum AlphaPolicy {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum FreeSurface {
-    /// P = 0 on surface particles, and the missing (air) part of every other particle's
-    /// support counts as neighbours at −P_i: D_i + 2 (D_lattice − D_i)⁺ in the sweep's
+    /// P = 0 on surface particles, and the missing (air) part of the support of every other
+    /// particle with ρ_i < 0.99 ρ0 counts as neighbours at −P_i: D_i + 2 (D_lattice − D_i)⁺ in the sweep's
     /// denominator, so P falls to 0 half a spacing above the last row. The default: a still
     /// tank stays below 0.5 % of √(gH) over 3 s where `zero` reaches 4.7 % by 1 s and 18 % by 3 s.
     #[default]
