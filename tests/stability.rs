@@ -1,6 +1,6 @@
 //! Issue 9: the stability matrix ends every case within its tolerance or with a named error and
 //! a saved last good state, never a panic or a non-finite output; the dam break at the default
-//! Δt has no particle inside a wall, at 5× the limit the monitor stops it by name and halving Δt
+//! Δt has no particle inside a wall, at 6× the limit the monitor stops it by name and halving Δt
 //! recovers it. The scene parser never panics on mangled input (a property test).
 
 use runup::scene::Scene;
@@ -28,11 +28,12 @@ fn stability_matrix_outcomes() {
         "{}",
         one.detail
     );
-    let five = get("dam break, Δt 5× the limit");
+    // 6×: with the mirror free surface the dam break runs within every bound at 5×.
+    let five = get("dam break, Δt 6× the limit");
     assert_eq!(five.outcome, "stopped");
     assert!(five.detail.contains("unstable at step"), "{}", five.detail);
     assert_eq!(
-        get("dam break, Δt 5×, --on-instability").outcome,
+        get("dam break, Δt 6×, --on-instability").outcome,
         "recovered"
     );
     // α past the depth limit: refused or caught, never silently wrong (volume bound holds).

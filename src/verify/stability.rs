@@ -63,7 +63,7 @@ fn tank(d: f64, layers: usize, extra: &str) -> String {
 
 fn cases() -> Vec<Case> {
     let mut v = Vec::new();
-    for f in [1.0, 2.0, 5.0] {
+    for f in [1.0, 2.0, 6.0] {
         v.push(case(
             &format!("dam break, Δt {f}× the limit"),
             "time step past the EISPH limits",
@@ -71,9 +71,9 @@ fn cases() -> Vec<Case> {
         ));
     }
     let mut c = case(
-        "dam break, Δt 5×, --on-instability halve-dt",
+        "dam break, Δt 6×, --on-instability halve-dt",
         "roll back and retry",
-        format!("{DAM}[scheme.dt]\nfactor = 5.0\n"),
+        format!("{DAM}[scheme.dt]\nfactor = 6.0\n"),
     );
     c.halve = true;
     v.push(c);
