@@ -48,7 +48,7 @@ verify: build
 	./target/release/runup verify spheric2-3d --out $(OUT) --res 0.03
 	-./target/release/runup verify solitary-wave-2d --out $(OUT) --res 0.01
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
-	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d10 --res 0.03
+	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d6 --res 0.05
 	./target/release/runup report --out target/report
 
 # The stability matrix (target/stability/stability.md).

@@ -170,11 +170,11 @@ fn solitary_wave_from_gorings_paddle_travels_at_its_celerity() {
     assert!(dir.path().join("solitary-wave-2d.png").exists());
 }
 
-/// Issue 6, Synolakis' run-up (H/d = 0.0185, 1:19.85 beach) at the case's default d = depth/6
-/// (6 particles over the depth): the maximum run-up within 15 % of the run-up law
-/// R/d = 2.831 √(cot β) (H/d)^(5/4) = 0.0861 (measured 0.0838, −2.6 %), its maximum after the
-/// wave reaches the beach and before 60 τ (analytic: 55 τ). Not converged: depth/10 gives
-/// 0.066 (−24 %), and finer is lower still (closing note of issue 6, ARCHITECTURE.md).
+/// Issue 6, Synolakis' run-up (H/d = 0.0185, 1:19.85 beach) at the case's default d = depth/10
+/// (10 particles over the depth): the maximum run-up within 15 % of the run-up law
+/// R/d = 2.831 √(cot β) (H/d)^(5/4) = 0.0861 (measured 0.0921, +7.0 %), its maximum after the
+/// wave reaches the beach and before 60 τ (analytic: 55 τ). Coarser overshoots: depth/6 +48 %,
+/// depth/8 +28 % (ARCHITECTURE.md).
 #[test]
 fn solitary_wave_runs_up_the_plane_beach() {
     let dir = tempfile::tempdir().unwrap();

@@ -89,7 +89,7 @@ impl Case {
             Case::DambreakBuchner2d => 0.6 / 40.0,
             Case::Spheric2_3d => 0.02,
             Case::SolitaryWave2d => solitary::DEPTH / 10.0,
-            Case::RunupSynolakis2d => runup::DEPTH / 6.0,
+            Case::RunupSynolakis2d => runup::DEPTH / 10.0,
         }
     }
 }

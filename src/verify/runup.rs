@@ -42,8 +42,9 @@ pub fn scene(d: f64) -> Result<Scene, Error> {
     Ok(s)
 }
 
-/// Runs the case at spacing `d` (m; default depth/6, the coarsest spacing that holds the
-/// wave's shoaling: 6 particles over the depth).
+/// Runs the case at spacing `d` (m; default depth/10, the coarsest spacing within 15 % of the
+/// run-up law with the mirror free surface: +48 % at depth/6, +28 % at depth/8, +7 % at
+/// depth/10).
 pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     let mut sc = scene(d)?;
     sc.scheme.method = opts.scheme;
