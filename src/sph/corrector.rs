@@ -5,8 +5,9 @@
 //! Off by default (spec §3). Measured in the 2-D still tank 20 d deep (max speed over
 //! 0.5–3 s): 0.43 % of √(gH) with shifting against 0.48 % without it, with the mirror free
 //! surface, a small gain; with the P = 0-only surface it did not stop the convection that
-//! surface drives (ARCHITECTURE.md "Free surface"). It is here for flows that disorder the particles (the
-//! spec's Taylor–Green note). Velocities are not Taylor-corrected after the shift.
+//! surface drives (ARCHITECTURE.md "Free surface"). It is here for flows that disorder the
+//! particles (the spec's Taylor–Green note). Velocities are not Taylor-corrected after the
+//! shift.
 
 use super::core::{SphCore, FLAG_SURFACE, PASS_CHUNK};
 use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
