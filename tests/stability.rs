@@ -32,10 +32,20 @@ fn stability_matrix_outcomes() {
     let five = get("dam break, Δt 6× the limit");
     assert_eq!(five.outcome, "stopped");
     assert!(five.detail.contains("unstable at step"), "{}", five.detail);
-    assert_eq!(
-        get("dam break, Δt 6×, --on-instability").outcome,
-        "recovered"
-    );
+    // Issue 24: the recovery really halved the step (the first step after each rollback is at
+    // most its multiplier × the step the restored state took before) and reached the end time.
+    let rec = get("dam break, Δt 6×, --on-instability");
+    assert_eq!(rec.outcome, "recovered", "{}", rec.detail);
+    assert!(!rec.halvings.is_empty() && rec.halvings.len() <= 4);
+    for (k, h) in rec.halvings.iter().enumerate() {
+        assert_eq!(h.dt_scale, 0.5f64.powi(k as i32 + 1), "{h:?}");
+        let ratio = h.dt_after / h.dt_before;
+        assert!(
+            ratio <= h.dt_scale * (1.0 + 1e-9) && ratio > 0.4 * h.dt_scale,
+            "{h:?}"
+        );
+        assert!(h.back_to < h.failed_at, "{h:?}");
+    }
     // α past the depth limit: refused or caught, never silently wrong (volume bound holds).
     let deep = get("tank 40 d deep, α = 0.3");
     assert_eq!(deep.outcome, "stopped", "{}", deep.detail);

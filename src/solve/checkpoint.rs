@@ -98,6 +98,13 @@ pub struct SimState {
     rho: Vec<f64>,
     kind: Vec<ParticleKind>,
     id: Vec<u32>,
+    /// Surface/thin flags of the last density pass, in id order: the monitor's interior
+    /// density and the hydrostatic probes read them, so a rollback evaluates as recorded.
+    flags: Vec<u8>,
+    /// Fluid particles found inside a solid in the last step (the monitor's penetration share).
+    inside: usize,
+    /// Δt multiplier left by `--on-instability halve-dt` retries (1: none).
+    dt_scale: f64,
 }
 
 /// The run loop's own state.
@@ -148,7 +155,7 @@ impl<const D: usize> Simulation<D> {
     /// The state, gathered in id order on rank 0 (collective; `None` on other ranks).
     pub fn capture(&self) -> Option<SimState> {
         let nu_t_max = self.nu_t_max();
-        let (ps, _) = self.gather_by_id()?;
+        let (ps, flags) = self.gather_by_id()?;
         Some(SimState {
             dim: D,
             time: self.time,
@@ -168,11 +175,15 @@ impl<const D: usize> Simulation<D> {
             rho: ps.rho,
             kind: ps.kind,
             id: ps.id,
+            flags,
+            inside: self.report.penetration.inside,
+            dt_scale: self.dt_scale,
         })
     }
 
     /// Takes a captured state into a simulation built from the same scene, before it is
-    /// decomposed.
+    /// decomposed. The particles come back sorted by (cell, id) with their flags, as the step
+    /// that produced them left them, so a sample taken now reads what it read then.
     pub fn restore(&mut self, s: SimState) {
         self.ps = ParticleSet {
             pos: unflat::<D>(&s.pos),
@@ -191,8 +202,20 @@ impl<const D: usize> Simulation<D> {
         self.removed = s.removed;
         self.report.u_max = s.u_max;
         self.report.a_max = s.a_max;
+        self.report.penetration.inside = s.inside;
+        self.dt_scale = s.dt_scale;
+        let perm = self
+            .grid
+            .sort_within(&self.ps.pos, Some(&self.ps.id), self.window);
+        self.ps.reorder(perm, &mut self.visited);
+        let flags = perm
+            .iter()
+            .map(|&i| s.flags.get(i as usize).copied().unwrap_or(0))
+            .collect();
         // Only its maximum carries over (into the next Δt); the step recomputes it.
         let core = self.scheme.core_mut();
+        core.flags = flags;
+        core.ghost.clear();
         core.nu_t.clear();
         core.nu_t.push(s.nu_t_max as f32);
         if let (Some(inf), Some(st)) = (self.inflow.as_mut(), s.inflow) {

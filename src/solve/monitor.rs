@@ -124,3 +124,71 @@ impl Monitor {
         Ok(used)
     }
 }
+
+/// One `--on-instability halve-dt` rollback.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Halving {
+    /// Time at which the monitor (or the non-finite check) tripped, s.
+    pub failed_at: f64,
+    /// Time of the state gone back to, s.
+    pub back_to: f64,
+    /// The step that state takes with the multiplier before this halving, s.
+    pub dt_before: f64,
+    /// The first step taken after the rollback that no output time shortened, s (NaN: none
+    /// yet).
+    pub dt_after: f64,
+    /// The Δt multiplier from now on (½, ¼, …).
+    pub dt_scale: f64,
+}
+
+/// `e` with its last good state named as the one kept in memory at `t` (s).
+pub fn in_memory(mut e: SolveError, t: f64) -> SolveError {
+    if let SolveError::NonFinite { last_good, .. } | SolveError::Unstable { last_good, .. } = &mut e
+    {
+        *last_good = format!("the state kept in memory at t = {t:.6} s");
+    }
+    e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::sample::{probe_grounds, take_sample};
+    use super::super::Simulation;
+    use crate::scene::Scene;
+
+    /// Issue 24: a rollback restores a state whose monitor quantities (interior density,
+    /// volume, kinetic energy, probes, penetration) equal those sampled when it was kept.
+    #[test]
+    fn a_restored_state_samples_as_it_did_when_kept() {
+        let text = "dim = 2\nspacing = 0.0146\nend_time = 0.3\nprobe_interval = 0.005\n\
+            [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.584, 0.0, 0.438]\n\
+            [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [0.146, 0.0, 0.292]\n\
+            [[probe]]\nkind = \"front\"\nname = \"front\"\n";
+        let dir = tempfile::tempdir().unwrap();
+        let scene = Scene::parse_in(text, dir.path()).unwrap();
+        scene.validate().unwrap();
+        let (mut sim, _) = Simulation::<2>::from_scene(&scene).unwrap();
+        for _ in 0..40 {
+            sim.advance(f64::INFINITY).unwrap();
+        }
+        let grounds = probe_grounds(&scene, &sim);
+        let kept = take_sample(&scene, &sim, &grounds);
+        let inside = sim.report.penetration.inside;
+        let dt = sim.next_dt(f64::INFINITY).value;
+        let state = sim.capture().unwrap();
+        for _ in 0..30 {
+            sim.advance(f64::INFINITY).unwrap();
+        }
+        sim.restore(state);
+        let again = take_sample(&scene, &sim, &grounds);
+        let v = |s: &super::super::run::Sample| {
+            let mut v = vec![s.t, s.u_max, s.volume.volume, s.volume.kinetic_energy];
+            v.push(s.volume.mean_interior_density);
+            v.extend(&s.probes);
+            v
+        };
+        assert_eq!(v(&kept), v(&again));
+        assert_eq!(sim.report.penetration.inside, inside);
+        assert_eq!(sim.next_dt(f64::INFINITY).value, dt);
+    }
+}

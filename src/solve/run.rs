@@ -65,6 +65,8 @@ pub struct RunResult<const D: usize> {
     pub hazard: Option<crate::hazard::Accumulators>,
     /// Gauge rows [t, then h, η, u, v, hss per gauge] (rank 0).
     pub gauges: Vec<Vec<f64>>,
+    /// The `--on-instability halve-dt` rollbacks, in order (empty: none).
+    pub halvings: Vec<super::monitor::Halving>,
 }
 
 impl<const D: usize> RunResult<D> {
@@ -160,6 +162,7 @@ pub fn run_scene<const D: usize>(
     let mut monitor = super::monitor::Monitor::new(scene);
     let halve = opts.on_instability == super::monitor::OnInstability::HalveDt && sim.dist.is_none();
     let (mut good, mut retries) = (None, 0u32);
+    let mut halvings: Vec<super::monitor::Halving> = Vec::new();
     loop {
         let mut failed = None;
         let mut sample = None;
@@ -234,7 +237,18 @@ pub fn run_scene<const D: usize>(
         if failed.is_none() {
             failed = sim.advance(cap).err();
         }
+        if let Some(h) = halvings.last_mut().filter(|h| h.dt_after.is_nan()) {
+            // The first step not shortened to meet an output time.
+            match (&failed, sim.last_dt) {
+                (None, Some(d)) if d.limited_by != crate::sph::timestep::DtLimit::Output => {
+                    h.dt_after = d.value;
+                    tracing::info!(dt = d.value, limit = ?d.limited_by, "first step after the rollback");
+                }
+                _ => {}
+            }
+        }
         if let Some(mut e) = failed {
+            let failed_time = sim.time;
             let unstable = matches!(
                 e,
                 SolveError::NonFinite { .. } | SolveError::Unstable { .. }
@@ -245,13 +259,28 @@ pub fn run_scene<const D: usize>(
                 good.clone(),
             ) {
                 retries += 1;
+                sim.restore(ss);
+                // The step the restored state takes with the old multiplier, then halved.
+                let dt_before = sim.next_dt(f64::INFINITY).value;
+                sim.dt_scale *= 0.5;
                 tracing::warn!(
                     retry = retries,
-                    back_to = ss.time,
-                    "{e}: going back with Δt halved"
+                    back_to = sim.time,
+                    dt_before,
+                    dt_scale = sim.dt_scale,
+                    "{}: going back to the state kept in memory at t = {:.6} s with every Δt \
+                     limit × {}",
+                    super::monitor::in_memory(e, sim.time),
+                    sim.time,
+                    sim.dt_scale
                 );
-                sim.restore(ss);
-                sim.dt_scale *= 0.5;
+                halvings.push(super::monitor::Halving {
+                    failed_at: failed_time,
+                    back_to: sim.time,
+                    dt_before,
+                    dt_after: f64::NAN,
+                    dt_scale: sim.dt_scale,
+                });
                 st = ls;
                 line = st.runup_line.take();
                 if let Some(dir) = out_dir {
@@ -385,5 +414,6 @@ pub fn run_scene<const D: usize>(
         runup_line,
         hazard: st.hazard.filter(|_| root),
         gauges: st.gauges,
+        halvings,
     })
 }

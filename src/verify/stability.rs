@@ -34,6 +34,8 @@ pub struct Outcome {
     pub detail: String,
     /// Wall time, s.
     pub wall_s: f64,
+    /// The `halve-dt` rollbacks the run made (each with the Δt before and after).
+    pub halvings: Vec<crate::solve::monitor::Halving>,
 }
 
 const DAM: &str = "dim = 2\nspacing = 0.0146\nend_time = 0.3\nprobe_interval = 0.005\n\
@@ -165,8 +167,25 @@ fn run_one<const D: usize>(
     scene: &Scene,
     opts: &RunOptions,
     leaves: bool,
+    halvings: &mut Vec<crate::solve::monitor::Halving>,
 ) -> Result<String, Error> {
     let r = run_scene::<D>(scene, opts)?;
+    halvings.clone_from(&r.halvings);
+    if r.sim.time < scene.end_time * (1.0 - 1e-9) {
+        return Ok(format!(
+            "FAILED: ended at t = {} s before the end time {} s",
+            r.sim.time, scene.end_time
+        ));
+    }
+    // Each rollback really ran on at the halved step.
+    for h in &r.halvings {
+        if !(h.dt_after <= h.dt_before * h.dt_scale * (1.0 + 1e-9)) {
+            return Ok(format!(
+                "FAILED: after going back to t = {} s the step was {} s, not ≤ {} × {} s",
+                h.back_to, h.dt_after, h.dt_scale, h.dt_before
+            ));
+        }
+    }
     let s = &r.samples;
     let (v0, v1) = (
         s.first().map_or(0.0, |x| x.volume.volume),
@@ -210,20 +229,29 @@ pub fn run(out: &Path) -> Result<Vec<Outcome>, Error> {
             checkpoint: crate::solve::checkpoint::CheckpointPolicy::NEVER,
             ..Default::default()
         };
+        let mut halvings = Vec::new();
         let run =
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<String, Error> {
                 let scene = Scene::parse_in(&c.scene, out)?;
                 scene.validate()?;
                 if scene.dim == 2 {
-                    run_one::<2>(&scene, &opts, c.leaves)
+                    run_one::<2>(&scene, &opts, c.leaves, &mut halvings)
                 } else {
-                    run_one::<3>(&scene, &opts, c.leaves)
+                    run_one::<3>(&scene, &opts, c.leaves, &mut halvings)
                 }
             }));
         let (outcome, detail) = match run {
             Err(_) => ("FAILED".to_string(), "panicked".to_string()),
             Ok(Ok(d)) if d.starts_with("FAILED") => ("FAILED".into(), d),
-            Ok(Ok(d)) => (if c.halve { "recovered" } else { "stable" }.into(), d),
+            Ok(Ok(d)) if halvings.is_empty() => ("stable".into(), d),
+            Ok(Ok(d)) => {
+                let dts: Vec<String> = halvings
+                    .iter()
+                    .map(|h| format!("Δt {:.3e} → {:.3e} s", h.dt_before, h.dt_after))
+                    .collect();
+                let d = format!("{} halving(s) ({}); {d}", halvings.len(), dts.join(", "));
+                ("recovered".into(), d)
+            }
             Ok(Err(e)) => ("stopped".into(), e.to_string()),
         };
         tracing::info!(case = %c.name, %outcome, "{detail}");
@@ -233,6 +261,7 @@ pub fn run(out: &Path) -> Result<Vec<Outcome>, Error> {
             outcome,
             detail,
             wall_s: t.elapsed().as_secs_f64(),
+            halvings,
         });
     }
     let mut md =
