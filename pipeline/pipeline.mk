@@ -31,7 +31,7 @@ $(RUN)/partition.h5: $(RUN)/particles.h5
 	$(RUNUP) partition $< --parts $(NP) -o $@
 
 $(RUN)/run/hazard.h5: $(RUN)/particles.h5 $(PART)
-	$(RUNUP) solve $(SCENE) --res $(RES) --particles $(RUN)/particles.h5 -o $(RUN)/run \
+	$(RUNUP) solve $(SCENE) --res $(RES) --particles $(RUN)/particles.h5 -o $(RUN)/run --overwrite \
 	  $(if $(PART),--ranks $(NP) --partition $(PART),)
 
 $(RUN)/maps/summary.json: $(RUN)/run/hazard.h5 $(SITE_DIR)/extract.toml

@@ -163,7 +163,7 @@ fn merewether_rasterizes_at_2_m_and_1_m_with_houses_walled_and_dry() {
 
 #[test]
 fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
-    let osm = Path::new(REPO).join("../shared/data/buildings_osm/west_oakland_buildings.geojson");
+    let osm = Path::new(REPO).join("data-samples/buildings_osm/west_oakland_buildings.geojson");
     let ds = Dataset::open(&osm).unwrap();
     let layer = ds.layer(0).unwrap();
     let e = layer.get_extent().unwrap();

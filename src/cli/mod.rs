@@ -20,8 +20,8 @@ pub struct Cli {
     /// More log output (-v info, -vv debug). RUST_LOG overrides.
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     verbose: u8,
-    /// Rayon threads (default: all cores).
-    #[arg(long, global = true)]
+    /// Rayon threads, ≥ 1 (default: all cores).
+    #[arg(long, global = true, value_parser = at_least_one())]
     threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
@@ -65,8 +65,8 @@ enum Command {
     Partition {
         /// particles.h5 of `rasterize`, or a scene (.toml).
         input: PathBuf,
-        /// Parts (MPI ranks). With 1 the stage does nothing.
-        #[arg(long)]
+        /// Parts (MPI ranks), ≥ 1. With 1 the stage does nothing.
+        #[arg(long, value_parser = at_least_one())]
         parts: usize,
         /// Output file (default: partition.h5 next to the input).
         #[arg(short, long)]
@@ -104,8 +104,8 @@ enum Command {
         /// Pressure scheme.
         #[arg(long, value_enum, default_value = "eisph")]
         scheme: SchemeKind,
-        /// Run on N MPI ranks (re-runs this command under mpirun; the JSON is the same).
-        #[arg(long)]
+        /// Run on N ≥ 1 MPI ranks (re-runs this command under mpirun; the JSON is the same).
+        #[arg(long, value_parser = at_least_one())]
         ranks: Option<usize>,
     },
     /// Error against run time for the three schemes on the 2-D dam break and SPHERIC Test 2;
@@ -225,6 +225,11 @@ pub fn run<I: IntoIterator<Item = OsString>>(args: I) -> ExitCode {
 }
 
 type Error = Box<dyn std::error::Error + Send + Sync>;
+
+/// A count that must be at least 1 (threads, ranks, parts): 0 is refused by name.
+pub(crate) fn at_least_one() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
+}
 
 fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
     match cmd {

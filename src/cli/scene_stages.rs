@@ -50,24 +50,20 @@ pub fn rasterize_scene(
     }
 }
 
-fn write<const D: usize>(
-    scene: &Scene,
-    path: &Path,
-    out: &Path,
-    dry_run: bool,
-) -> Result<ExitCode, Error> {
-    // The lattice estimate first: a spacing that cannot fit is refused before it is built.
+/// Refuses a scene whose lattice could not fit 80 % of the available memory in the solve,
+/// before anything is built (rasterize and solve). Returns the available memory, bytes.
+pub fn check_memory(scene: &Scene, path: &Path) -> Result<f64, Error> {
     let (lo, hi) = (scene.tank.lo, scene.tank.hi);
     let d = scene.spacing;
     let lattice: f64 = (0..3)
-        .filter(|&k| D == 3 || k != 1)
+        .filter(|&k| scene.dim == 3 || k != 1)
         .map(|k| ((hi[k] - lo[k]) / d + 2.0 * scene.wall_layers() as f64).max(1.0))
         .product();
     let avail = mem_available();
     let bound = lattice * SOLVE_BYTES_PER_PARTICLE;
-    if bound > MEMORY_SHARE * avail {
+    if !(bound <= MEMORY_SHARE * avail) {
         return Err(format!(
-            "{} at d = {d} m: up to {:.0} lattice points need up to {:.2} GB for the solve, \
+            "{} at d = {d} m: up to {:.3e} lattice points need up to {:.2} GB for the solve, \
              {:.2} GB available (80 % usable): refused before building; use a coarser --res",
             path.display(),
             lattice,
@@ -76,9 +72,21 @@ fn write<const D: usize>(
         )
         .into());
     }
+    Ok(avail)
+}
+
+fn write<const D: usize>(
+    scene: &Scene,
+    path: &Path,
+    out: &Path,
+    dry_run: bool,
+) -> Result<ExitCode, Error> {
+    let d = scene.spacing;
+    let avail = check_memory(scene, path)?;
     let (sim, _) = Simulation::<D>::from_scene(scene)?;
     let (ps, _) = sim.gather_by_id().ok_or("gather")?;
     let c = counts(&ps);
+    crate::solve::run::no_fluid_check(scene, c[0])?;
     let need = ps.len() as f64 * SOLVE_BYTES_PER_PARTICLE;
     let mut rep = SceneRasterized {
         scene: path.display().to_string(),

@@ -32,8 +32,8 @@ pub struct SolveArgs {
     /// Block map from `runup partition` for a run under mpirun (default: METIS at start).
     #[arg(long)]
     pub partition: Option<PathBuf>,
-    /// Run on N MPI ranks (re-runs this command under mpirun).
-    #[arg(long)]
+    /// Run on N ≥ 1 MPI ranks (re-runs this command under mpirun).
+    #[arg(long, value_parser = super::at_least_one())]
     pub ranks: Option<usize>,
     /// Steps between load-balance checks of a decomposed run (0: never).
     #[arg(long, default_value_t = 50)]
@@ -61,6 +61,59 @@ pub struct SolveArgs {
     /// Checkpoint every M minutes of wall-clock time (0: not by time).
     #[arg(long, default_value_t = 10.0)]
     pub checkpoint_minutes: f64,
+    /// Replace the files of an earlier run in the output directory (without it a folder that
+    /// holds another run's files is refused).
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
+}
+
+/// Files a run writes into its folder (and nothing else there is touched).
+const RUN_FILES: [&str; 9] = [
+    "run.json",
+    "solve.json",
+    "probes.csv",
+    "gauges.csv",
+    "hazard.h5",
+    "runup_line.csv",
+    "snapshots.xmf",
+    FILE,
+    "checkpoint.bin.tmp",
+];
+
+fn is_run_file(name: &str) -> bool {
+    RUN_FILES.contains(&name) || (name.starts_with("snap_") && name.ends_with(".h5"))
+}
+
+/// A new run writes into a folder without another run's files, or, with `--overwrite`, removes
+/// them first (so no stale hazard.h5 or snapshot outlives the run that replaces it).
+fn fresh_folder(out: &Path, overwrite: bool) -> Result<(), Error> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(());
+    };
+    let old: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_str().is_some_and(is_run_file))
+        .map(|e| e.path())
+        .collect();
+    if old.is_empty() {
+        return Ok(());
+    }
+    if !overwrite {
+        return Err(format!(
+            "-o {}: the folder holds another run's files ({} of them, e.g. {}); pass \
+             --overwrite to replace that run, --resume {} to continue it, or choose another folder",
+            out.display(),
+            old.len(),
+            old[0].display(),
+            out.display()
+        )
+        .into());
+    }
+    for p in &old {
+        std::fs::remove_file(p).map_err(|e| format!("cannot remove {}: {e}", p.display()))?;
+    }
+    tracing::info!(folder = %out.display(), files = old.len(), "removed the earlier run's files");
+    Ok(())
 }
 
 /// What a run directory records of how it was started.
@@ -103,8 +156,22 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             if !cp.exists() {
                 return Err(format!("--resume {}: no {FILE} written yet", dir.display()).into());
             }
-            if a.end_time.is_some() {
-                r.end_time = a.end_time;
+            if let Some(t) = a.end_time {
+                // A finished run's record ends at solve.json's end time: never cut it short.
+                let done = std::fs::read_to_string(dir.join("solve.json"))
+                    .ok()
+                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                    .and_then(|v| v["end_time_s"].as_f64());
+                if let Some(end) = done.filter(|&end| t < end) {
+                    return Err(format!(
+                        "--resume {} --end-time {t}: the run already reached t = {end} s; a \
+                         resume never shortens a finished record (give an end time ≥ {end} s, \
+                         or start a new run into another folder)",
+                        dir.display()
+                    )
+                    .into());
+                }
+                r.end_time = Some(t);
             }
             (r, a.out.clone().unwrap_or_else(|| dir.clone()), Some(cp))
         }
@@ -130,6 +197,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         s.end_time = t;
     }
     s.validate()?;
+    super::scene_stages::check_memory(&s, &record.scene)?;
     crate::io::dem::load_scene_terrain(&mut s)?;
     if let Some(k) = record.scheme {
         s.scheme.method = k;
@@ -147,6 +215,23 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     let ranks = parallel::world()?;
     let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
     if root {
+        match &resume {
+            // A refused resume leaves the run's files as they were.
+            Some(cp) => {
+                let ck = crate::solve::checkpoint::load(cp, s.dim)?;
+                let nranks = ranks.as_ref().map_or(1, |r| r.0.size());
+                crate::solve::checkpoint::RunIdentity::of(&s, nranks).check(&ck.identity, cp)?;
+                if s.end_time < ck.sim.time {
+                    return Err(format!(
+                        "--resume: end time {} s is before the checkpoint's t = {} s (a resume \
+                         never shortens the record)",
+                        s.end_time, ck.sim.time
+                    )
+                    .into());
+                }
+            }
+            None => fresh_folder(&out, a.overwrite)?,
+        }
         std::fs::create_dir_all(&out)
             .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
         let path = out.join("run.json");

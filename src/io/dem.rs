@@ -126,10 +126,19 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteErr
         return Ok(());
     };
     let mut hf = read_heightfield(&t.raster)?;
-    t.crs_wkt = open(&t.raster)?
-        .spatial_ref()
-        .ok()
-        .and_then(|s| s.to_wkt().ok());
+    let srs = open(&t.raster)?.spatial_ref().ok();
+    // A raster with a CRS must be in metres: a scene's lengths are metres (a lab raster
+    // without one is taken in the scene's units).
+    if let Some(s) = &srs {
+        if !s.is_projected() || (s.linear_units() - 1.0).abs() > 1e-9 {
+            return Err(SiteError::NotProjected {
+                path: t.raster.clone(),
+                name: s.name().unwrap_or_else(|| "unnamed".into()),
+            });
+        }
+    }
+    t.crs_wkt = srs.and_then(|s| s.to_wkt().ok());
+    check_heights(&t.raster, &hf)?;
     if t.nodes {
         hf.x0 -= 0.5 * hf.dx;
         hf.y0 -= 0.5 * hf.dy;
@@ -157,9 +166,73 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteErr
         tracing::info!(buildings = bs.len(), ?stats, "terrain footprints");
         t.footprints = Some(std::sync::Arc::new(bs));
     }
+    let (holes, cells) = covers(&t.raster, &hf, lo, hi)?;
+    if holes > 0 && t.nodata == crate::scene::NodataPolicy::Error {
+        return Err(SiteError::Field {
+            path: t.raster.clone(),
+            field: "terrain.nodata".into(),
+            value: format!("{holes} of the {cells} cells under the tank are nodata"),
+            expected: "a raster without holes under the tank, or `nodata = \"fill\"` in \
+                       [terrain] to fill them from the nearest heights"
+                .into(),
+        });
+    }
     if hf.holes() > 0 && hf.fill_holes().is_none() {
         return Err(unreadable(&t.raster, "no valid height to fill nodata from"));
     }
     t.field = Some(std::sync::Arc::new(hf));
     Ok(())
+}
+
+/// Largest |height| taken as terrain, m: deeper than any ocean trench, higher than any
+/// mountain (a ±1e30 block is a nodata value GDAL was not told of).
+pub const MAX_ABS_HEIGHT: f64 = 12_000.0;
+
+/// Refuses heights no terrain has (the first one named with its cell).
+fn check_heights(path: &Path, hf: &HeightField) -> Result<(), SiteError> {
+    match hf.z.iter().position(|v| v.is_finite() && v.abs() > MAX_ABS_HEIGHT) {
+        Some(k) => Err(SiteError::Field {
+            path: path.into(),
+            field: format!("band 1, cell (column {}, row {} from the south)", k % hf.nx, k / hf.nx),
+            value: format!("{}", hf.z[k]),
+            expected: format!(
+                "a height within ±{MAX_ABS_HEIGHT} m (or the raster's nodata value)"
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Refuses a raster that does not cover the tank's plan (local coordinates); returns the
+/// nodata cells under the tank and the cells there.
+fn covers(
+    path: &Path,
+    hf: &HeightField,
+    lo: [f64; 3],
+    hi: [f64; 3],
+) -> Result<(usize, usize), SiteError> {
+    let (x1, y1) = (hf.x0 + hf.nx as f64 * hf.dx, hf.y0 + hf.ny as f64 * hf.dy);
+    let tol = 0.5 * hf.dx.max(hf.dy);
+    if lo[0] < hf.x0 - tol || hi[0] > x1 + tol || lo[1] < hf.y0 - tol || hi[1] > y1 + tol {
+        return Err(SiteError::Field {
+            path: path.into(),
+            field: "extent".into(),
+            value: format!("x {} .. {x1}, y {} .. {y1} (scene coordinates)", hf.x0, hf.y0),
+            expected: format!(
+                "a raster covering the tank's plan x {} .. {}, y {} .. {} (check the scene's \
+                 origin and the raster's CRS)",
+                lo[0], hi[0], lo[1], hi[1]
+            ),
+        });
+    }
+    let col = |x: f64, d: f64, x0: f64, n: usize| (((x - x0) / d).floor().max(0.0) as usize).min(n - 1);
+    let (i0, i1) = (col(lo[0], hf.dx, hf.x0, hf.nx), col(hi[0], hf.dx, hf.x0, hf.nx));
+    let (j0, j1) = (col(lo[1], hf.dy, hf.y0, hf.ny), col(hi[1], hf.dy, hf.y0, hf.ny));
+    let mut holes = 0;
+    for j in j0..=j1 {
+        for i in i0..=i1 {
+            holes += usize::from(!hf.z[j * hf.nx + i].is_finite());
+        }
+    }
+    Ok((holes, (i1 - i0 + 1) * (j1 - j0 + 1)))
 }

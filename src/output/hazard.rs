@@ -147,7 +147,7 @@ pub fn write_hazard(path: &Path, a: &Accumulators, meta: &MapMeta) -> Result<(),
 /// Reads hazard.h5 back.
 #[cfg(feature = "hdf5")]
 pub fn read_hazard(path: &Path) -> Result<HazardMaps, OutputError> {
-    let e = |e: hdf5::Error| OutputError::Hdf5 {
+    let e = |e: hdf5::Error| OutputError::Read {
         path: path.into(),
         message: e.to_string(),
     };
@@ -155,7 +155,7 @@ pub fn read_hazard(path: &Path) -> Result<HazardMaps, OutputError> {
     let bytes = |name: &str| -> Result<Vec<u8>, OutputError> {
         f.dataset(name).and_then(|d| d.read_raw::<u8>()).map_err(e)
     };
-    let bad = |what: &str| OutputError::Hdf5 {
+    let bad = |what: &str| OutputError::Read {
         path: path.into(),
         message: format!("{what} unreadable: not a runup hazard file"),
     };

@@ -35,6 +35,14 @@ pub enum OutputError {
         /// Library message.
         message: String,
     },
+    /// An HDF5 file that cannot be read back (missing, damaged, not runup's).
+    #[error("cannot read HDF5 file {path}: {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Library message or what is wrong.
+        message: String,
+    },
     /// Built without the hdf5 feature.
     #[error("snapshots need HDF5: rebuild with `--features hdf5` (the default)")]
     NoHdf5,

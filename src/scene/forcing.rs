@@ -162,6 +162,10 @@ pub struct TerrainSpec {
     /// shift by half a cell. Default false.
     #[serde(default)]
     pub nodes: bool,
+    /// What to do with nodata cells under the tank: `"error"` (default: refused, with their
+    /// count) or `"fill"` (from the nearest valid heights).
+    #[serde(default)]
+    pub nodata: NodataPolicy,
     /// The height field, read by the io layer before the run.
     #[serde(skip)]
     pub field: Option<Arc<HeightField>>,
@@ -179,8 +183,19 @@ pub struct TerrainSpec {
 
 impl PartialEq for TerrainSpec {
     fn eq(&self, o: &Self) -> bool {
-        self.raster == o.raster && self.nodes == o.nodes
+        self.raster == o.raster && self.nodes == o.nodes && self.nodata == o.nodata
     }
+}
+
+/// Nodata cells of a terrain raster under the tank.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NodataPolicy {
+    /// Refuse the raster, naming how many cells are missing (default).
+    #[default]
+    Error,
+    /// Fill them from the nearest valid heights.
+    Fill,
 }
 
 impl super::Scene {
@@ -212,6 +227,34 @@ impl super::Scene {
                     "series",
                     "a series file with a velocity column (time, η, u)",
                 ));
+            }
+            if let (Some(ts), Some(path)) = (&f.loaded, &f.series) {
+                // The level the buffer is refilled to must stay inside the tank, the velocity
+                // a flow's (|u| ≤ 50 m/s, faster than any tsunami inflow).
+                let depth = hi[2] - lo[2];
+                for (k, &t) in ts.t.iter().enumerate() {
+                    let level = f.eta + ts.cols[0][k];
+                    if !(level <= hi[2] && level >= lo[2] - depth) {
+                        return Err(field(
+                            "inflow.series",
+                            format!("{}: η = {} m at t = {t} s", path.display(), ts.cols[0][k]),
+                            &format!(
+                                "eta + η within the tank's heights {} .. {} m",
+                                lo[2] - depth,
+                                hi[2]
+                            ),
+                        ));
+                    }
+                    if let Some(u) = ts.cols.get(1).map(|c| c[k]) {
+                        if !(u.abs() <= 50.0) {
+                            return Err(field(
+                                "inflow.series",
+                                format!("{}: u = {u} m/s at t = {t} s", path.display()),
+                                "|u| ≤ 50 m/s",
+                            ));
+                        }
+                    }
+                }
             }
             if self.water.iter().any(|w| w.lo[0] < f.x - 1e-9) {
                 return Err(field(
@@ -271,7 +314,17 @@ impl super::Scene {
                 WaveKind::Series if w.series.is_none() => {
                     return Err(field("wavemaker.series", "none", "a displacement file"));
                 }
-                WaveKind::Series => {}
+                WaveKind::Series => {
+                    let len = hi[0] - lo[0];
+                    let ts = w.loaded.as_ref();
+                    if let Some(x) = ts.and_then(|t| t.cols[0].iter().find(|x| !(x.abs() <= len))) {
+                        return Err(field(
+                            "wavemaker.series",
+                            format!("displacement X = {x} m"),
+                            &format!("|X| ≤ the tank's length {len} m"),
+                        ));
+                    }
+                }
             }
         }
         if self.terrain.is_some() && self.dim != 3 {

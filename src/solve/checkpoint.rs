@@ -8,8 +8,9 @@
 //! loop's own state (next probe and output times, samples, snapshots, run-up line, hazard
 //! accumulators). Rank 0 gathers it and writes `checkpoint.bin` (a temporary file renamed over
 //! the last one, so a kill during the write keeps the previous checkpoint); every rank reads it
-//! on resume. Format: the magic `RUNUPCK1`, then the bincode encoding of [`Checkpoint`]
-//! (little-endian, f64 bits exact).
+//! on resume. Format: the magic `RUNUPCK2`, the SHA-256 of the body (32 bytes), then the body:
+//! the bincode encoding of [`Checkpoint`] (little-endian, f64 bits exact). A damaged file fails
+//! the checksum; a checkpoint of another scene, spacing or dimension fails its [`RunIdentity`].
 
 use super::inflow::InflowState;
 use super::run::Sample;
@@ -18,10 +19,13 @@ use crate::particles::{ParticleKind, ParticleSet};
 use crate::sph::timestep::Dt;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use bincode::Options;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"RUNUPCK1";
+pub use super::identity::RunIdentity;
+
+const MAGIC: &[u8; 8] = b"RUNUPCK2";
 
 /// File name of the checkpoint inside a run directory.
 pub const FILE: &str = "checkpoint.bin";
@@ -135,6 +139,8 @@ pub struct LoopState {
 /// Everything a resumed run needs.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Checkpoint {
+    /// Which run wrote it.
+    pub identity: RunIdentity,
     /// The simulation.
     pub sim: SimState,
     /// The run loop.
@@ -248,6 +254,7 @@ pub fn write<const D: usize>(
     line: &Option<super::runup_line::RunupLine>,
     snaps: Option<&crate::output::Snapshots>,
     dir: Option<&std::path::Path>,
+    identity: &RunIdentity,
 ) -> Result<(), super::SolveError> {
     let t = std::time::Instant::now();
     let combined = line.as_ref().map(|l| {
@@ -268,7 +275,11 @@ pub fn write<const D: usize>(
         .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
     run.snapshots = sn.written().to_vec();
     run.runup_line = combined;
-    let cp = Checkpoint { sim: state, run };
+    let cp = Checkpoint {
+        identity: identity.clone(),
+        sim: state,
+        run,
+    };
     let path = save(dir, &cp).map_err(|e| super::SolveError::Output(e.to_string()))?;
     tracing::info!(
         step = sim.step,
@@ -292,8 +303,13 @@ pub fn save(dir: &Path, cp: &Checkpoint) -> Result<PathBuf, CheckpointError> {
         path: tmp.clone(),
         why: e.to_string(),
     })?;
+    let sum = {
+        use sha2::Digest;
+        sha2::Sha256::digest(&body)
+    };
     let mut f = std::fs::File::create(&tmp).map_err(io)?;
     f.write_all(MAGIC).map_err(io)?;
+    f.write_all(&sum).map_err(io)?;
     f.write_all(&body).map_err(io)?;
     f.sync_all().map_err(io)?;
     std::fs::rename(&tmp, &path).map_err(|source| CheckpointError::Io {
@@ -319,11 +335,31 @@ pub fn load(path: &Path, dim: usize) -> Result<Checkpoint, CheckpointError> {
             path: path.into(),
             source,
         })?;
-    if buf.len() < MAGIC.len() || &buf[..MAGIC.len()] != MAGIC {
-        return Err(fmt("not a runup checkpoint (no RUNUPCK1 header)".into()));
+    if buf.len() >= 8 && buf.starts_with(b"RUNUPCK") && &buf[..MAGIC.len()] != MAGIC {
+        return Err(fmt(
+            "written by another version of runup (no checksum): start the run again".into(),
+        ));
     }
-    let cp: Checkpoint = bincode::deserialize(&buf[MAGIC.len()..])
-        .map_err(|e| fmt(format!("damaged or from another version: {e}")))?;
+    let head = MAGIC.len() + 32;
+    if buf.len() < head || &buf[..MAGIC.len()] != MAGIC {
+        return Err(fmt("not a runup checkpoint (no RUNUPCK2 header)".into()));
+    }
+    let sum = {
+        use sha2::Digest;
+        sha2::Sha256::digest(&buf[head..])
+    };
+    if sum.as_slice() != &buf[MAGIC.len()..head] {
+        return Err(fmt(
+            "damaged: the SHA-256 of its body does not match the one it was written with".into(),
+        ));
+    }
+    // A checksum-true body that still fails to decode is from another build of runup.
+    let cp: Checkpoint = bincode::DefaultOptions::new()
+        .with_fixint_encoding()
+        .allow_trailing_bytes()
+        .with_limit(buf.len() as u64)
+        .deserialize(&buf[head..])
+        .map_err(|e| fmt(format!("unreadable ({e})")))?;
     if cp.sim.dim != dim {
         return Err(fmt(format!(
             "holds a {}-D run, the scene is {dim}-D",
@@ -332,6 +368,9 @@ pub fn load(path: &Path, dim: usize) -> Result<Checkpoint, CheckpointError> {
     }
     let n = cp.sim.id.len();
     let s = &cp.sim;
+    if s.flags.len() != n || s.kind.len() != n || !(s.dt_scale > 0.0 && s.dt_scale <= 1.0) {
+        return Err(fmt("inconsistent particle arrays or Δt multiplier".into()));
+    }
     if s.pos.len() != n * dim || s.vel.len() != n * dim || s.p.len() != n || s.rho.len() != n {
         return Err(fmt("particle arrays of different lengths".into()));
     }

@@ -3,8 +3,10 @@
 pub mod checkpoint;
 pub mod dist;
 pub mod hazard_run;
+pub mod identity;
 pub mod inflow;
 pub mod monitor;
+pub mod outcome;
 pub mod outflow;
 pub mod paddle;
 pub mod probes;
@@ -95,6 +97,16 @@ pub enum SolveError {
     /// Output could not be written.
     #[error("output: {0}")]
     Output(String),
+    /// The scene holds no fluid and nothing brings any in.
+    #[error(
+        "the scene holds no fluid particle at d = {spacing} m: every [[water]] block lies under \
+         the terrain or inside solids (check the water heights against the ground), and no \
+         [inflow] brings water in"
+    )]
+    NoFluid {
+        /// The spacing, m.
+        spacing: f64,
+    },
 }
 
 /// The simulation state of one scene.

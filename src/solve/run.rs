@@ -1,80 +1,14 @@
 //! Runs a scene to its end time with probes, snapshots and a progress bar.
 
-use super::checkpoint::{CheckpointPolicy, LoopState};
-use super::probes::VolumeStats;
+use super::checkpoint::LoopState;
 use super::progress::{last_good_state, progress_bar};
 use super::sample::{probe_grounds, take_sample};
 use super::{Simulation, SolveError};
 use crate::output::{ProbeCsv, Snapshots};
 use crate::scene::Scene;
-use std::path::PathBuf;
 use std::time::Instant;
 
-/// How to run.
-#[derive(Clone, Debug, Default)]
-pub struct RunOptions {
-    /// Output directory (snapshots, XDMF, probes.csv); none = keep results in memory only.
-    /// Only rank 0 writes.
-    pub out_dir: Option<PathBuf>,
-    /// Show a progress bar on a terminal.
-    pub progress: bool,
-    /// The ranks to run over (none or one rank: serial, no MPI calls).
-    pub ranks: Option<crate::parallel::Ranks>,
-    /// Block map from `runup partition` (default: a METIS split made at start).
-    pub partition: Option<PathBuf>,
-    /// When a decomposed run splits its blocks again.
-    pub rebalance: crate::parallel::rebalance::RebalancePolicy,
-    /// When to write `checkpoint.bin` into the output directory.
-    pub checkpoint: CheckpointPolicy,
-    /// Continue from this checkpoint file (written by a run of the same scene).
-    pub resume: Option<PathBuf>,
-    /// Stop on a monitor violation, or go back and halve Δt.
-    pub on_instability: super::monitor::OnInstability,
-}
-
-/// One probe sample.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct Sample {
-    /// Time, s.
-    pub t: f64,
-    /// Probe values in scene order.
-    pub probes: Vec<f64>,
-    /// Volume diagnostics.
-    pub volume: VolumeStats,
-    /// Largest fluid speed, m/s.
-    pub u_max: f64,
-    /// Fluid mass in the domain, out through outlets, in through inflows, kg.
-    pub mass: super::outflow::MassBudget,
-}
-
-/// A finished run.
-pub struct RunResult<const D: usize> {
-    /// Final state.
-    pub sim: Simulation<D>,
-    /// Probe samples.
-    pub samples: Vec<Sample>,
-    /// Wall-clock time of the time loop, s.
-    pub wall_s: f64,
-    /// Particle counts (fluid, wall, dummy).
-    pub counts: [usize; 3],
-    /// MPI ranks the run was decomposed over (1: serial).
-    pub ranks: usize,
-    /// The maximum run-up line (y, x, z), m, when the scene asks for it; else empty.
-    pub runup_line: Vec<(f64, f64, f64)>,
-    /// Hazard fields (on rank 0), unless the scene turns them off.
-    pub hazard: Option<crate::hazard::Accumulators>,
-    /// Gauge rows [t, then h, η, u, v, hss per gauge] (rank 0).
-    pub gauges: Vec<Vec<f64>>,
-    /// The `--on-instability halve-dt` rollbacks, in order (empty: none).
-    pub halvings: Vec<super::monitor::Halving>,
-}
-
-impl<const D: usize> RunResult<D> {
-    /// Total particles.
-    pub fn particles(&self) -> usize {
-        self.counts.iter().sum()
-    }
-}
+pub use super::outcome::{RunOptions, RunResult, Sample};
 
 /// Builds and runs a validated scene in `D` dimensions.
 pub fn run_scene<const D: usize>(
@@ -82,6 +16,7 @@ pub fn run_scene<const D: usize>(
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
     let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
+    no_fluid_check(scene, counts[0])?;
     let mut st = LoopState {
         next_log: 0.1,
         hazard: opts
@@ -90,8 +25,24 @@ pub fn run_scene<const D: usize>(
             .and_then(|_| sim.hazard_accumulators(scene)),
         ..Default::default()
     };
+    let identity = super::checkpoint::RunIdentity::of(
+        scene,
+        opts.ranks.as_ref().map_or(1, |r| r.0.size()),
+    );
     if let Some(path) = &opts.resume {
         let cp = super::checkpoint::load(path, D)?;
+        identity.check(&cp.identity, path)?;
+        if scene.end_time < cp.sim.time {
+            return Err(format!(
+                "--resume {}: end time {} s is before the checkpoint's t = {} s (a resume never \
+                 shortens the record; give an end time ≥ {} s)",
+                path.display(),
+                scene.end_time,
+                cp.sim.time,
+                cp.sim.time
+            )
+            .into());
+        }
         sim.restore(cp.sim);
         st = cp.run;
         tracing::info!(t = sim.time, step = sim.step, file = %path.display(), "resumed");
@@ -312,6 +263,7 @@ pub fn run_scene<const D: usize>(
                 &line,
                 snaps.as_ref(),
                 opts.out_dir.as_deref(),
+                &identity,
             )?;
             last_cp = Instant::now();
         }
@@ -416,4 +368,15 @@ pub fn run_scene<const D: usize>(
         gauges: st.gauges,
         halvings,
     })
+}
+
+/// Refuses a scene that holds no fluid and has no inflow to bring any: every `[[water]]` block
+/// lies under the terrain, inside solids or outside the raster.
+pub fn no_fluid_check(scene: &Scene, fluid: usize) -> Result<(), SolveError> {
+    if fluid == 0 && scene.inflow.is_none() {
+        return Err(SolveError::NoFluid {
+            spacing: scene.spacing,
+        });
+    }
+    Ok(())
 }

@@ -1,0 +1,72 @@
+//! What a run is given ([`RunOptions`]) and what it gives back ([`RunResult`], [`Sample`]).
+
+use super::checkpoint::CheckpointPolicy;
+use super::probes::VolumeStats;
+use super::Simulation;
+use std::path::PathBuf;
+
+/// How to run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Output directory (snapshots, XDMF, probes.csv); none = keep results in memory only.
+    /// Only rank 0 writes.
+    pub out_dir: Option<PathBuf>,
+    /// Show a progress bar on a terminal.
+    pub progress: bool,
+    /// The ranks to run over (none or one rank: serial, no MPI calls).
+    pub ranks: Option<crate::parallel::Ranks>,
+    /// Block map from `runup partition` (default: a METIS split made at start).
+    pub partition: Option<PathBuf>,
+    /// When a decomposed run splits its blocks again.
+    pub rebalance: crate::parallel::rebalance::RebalancePolicy,
+    /// When to write `checkpoint.bin` into the output directory.
+    pub checkpoint: CheckpointPolicy,
+    /// Continue from this checkpoint file (written by a run of the same scene).
+    pub resume: Option<PathBuf>,
+    /// Stop on a monitor violation, or go back and halve Δt.
+    pub on_instability: super::monitor::OnInstability,
+}
+
+/// One probe sample.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Probe values in scene order.
+    pub probes: Vec<f64>,
+    /// Volume diagnostics.
+    pub volume: VolumeStats,
+    /// Largest fluid speed, m/s.
+    pub u_max: f64,
+    /// Fluid mass in the domain, out through outlets, in through inflows, kg.
+    pub mass: super::outflow::MassBudget,
+}
+
+/// A finished run.
+pub struct RunResult<const D: usize> {
+    /// Final state.
+    pub sim: Simulation<D>,
+    /// Probe samples.
+    pub samples: Vec<Sample>,
+    /// Wall-clock time of the time loop, s.
+    pub wall_s: f64,
+    /// Particle counts (fluid, wall, dummy).
+    pub counts: [usize; 3],
+    /// MPI ranks the run was decomposed over (1: serial).
+    pub ranks: usize,
+    /// The maximum run-up line (y, x, z), m, when the scene asks for it; else empty.
+    pub runup_line: Vec<(f64, f64, f64)>,
+    /// Hazard fields (on rank 0), unless the scene turns them off.
+    pub hazard: Option<crate::hazard::Accumulators>,
+    /// Gauge rows [t, then h, η, u, v, hss per gauge] (rank 0).
+    pub gauges: Vec<Vec<f64>>,
+    /// The `--on-instability halve-dt` rollbacks, in order (empty: none).
+    pub halvings: Vec<super::monitor::Halving>,
+}
+
+impl<const D: usize> RunResult<D> {
+    /// Total particles.
+    pub fn particles(&self) -> usize {
+        self.counts.iter().sum()
+    }
+}
