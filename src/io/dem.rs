@@ -190,14 +190,20 @@ pub const MAX_ABS_HEIGHT: f64 = 12_000.0;
 
 /// Refuses heights no terrain has (the first one named with its cell).
 fn check_heights(path: &Path, hf: &HeightField) -> Result<(), SiteError> {
-    match hf.z.iter().position(|v| v.is_finite() && v.abs() > MAX_ABS_HEIGHT) {
+    match hf
+        .z
+        .iter()
+        .position(|v| v.is_finite() && v.abs() > MAX_ABS_HEIGHT)
+    {
         Some(k) => Err(SiteError::Field {
             path: path.into(),
-            field: format!("band 1, cell (column {}, row {} from the south)", k % hf.nx, k / hf.nx),
-            value: format!("{}", hf.z[k]),
-            expected: format!(
-                "a height within ±{MAX_ABS_HEIGHT} m (or the raster's nodata value)"
+            field: format!(
+                "band 1, cell (column {}, row {} from the south)",
+                k % hf.nx,
+                k / hf.nx
             ),
+            value: format!("{:e}", hf.z[k]),
+            expected: format!("a height within ±{MAX_ABS_HEIGHT} m (or the raster's nodata value)"),
         }),
         None => Ok(()),
     }
@@ -217,7 +223,10 @@ fn covers(
         return Err(SiteError::Field {
             path: path.into(),
             field: "extent".into(),
-            value: format!("x {} .. {x1}, y {} .. {y1} (scene coordinates)", hf.x0, hf.y0),
+            value: format!(
+                "x {} .. {x1}, y {} .. {y1} (scene coordinates)",
+                hf.x0, hf.y0
+            ),
             expected: format!(
                 "a raster covering the tank's plan x {} .. {}, y {} .. {} (check the scene's \
                  origin and the raster's CRS)",
@@ -225,9 +234,16 @@ fn covers(
             ),
         });
     }
-    let col = |x: f64, d: f64, x0: f64, n: usize| (((x - x0) / d).floor().max(0.0) as usize).min(n - 1);
-    let (i0, i1) = (col(lo[0], hf.dx, hf.x0, hf.nx), col(hi[0], hf.dx, hf.x0, hf.nx));
-    let (j0, j1) = (col(lo[1], hf.dy, hf.y0, hf.ny), col(hi[1], hf.dy, hf.y0, hf.ny));
+    let col =
+        |x: f64, d: f64, x0: f64, n: usize| (((x - x0) / d).floor().max(0.0) as usize).min(n - 1);
+    let (i0, i1) = (
+        col(lo[0], hf.dx, hf.x0, hf.nx),
+        col(hi[0], hf.dx, hf.x0, hf.nx),
+    );
+    let (j0, j1) = (
+        col(lo[1], hf.dy, hf.y0, hf.ny),
+        col(hi[1], hf.dy, hf.y0, hf.ny),
+    );
     let mut holes = 0;
     for j in j0..=j1 {
         for i in i0..=i1 {

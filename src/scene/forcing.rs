@@ -237,7 +237,7 @@ impl super::Scene {
                     if !(level <= hi[2] && level >= lo[2] - depth) {
                         return Err(field(
                             "inflow.series",
-                            format!("{}: η = {} m at t = {t} s", path.display(), ts.cols[0][k]),
+                            format!("{}: η = {:e} m at t = {t} s", path.display(), ts.cols[0][k]),
                             &format!(
                                 "eta + η within the tank's heights {} .. {} m",
                                 lo[2] - depth,
@@ -249,7 +249,7 @@ impl super::Scene {
                         if !(u.abs() <= 50.0) {
                             return Err(field(
                                 "inflow.series",
-                                format!("{}: u = {u} m/s at t = {t} s", path.display()),
+                                format!("{}: u = {u:e} m/s at t = {t} s", path.display()),
                                 "|u| ≤ 50 m/s",
                             ));
                         }

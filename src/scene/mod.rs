@@ -9,9 +9,8 @@ mod shore;
 
 pub use build::{build_particles, BuiltScene};
 pub use forcing::{
-    NodataPolicy,
-    InflowSpec, InflowVelocity, InitialWave, SlopeSpec, SpongeSpec, TerrainSpec, Toward, WaveKind,
-    WavemakerSpec,
+    InflowSpec, InflowVelocity, InitialWave, NodataPolicy, SlopeSpec, SpongeSpec, TerrainSpec,
+    Toward, WaveKind, WavemakerSpec,
 };
 pub use hazard::{GaugeSpec, HazardSpec};
 pub use series::{SeriesError, TimeSeries};

@@ -22,7 +22,7 @@ pub enum SiteError {
         message: String,
     },
     /// A field with an invalid value.
-    #[error("site file {path}: `{field}` = {value}: expected {expected}")]
+    #[error("{path}: `{field}` = {value}: expected {expected}")]
     Field {
         /// The file.
         path: PathBuf,

@@ -17,9 +17,9 @@ use super::run::Sample;
 use super::Simulation;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::sph::timestep::Dt;
+use bincode::Options;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use bincode::Options;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 

@@ -25,10 +25,8 @@ pub fn run_scene<const D: usize>(
             .and_then(|_| sim.hazard_accumulators(scene)),
         ..Default::default()
     };
-    let identity = super::checkpoint::RunIdentity::of(
-        scene,
-        opts.ranks.as_ref().map_or(1, |r| r.0.size()),
-    );
+    let identity =
+        super::checkpoint::RunIdentity::of(scene, opts.ranks.as_ref().map_or(1, |r| r.0.size()));
     if let Some(path) = &opts.resume {
         let cp = super::checkpoint::load(path, D)?;
         identity.check(&cp.identity, path)?;

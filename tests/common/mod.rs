@@ -1,0 +1,80 @@
+//! Helpers shared by the integration tests: the binary, with and without a time bound, and a
+//! GeoTIFF writer (GDAL) for DEMs made in a test.
+#![allow(dead_code)]
+
+use gdal::raster::Buffer;
+use gdal::spatial_ref::SpatialRef;
+use gdal::DriverManager;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// Runs the `runup` binary with `args` to its end.
+pub fn runup(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_runup"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Runs the binary, killing it after `limit_s` (a hang fails the test that asserts on the
+/// time); returns its output and the seconds it ran.
+pub fn runup_timed(args: &[&str], limit_s: f64) -> (Output, f64) {
+    let t = Instant::now();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_runup"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if t.elapsed().as_secs_f64() > limit_s {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    (out, t.elapsed().as_secs_f64())
+}
+
+/// Writes a north-up Float64 GeoTIFF of `z(x, y)` (cell centres, CRS units; NaN = nodata,
+/// declared as −9999) through GDAL.
+pub fn write_dem(
+    path: &Path,
+    epsg: Option<u32>,
+    x0: f64,
+    y0: f64,
+    cell: f64,
+    n: (usize, usize),
+    z: impl Fn(f64, f64) -> f64,
+) {
+    let _ = std::fs::remove_file(path);
+    let drv = DriverManager::get_driver_by_name("GTiff").unwrap();
+    let mut ds = drv
+        .create_with_band_type::<f64, _>(path, n.0, n.1, 1)
+        .unwrap();
+    let y_top = y0 + n.1 as f64 * cell;
+    ds.set_geo_transform(&[x0, cell, 0.0, y_top, 0.0, -cell])
+        .unwrap();
+    if let Some(e) = epsg {
+        ds.set_spatial_ref(&SpatialRef::from_epsg(e).unwrap())
+            .unwrap();
+    }
+    let mut data = Vec::with_capacity(n.0 * n.1);
+    for r in 0..n.1 {
+        for i in 0..n.0 {
+            let v = z(
+                x0 + (i as f64 + 0.5) * cell,
+                y_top - (r as f64 + 0.5) * cell,
+            );
+            data.push(if v.is_nan() { -9999.0 } else { v });
+        }
+    }
+    let mut band = ds.rasterband(1).unwrap();
+    band.set_no_data_value(Some(-9999.0)).unwrap();
+    band.write((0, 0), n, &mut Buffer::new(n, data)).unwrap();
+}
