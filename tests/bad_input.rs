@@ -6,13 +6,8 @@
 
 mod common;
 
-use common::{runup, runup_timed, write_dem};
+use common::{basin, checkpointed_run, runup, runup_timed, s, write_dem};
 use std::path::Path;
-
-/// A 3-D basin on a terrain raster (no CRS: lab units), 2 cm spacing, 0.02 s.
-const BASIN: &str = "dim = 3\nspacing = 0.02\nend_time = 0.02\nprobe_interval = 0.005\n\
-    [tank]\nlo = [0.0, 0.0, -0.1]\nhi = [0.2, 0.2, 0.1]\n\
-    [[water]]\nlo = [0.0, 0.0, -0.1]\nhi = [0.2, 0.2, 0.0]\n";
 
 fn refused(o: &std::process::Output, names: &[&str]) -> String {
     let err = String::from_utf8_lossy(&o.stderr).to_string();
@@ -22,10 +17,6 @@ fn refused(o: &std::process::Output, names: &[&str]) -> String {
         assert!(err.contains(n), "error does not name {n:?}: {err}");
     }
     err
-}
-
-fn s(p: &Path) -> String {
-    p.to_str().unwrap().to_string()
 }
 
 #[test]
@@ -105,17 +96,6 @@ fn probes_outside_the_tank_and_intervals_shorter_than_a_step_are_refused() {
         refused(&o, &[field]);
         assert!(secs < 30.0, "{field}: took {secs} s");
     }
-}
-
-/// Writes `BASIN` with the raster `dem` into `dir` and returns the scene path.
-fn basin(dir: &Path, extra: &str) -> std::path::PathBuf {
-    let p = dir.join("basin.toml");
-    std::fs::write(
-        &p,
-        format!("{BASIN}[terrain]\nraster = \"dem.tif\"\n{extra}"),
-    )
-    .unwrap();
-    p
 }
 
 #[test]
@@ -199,31 +179,6 @@ fn forcing_series_values_out_of_range_are_refused() {
         &runup(&["solve", &s(&d.join("s.toml")), "-o", &s(&d.join("r"))]),
         &["inflow.series", "|u| ≤ 50 m/s"],
     );
-}
-
-/// A 2-D dam break that checkpoints every step, to `end` s, into `dir`.
-fn checkpointed_run(dir: &Path, name: &str, width: &str, end: &str) -> std::path::PathBuf {
-    let scene = dir.join(format!("{name}.toml"));
-    std::fs::write(
-        &scene,
-        format!(
-            "dim = 2\nspacing = 0.0146\nend_time = {end}\nprobe_interval = 0.005\n\
-             [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.584, 0.0, 0.438]\n\
-             [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [{width}, 0.0, 0.292]\n"
-        ),
-    )
-    .unwrap();
-    let run = dir.join(name);
-    let o = runup(&[
-        "solve",
-        &s(&scene),
-        "-o",
-        &s(&run),
-        "--checkpoint-steps",
-        "5",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    run
 }
 
 #[test]

@@ -78,3 +78,49 @@ pub fn write_dem(
     band.set_no_data_value(Some(-9999.0)).unwrap();
     band.write((0, 0), n, &mut Buffer::new(n, data)).unwrap();
 }
+
+/// A 3-D basin on a terrain raster (no CRS: lab units), 2 cm spacing, 0.02 s.
+pub const BASIN: &str = "dim = 3\nspacing = 0.02\nend_time = 0.02\nprobe_interval = 0.005\n\
+    [tank]\nlo = [0.0, 0.0, -0.1]\nhi = [0.2, 0.2, 0.1]\n\
+    [[water]]\nlo = [0.0, 0.0, -0.1]\nhi = [0.2, 0.2, 0.0]\n";
+
+/// The path as a string argument.
+pub fn s(p: &Path) -> String {
+    p.to_str().unwrap().to_string()
+}
+
+/// Writes `BASIN` with the raster `dem` into `dir` and returns the scene path.
+pub fn basin(dir: &Path, extra: &str) -> std::path::PathBuf {
+    let p = dir.join("basin.toml");
+    std::fs::write(
+        &p,
+        format!("{BASIN}[terrain]\nraster = \"dem.tif\"\n{extra}"),
+    )
+    .unwrap();
+    p
+}
+
+/// A 2-D dam break that checkpoints every 5 steps, to `end` s, into `dir`.
+pub fn checkpointed_run(dir: &Path, name: &str, width: &str, end: &str) -> std::path::PathBuf {
+    let scene = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &scene,
+        format!(
+            "dim = 2\nspacing = 0.0146\nend_time = {end}\nprobe_interval = 0.005\n\
+             [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.584, 0.0, 0.438]\n\
+             [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [{width}, 0.0, 0.292]\n"
+        ),
+    )
+    .unwrap();
+    let run = dir.join(name);
+    let o = runup(&[
+        "solve",
+        &s(&scene),
+        "-o",
+        &s(&run),
+        "--checkpoint-steps",
+        "5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run
+}
