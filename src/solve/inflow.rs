@@ -325,7 +325,7 @@ impl<const D: usize> Simulation<D> {
             }
         }
         if any_removed {
-            super::outflow::retain(&mut self.ps, &keep);
+            self.retain_particles(&keep);
         }
         inf.entered += n[0];
         inf.returned += n[1];

@@ -114,6 +114,7 @@ impl Monitor {
             );
         }
         if (rho_ratio - 1.0).abs() > self.density_tol {
+            log_density_extremes(sim);
             return fail(
                 "mean interior density deviation |ρ/ρ0 − 1|",
                 (rho_ratio - 1.0).abs(),
@@ -122,6 +123,33 @@ impl Monitor {
             );
         }
         Ok(used)
+    }
+}
+
+/// Logs where the interior density is furthest from ρ0 (this rank's particles): the count
+/// of interior particles and the three most deviating, for the reader of a density stop.
+fn log_density_extremes<const D: usize>(sim: &Simulation<D>) {
+    let core = sim.scheme.core();
+    let rho0 = core.params.rho0;
+    let mut v: Vec<(f64, usize)> = (0..sim.ps.len())
+        .filter(|&i| {
+            sim.ps.kind[i] == ParticleKind::Fluid
+                && !core.is_ghost(i)
+                && core.flags.get(i).is_some_and(|&f| f == 0)
+        })
+        .map(|i| ((sim.ps.rho[i] / rho0 - 1.0).abs(), i))
+        .collect();
+    let n = v.len();
+    v.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for &(_, i) in v.iter().take(3) {
+        tracing::warn!(
+            interior = n,
+            id = sim.ps.id[i],
+            rho_ratio = sim.ps.rho[i] / rho0,
+            pos = ?sim.ps.pos[i],
+            pressure = sim.ps.p[i],
+            "interior density extreme"
+        );
     }
 }
 
@@ -190,5 +218,51 @@ mod tests {
         assert_eq!(v(&kept), v(&again));
         assert_eq!(sim.report.penetration.inside, inside);
         assert_eq!(sim.next_dt(f64::INFINITY).value, dt);
+    }
+
+    /// A bug behind issue 18's Monai stop at t = 3.45 s: an inflow that removes particles after
+    /// the step left the surface flags of the step's density pass shifted against the
+    /// particles, so the monitor's mean interior density (flags == 0) read thin particles as
+    /// interior. Every fluid particle's thin flag must agree with its own density after each
+    /// step, while the buffer draws water out (u < 0 removes columns and rows).
+    #[test]
+    fn flags_stay_with_their_particles_when_the_inflow_removes_some() {
+        use crate::particles::ParticleKind;
+        use crate::sph::core::FLAG_THIN;
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("s.txt"), "0 0 -0.3\n1 -0.05 -0.3\n").unwrap();
+        let text = "dim = 2\nspacing = 0.01\nend_time = 1\nprobe_interval = 0.01\n\
+            [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.0, 0.3]\n\
+            [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [0.4, 0.0, 0.1]\n\
+            [inflow]\nx = 0.05\neta = 0.1\nseries = \"s.txt\"\n";
+        let scene = Scene::parse_in(text, dir.path()).unwrap();
+        scene.validate().unwrap();
+        let (mut sim, counts) = Simulation::<2>::from_scene(&scene).unwrap();
+        let (mut checked, mut removed) = (0, false);
+        for _ in 0..400 {
+            let before = sim.ps.len();
+            sim.advance(f64::INFINITY).unwrap();
+            removed |= sim.ps.len() < before;
+            let core = sim.scheme.core();
+            let thin = crate::sph::core::THIN_DENSITY * core.params.rho0;
+            for i in 0..sim.ps.len().min(core.flags.len()) {
+                if sim.ps.kind[i] == ParticleKind::Fluid {
+                    let flagged = core.flags[i] & FLAG_THIN != 0;
+                    assert_eq!(
+                        flagged,
+                        sim.ps.rho[i] < thin,
+                        "particle {i} at step {}",
+                        sim.step
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(
+            removed,
+            "the buffer removed nothing ({} fluid at start)",
+            counts[0]
+        );
+        assert!(checked > 0);
     }
 }

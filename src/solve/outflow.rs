@@ -46,7 +46,34 @@ pub fn retain<const D: usize>(ps: &mut ParticleSet<D>, keep: &[bool]) {
     ps.id.truncate(n);
 }
 
+/// Keeps the entries of a per-particle array of the last step where `keep` is true, when it is
+/// as long as the particle set was (shorter arrays hold nothing for the removed ones).
+fn retain_per_particle<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+    if v.len() != keep.len() {
+        return;
+    }
+    let mut n = 0;
+    for i in 0..keep.len() {
+        if keep[i] {
+            v[n] = v[i];
+            n += 1;
+        }
+    }
+    v.truncate(n);
+}
+
 impl<const D: usize> Simulation<D> {
+    /// Removes particles where `keep` is false from the particle set and from the last step's
+    /// per-particle flags, so that a sample taken before the next step (the monitor's interior
+    /// density, the hydrostatic probes) reads each particle's own flag.
+    pub(super) fn retain_particles(&mut self, keep: &[bool]) {
+        retain(&mut self.ps, keep);
+        let core = self.scheme.core_mut();
+        retain_per_particle(&mut core.flags, keep);
+        retain_per_particle(&mut core.neighbours, keep);
+        retain_per_particle(&mut core.ghost, keep);
+    }
+
     /// Removes the owned fluid particles inside an outlet; returns how many left over all ranks.
     pub(super) fn remove_outflow(&mut self) -> u64 {
         if self.outlets.is_empty() {
@@ -70,7 +97,7 @@ impl<const D: usize> Simulation<D> {
             d.total -= n[0];
         }
         if local > 0 {
-            retain(&mut self.ps, &keep);
+            self.retain_particles(&keep);
         }
         self.removed += n[0];
         n[0]

@@ -59,6 +59,8 @@ pub struct SphCore<const D: usize> {
     pub mass: f64,
     /// Lattice value of D_i, 1/m².
     pub lattice_diag: f64,
+    /// Gain of the mirror free surface in use ([`SchemeParams::mirror_gain`]).
+    pub mirror_gain: f64,
     pub(crate) min_neighbours: usize,
     lat_neighbours: usize,
     pub(crate) gvec: Vector<D>,
@@ -98,6 +100,7 @@ impl<const D: usize> SphCore<D> {
         Self {
             mass: params.rho0 * spacing.powi(D as i32),
             lattice_diag: lat.diag_h2 / (kernel.h * kernel.h),
+            mirror_gain: params.mirror_gain.unwrap_or(lat.mirror_gain),
             min_neighbours: (params.isolated_fraction * lat.neighbours as f64).ceil() as usize,
             lat_neighbours: lat.neighbours,
             gvec: gravity::<D>(params.gravity),

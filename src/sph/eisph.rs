@@ -99,10 +99,11 @@ impl<const D: usize> Eisph<D> {
         let (vel, flags) = (&ps.vel, &c.flags);
         // One sweep (the default) keeps no B_i, D_i (`step` left the arrays empty).
         let stored = c.params.sweeps > 1;
-        // Mirror free surface: the missing (air) part of a particle's support counts as
-        // neighbours at −P_i, so P → 0 half a spacing above the last particle row.
+        // Mirror free surface: the missing (air) part of a particle's support counts as ghosts
+        // extrapolated linearly through a surface half a spacing above the last row, which
+        // adds gain × (D_lattice − D_i) to D_i (ARCHITECTURE.md, "Free surface").
         let mirror = c.params.free_surface == FreeSurface::Mirror;
-        let lat = c.lattice_diag;
+        let (lat, gain) = (c.lattice_diag, c.mirror_gain);
         // Only particles short of full support: a disordered interior particle with
         // D_i < D_lattice is not next to air (mirroring there too took the coarse KO dam break's
         // volume drift from 0.33 % to 1.34 %).
@@ -135,7 +136,7 @@ impl<const D: usize> Eisph<D> {
             if first {
                 *b = c.source(div, rho[i], dt);
                 *dg = if mirror && rho[i] < thin && dsum > diag_min {
-                    dsum + 2.0 * (lat - dsum).max(0.0)
+                    dsum + gain * (lat - dsum).max(0.0)
                 } else {
                     dsum
                 };

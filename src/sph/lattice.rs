@@ -16,6 +16,11 @@ pub struct LatticeStats {
     pub density: f64,
     /// Neighbours within the support, self included.
     pub neighbours: usize,
+    /// Gain of the mirror free surface, 2 z̄/d: for the top row of a lattice half-space (the
+    /// surface d/2 above it), z̄ = Σ A_ij z_j / Σ A_ij over the missing (air) neighbours, and
+    /// ghosts extrapolated linearly through the surface, P_j = −P_i (z_j − d/2)/(d/2), add
+    /// (2 z̄/d) (D_lattice − D_i) to the sweep's denominator (ARCHITECTURE.md, "Free surface").
+    pub mirror_gain: f64,
 }
 
 /// Computes the lattice sums for spacing `d` (m), Laplacian regulariser `eta` (m) and `dim`.
@@ -29,7 +34,10 @@ pub fn lattice_stats(kernel: &Kernel, d: f64, eta: f64, dim: usize) -> LatticeSt
         grad_x: 0.0,
         density: 0.0,
         neighbours: 0,
+        mirror_gain: 0.0,
     };
+    // Σ A z and Σ A over the neighbours above the particle (x_j vertical > 0).
+    let (mut az, mut a_up) = (0.0, 0.0);
     for a in -n..=n {
         for b in -n..=n {
             for c in -zr..=zr {
@@ -50,12 +58,22 @@ pub fn lattice_stats(kernel: &Kernel, d: f64, eta: f64, dim: usize) -> LatticeSt
                 s.diag_h2 += a_ij;
                 let xj = -r[0];
                 s.laplacian_x2 += a_ij * xj * xj;
+                let zj = -r[dim - 1];
+                if zj > 0.0 {
+                    az += a_ij * zj;
+                    a_up += a_ij;
+                }
                 // ⟨∇·u⟩ = Σ V_j (u_j − u_i)·∇_i W with u = (x, 0, 0).
                 s.grad_x += vol * xj * kernel.dw_over_r(rr) * r[0];
             }
         }
     }
     s.diag_h2 *= kernel.h * kernel.h;
+    s.mirror_gain = if a_up > 0.0 {
+        2.0 * az / (a_up * d)
+    } else {
+        2.0
+    };
     s
 }
 

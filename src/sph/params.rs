@@ -81,6 +81,11 @@ pub struct SchemeParams {
     pub beta: Option<f64>,
     /// How the EISPH sweep imposes P = 0 at the free surface. Default: mirror.
     pub free_surface: FreeSurface,
+    /// Gain g of the mirror free surface: D_i + g (D_lattice − D_i)⁺ in the sweep,
+    /// dimensionless. Default: none = 2 z̄/d from the lattice (the top row of a half-space
+    /// whose surface lies d/2 above it: 2.06 for the 2-D cubic spline at h = 1.2 d, 2.18 for
+    /// the 3-D Wendland C2 at h = 1.5 d); 2 is Shao and Lo's plain mirror (ghosts at −P_i).
+    pub mirror_gain: Option<f64>,
     /// Density-relaxation coefficient α, dimensionless. Default: none = automatic,
     /// `alpha_auto_fraction` × the stability limit for the deepest water (spec §4.3).
     pub alpha: Option<f64>,
@@ -132,6 +137,7 @@ impl Default for SchemeParams {
             eta_over_h: 0.1,
             beta: None,
             free_surface: FreeSurface::Mirror,
+            mirror_gain: None,
             alpha: None,
             alpha_auto_fraction: 0.0,
             alpha_min_density: 0.99,
@@ -185,7 +191,14 @@ pub enum ParamError {
 impl SchemeParams {
     /// Checks ranges; returns the first violation by name.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let checks: [(&'static str, f64, bool, &'static str); 9] = [
+        let gain = self.mirror_gain.unwrap_or(2.0);
+        let checks: [(&'static str, f64, bool, &'static str); 10] = [
+            (
+                "mirror_gain",
+                gain,
+                (1.0..=4.0).contains(&gain),
+                "1 ..= 4 (2: ghosts at −P_i)",
+            ),
             (
                 "h_over_d",
                 self.h_over_d.unwrap_or(1.2),
