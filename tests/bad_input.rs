@@ -261,3 +261,60 @@ fn reading_a_bad_hazard_file_says_read_not_write() {
     assert!(err.contains("cannot read"), "{err}");
     assert!(!err.contains("cannot write"), "{err}");
 }
+
+/// The `[site]` rasterize path refuses the same nonsense: a DEM of 1e30 (a panic on capacity
+/// overflow before), an empty footprint layer and water entirely below the ground.
+#[test]
+fn site_files_with_nonsense_terrain_or_no_water_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let site = |body: &str| {
+        let p = d.join("site.toml");
+        std::fs::write(
+            &p,
+            format!("[site]\nname = \"t\"\ndem = \"dem.tif\"\n{body}"),
+        )
+        .unwrap();
+        s(&p)
+    };
+    let out = s(&d.join("r"));
+    let dem = d.join("dem.tif");
+    write_dem(
+        &dem,
+        Some(32756),
+        382000.0,
+        6354000.0,
+        1.0,
+        (40, 40),
+        |_, _| 1e30,
+    );
+    let p = site("still_water_level = 3.0\n");
+    refused(
+        &runup(&["rasterize", &p, "--res", "2", "-o", &out]),
+        &["dem.tif", "1e30"],
+    );
+    write_dem(
+        &dem,
+        Some(32756),
+        382000.0,
+        6354000.0,
+        1.0,
+        (40, 40),
+        |x, _| (x - 382000.0) * 0.1,
+    );
+    let p = site("still_water_level = -5.0\n");
+    refused(
+        &runup(&["rasterize", &p, "--res", "2", "-o", &out]),
+        &["no fluid particle"],
+    );
+    std::fs::write(
+        d.join("empty.geojson"),
+        r#"{"type": "FeatureCollection", "features": []}"#,
+    )
+    .unwrap();
+    let p = site("still_water_level = 2.0\n[site.buildings]\npath = \"empty.geojson\"\n");
+    refused(
+        &runup(&["rasterize", &p, "--res", "2", "-o", &out]),
+        &["empty.geojson", "no features"],
+    );
+}

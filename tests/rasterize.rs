@@ -190,7 +190,7 @@ fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
     let s = site(
         dir.path(),
         &format!(
-            "dem = \"flat.tif\"\nstill_water_level = 3.0\n[site.buildings]\npath = \"{}\"\nlevels_attribute = \"building:levels\"\ndefault_height = 6.0\n",
+            "dem = \"flat.tif\"\nstill_water_level = 4.0\n[site.buildings]\npath = \"{}\"\nlevels_attribute = \"building:levels\"\ndefault_height = 6.0\n",
             osm.display()
         ),
     );

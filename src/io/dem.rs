@@ -47,11 +47,9 @@ pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
         });
     }
     let wkt = srs.to_wkt().map_err(|e| unreadable(path, e))?;
-    Ok(Dem {
-        field: grid(path, &ds)?,
-        srs,
-        wkt,
-    })
+    let field = grid(path, &ds)?;
+    check_heights(path, &field)?;
+    Ok(Dem { field, srs, wkt })
 }
 
 /// Reads band 1 of any GDAL raster as a height field in its own units, without a CRS (a lab

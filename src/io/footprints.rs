@@ -195,6 +195,14 @@ pub fn read_buildings(
         });
     }
     stats.kept = out.len();
+    if stats.features == 0 {
+        return Err(SiteError::Field {
+            path: path.clone(),
+            field: "layer".into(),
+            value: "no features".into(),
+            expected: "building footprints (or no buildings section at all)".into(),
+        });
+    }
     if out.is_empty() && stats.features > 0 && stats.outside > 0 {
         return Err(SiteError::FootprintsOutside {
             path: path.clone(),

@@ -164,7 +164,7 @@ pub struct TerrainSpec {
     pub nodes: bool,
     /// What to do with nodata cells under the tank: `"error"` (default: refused, with their
     /// count) or `"fill"` (from the nearest valid heights).
-    #[serde(default)]
+    #[serde(default = "nodata_error")]
     pub nodata: NodataPolicy,
     /// The height field, read by the io layer before the run.
     #[serde(skip)]
@@ -187,15 +187,11 @@ impl PartialEq for TerrainSpec {
     }
 }
 
-/// Nodata cells of a terrain raster under the tank.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum NodataPolicy {
-    /// Refuse the raster, naming how many cells are missing (default).
-    #[default]
-    Error,
-    /// Fill them from the nearest valid heights.
-    Fill,
+pub use crate::terrain::NodataPolicy;
+
+/// A scene's terrain refuses nodata under the tank unless told to fill it.
+fn nodata_error() -> NodataPolicy {
+    NodataPolicy::Error
 }
 
 impl super::Scene {

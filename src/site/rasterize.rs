@@ -223,6 +223,17 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
     let z0 = terrain::z_origin(&dem.field, d);
     let cols = terrain::columns(&dem.field, &buildings, &params, z0);
     let counts = terrain::count(&cols, z0, d);
+    let asked = s.still_water_level.is_some() || !s.water.is_empty();
+    if counts[0] == 0 && asked && s.inflow.is_none() {
+        return Err(SiteError::Field {
+            path: path.into(),
+            field: "site.still_water_level / site.water".into(),
+            value: format!("no fluid particle at d = {d} m"),
+            expected: "water above the ground somewhere in the region (every water level lies \
+                       under the DEM, or the water regions miss it)"
+                .into(),
+        });
+    }
     let total: usize = counts.iter().sum();
     check(total as f64)?;
     let mut summary = RasterizeSummary {

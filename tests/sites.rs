@@ -1,0 +1,122 @@
+//! Issue 18: every shipped site runs its four stages to its end time at a coarse spacing
+//! (`make verify` runs them at their default spacing): the run finishes at the scene's end time,
+//! the mass budget closes exactly at every sample (in domain + out through outlets − in through
+//! the inflow = the start), and the gauges see the flood. The site files and inputs are the
+//! repository's own (pipeline/sites, data-samples): nothing outside it is read.
+
+mod common;
+
+use common::{runup, s};
+use std::path::Path;
+
+const REPO: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The columns of a CSV file with a header line, by name.
+fn columns(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (head, rows)
+}
+
+/// Runs rasterize, solve and extract of `scene` at `res` into a temporary folder; checks the
+/// end time and the budget and returns the run folder's probes and gauges (name → max).
+fn site(scene: &str, res: &str, end: f64) -> (tempfile::TempDir, Vec<(String, f64)>) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = Path::new(REPO).join(scene);
+    let (lvl, run) = (tmp.path().join("lvl"), tmp.path().join("lvl/run"));
+    let ok = |args: &[&str]| {
+        let o = runup(args);
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    ok(&["rasterize", &s(&scene), "--res", res, "-o", &s(&lvl)]);
+    let p = lvl.join("particles.h5");
+    ok(&[
+        "solve",
+        &s(&scene),
+        "--res",
+        res,
+        "--particles",
+        &s(&p),
+        "-o",
+        &s(&run),
+    ]);
+    ok(&["extract", &s(&run), "-o", &s(&lvl.join("maps"))]);
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("solve.json")).unwrap()).unwrap();
+    let t = info["end_time_s"].as_f64().unwrap();
+    assert!(
+        (t - end).abs() < 1e-9 * end,
+        "{scene:?} ended at {t} s, not {end} s"
+    );
+    let (head, rows) = columns(&run.join("probes.csv"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let (f, o, i) = (col("fluid_kg"), col("outflow_kg"), col("inflow_kg"));
+    let m0 = rows[0][f];
+    for r in &rows {
+        let err = (r[f] + r[o] - r[i] - m0).abs() / m0;
+        assert!(
+            err < 1e-9,
+            "{scene:?}: budget off by {err} at t = {} s",
+            r[0]
+        );
+    }
+    // Gauge maxima of h (gauges.csv: t, then h, η, u, v, hss per gauge) and probe maxima.
+    let mut maxima = Vec::new();
+    if run.join("gauges.csv").exists() {
+        let (gh, gr) = columns(&run.join("gauges.csv"));
+        for (k, name) in gh.iter().enumerate().filter(|(_, n)| n.ends_with("_h")) {
+            maxima.push((name.clone(), gr.iter().map(|r| r[k]).fold(0.0, f64::max)));
+        }
+    }
+    for (k, name) in head.iter().enumerate().skip(1).take(col("volume") - 1) {
+        let (lo, hi) = rows
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), r| (a.min(r[k]), b.max(r[k])));
+        maxima.push((format!("probe {name} range"), hi - lo));
+    }
+    println!("{scene:?} at {res}: {maxima:?}");
+    (tmp, maxima)
+}
+
+/// The largest value among the entries whose name starts with `prefix` and ends with `suffix`.
+fn max_of(m: &[(String, f64)], prefix: &str, suffix: &str) -> f64 {
+    m.iter()
+        .filter(|(n, _)| n.starts_with(prefix) && n.ends_with(suffix))
+        .map(|x| x.1)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn merewether_runs_to_its_end_and_the_surge_reaches_the_gauges() {
+    let (_t, m) = site("pipeline/sites/merewether/scene.toml", "4", 20.0);
+    // The released reservoir floods the street: one particle (4 m of depth at 4 m cells) at
+    // least at one gauge.
+    assert!(max_of(&m, "", "_h") >= 4.0 - 1e-9, "{m:?}");
+}
+
+#[test]
+fn seaside_runs_to_its_end_and_the_bore_reaches_the_town() {
+    let (_t, m) = site("pipeline/sites/seaside/scene.toml", "0.25", 16.0);
+    assert!(max_of(&m, "B", "_h") > 0.0, "no B gauge wet: {m:?}");
+}
+
+#[test]
+fn monai_runs_to_its_end_and_the_offshore_gauge_sees_the_wave() {
+    let (_t, m) = site("pipeline/lab/monai-3d.toml", "0.1", 25.0);
+    // The incident wave's crest is 16 mm over a 2.5 cm trough: the offshore level moves.
+    let r = max_of(&m, "probe offshore", "range");
+    assert!(r > 0.01, "offshore level range {r} m: {m:?}");
+}
