@@ -50,6 +50,10 @@ verify: build
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
 	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d6 --res 0.05
 	./target/release/runup report --out target/report
+	# Every shipped site at its default spacing, four stages to its end time (issue 18).
+	$(MAKE) --no-print-directory pipeline SITE=merewether
+	$(MAKE) --no-print-directory pipeline SITE=seaside
+	$(MAKE) --no-print-directory pipeline SITE=monai
 
 # The stability matrix (target/stability/stability.md).
 stability: build

@@ -280,6 +280,12 @@ impl<const D: usize> Simulation<D> {
             inf.a_min += 1;
         }
         let target = inf.target_rows(t_end);
+        // Fluid that flowed back into the slab of the buffer's last column (as it stands after
+        // this step's new columns, centred ≤ the plane) returns into the buffer: a column that
+        // comes in at the plane (u < 0) is placed where the fluid drifting back with it is, and
+        // both would overlap (Monai stopped at t = 4.9 s with ρ = 1.43 ρ0 at the plane).
+        let a_top = ((inf.plane - inf.x_first - inf.shift) / d).floor() as i64;
+        let back = inf.column_x(a_top) + 0.5 * d;
         let (mut entered, mut returned) = (0u64, 0u64);
         let mut keep = vec![true; self.ps.len()];
         let mut any_removed = false;
@@ -301,10 +307,7 @@ impl<const D: usize> Simulation<D> {
                         any_removed |= !keep[i];
                     }
                 }
-                None if kind == ParticleKind::Fluid
-                    && self.owns(i)
-                    && self.ps.pos[i][0] < inf.plane - d =>
-                {
+                None if kind == ParticleKind::Fluid && self.owns(i) && self.ps.pos[i][0] < back => {
                     keep[i] = false;
                     any_removed = true;
                     returned += 1;

@@ -220,17 +220,19 @@ mod tests {
         assert_eq!(sim.next_dt(f64::INFINITY).value, dt);
     }
 
-    /// A bug behind issue 18's Monai stop at t = 3.45 s: an inflow that removes particles after
-    /// the step left the surface flags of the step's density pass shifted against the
-    /// particles, so the monitor's mean interior density (flags == 0) read thin particles as
-    /// interior. Every fluid particle's thin flag must agree with its own density after each
-    /// step, while the buffer draws water out (u < 0 removes columns and rows).
+    /// Two bugs behind issue 18's Monai stops (t = 3.45 s and 4.9 s). An inflow that removes
+    /// particles after the step left the surface flags of the step's density pass shifted
+    /// against the particles, so the monitor's mean interior density (flags == 0) read thin
+    /// particles as interior; and a column that came in at the plane was placed on the fluid
+    /// drifting back with it. Every fluid particle's thin flag must agree with its own density after each
+    /// step, while the buffer draws water out (u < 0 removes rows and brings columns in at the
+    /// plane), and no column comes in on top of fluid that drifted back across the plane.
     #[test]
     fn flags_stay_with_their_particles_when_the_inflow_removes_some() {
         use crate::particles::ParticleKind;
         use crate::sph::core::FLAG_THIN;
         let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("s.txt"), "0 0 -0.3\n1 -0.05 -0.3\n").unwrap();
+        std::fs::write(dir.path().join("s.txt"), "0 0\n0.5 -0.02\n").unwrap();
         let text = "dim = 2\nspacing = 0.01\nend_time = 1\nprobe_interval = 0.01\n\
             [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.0, 0.3]\n\
             [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [0.4, 0.0, 0.1]\n\
@@ -238,8 +240,8 @@ mod tests {
         let scene = Scene::parse_in(text, dir.path()).unwrap();
         scene.validate().unwrap();
         let (mut sim, counts) = Simulation::<2>::from_scene(&scene).unwrap();
-        let (mut checked, mut removed) = (0, false);
-        for _ in 0..400 {
+        let (mut checked, mut removed, mut densest) = (0, false, 0.0f64);
+        for _ in 0..1500 {
             let before = sim.ps.len();
             sim.advance(f64::INFINITY).unwrap();
             removed |= sim.ps.len() < before;
@@ -247,6 +249,7 @@ mod tests {
             let thin = crate::sph::core::THIN_DENSITY * core.params.rho0;
             for i in 0..sim.ps.len().min(core.flags.len()) {
                 if sim.ps.kind[i] == ParticleKind::Fluid {
+                    densest = densest.max(sim.ps.rho[i] / core.params.rho0);
                     let flagged = core.flags[i] & FLAG_THIN != 0;
                     assert_eq!(
                         flagged,
@@ -264,5 +267,12 @@ mod tests {
             counts[0]
         );
         assert!(checked > 0);
+        // Columns that come in at the plane do not land on fluid that drifted back: measured
+        // 1.12 ρ0 at most (fluid half a spacing from a new column), 2.16 ρ0 when the column
+        // was placed on the returning fluid (before the fix; Monai stopped at 1.43 ρ0).
+        assert!(
+            densest < 1.3,
+            "fluid density up to {densest} ρ0 at the inflow plane"
+        );
     }
 }
