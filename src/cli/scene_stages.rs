@@ -61,7 +61,7 @@ pub fn check_memory(scene: &Scene, path: &Path) -> Result<f64, Error> {
         .product();
     let avail = mem_available();
     let bound = lattice * SOLVE_BYTES_PER_PARTICLE;
-    if !(bound <= MEMORY_SHARE * avail) {
+    if bound.is_nan() || bound > MEMORY_SHARE * avail {
         return Err(format!(
             "{} at d = {d} m: up to {:.3e} lattice points need up to {:.2} GB for the solve, \
              {:.2} GB available (80 % usable): refused before building; use a coarser --res",

@@ -242,7 +242,7 @@ impl super::Scene {
                         ));
                     }
                     if let Some(u) = ts.cols.get(1).map(|c| c[k]) {
-                        if !(u.abs() <= 50.0) {
+                        if u.is_nan() || u.abs() > 50.0 {
                             return Err(field(
                                 "inflow.series",
                                 format!("{}: u = {u:e} m/s at t = {t} s", path.display()),
@@ -313,7 +313,9 @@ impl super::Scene {
                 WaveKind::Series => {
                     let len = hi[0] - lo[0];
                     let ts = w.loaded.as_ref();
-                    if let Some(x) = ts.and_then(|t| t.cols[0].iter().find(|x| !(x.abs() <= len))) {
+                    if let Some(x) =
+                        ts.and_then(|t| t.cols[0].iter().find(|x| x.is_nan() || x.abs() > len))
+                    {
                         return Err(field(
                             "wavemaker.series",
                             format!("displacement X = {x} m"),

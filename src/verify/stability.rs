@@ -179,7 +179,7 @@ fn run_one<const D: usize>(
     }
     // Each rollback really ran on at the halved step.
     for h in &r.halvings {
-        if !(h.dt_after <= h.dt_before * h.dt_scale * (1.0 + 1e-9)) {
+        if h.dt_after.is_nan() || h.dt_after > h.dt_before * h.dt_scale * (1.0 + 1e-9) {
             return Ok(format!(
                 "FAILED: after going back to t = {} s the step was {} s, not ≤ {} × {} s",
                 h.back_to, h.dt_after, h.dt_scale, h.dt_before
