@@ -50,7 +50,9 @@ verify: build
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
 	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d6 --res 0.05
 	./target/release/runup report --out target/report
-	# Every shipped site at its default spacing, four stages to its end time (issue 18).
+	# Every shipped site at a coarse spacing (Monai's is too long for make test), then at its
+	# default spacing, four stages to its end time (issue 18).
+	$(CARGO) test --release --test sites -- --ignored
 	$(MAKE) --no-print-directory pipeline SITE=merewether
 	$(MAKE) --no-print-directory pipeline SITE=seaside
 	$(MAKE) --no-print-directory pipeline SITE=monai

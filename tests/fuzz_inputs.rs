@@ -3,23 +3,8 @@
 
 mod common;
 
-use common::{basin, checkpointed_run, runup_timed, s, write_dem};
+use common::{basin, checkpointed_run, runup_timed, s, write_dem, Lcg};
 use std::path::Path;
-
-/// A tiny deterministic generator (no dependency).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        self.0 >> 33
-    }
-    fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
-        &v[self.next() as usize % v.len()]
-    }
-}
 
 /// Runs `args` with a time bound and asserts the property: no panic, no hang, and either a
 /// named error or a run whose probes.csv holds only finite numbers.

@@ -1,50 +1,19 @@
 //! The rasterize stage against analytic volumes, the real Merewether site, reprojected OSM
 //! footprints, and each bad input it must refuse by name without writing output.
 
-use gdal::raster::Buffer;
 use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
 use gdal::vector::LayerAccess;
-use gdal::{Dataset, DriverManager};
+use gdal::Dataset;
 use geo::{Contains, MultiPolygon, Point};
 use runup::particles::ParticleKind;
 use runup::site::{rasterize_site, RasterizeOptions, SiteError};
 use std::path::{Path, PathBuf};
 
-const REPO: &str = env!("CARGO_MANIFEST_DIR");
+mod common;
 
-/// Writes a north-up Float64 GeoTIFF of `z(x, y)` (cell centres, CRS units) through GDAL.
-fn write_dem(
-    path: &Path,
-    epsg: Option<u32>,
-    x0: f64,
-    y0: f64,
-    cell: f64,
-    n: (usize, usize),
-    z: impl Fn(f64, f64) -> f64,
-) {
-    let drv = DriverManager::get_driver_by_name("GTiff").unwrap();
-    let mut ds = drv
-        .create_with_band_type::<f64, _>(path, n.0, n.1, 1)
-        .unwrap();
-    let y_top = y0 + n.1 as f64 * cell;
-    ds.set_geo_transform(&[x0, cell, 0.0, y_top, 0.0, -cell])
-        .unwrap();
-    if let Some(e) = epsg {
-        ds.set_spatial_ref(&SpatialRef::from_epsg(e).unwrap())
-            .unwrap();
-    }
-    let mut data = Vec::with_capacity(n.0 * n.1);
-    for r in 0..n.1 {
-        for i in 0..n.0 {
-            data.push(z(
-                x0 + (i as f64 + 0.5) * cell,
-                y_top - (r as f64 + 0.5) * cell,
-            ));
-        }
-    }
-    let mut band = ds.rasterband(1).unwrap();
-    band.write((0, 0), n, &mut Buffer::new(n, data)).unwrap();
-}
+use common::write_dem;
+
+const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
 fn site(dir: &Path, body: &str) -> PathBuf {
     let p = dir.join("site.toml");

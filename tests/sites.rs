@@ -1,5 +1,5 @@
 //! Issue 18: every shipped site runs its four stages to its end time at a coarse spacing
-//! (`make verify` runs them at their default spacing): the run finishes at the scene's end time,
+//! (Monai's coarse run is `make verify`'s, with every site at its default spacing): the run finishes at the scene's end time,
 //! the mass budget closes exactly at every sample (in domain + out through outlets − in through
 //! the inflow = the start), and the gauges see the flood. The site files and inputs are the
 //! repository's own (pipeline/sites, data-samples): nothing outside it is read.
@@ -113,7 +113,10 @@ fn seaside_runs_to_its_end_and_the_bore_reaches_the_town() {
     assert!(max_of(&m, "B", "_h") > 0.0, "no B gauge wet: {m:?}");
 }
 
+/// 26,000 steps to 25 s even at 0.1 m (the gravity-number step, issue 19): 11 min on 2 shared
+/// cores, past `make test`'s budget; `make verify` runs it.
 #[test]
+#[ignore = "11 min on 2 shared cores: run by make verify (cargo test --release --test sites -- --ignored)"]
 fn monai_runs_to_its_end_and_the_offshore_gauge_sees_the_wave() {
     let (_t, m) = site("pipeline/lab/monai-3d.toml", "0.1", 25.0);
     // The incident wave's crest is 16 mm over a 2.5 cm trough: the offshore level moves.

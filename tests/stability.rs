@@ -3,6 +3,9 @@
 //! Δt has no particle inside a wall, at 6× the limit the monitor stops it by name and halving Δt
 //! recovers it. The scene parser never panics on mangled input (a property test).
 
+mod common;
+
+use common::Lcg;
 use runup::scene::Scene;
 use runup::verify::stability;
 
@@ -51,18 +54,6 @@ fn stability_matrix_outcomes() {
     assert_eq!(deep.outcome, "stopped", "{}", deep.detail);
     assert_eq!(get("fluid placed overlapping").outcome, "stopped");
     assert!(tmp.path().join("stability.md").exists());
-}
-
-/// A tiny deterministic generator (no dependency).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        self.0 >> 33
-    }
 }
 
 #[test]

@@ -124,3 +124,20 @@ pub fn checkpointed_run(dir: &Path, name: &str, width: &str, end: &str) -> std::
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     run
 }
+
+/// A tiny deterministic generator (no dependency).
+pub struct Lcg(pub u64);
+impl Lcg {
+    /// The next 31-bit value.
+    pub fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    /// An element of `v`.
+    pub fn pick<'a, T>(&mut self, v: &'a [T]) -> &'a T {
+        &v[self.next() as usize % v.len()]
+    }
+}
