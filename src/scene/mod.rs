@@ -2,6 +2,7 @@
 //! time, output interval and probes, validated with named errors before any compute starts.
 
 mod build;
+mod checks;
 mod forcing;
 mod hazard;
 mod series;
@@ -339,33 +340,7 @@ impl Scene {
         for (i, o) in self.outlet.iter().enumerate() {
             check_box(format!("outlet[{i}]"), o)?;
         }
-        for (i, p) in self.probe.iter().enumerate() {
-            if let ProbeSpec::Pressure { at, .. }
-            | ProbeSpec::Height { at, .. }
-            | ProbeSpec::Level { at, .. } = p
-            {
-                if at.iter().any(|v| !v.is_finite()) {
-                    return Err(field(format!("probe[{i}].at"), at, "finite coordinates"));
-                }
-                // A pressure probe reads a point; height and level probes a vertical line.
-                let checked: &[usize] = match (p, self.dim) {
-                    (ProbeSpec::Pressure { .. }, _) => axes,
-                    (_, 2) => &[0],
-                    _ => &[0, 1],
-                };
-                let (lo, hi) = (self.tank.lo, self.tank.hi);
-                if checked
-                    .iter()
-                    .any(|&k| at[k] < lo[k] - 1e-9 || at[k] > hi[k] + 1e-9)
-                {
-                    return Err(field(
-                        format!("probe[{i}].at"),
-                        at,
-                        &format!("a point inside the tank {lo:?} .. {hi:?}"),
-                    ));
-                }
-            }
-        }
+        self.validate_probes(axes)?;
         self.validate_intervals()?;
         if let Some(w) = &self.wavemaker {
             check_box("wavemaker.paddle".into(), &w.paddle)?;
@@ -381,37 +356,6 @@ impl Scene {
             }
         }
         self.scheme.validate()?;
-        Ok(())
-    }
-
-    /// Probe and snapshot intervals a run can honour: not below the step at rest after every
-    /// halving the monitor may make (Δt_G/16, Δt_G = √(G d/g), the gravity-number bound), and
-    /// at most [`MAX_SNAPSHOTS`] snapshots.
-    fn validate_intervals(&self) -> Result<(), SceneError> {
-        let g = self.scheme.gravity.abs().max(f64::MIN_POSITIVE);
-        let dt_g = (self.scheme.dt.gravity_number.abs() * self.spacing / g).sqrt();
-        let floor = dt_g / 16.0;
-        if let Some(pi) = self.probe_interval {
-            if pi < floor {
-                return Err(field(
-                    "probe_interval",
-                    pi,
-                    &format!("≥ {floor:.3e} s (1/16 of the step at rest, {dt_g:.3e} s)"),
-                ));
-            }
-        }
-        let oi = self.output_interval;
-        if oi > 0.0 && (oi < floor || self.end_time / oi > MAX_SNAPSHOTS) {
-            let least = (self.end_time / MAX_SNAPSHOTS).max(floor);
-            return Err(field(
-                "output_interval",
-                oi,
-                &format!(
-                    "0 (no snapshots) or ≥ {least:.3e} s (at most {MAX_SNAPSHOTS} snapshots to \
-                     the end time, none closer than 1/16 of the step at rest)"
-                ),
-            ));
-        }
         Ok(())
     }
 

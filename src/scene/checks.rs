@@ -1,0 +1,69 @@
+//! Checks of a scene's probes and output intervals (issue 18): named errors before compute.
+
+use super::{field, ProbeSpec, Scene, SceneError, MAX_SNAPSHOTS};
+
+impl Scene {
+    /// Probes: finite, and a point (pressure) or a vertical line (height, level) inside the
+    /// tank; `axes` are the scene's axes (x, z in 2-D).
+    pub(super) fn validate_probes(&self, axes: &[usize]) -> Result<(), SceneError> {
+        for (i, p) in self.probe.iter().enumerate() {
+            if let ProbeSpec::Pressure { at, .. }
+            | ProbeSpec::Height { at, .. }
+            | ProbeSpec::Level { at, .. } = p
+            {
+                if at.iter().any(|v| !v.is_finite()) {
+                    return Err(field(format!("probe[{i}].at"), at, "finite coordinates"));
+                }
+                // A pressure probe reads a point; height and level probes a vertical line.
+                let checked: &[usize] = match (p, self.dim) {
+                    (ProbeSpec::Pressure { .. }, _) => axes,
+                    (_, 2) => &[0],
+                    _ => &[0, 1],
+                };
+                let (lo, hi) = (self.tank.lo, self.tank.hi);
+                if checked
+                    .iter()
+                    .any(|&k| at[k] < lo[k] - 1e-9 || at[k] > hi[k] + 1e-9)
+                {
+                    return Err(field(
+                        format!("probe[{i}].at"),
+                        at,
+                        &format!("a point inside the tank {lo:?} .. {hi:?}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Probe and snapshot intervals a run can honour: not below the step at rest after every
+    /// halving the monitor may make (Δt_G/16, Δt_G = √(G d/g), the gravity-number bound), and
+    /// at most [`MAX_SNAPSHOTS`] snapshots.
+    pub(super) fn validate_intervals(&self) -> Result<(), SceneError> {
+        let g = self.scheme.gravity.abs().max(f64::MIN_POSITIVE);
+        let dt_g = (self.scheme.dt.gravity_number.abs() * self.spacing / g).sqrt();
+        let floor = dt_g / 16.0;
+        if let Some(pi) = self.probe_interval {
+            if pi < floor {
+                return Err(field(
+                    "probe_interval",
+                    pi,
+                    &format!("≥ {floor:.3e} s (1/16 of the step at rest, {dt_g:.3e} s)"),
+                ));
+            }
+        }
+        let oi = self.output_interval;
+        if oi > 0.0 && (oi < floor || self.end_time / oi > MAX_SNAPSHOTS) {
+            let least = (self.end_time / MAX_SNAPSHOTS).max(floor);
+            return Err(field(
+                "output_interval",
+                oi,
+                &format!(
+                    "0 (no snapshots) or ≥ {least:.3e} s (at most {MAX_SNAPSHOTS} snapshots to \
+                     the end time, none closer than 1/16 of the step at rest)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
