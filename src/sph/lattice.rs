@@ -122,4 +122,21 @@ mod tests {
             );
         }
     }
+
+    /// The mirror gain 2 z̄/d against an independent sum over the same lattices (NumPy, this
+    /// session: 2-D cubic h = 1.2 d 2.063, 3-D Wendland h = 1.5 d 2.181, 3-D cubic h = 1.2 d
+    /// 2.045).
+    #[test]
+    fn mirror_gain_matches_the_half_space_lattice_sum() {
+        for (kind, dim, hd, gain) in [
+            (KernelKind::CubicSpline, 2, 1.2, 2.063),
+            (KernelKind::WendlandC2, 3, 1.5, 2.181),
+            (KernelKind::CubicSpline, 3, 1.2, 2.045),
+        ] {
+            let d = 0.01;
+            let k = Kernel::new(kind, hd * d, dim);
+            let g = lattice_stats(&k, d, 0.1 * k.h, dim).mirror_gain;
+            assert!((g - gain).abs() < 2e-3, "{kind:?} {dim}-D: {g} vs {gain}");
+        }
+    }
 }
