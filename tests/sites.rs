@@ -30,6 +30,16 @@ fn columns(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 /// Runs rasterize, solve and extract of `scene` at `res` into a temporary folder; checks the
 /// end time and the budget and returns the run folder's probes and gauges (name → max).
 fn site(scene: &str, res: &str, end: f64) -> (tempfile::TempDir, Vec<(String, f64)>) {
+    site_with(scene, res, end, &[])
+}
+
+/// [`site`] with extra `runup solve` arguments; the level folder is `lvl` in the returned one.
+fn site_with(
+    scene: &str,
+    res: &str,
+    end: f64,
+    extra: &[&str],
+) -> (tempfile::TempDir, Vec<(String, f64)>) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = Path::new(REPO).join(scene);
     let (lvl, run) = (tmp.path().join("lvl"), tmp.path().join("lvl/run"));
@@ -43,16 +53,19 @@ fn site(scene: &str, res: &str, end: f64) -> (tempfile::TempDir, Vec<(String, f6
     };
     ok(&["rasterize", &s(&scene), "--res", res, "-o", &s(&lvl)]);
     let p = lvl.join("particles.h5");
-    ok(&[
+    let (scene_s, p_s, run_s) = (s(&scene), s(&p), s(&run));
+    let mut args = vec![
         "solve",
-        &s(&scene),
+        &scene_s,
         "--res",
         res,
         "--particles",
-        &s(&p),
+        &p_s,
         "-o",
-        &s(&run),
-    ]);
+        &run_s,
+    ];
+    args.extend_from_slice(extra);
+    ok(&args);
     ok(&["extract", &s(&run), "-o", &s(&lvl.join("maps"))]);
     let info: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("solve.json")).unwrap()).unwrap();
@@ -99,12 +112,35 @@ fn max_of(m: &[(String, f64)], prefix: &str, suffix: &str) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Issue 19 too: the run at the depth law's step agrees with one at the fixed deep-water step
+/// (`runup compare`: inundated area within 5 %, each gauge's h_max within 10 % or one spacing,
+/// arrival within 2 %), in fewer steps.
 #[test]
 fn merewether_runs_to_its_end_and_the_surge_reaches_the_gauges() {
-    let (_t, m) = site("pipeline/sites/merewether/scene.toml", "4", 20.0);
+    let scene = "pipeline/sites/merewether/scene.toml";
+    let (t_law, m) = site(scene, "4", 20.0);
     // The released reservoir floods the street: one particle (4 m of depth at 4 m cells) at
     // least at one gauge.
     assert!(max_of(&m, "", "_h") >= 4.0 - 1e-9, "{m:?}");
+    let (t_fixed, _) = site_with(scene, "4", 20.0, &["--gravity-law", "fixed"]);
+    let (a, b) = (t_fixed.path().join("lvl"), t_law.path().join("lvl"));
+    let o = runup(&["compare", &s(&a), &s(&b)]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    println!("{text}");
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let c: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let (fixed, law) = (
+        c["steps"][0].as_u64().unwrap(),
+        c["steps"][1].as_u64().unwrap(),
+    );
+    assert!(
+        law < fixed,
+        "the depth law took {law} steps, the fixed step {fixed}"
+    );
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! The `runup` command line: clap arguments turned into validated configurations.
 
+mod compare;
 mod extract;
 mod parallel;
 mod scene_stages;
@@ -31,11 +32,23 @@ pub struct Cli {
 enum Command {
     /// Run a lab scene (TOML) and write HDF5 snapshots + XDMF and probes.csv.
     Solve(solve::SolveArgs),
-    /// The stability matrix: stiff and extreme cases with their outcomes (stability.md/json).
+    /// The stability matrix: stiff and extreme cases with their outcomes (stability.md/json);
+    /// with --map, the stability map over depth and gravity number (stability_map.md/json/png).
     Stability {
         /// Output directory.
         #[arg(long, default_value = "target/stability")]
         out: PathBuf,
+        /// Measure the (H/d, G) stability map instead of the matrix.
+        #[arg(long)]
+        map: bool,
+    },
+    /// One site run against a reference run (level folders with run/ and maps/): inundated
+    /// area, gauge h_max and arrival, JSON; exit 1 when a bound is missed.
+    Compare {
+        /// The reference level folder (e.g. runs/seaside/0.1 of a run at the fixed step).
+        reference: PathBuf,
+        /// The level folder to compare.
+        run: PathBuf,
     },
     /// The resolution sweep's report: table, observed order and GCI, PNG (after `make sweep`).
     Sweep {
@@ -244,7 +257,15 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             parallel::partition(&input, parts, &out)
         }
         Command::Solve(args) => solve::solve(args),
-        Command::Stability { out } => {
+        Command::Compare { reference, run } => compare::run(&reference, &run),
+        Command::Stability { out, map: true } => {
+            let cells =
+                crate::verify::stability_map::measure_cells(&crate::verify::stability_map::cells());
+            crate::verify::stability_map::write(&out, &cells)?;
+            print!("{}", std::fs::read_to_string(out.join("stability_map.md"))?);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Stability { out, map: false } => {
             let res = crate::verify::stability::run(&out)?;
             print!("{}", std::fs::read_to_string(out.join("stability.md"))?);
             let bad = res.iter().filter(|o| o.outcome == "FAILED").count();

@@ -9,6 +9,7 @@ use crate::scene::Scene;
 use crate::solve::checkpoint::{CheckpointPolicy, FILE};
 use crate::solve::{run_scene, RunOptions};
 use crate::sph::scheme::SchemeKind;
+use crate::sph::timestep::GravityLaw;
 use serde::{Deserialize, Serialize};
 use sha2::Digest;
 use std::path::{Path, PathBuf};
@@ -29,6 +30,10 @@ pub struct SolveArgs {
     /// Pressure scheme (overrides the scene's `[scheme] method`).
     #[arg(long, value_enum)]
     pub scheme: Option<SchemeKind>,
+    /// Gravity-number step law, `fixed` or `depth` (overrides the scene's
+    /// `[scheme.dt] gravity_law`; ARCHITECTURE.md "Step limit by depth").
+    #[arg(long, value_parser = parse_gravity_law)]
+    pub gravity_law: Option<GravityLaw>,
     /// Block map from `runup partition` for a run under mpirun (default: METIS at start).
     #[arg(long)]
     pub partition: Option<PathBuf>,
@@ -124,6 +129,16 @@ struct RunRecord {
     res: Option<f64>,
     end_time: Option<f64>,
     scheme: Option<SchemeKind>,
+    #[serde(default)]
+    gravity_law: Option<GravityLaw>,
+}
+
+fn parse_gravity_law(v: &str) -> Result<GravityLaw, String> {
+    match v {
+        "fixed" => Ok(GravityLaw::Fixed),
+        "depth" => Ok(GravityLaw::Depth),
+        _ => Err(format!("`{v}`: expected `fixed` or `depth`")),
+    }
 }
 
 fn digest(path: &Path) -> Result<String, Error> {
@@ -185,6 +200,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
                 res: a.res,
                 end_time: a.end_time,
                 scheme: a.scheme,
+                gravity_law: a.gravity_law,
             };
             (r, a.out.clone().ok_or("-o DIR is needed")?, None)
         }
@@ -201,6 +217,9 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     crate::io::dem::load_scene_terrain(&mut s)?;
     if let Some(k) = record.scheme {
         s.scheme.method = k;
+    }
+    if let Some(l) = record.gravity_law {
+        s.scheme.dt.gravity_law = l;
     }
     crate::io::gauges::load_scene_gauges(&mut s)?;
     if let Some(file) = &a.particles {

@@ -16,10 +16,13 @@ pub struct DtParams {
     /// Largest effective Mach number of the EISPH pressure lag, Ma_eff = U_max Δt √D_i,
     /// dimensionless. Default 0.15.
     pub ma_eff: f64,
-    /// Largest gravity number G = g Δt²/d, dimensionless. Default 9e-5: spec §6.3 gives
-    /// 1e-4 as the deep-water working limit; in the 40-d tank the pressure L2 (mean over
-    /// 0.8–1 s) is 0.99 % at 8e-5, 1.09 % at 9e-5, 1.43 % at 9.6e-5 and 2.10 % at 1e-4.
+    /// Largest gravity number G = g Δt²/d in deep water (≥ 40 particles), dimensionless.
+    /// Default 9e-5: in the 40-d tank the pressure L2 (mean over 0.8–1 s) is 0.99 % at 8e-5,
+    /// 1.09 % at 9e-5, 1.43 % at 9.6e-5 and 2.10 % at 1e-4.
     pub gravity_number: f64,
+    /// How the gravity-number limit follows the water depth. Default
+    /// [`GravityLaw::Depth`].
+    pub gravity_law: GravityLaw,
     /// Upper bound on Δt, s. Default: none.
     pub max: Option<f64>,
     /// Multiplier of the limited step, dimensionless: above 1 the run steps past the limits
@@ -35,9 +38,65 @@ impl Default for DtParams {
             force: 0.25,
             ma_eff: 0.15,
             gravity_number: 9e-5,
+            gravity_law: GravityLaw::Depth,
             max: None,
             factor: 1.0,
         }
+    }
+}
+
+/// How the gravity-number limit depends on the water the scene holds (ARCHITECTURE.md "Step
+/// limit by depth", from the stability map of `runup stability --map`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum GravityLaw {
+    /// G = `gravity_number` at every depth (the deep-water limit everywhere).
+    Fixed,
+    /// G from [`DEPTH_LAW`] for the deepest water column n in particles (from the largest
+    /// fluid pressure, n = P_max / (ρ0 g d) + ½), never below `gravity_number`.
+    #[default]
+    Depth,
+}
+
+/// The depth law: (n = water depth in particles, largest G = g Δt²/d at that depth), from the
+/// stability map (`runup stability --map`, ARCHITECTURE.md "Step limit by depth"): at each
+/// depth the largest G at which the 2-D tank, the 3-D tank and (n = 1, 2, 4) the bore over a
+/// dry bed are stable, as are all smaller G. Between two depths of the table the lower G of the
+/// pair holds; below the first, the first; from the last depth on (deep water), the scene's
+/// `gravity_number`, the value the deep verification tanks were tuned at. No value is ever
+/// below `gravity_number`.
+pub const DEPTH_LAW: [(f64, f64); 10] = [
+    (1.0, 1e-4),
+    (2.0, 1e-2),
+    (3.0, 3e-3),
+    (4.0, 1e-3),
+    (5.0, 1e-3),
+    (7.0, 3e-4),
+    (10.0, 1e-3),
+    (14.0, 3e-4),
+    (20.0, 3e-4),
+    (40.0, 0.0),
+];
+
+impl DtParams {
+    /// The gravity-number limit for water `depth_layers` particles deep (infinite or NaN:
+    /// unknown, `gravity_number`).
+    pub fn gravity_number_at(&self, depth_layers: f64) -> f64 {
+        if self.gravity_law == GravityLaw::Fixed || !depth_layers.is_finite() {
+            return self.gravity_number;
+        }
+        let law = DEPTH_LAW;
+        let mut g = law[0].1;
+        for w in law.windows(2) {
+            if depth_layers >= w[0].0 {
+                g = if depth_layers >= w[1].0 {
+                    w[1].1
+                } else {
+                    w[0].1.min(w[1].1)
+                };
+            }
+        }
+        g.max(self.gravity_number)
     }
 }
 
@@ -89,6 +148,8 @@ pub struct DtInputs {
     pub u_max: f64,
     /// Largest fluid acceleration magnitude (gravity included), m/s².
     pub a_max: f64,
+    /// Deepest water column in particles (the gravity-number law's n; infinite: unknown).
+    pub depth_layers: f64,
 }
 
 /// Computes the step from the limits.
@@ -107,7 +168,7 @@ pub fn compute_dt(p: &DtParams, x: &DtInputs) -> Dt {
     }
     if x.gravity > 0.0 {
         cands.push((
-            (p.gravity_number * x.spacing / x.gravity).sqrt(),
+            (p.gravity_number_at(x.depth_layers) * x.spacing / x.gravity).sqrt(),
             DtLimit::GravityNumber,
         ));
     }
@@ -127,6 +188,29 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_depth_law_holds_the_lower_g_between_table_depths_and_the_deep_value_beyond() {
+        let p = DtParams::default();
+        for w in DEPTH_LAW.windows(2) {
+            let mid = 0.5 * (w[0].0 + w[1].0);
+            let g = p.gravity_number_at(mid);
+            assert_eq!(g, w[0].1.min(w[1].1).max(p.gravity_number), "n = {mid}");
+        }
+        let last = DEPTH_LAW[DEPTH_LAW.len() - 1].0;
+        for n in [last, 40.0, 1e3, f64::INFINITY, f64::NAN] {
+            assert_eq!(p.gravity_number_at(n), p.gravity_number, "n = {n}");
+        }
+        assert_eq!(
+            p.gravity_number_at(0.5),
+            DEPTH_LAW[0].1.max(p.gravity_number)
+        );
+        let fixed = DtParams {
+            gravity_law: GravityLaw::Fixed,
+            ..DtParams::default()
+        };
+        assert_eq!(fixed.gravity_number_at(2.0), fixed.gravity_number);
+    }
+
+    #[test]
     fn seed_dam_break_is_lag_or_gravity_limited() {
         // Spec §6: h = 0.012 m, D h² = 4.09: c_eff = 1/(Δt√D); at U = 5 m/s, Ma_eff 0.15
         // gives Δt = 0.15 h /(U √4.09) ≈ 1.78e-4 s.
@@ -138,6 +222,7 @@ mod tests {
             diag: 4.091 / (0.012f64 * 0.012),
             u_max: 5.0,
             a_max: 9.81,
+            depth_layers: f64::INFINITY,
         };
         let dt = compute_dt(&DtParams::default(), &x);
         assert_eq!(dt.limited_by, DtLimit::Lag);

@@ -15,6 +15,8 @@ pub mod runup;
 pub mod solitary;
 pub mod spheric;
 pub mod stability;
+pub mod stability_map;
+mod stability_map_md;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
 pub use reference::{load_series, RefSeries};

@@ -1,0 +1,333 @@
+//! `runup stability --map`: where EISPH holds in the plane of water depth in particles H/d and
+//! gravity number G = g Δt²/d (ARCHITECTURE.md "Step limit by depth"). Each cell of the map is
+//! a run at a fixed G: a still tank (2-D and 3-D, started hydrostatic, every other Δt limit
+//! lifted so G alone sets the step), or a moving shallow case at G as the cap over its CFL and
+//! lag limits (a dam-break bore over a dry flat bed, H/d = 1–4). Each cell records the hydrostatic
+//! pressure L2, the largest mean interior density drift, the spurious speed over √(gH), the
+//! particles found inside solids, the energy drift and whether the monitor stopped it.
+
+use crate::particles::ParticleKind;
+use crate::scene::{BoxSpec, ProbeSpec, Scene};
+use crate::solve::{run_scene, RunOptions, RunResult};
+use rayon::prelude::*;
+use serde::Serialize;
+
+pub use super::stability_map_md::write;
+
+/// Depths of the tank cells, in particles.
+pub const TANK_DEPTHS: [usize; 9] = [2, 3, 4, 5, 7, 10, 14, 20, 40];
+/// Gravity numbers of the map.
+pub const GRAVITY_NUMBERS: [f64; 6] = [1e-4, 3e-4, 1e-3, 3e-3, 6e-3, 1e-2];
+/// Depths of the bore cells, in particles.
+pub const BORE_DEPTHS: [usize; 3] = [1, 2, 4];
+
+/// A cell is stable when its run reached the end time with no monitor stop and no particle
+/// inside a solid, and the large step made it no worse than the small one: each metric within
+/// an allowance of the same depth's G = 1e-4 cell (the reference; its errors at that depth are
+/// the discretisation's, not the step's), or under a floor. Pressure L2 (non-surface fluid, over
+/// ρ0 g H): ≤ max(5 %, ref + 3 %; the reference's own L2 varies by ±2 % with the phase of its
+/// ringing, 11 % in the 3-D column 40 d deep). Largest |mean interior ρ/ρ0 − 1|: ≤ max(2 %, ref + 1 %).
+/// Spurious speed over √(gH): ≤ max(5 %, ref + 2 %). Energy drift over M g H: no more than 2 %
+/// above the reference's or above the start, whichever is higher (growth is the instability;
+/// a bore at a larger step dissipates less, which is not). Bore front over Ritter's: within 0.05 of the reference's.
+pub const STABLE_L2: (f64, f64) = (0.05, 0.03);
+/// (floor, allowance over the reference) of the density drift, see [`STABLE_L2`].
+pub const STABLE_DENSITY: (f64, f64) = (0.02, 0.01);
+/// (floor, allowance) of the spurious speed, see [`STABLE_L2`].
+pub const STABLE_SPEED: (f64, f64) = (0.05, 0.02);
+/// Allowance of the energy drift against the reference's, see [`STABLE_L2`].
+pub const STABLE_ENERGY: f64 = 0.02;
+/// Allowance of the bore front (over Ritter's) against the reference's, see [`STABLE_L2`].
+pub const STABLE_FRONT: f64 = 0.05;
+/// Physical time of every tank cell, s (10 √(H/g) at H = 40 d = 40 m, 45 at 2 d).
+pub const TANK_TIME: f64 = 20.0;
+/// G of the reference cells.
+pub const REFERENCE_G: f64 = 1e-4;
+
+/// What a cell runs.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CellKind {
+    /// Still water in a closed tank, started hydrostatic.
+    Tank,
+    /// A water block released over a dry flat bed.
+    Bore,
+}
+
+/// One cell of the map and what it measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct Cell {
+    /// Tank or bore.
+    pub kind: CellKind,
+    /// 2 or 3.
+    pub dim: usize,
+    /// Water depth in particles H/d.
+    pub depth_layers: usize,
+    /// Gravity number G = g Δt²/d of the run (the cap on Δt for a bore).
+    pub g: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Share of the steps G bound (the rest: CFL or lag).
+    pub g_bound: f64,
+    /// Mean Δt over the run, s.
+    pub mean_dt: f64,
+    /// Pressure L2 over non-surface fluid / (ρ0 g H), mean over the last 20 % (NaN: no
+    /// non-surface fluid).
+    pub pressure_l2: f64,
+    /// Largest |mean interior ρ/ρ0 − 1| over the samples.
+    pub density_drift: f64,
+    /// Largest fluid speed over the second half of the run / √(gH) (tanks).
+    pub spurious_speed: f64,
+    /// Fluid particles inside a solid before the projection (most in one step).
+    pub inside: usize,
+    /// (E_end − E_0)/(M g H), E = kinetic + potential energy of the fluid.
+    pub energy_drift: f64,
+    /// Bore: distance the front travelled by the end over Ritter's 2 √(gH) t (shallow-water
+    /// dam break on a dry frictionless bed); tanks: NaN.
+    pub front_ratio: f64,
+    /// The monitor's (or another) error when the run stopped.
+    pub stopped: Option<String>,
+    /// The verdict under [`STABLE_L2`] and its siblings.
+    pub stable: bool,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+fn b(lo: [f64; 3], hi: [f64; 3]) -> BoxSpec {
+    BoxSpec { lo, hi }
+}
+
+/// Spacing of every map cell, m (G, H/d and the Froude number set the physics; ν = 1e-6 m²/s
+/// is negligible at this scale, as at a site).
+const D: f64 = 1.0;
+
+/// The still tank of a cell: 20 d wide (2-D), 6 d × 6 d (3-D), started hydrostatic, run for
+/// [`TANK_TIME`] whatever G (so the cells of one depth compare at one physical time; 630 steps
+/// at G = 1e-2, 6,300 at 1e-4).
+pub fn tank_scene(dim: usize, layers: usize, g_number: f64) -> Scene {
+    let h = layers as f64 * D;
+    let (w, wy) = if dim == 2 {
+        (20.0 * D, 0.0)
+    } else {
+        (6.0 * D, 6.0 * D)
+    };
+    let end_time = TANK_TIME;
+    let mut s = Scene {
+        dim,
+        spacing: D,
+        end_time,
+        output_interval: 0.0,
+        probe_interval: Some(end_time / 50.0),
+        wall_layers: None,
+        tank: b([0.0; 3], [w, wy, h + 4.0 * D]),
+        water: vec![b([0.0; 3], [w, wy, h])],
+        probe: vec![
+            ProbeSpec::Pressure {
+                name: "bottom".into(),
+                at: [0.5 * w, 0.5 * wy, 0.5 * D],
+            },
+            ProbeSpec::HydrostaticError {
+                name: "l2".into(),
+                depth: h,
+            },
+        ],
+        ..Scene::default()
+    };
+    fix_gravity_number(&mut s, g_number);
+    let lifted = 1e9;
+    s.scheme.dt.cfl = lifted;
+    s.scheme.dt.ma_eff = lifted;
+    s.scheme.dt.force = lifted;
+    s.scheme.dt.viscous = lifted;
+    s
+}
+
+/// The bore of a cell (2-D): a block 10 d long and `layers` d deep at the closed end of a flat
+/// channel 80 d long, run until the Ritter front (speed 2 √(gH)) would have crossed 50 d.
+pub fn bore_scene(layers: usize, g_number: f64) -> Scene {
+    let h = layers as f64 * D;
+    let end_time = 50.0 * D / (2.0 * (9.81 * h).sqrt());
+    let mut s = Scene {
+        dim: 2,
+        spacing: D,
+        end_time,
+        output_interval: 0.0,
+        probe_interval: Some(end_time / 50.0),
+        wall_layers: None,
+        tank: b([0.0; 3], [80.0 * D, 0.0, 4.0 * h + 4.0 * D]),
+        water: vec![b([0.0; 3], [10.0 * D, 0.0, h])],
+        probe: vec![ProbeSpec::Front {
+            name: "front".into(),
+        }],
+        ..Scene::default()
+    };
+    fix_gravity_number(&mut s, g_number);
+    s
+}
+
+/// G set to `g_number` at every depth (the map measures the law of
+/// [`crate::sph::timestep::GravityLaw::Depth`], so it must not apply it).
+fn fix_gravity_number(s: &mut Scene, g_number: f64) {
+    s.scheme.dt.gravity_number = g_number;
+    s.scheme.dt.gravity_law = crate::sph::timestep::GravityLaw::Fixed;
+}
+
+fn energy<const D_: usize>(r: &RunResult<D_>) -> (f64, f64) {
+    let ps = &r.sim.ps;
+    let core = r.sim.scheme.core();
+    let (m, g) = (core.mass, core.params.gravity);
+    let (mut e, mut mass) = (0.0, 0.0);
+    for i in 0..ps.len() {
+        if ps.kind[i] == ParticleKind::Fluid {
+            let u2: f64 = ps.vel[i].iter().map(|v| v * v).sum();
+            e += m * (0.5 * u2 + g * ps.pos[i][D_ - 1]);
+            mass += m;
+        }
+    }
+    (e, mass)
+}
+
+fn measure<const D_: usize>(kind: CellKind, layers: usize, g_number: f64) -> Cell {
+    let scene = match kind {
+        CellKind::Tank => tank_scene(D_, layers, g_number),
+        CellKind::Bore => bore_scene(layers, g_number),
+    };
+    let h = layers as f64 * D;
+    let t = std::time::Instant::now();
+    let mut cell = Cell {
+        kind,
+        dim: D_,
+        depth_layers: layers,
+        g: g_number,
+        steps: 0,
+        g_bound: f64::NAN,
+        mean_dt: f64::NAN,
+        pressure_l2: f64::NAN,
+        density_drift: f64::NAN,
+        spurious_speed: f64::NAN,
+        inside: 0,
+        energy_drift: f64::NAN,
+        front_ratio: f64::NAN,
+        stopped: None,
+        stable: false,
+        wall_s: 0.0,
+    };
+    let opts = RunOptions {
+        checkpoint: crate::solve::checkpoint::CheckpointPolicy::NEVER,
+        ..Default::default()
+    };
+    match run_scene::<D_>(&scene, &opts) {
+        Err(e) => cell.stopped = Some(e.to_string()),
+        Ok(r) => {
+            let s = &r.samples;
+            cell.steps = r.sim.step;
+            let gb = r
+                .sim
+                .limit_counts
+                .get("gravity-number")
+                .copied()
+                .unwrap_or(0);
+            cell.g_bound = gb as f64 / r.sim.step.max(1) as f64;
+            cell.mean_dt = r.sim.time / r.sim.step.max(1) as f64;
+            cell.density_drift = s
+                .iter()
+                .map(|x| (x.volume.mean_interior_density - 1.0).abs())
+                .fold(0.0, f64::max);
+            cell.inside = r.sim.max_inside;
+            let (e_end, mass) = energy(&r);
+            // Start: at rest on the lattice, centres (k + ½) d: E_0 = M g H/2 (tank and bore).
+            cell.energy_drift = (e_end - 0.5 * mass * r.sim.scheme.core().params.gravity * h)
+                / (mass * r.sim.scheme.core().params.gravity * h);
+            if kind == CellKind::Tank {
+                let e = super::metrics::hydrostatic_errors(&r, h);
+                cell.pressure_l2 = e.l2;
+                cell.spurious_speed = e.spurious_speed;
+            } else {
+                // Distance the front travelled from the block's face at 10 d, over Ritter's
+                // (50 d at the end time, by the scene's construction).
+                cell.front_ratio = s.last().map_or(f64::NAN, |x| {
+                    (x.probes[0] + 0.5 * D - 10.0 * D) / (50.0 * D)
+                });
+            }
+        }
+    }
+    cell.wall_s = t.elapsed().as_secs_f64();
+    cell
+}
+
+/// The verdict of one measured cell against its reference (see [`STABLE_L2`]).
+fn judge(c: &mut Cell, r: &Cell) {
+    let within = |v: f64, v_ref: f64, (floor, allow): (f64, f64)| {
+        v.is_nan() || v <= floor.max(v_ref.max(0.0) + allow)
+    };
+    let near = |v: f64, v_ref: f64, allow: f64| v.is_nan() || (v - v_ref).abs() <= allow;
+    c.stable = c.stopped.is_none()
+        && c.inside == 0
+        && within(c.pressure_l2, r.pressure_l2, STABLE_L2)
+        && within(c.density_drift, r.density_drift, STABLE_DENSITY)
+        && within(c.spurious_speed, r.spurious_speed, STABLE_SPEED)
+        && (c.energy_drift.is_nan() || c.energy_drift <= r.energy_drift.max(0.0) + STABLE_ENERGY)
+        && near(c.front_ratio, r.front_ratio, STABLE_FRONT);
+}
+
+/// The cells of the whole map (`slice`: only those named, for tests).
+pub fn cells() -> Vec<(CellKind, usize, usize, f64)> {
+    let mut v = Vec::new();
+    for dim in [2, 3] {
+        for n in TANK_DEPTHS {
+            for g in GRAVITY_NUMBERS {
+                v.push((CellKind::Tank, dim, n, g));
+            }
+        }
+    }
+    for n in BORE_DEPTHS {
+        for g in GRAVITY_NUMBERS {
+            v.push((CellKind::Bore, 2, n, g));
+        }
+    }
+    v
+}
+
+/// Measures the given cells (in parallel; each run's own passes share the pool) and judges them.
+/// Each is judged against its depth's G = 1e-4 cell when that is among them (else itself).
+pub fn measure_cells(list: &[(CellKind, usize, usize, f64)]) -> Vec<Cell> {
+    let mut out: Vec<Cell> = list
+        .par_iter()
+        .map(|&(kind, dim, n, g)| {
+            let c = if dim == 2 {
+                measure::<2>(kind, n, g)
+            } else {
+                measure::<3>(kind, n, g)
+            };
+            tracing::info!(
+                ?kind,
+                dim,
+                depth = n,
+                g,
+                steps = c.steps,
+                l2 = c.pressure_l2,
+                density = c.density_drift,
+                speed = c.spurious_speed,
+                energy = c.energy_drift,
+                front = c.front_ratio,
+                stopped = c.stopped.is_some(),
+                wall_s = c.wall_s,
+                "stability map cell"
+            );
+            c
+        })
+        .collect();
+    let refs: Vec<Cell> = out.iter().filter(|c| c.g == REFERENCE_G).cloned().collect();
+    for c in out.iter_mut() {
+        let same =
+            |r: &&Cell| r.kind == c.kind && r.dim == c.dim && r.depth_layers == c.depth_layers;
+        match refs.iter().find(same) {
+            Some(r) => judge(c, r),
+            None => {
+                let r = c.clone();
+                judge(c, &r)
+            }
+        }
+    }
+    out
+}
