@@ -6,7 +6,7 @@ DEB_PKGS := build-essential pkg-config clang libclang-dev libgdal-dev gdal-bin l
 STAMP := target/.deps-ok
 OUT ?= target/verify
 
-.PHONY: deps build test verify bench stability lint fmt clean
+.PHONY: deps build test verify bench stability stability-map lint fmt clean
 
 # Installs only what is missing; a no-op once every package is present.
 deps: $(STAMP)
@@ -60,6 +60,11 @@ verify: build
 # The stability matrix (target/stability/stability.md).
 stability: build
 	./target/release/runup -v stability --out target/stability
+
+# The stability map over depth H/d and gravity number G (target/stability/stability_map.md,
+# .json, .png): 144 runs, about 25 min on 2 cores.
+stability-map: build
+	./target/release/runup -v stability --map --out target/stability
 
 bench: build
 	./target/release/runup bench --out target/bench.json

@@ -55,3 +55,29 @@ fn the_depth_law_steps_where_the_map_is_stable_and_the_monitor_stops_the_rest() 
         b_ref.steps
     );
 }
+
+/// The law's depth is read from the pressure: a still tank started hydrostatic reads its own
+/// depth in particles, and the step follows the law there.
+#[test]
+fn a_still_tank_reads_its_depth_in_particles_from_the_pressure() {
+    use runup::verify::stability_map::tank_scene;
+    for (dim, n) in [(2, 3usize), (2, 10), (3, 5)] {
+        let mut s = tank_scene(dim, n, 1e-4);
+        s.scheme.dt = DtParams::default();
+        let depth = if dim == 2 {
+            runup::solve::Simulation::<2>::from_scene(&s)
+                .unwrap()
+                .0
+                .depth_layers()
+        } else {
+            runup::solve::Simulation::<3>::from_scene(&s)
+                .unwrap()
+                .0
+                .depth_layers()
+        };
+        assert!(
+            (depth - n as f64).abs() < 1e-9,
+            "{dim}-D tank {n} d deep read {depth}"
+        );
+    }
+}

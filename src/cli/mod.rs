@@ -41,6 +41,9 @@ enum Command {
         /// Measure the (H/d, G) stability map instead of the matrix.
         #[arg(long)]
         map: bool,
+        /// With --map: re-judge and re-draw a stored stability_map.json instead of running.
+        #[arg(long, requires = "map")]
+        from: Option<PathBuf>,
     },
     /// One site run against a reference run (level folders with run/ and maps/): inundated
     /// area, gauge h_max and arrival, JSON; exit 1 when a bound is missed.
@@ -258,14 +261,18 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
         }
         Command::Solve(args) => solve::solve(args),
         Command::Compare { reference, run } => compare::run(&reference, &run),
-        Command::Stability { out, map: true } => {
-            let cells =
-                crate::verify::stability_map::measure_cells(&crate::verify::stability_map::cells());
-            crate::verify::stability_map::write(&out, &cells)?;
+        Command::Stability {
+            out,
+            map: true,
+            from,
+        } => {
+            crate::verify::stability_map::run(&out, from.as_deref())?;
             print!("{}", std::fs::read_to_string(out.join("stability_map.md"))?);
             Ok(ExitCode::SUCCESS)
         }
-        Command::Stability { out, map: false } => {
+        Command::Stability {
+            out, map: false, ..
+        } => {
             let res = crate::verify::stability::run(&out)?;
             print!("{}", std::fs::read_to_string(out.join("stability.md"))?);
             let bad = res.iter().filter(|o| o.outcome == "FAILED").count();

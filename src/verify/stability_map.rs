@@ -10,9 +10,9 @@ use crate::particles::ParticleKind;
 use crate::scene::{BoxSpec, ProbeSpec, Scene};
 use crate::solve::{run_scene, RunOptions, RunResult};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-pub use super::stability_map_md::write;
+pub use super::stability_map_md::{run, write};
 
 /// Depths of the tank cells, in particles.
 pub const TANK_DEPTHS: [usize; 9] = [2, 3, 4, 5, 7, 10, 14, 20, 40];
@@ -45,7 +45,7 @@ pub const TANK_TIME: f64 = 20.0;
 pub const REFERENCE_G: f64 = 1e-4;
 
 /// What a cell runs.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(rename_all = "kebab-case")]
 pub enum CellKind {
     /// Still water in a closed tank, started hydrostatic.
@@ -55,7 +55,8 @@ pub enum CellKind {
 }
 
 /// One cell of the map and what it measured.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Cell {
     /// Tank or bore.
     pub kind: CellKind,
@@ -68,22 +69,29 @@ pub struct Cell {
     /// Steps taken.
     pub steps: u64,
     /// Share of the steps G bound (the rest: CFL or lag).
+    #[serde(deserialize_with = "nan_if_null")]
     pub g_bound: f64,
     /// Mean Δt over the run, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_dt: f64,
     /// Pressure L2 over non-surface fluid / (ρ0 g H), mean over the last 20 % (NaN: no
     /// non-surface fluid).
+    #[serde(deserialize_with = "nan_if_null")]
     pub pressure_l2: f64,
     /// Largest |mean interior ρ/ρ0 − 1| over the samples.
+    #[serde(deserialize_with = "nan_if_null")]
     pub density_drift: f64,
     /// Largest fluid speed over the second half of the run / √(gH) (tanks).
+    #[serde(deserialize_with = "nan_if_null")]
     pub spurious_speed: f64,
     /// Fluid particles inside a solid before the projection (most in one step).
     pub inside: usize,
     /// (E_end − E_0)/(M g H), E = kinetic + potential energy of the fluid.
+    #[serde(deserialize_with = "nan_if_null")]
     pub energy_drift: f64,
     /// Bore: distance the front travelled by the end over Ritter's 2 √(gH) t (shallow-water
     /// dam break on a dry frictionless bed); tanks: NaN.
+    #[serde(deserialize_with = "nan_if_null")]
     pub front_ratio: f64,
     /// The monitor's (or another) error when the run stopped.
     pub stopped: Option<String>,
@@ -91,6 +99,34 @@ pub struct Cell {
     pub stable: bool,
     /// Wall time, s.
     pub wall_s: f64,
+}
+
+/// JSON writes NaN as null; read it back as NaN.
+fn nan_if_null<'de, De: serde::Deserializer<'de>>(d: De) -> Result<f64, De::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+impl Default for Cell {
+    fn default() -> Self {
+        Self {
+            kind: CellKind::Tank,
+            dim: 2,
+            depth_layers: 0,
+            g: f64::NAN,
+            steps: 0,
+            g_bound: f64::NAN,
+            mean_dt: f64::NAN,
+            pressure_l2: f64::NAN,
+            density_drift: f64::NAN,
+            spurious_speed: f64::NAN,
+            inside: 0,
+            energy_drift: f64::NAN,
+            front_ratio: f64::NAN,
+            stopped: None,
+            stable: false,
+            wall_s: 0.0,
+        }
+    }
 }
 
 fn b(lo: [f64; 3], hi: [f64; 3]) -> BoxSpec {
@@ -199,18 +235,7 @@ fn measure<const D_: usize>(kind: CellKind, layers: usize, g_number: f64) -> Cel
         dim: D_,
         depth_layers: layers,
         g: g_number,
-        steps: 0,
-        g_bound: f64::NAN,
-        mean_dt: f64::NAN,
-        pressure_l2: f64::NAN,
-        density_drift: f64::NAN,
-        spurious_speed: f64::NAN,
-        inside: 0,
-        energy_drift: f64::NAN,
-        front_ratio: f64::NAN,
-        stopped: None,
-        stable: false,
-        wall_s: 0.0,
+        ..Cell::default()
     };
     let opts = RunOptions {
         checkpoint: crate::solve::checkpoint::CheckpointPolicy::NEVER,
@@ -317,6 +342,13 @@ pub fn measure_cells(list: &[(CellKind, usize, usize, f64)]) -> Vec<Cell> {
             c
         })
         .collect();
+    judge_all(&mut out);
+    out
+}
+
+/// Judges every cell against its depth's G = 1e-4 cell when that is among them (else itself);
+/// `runup stability --map --from` re-judges a stored map with it.
+pub fn judge_all(out: &mut [Cell]) {
     let refs: Vec<Cell> = out.iter().filter(|c| c.g == REFERENCE_G).cloned().collect();
     for c in out.iter_mut() {
         let same =
@@ -329,5 +361,4 @@ pub fn measure_cells(list: &[(CellKind, usize, usize, f64)]) -> Vec<Cell> {
             }
         }
     }
-    out
 }

@@ -58,6 +58,23 @@ fn short(e: &str) -> String {
     s.replace('|', "/")
 }
 
+/// Measures the whole map (or re-judges the stored `from` JSON) and writes it into `out`.
+pub fn run(out: &Path, from: Option<&Path>) -> Result<(), Error> {
+    use super::stability_map as m;
+    let cells = match from {
+        Some(f) => {
+            let text = std::fs::read_to_string(f)
+                .map_err(|e| format!("cannot read {}: {e}", f.display()))?;
+            let mut c: Vec<Cell> = serde_json::from_str(&text)
+                .map_err(|e| format!("{}: not a stability map ({e})", f.display()))?;
+            m::judge_all(&mut c);
+            c
+        }
+        None => m::measure_cells(&m::cells()),
+    };
+    write(out, &cells)
+}
+
 /// Writes stability_map.md, .json and .png into `out`.
 pub fn write(out: &Path, cells: &[Cell]) -> Result<(), Error> {
     std::fs::create_dir_all(out)?;
@@ -87,6 +104,7 @@ fn plot(path: &Path, cells: &[Cell]) -> Result<(), Error> {
     c.configure_mesh()
         .x_desc("water depth H/d (particles)")
         .y_desc("gravity number G")
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .label_style(("sans-serif", 16))
         .draw()
