@@ -35,18 +35,16 @@ fn stability_matrix_outcomes() {
     let five = get("dam break, Δt 6× the limit");
     assert_eq!(five.outcome, "stopped");
     assert!(five.detail.contains("unstable at step"), "{}", five.detail);
-    // Issue 24: the recovery really halved the step (the first step after each rollback is at
-    // most its multiplier × the step the restored state took before) and reached the end time.
+    // Issue 24: the recovery really halved the step (the first step after each rollback is
+    // half the step the restored state took at the multiplier before: dt_before carries the
+    // earlier halvings) and reached the end time.
     let rec = get("dam break, Δt 6×, --on-instability");
     assert_eq!(rec.outcome, "recovered", "{}", rec.detail);
     assert!(!rec.halvings.is_empty() && rec.halvings.len() <= 4);
     for (k, h) in rec.halvings.iter().enumerate() {
         assert_eq!(h.dt_scale, 0.5f64.powi(k as i32 + 1), "{h:?}");
         let ratio = h.dt_after / h.dt_before;
-        assert!(
-            ratio <= h.dt_scale * (1.0 + 1e-9) && ratio > 0.4 * h.dt_scale,
-            "{h:?}"
-        );
+        assert!(ratio <= 0.5 * (1.0 + 1e-9) && ratio > 0.4, "{h:?}");
         assert!(h.back_to < h.failed_at, "{h:?}");
     }
     // α past the depth limit: refused or caught, never silently wrong (volume bound holds).

@@ -177,12 +177,14 @@ fn run_one<const D: usize>(
             r.sim.time, scene.end_time
         ));
     }
-    // Each rollback really ran on at the halved step.
+    // Each rollback really ran on at half the step the restored state took at the multiplier
+    // before it (dt_before already carries the earlier halvings).
     for h in &r.halvings {
-        if h.dt_after.is_nan() || h.dt_after > h.dt_before * h.dt_scale * (1.0 + 1e-9) {
+        if h.dt_after.is_nan() || h.dt_after > 0.5 * h.dt_before * (1.0 + 1e-9) {
             return Ok(format!(
-                "FAILED: after going back to t = {} s the step was {} s, not ≤ {} × {} s",
-                h.back_to, h.dt_after, h.dt_scale, h.dt_before
+                "FAILED: after going back to t = {} s the step was {} s, not ≤ ½ × {} s \
+                 (multiplier now {})",
+                h.back_to, h.dt_after, h.dt_before, h.dt_scale
             ));
         }
     }
