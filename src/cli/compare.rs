@@ -4,7 +4,7 @@
 //! limit by depth"): area within 5 %, h_max within 10 % or one depth quantum (the spacing d,
 //! +1 % for compression; whichever is larger), arrival within 2 %.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 type Error = Box<dyn std::error::Error + Send + Sync>;
 
@@ -54,8 +54,11 @@ fn json(path: &Path) -> Result<serde_json::Value, Error> {
         .map_err(|e| format!("{}: not JSON ({e})", path.display()).into())
 }
 
+/// A gauge's name and its (t, h) series.
+type Series = (String, Vec<(f64, f64)>);
+
 /// Gauge name → (t, h) series from a run's gauges.csv.
-fn gauges(path: &Path) -> Result<Vec<(String, Vec<(f64, f64)>)>, Error> {
+fn gauges(path: &Path) -> Result<Vec<Series>, Error> {
     let text = read(path)?;
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().ok_or("empty gauges.csv")?.split(',').collect();
@@ -84,7 +87,7 @@ struct Level {
     spacing: f64,
     steps: u64,
     wall: f64,
-    gauges: Vec<(String, Vec<(f64, f64)>)>,
+    gauges: Vec<Series>,
 }
 
 /// A level folder (`run/` and `maps/` of one spacing, as `make pipeline` writes it).
@@ -142,7 +145,7 @@ pub fn compare(a: &Path, b: &Path) -> Result<Comparison, Error> {
 }
 
 /// The CLI: prints the comparison as JSON; exit 1 when a bound is missed.
-pub fn run(reference: &PathBuf, run: &PathBuf) -> Result<std::process::ExitCode, Error> {
+pub fn run(reference: &Path, run: &Path) -> Result<std::process::ExitCode, Error> {
     let c = compare(reference, run)?;
     println!("{}", serde_json::to_string_pretty(&c)?);
     Ok(if c.pass {
