@@ -1,5 +1,6 @@
 //! The `runup` command line: clap arguments turned into validated configurations.
 
+mod checks;
 mod compare;
 mod extract;
 mod parallel;
@@ -8,7 +9,7 @@ mod solve;
 mod sweep;
 
 use crate::sph::scheme::SchemeKind;
-use crate::verify::{run_case, Case, VerifyOptions};
+use crate::verify::Case;
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -261,27 +262,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
         }
         Command::Solve(args) => solve::solve(args),
         Command::Compare { reference, run } => compare::run(&reference, &run),
-        Command::Stability {
-            out,
-            map: true,
-            from,
-        } => {
-            crate::verify::stability_map::run(&out, from.as_deref())?;
-            print!("{}", std::fs::read_to_string(out.join("stability_map.md"))?);
-            Ok(ExitCode::SUCCESS)
-        }
-        Command::Stability {
-            out, map: false, ..
-        } => {
-            let res = crate::verify::stability::run(&out)?;
-            print!("{}", std::fs::read_to_string(out.join("stability.md"))?);
-            let bad = res.iter().filter(|o| o.outcome == "FAILED").count();
-            Ok(if bad == 0 {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(1)
-            })
-        }
+        Command::Stability { out, map, from } => checks::stability(&out, map, from.as_deref()),
         Command::Sweep {
             site_runs,
             res,
@@ -314,57 +295,14 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             data,
             scheme,
             ..
-        } => {
-            let ranks = parallel::world()?;
-            let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
-            let mut opts = VerifyOptions {
-                spacing: res,
-                scheme,
-                out_dir: Some(out.clone()).filter(|_| root),
-                progress: true,
-                ranks,
-                ..Default::default()
-            };
-            if let Some(d) = data {
-                opts.data_dir = d;
-            }
-            let r = run_case(case, &opts)?;
-            if !root {
-                return Ok(ExitCode::SUCCESS);
-            }
-            println!("{}", serde_json::to_string_pretty(&r)?);
-            if r.pass {
-                Ok(ExitCode::SUCCESS)
-            } else {
-                eprintln!("{}: a metric is outside its tolerance", r.case);
-                Ok(ExitCode::from(1))
-            }
-        }
+        } => checks::verify(case, &out, res, data, scheme),
         Command::Report {
             out,
             levels,
             schemes,
             no_sweep,
             spheric_res,
-        } => {
-            let spheric_spacings = parse_spacings(&spheric_res)?;
-            if levels.is_empty() || levels.iter().any(|l| l.is_nan() || *l < 2.0) {
-                return Err(format!("--levels must be L/d values >= 2, got {levels:?}").into());
-            }
-            let rows = crate::verify::report::run_report(&crate::verify::report::ReportOptions {
-                levels,
-                spheric_spacings,
-                schemes,
-                sweep: !no_sweep,
-                out_dir: out.clone(),
-            })?;
-            println!(
-                "{} runs; report in {}",
-                rows.len(),
-                out.join("report.md").display()
-            );
-            Ok(ExitCode::SUCCESS)
-        }
+        } => checks::report(&out, levels, schemes, no_sweep, &spheric_res),
         Command::Bench { out, quick } => {
             crate::bench::run_all(&out, quick)?;
             Ok(ExitCode::SUCCESS)
@@ -399,19 +337,6 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-/// `--spheric-res` values: spacings > 0 m, or the single word `none`.
-fn parse_spacings(v: &[String]) -> Result<Vec<f64>, Error> {
-    if v.len() == 1 && v[0] == "none" {
-        return Ok(Vec::new());
-    }
-    v.iter()
-        .map(|s| match s.trim().parse::<f64>() {
-            Ok(d) if d > 0.0 && d.is_finite() => Ok(d),
-            _ => Err(format!("--spheric-res expects spacings > 0 m or `none`, got {s:?}").into()),
-        })
-        .collect()
 }
 
 #[cfg(all(feature = "gdal", feature = "hdf5"))]

@@ -281,27 +281,6 @@ impl<const D: usize> Simulation<D> {
         self.max_all(m)
     }
 
-    /// The deepest water column in particles, n = P_max / (ρ0 g d) + ½ over the fluid of all ranks
-    /// (the gravity-number law's depth, ARCHITECTURE.md "Step limit by depth"): the hydrostatic
-    /// head of the deepest particle, read from the pressure the state already holds, so a
-    /// splash above the water adds nothing and an impact's dynamic pressure shortens the step.
-    /// Infinite (the deep-water limit) when the pressure did not start hydrostatic, as the
-    /// pressure then says nothing of the depth until it has built up.
-    pub fn depth_layers(&self) -> f64 {
-        let core = self.scheme.core();
-        let params = &core.params;
-        if !params.hydrostatic_init || params.gravity <= 0.0 {
-            return f64::INFINITY;
-        }
-        let ps = &self.ps;
-        let p_max = (0..ps.len())
-            .filter(|&i| ps.kind[i] == crate::particles::ParticleKind::Fluid && self.owns(i))
-            .map(|i| ps.p[i])
-            .fold(0.0, f64::max);
-        // The deepest particle's centre sits d/2 above the bed: at rest n = H/d.
-        self.max_all(p_max) / (params.rho0 * params.gravity * core.spacing) + 0.5
-    }
-
     /// The next step from the Δt limits, capped at `cap` (s).
     pub fn next_dt(&self, cap: f64) -> Dt {
         let core = self.scheme.core();
