@@ -149,8 +149,9 @@ fn seaside_runs_to_its_end_and_the_bore_reaches_the_town() {
     assert!(max_of(&m, "B", "_h") > 0.0, "no B gauge wet: {m:?}");
 }
 
-/// 26,000 steps to 25 s even at 0.1 m (the gravity-number step, issue 19): 11 min on 2 shared
-/// cores, past `make test`'s budget; `make verify` runs it.
+/// 26,000 steps to 25 s even at 0.1 m: 11 min on 2 shared cores (measured at the fixed
+/// gravity-number step; the depth law leaves it nearly so, as the basin is 1.35 particles deep
+/// at 0.1 m, the law's n < 2 band), past `make test`'s budget; `make verify` runs it.
 #[test]
 #[ignore = "11 min on 2 shared cores: run by make verify (cargo test --release --test sites -- --ignored)"]
 fn monai_runs_to_its_end_and_the_offshore_gauge_sees_the_wave() {
