@@ -40,7 +40,7 @@ pub enum SolveError {
     /// A pressure or velocity became NaN or infinite.
     #[error(
         "non-finite {quantity} at step {step} (t = {time:.6} s) on particle id {particle}; \
-         last good state: {last_good}. Remedy: lower dt (dt.ma_eff, dt.gravity_number) or alpha"
+         last good state: {last_good}. Remedy: lower dt (dt.ma_eff, or dt.gravity_number with dt.gravity_law = \"fixed\") or alpha"
     )]
     NonFinite {
         /// Step number.

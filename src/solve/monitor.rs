@@ -98,7 +98,7 @@ impl Monitor {
                 "mechanical energy growth (E − E0)/(M g H)",
                 (e - e0) / scale,
                 self.energy_tol,
-                "lower Δt (scheme.dt.factor, dt.gravity_number, dt.ma_eff) or alpha",
+                "lower Δt (scheme.dt.factor, dt.ma_eff, dt.gravity_number with dt.gravity_law = \"fixed\") or alpha",
             );
         }
         let growth = if self.forced { 0.0 } else { (e - e0) / scale };
