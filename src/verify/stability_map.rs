@@ -147,28 +147,14 @@ pub fn tank_scene(dim: usize, layers: usize, g_number: f64) -> Scene {
     } else {
         (6.0 * D, 6.0 * D)
     };
-    let end_time = TANK_TIME;
-    let mut s = Scene {
-        dim,
-        spacing: D,
-        end_time,
-        output_interval: 0.0,
-        probe_interval: Some(end_time / 50.0),
-        wall_layers: None,
-        tank: b([0.0; 3], [w, wy, h + 4.0 * D]),
-        water: vec![b([0.0; 3], [w, wy, h])],
-        probe: vec![
-            ProbeSpec::Pressure {
-                name: "bottom".into(),
-                at: [0.5 * w, 0.5 * wy, 0.5 * D],
-            },
-            ProbeSpec::HydrostaticError {
-                name: "l2".into(),
-                depth: h,
-            },
-        ],
-        ..Scene::default()
-    };
+    // The verification tank (bottom pressure and L2 probes), narrowed to the map's widths.
+    let mut s = super::cases::hydrostatic(dim, D, layers, TANK_TIME);
+    s.probe_interval = Some(TANK_TIME / 50.0);
+    s.tank.hi = [w, wy, h + 4.0 * D];
+    s.water[0].hi = [w, wy, h];
+    if let Some(ProbeSpec::Pressure { at, .. }) = s.probe.first_mut() {
+        *at = [0.5 * w, 0.5 * wy, 0.5 * D];
+    }
     fix_gravity_number(&mut s, g_number);
     let lifted = 1e9;
     s.scheme.dt.cfl = lifted;
