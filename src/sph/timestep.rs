@@ -16,7 +16,9 @@ pub struct DtParams {
     /// Largest effective Mach number of the EISPH pressure lag, Ma_eff = U_max Δt √D_i,
     /// dimensionless. Default 0.15.
     pub ma_eff: f64,
-    /// Largest gravity number G = g Δt²/d in deep water (≥ 40 particles), dimensionless.
+    /// Largest gravity number G = g Δt²/d in deep water (from 20 particles on under
+    /// [`GravityLaw::Depth`], everywhere under [`GravityLaw::Fixed`]; the floor of the depth
+    /// law), dimensionless.
     /// Default 9e-5: in the 40-d tank the pressure L2 (mean over 0.8–1 s) is 0.99 % at 8e-5,
     /// 1.09 % at 9e-5, 1.43 % at 9.6e-5 and 2.10 % at 1e-4.
     pub gravity_number: f64,
