@@ -62,7 +62,7 @@ stability: build
 	./target/release/runup -v stability --out target/stability
 
 # The stability map over depth H/d and gravity number G (target/stability/stability_map.md,
-# .json, .png): 144 runs, about 25 min on 2 cores.
+# .json, .png): 150 runs, about 30 min on 2 cores.
 stability-map: build
 	./target/release/runup -v stability --map --out target/stability
 

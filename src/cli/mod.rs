@@ -42,7 +42,8 @@ enum Command {
         /// Measure the (H/d, G) stability map instead of the matrix.
         #[arg(long)]
         map: bool,
-        /// With --map: re-judge and re-draw a stored stability_map.json instead of running.
+        /// With --map: re-judge and re-draw a stored stability_map.json, measuring only the
+        /// cells it lacks.
         #[arg(long, requires = "map")]
         from: Option<PathBuf>,
     },

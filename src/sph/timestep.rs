@@ -62,8 +62,8 @@ pub enum GravityLaw {
 
 /// The depth law: (n = water depth in particles, largest G = g Δt²/d at that depth), from the
 /// stability map (`runup stability --map`, ARCHITECTURE.md "Step limit by depth"): at each
-/// depth the largest G at which the 2-D tank, the 3-D tank and (n = 1, 2, 4) the bore over a
-/// dry bed are stable, as are all smaller G. Between two depths of the table the lower G of the
+/// depth the largest G at which the 2-D tank, the 3-D tank, (n = 1, 2, 4) the bore over a dry
+/// bed and (n = 10) the Synolakis run-up are stable, as are all smaller G. Between two depths of the table the lower G of the
 /// pair holds; below the first, the first; from the last depth on (deep water), the scene's
 /// `gravity_number`, the value the deep verification tanks were tuned at. No value is ever
 /// below `gravity_number`.

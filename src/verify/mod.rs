@@ -113,6 +113,9 @@ pub struct VerifyOptions {
     pub dt_ma_eff: Option<f64>,
     /// Override of `alpha_auto_fraction`. Default: the scene's.
     pub alpha_fraction: Option<f64>,
+    /// A fixed gravity number G at every depth (`gravity_law = "fixed"`; the stability map's
+    /// run-up cells), dimensionless. Default: the scene's law.
+    pub dt_gravity_number: Option<f64>,
     /// Ranks of a decomposed run (none: serial).
     pub ranks: Option<crate::parallel::Ranks>,
 }
@@ -127,6 +130,7 @@ impl Default for VerifyOptions {
             scheme: crate::sph::scheme::SchemeKind::Eisph,
             dt_ma_eff: None,
             alpha_fraction: None,
+            dt_gravity_number: None,
             ranks: None,
         }
     }

@@ -48,6 +48,10 @@ pub fn scene(d: f64) -> Result<Scene, Error> {
 pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     let mut sc = scene(d)?;
     sc.scheme.method = opts.scheme;
+    if let Some(g) = opts.dt_gravity_number {
+        sc.scheme.dt.gravity_number = g;
+        sc.scheme.dt.gravity_law = crate::sph::timestep::GravityLaw::Fixed;
+    }
     let tau = (DEPTH / sc.scheme.gravity).sqrt();
     let r = run_scene::<2>(&sc, &opts.run_options())?;
     let col = |name: &str| sc.probe.iter().position(|p| p.name() == name);

@@ -20,6 +20,8 @@ pub const TANK_DEPTHS: [usize; 9] = [2, 3, 4, 5, 7, 10, 14, 20, 40];
 pub const GRAVITY_NUMBERS: [f64; 6] = [1e-4, 3e-4, 1e-3, 3e-3, 6e-3, 1e-2];
 /// Depths of the bore cells, in particles.
 pub const BORE_DEPTHS: [usize; 3] = [1, 2, 4];
+/// Offshore depth of the run-up cells, in particles (depth/10, the verification spacing).
+pub const RUNUP_DEPTH: usize = 10;
 
 /// A cell is stable when its run reached the end time with no monitor stop and no particle
 /// inside a solid, and the large step made it no worse than the small one: each metric within
@@ -29,7 +31,8 @@ pub const BORE_DEPTHS: [usize; 3] = [1, 2, 4];
 /// ringing, 11 % in the 3-D column 40 d deep). Largest |mean interior ρ/ρ0 − 1|: ≤ max(2 %, ref + 1 %).
 /// Spurious speed over √(gH): ≤ max(5 %, ref + 2 %). Energy drift over M g H: no more than 2 %
 /// above the reference's or above the start, whichever is higher (growth is the instability;
-/// a bore at a larger step dissipates less, which is not). Bore front over Ritter's: within 0.05 of the reference's.
+/// a bore at a larger step dissipates less, which is not). Bore front over Ritter's, and the
+/// run-up over the run-up law's: within 0.05 of the reference's.
 pub const STABLE_L2: (f64, f64) = (0.05, 0.03);
 /// (floor, allowance over the reference) of the density drift, see [`STABLE_L2`].
 pub const STABLE_DENSITY: (f64, f64) = (0.02, 0.01);
@@ -37,7 +40,8 @@ pub const STABLE_DENSITY: (f64, f64) = (0.02, 0.01);
 pub const STABLE_SPEED: (f64, f64) = (0.05, 0.02);
 /// Allowance of the energy drift against the reference's, see [`STABLE_L2`].
 pub const STABLE_ENERGY: f64 = 0.02;
-/// Allowance of the bore front (over Ritter's) against the reference's, see [`STABLE_L2`].
+/// Allowance of the bore front (over Ritter's) and of the run-up (over the run-up law's)
+/// against the reference's, see [`STABLE_L2`].
 pub const STABLE_FRONT: f64 = 0.05;
 /// Physical time of every tank cell, s (10 √(H/g) at H = 40 d = 40 m, 45 at 2 d).
 pub const TANK_TIME: f64 = 20.0;
@@ -52,6 +56,10 @@ pub enum CellKind {
     Tank,
     /// A water block released over a dry flat bed.
     Bore,
+    /// Synolakis' solitary wave running up the plane beach (the `runup-synolakis-2d`
+    /// verification case at depth/10: 10 particles deep offshore, thinning to none at the
+    /// shoreline), G as the cap over its CFL and lag limits.
+    Runup,
 }
 
 /// One cell of the map and what it measured.
@@ -93,6 +101,9 @@ pub struct Cell {
     /// dam break on a dry frictionless bed); tanks: NaN.
     #[serde(deserialize_with = "nan_if_null")]
     pub front_ratio: f64,
+    /// Run-up cells: the maximum run-up over the run-up law's (Synolakis 1987); else NaN.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub runup_ratio: f64,
     /// The monitor's (or another) error when the run stopped.
     pub stopped: Option<String>,
     /// The verdict under [`STABLE_L2`] and its siblings.
@@ -122,6 +133,7 @@ impl Default for Cell {
             inside: 0,
             energy_drift: f64::NAN,
             front_ratio: f64::NAN,
+            runup_ratio: f64::NAN,
             stopped: None,
             stable: false,
             wall_s: 0.0,
@@ -209,10 +221,39 @@ fn energy<const D_: usize>(r: &RunResult<D_>) -> (f64, f64) {
     (e, mass)
 }
 
+/// A run-up cell: the verification case at G = `g_number` everywhere.
+fn measure_runup(g_number: f64) -> Cell {
+    let t = std::time::Instant::now();
+    let mut cell = Cell {
+        kind: CellKind::Runup,
+        dim: 2,
+        depth_layers: RUNUP_DEPTH,
+        g: g_number,
+        ..Cell::default()
+    };
+    let opts = super::VerifyOptions {
+        dt_gravity_number: Some(g_number),
+        ..Default::default()
+    };
+    match super::runup::run(super::runup::DEPTH / RUNUP_DEPTH as f64, &opts) {
+        Err(e) => cell.stopped = Some(e.to_string()),
+        Ok(r) => {
+            cell.steps = r.steps;
+            let gb = r.dt_limits.get("gravity-number").copied().unwrap_or(0);
+            cell.g_bound = gb as f64 / r.steps.max(1) as f64;
+            cell.inside = r.metrics["particles_inside_wall"] as usize;
+            cell.runup_ratio = r.metrics["runup_over_depth"] / r.metrics["runup_law_over_depth"];
+        }
+    }
+    cell.wall_s = t.elapsed().as_secs_f64();
+    cell
+}
+
 fn measure<const D_: usize>(kind: CellKind, layers: usize, g_number: f64) -> Cell {
     let scene = match kind {
         CellKind::Tank => tank_scene(D_, layers, g_number),
         CellKind::Bore => bore_scene(layers, g_number),
+        CellKind::Runup => return measure_runup(g_number),
     };
     let h = layers as f64 * D;
     let t = std::time::Instant::now();
@@ -278,7 +319,8 @@ fn judge(c: &mut Cell, r: &Cell) {
         && within(c.density_drift, r.density_drift, STABLE_DENSITY)
         && within(c.spurious_speed, r.spurious_speed, STABLE_SPEED)
         && (c.energy_drift.is_nan() || c.energy_drift <= r.energy_drift.max(0.0) + STABLE_ENERGY)
-        && near(c.front_ratio, r.front_ratio, STABLE_FRONT);
+        && near(c.front_ratio, r.front_ratio, STABLE_FRONT)
+        && near(c.runup_ratio, r.runup_ratio, STABLE_FRONT);
 }
 
 /// The cells of the whole map (`slice`: only those named, for tests).
@@ -295,6 +337,9 @@ pub fn cells() -> Vec<(CellKind, usize, usize, f64)> {
         for g in GRAVITY_NUMBERS {
             v.push((CellKind::Bore, 2, n, g));
         }
+    }
+    for g in GRAVITY_NUMBERS {
+        v.push((CellKind::Runup, 2, RUNUP_DEPTH, g));
     }
     v
 }

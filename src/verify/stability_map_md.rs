@@ -22,7 +22,7 @@ fn f(v: f64, scale: f64, digits: usize) -> String {
 pub fn table(cells: &[Cell]) -> String {
     let mut md = String::from(
         "| case | dim | H/d | G | steps | G-bound | L2 % | max Δρ % | u/√gH % | inside | \
-         ΔE/MgH % | front | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         ΔE/MgH % | front (bore: /Ritter; run-up: R/R_law) | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cells {
         let verdict = match (&c.stopped, c.stable) {
@@ -35,6 +35,7 @@ pub fn table(cells: &[Cell]) -> String {
             match c.kind {
                 CellKind::Tank => "tank",
                 CellKind::Bore => "bore",
+                CellKind::Runup => "run-up",
             },
             c.dim,
             c.depth_layers,
@@ -46,7 +47,15 @@ pub fn table(cells: &[Cell]) -> String {
             f(c.spurious_speed, 100.0, 2),
             c.inside,
             f(c.energy_drift, 100.0, 2),
-            f(c.front_ratio, 1.0, 3),
+            f(
+                if c.kind == CellKind::Runup {
+                    c.runup_ratio
+                } else {
+                    c.front_ratio
+                },
+                1.0,
+                3
+            ),
             verdict
         );
     }
@@ -58,7 +67,8 @@ fn short(e: &str) -> String {
     s.replace('|', "/")
 }
 
-/// Measures the whole map (or re-judges the stored `from` JSON) and writes it into `out`.
+/// Measures the whole map (or re-judges the stored `from` JSON, measuring only the cells it
+/// lacks) and writes it into `out`.
 pub fn run(out: &Path, from: Option<&Path>) -> Result<(), Error> {
     use super::stability_map as m;
     let cells = match from {
@@ -67,6 +77,15 @@ pub fn run(out: &Path, from: Option<&Path>) -> Result<(), Error> {
                 .map_err(|e| format!("cannot read {}: {e}", f.display()))?;
             let mut c: Vec<Cell> = serde_json::from_str(&text)
                 .map_err(|e| format!("{}: not a stability map ({e})", f.display()))?;
+            // Measure the cells of the map that the stored one lacks (a map grown since).
+            let missing: Vec<_> = m::cells()
+                .into_iter()
+                .filter(|&(kind, dim, n, g)| {
+                    !c.iter()
+                        .any(|x| x.kind == kind && x.dim == dim && x.depth_layers == n && x.g == g)
+                })
+                .collect();
+            c.extend(m::measure_cells(&missing));
             m::judge_all(&mut c);
             c
         }
@@ -113,6 +132,7 @@ fn plot(path: &Path, cells: &[Cell]) -> Result<(), Error> {
         (CellKind::Tank, 2, BLUE, 0.97, "tank 2-D"),
         (CellKind::Tank, 3, RED, 1.03, "tank 3-D"),
         (CellKind::Bore, 2, GREEN, 1.0, "bore 2-D"),
+        (CellKind::Runup, 2, MAGENTA, 1.06, "Synolakis run-up 2-D"),
     ];
     for (kind, dim, col, nudge, label) in groups {
         let pick = |stable: bool| -> Vec<(f64, f64)> {
