@@ -1,10 +1,11 @@
 //! `runup stability --map`: where EISPH holds in the plane of water depth in particles H/d and
 //! gravity number G = g Δt²/d (ARCHITECTURE.md "Step limit by depth"). Each cell of the map is
 //! a run at a fixed G: a still tank (2-D and 3-D, started hydrostatic, every other Δt limit
-//! lifted so G alone sets the step), or a moving shallow case at G as the cap over its CFL and
-//! lag limits (a dam-break bore over a dry flat bed, H/d = 1–4). Each cell records the hydrostatic
-//! pressure L2, the largest mean interior density drift, the spurious speed over √(gH), the
-//! particles found inside solids, the energy drift and whether the monitor stopped it.
+//! lifted so G alone sets the step), or a moving case at G as the cap over its CFL and lag
+//! limits (a dam-break bore over a dry flat bed, H/d = 1–4; the Synolakis run-up, 10 d
+//! offshore). Each cell records the hydrostatic pressure L2, the largest mean interior density
+//! drift, the spurious speed over √(gH), the particles found inside solids, the energy drift,
+//! the bore front or the run-up, and whether the monitor stopped it.
 
 use crate::particles::ParticleKind;
 use crate::scene::{BoxSpec, ProbeSpec, Scene};
