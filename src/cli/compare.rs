@@ -57,8 +57,8 @@ fn json(path: &Path) -> Result<serde_json::Value, Error> {
 /// A gauge's name and its (t, h) series.
 type Series = (String, Vec<(f64, f64)>);
 
-/// Gauge name → (t, h) series from a run's gauges.csv.
-fn gauges(path: &Path) -> Result<Vec<Series>, Error> {
+/// Gauge name → (t, h) series from a run's gauges.csv (an unreadable value reads NaN).
+pub(super) fn gauge_depths(path: &Path) -> Result<Vec<Series>, Error> {
     let text = read(path)?;
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().ok_or("empty gauges.csv")?.split(',').collect();
@@ -99,10 +99,19 @@ fn level(dir: &Path) -> Result<Level, Error> {
         area: summary["inundated_area"]
             .as_f64()
             .ok_or("summary.json: no inundated_area")?,
-        spacing: run["res"].as_f64().ok_or("run.json: no res")?,
+        // `--res` when the run was given one, else the hazard cell (the scene's spacing).
+        spacing: run["res"]
+            .as_f64()
+            .or_else(|| summary["cell"].as_f64())
+            .ok_or_else(|| {
+                format!(
+                    "{}: neither run.json `res` nor summary.json `cell`",
+                    dir.display()
+                )
+            })?,
         steps: solve["steps"].as_u64().unwrap_or(0),
         wall: solve["wall_s"].as_f64().unwrap_or(f64::NAN),
-        gauges: gauges(&dir.join("run/gauges.csv"))?,
+        gauges: gauge_depths(&dir.join("run/gauges.csv"))?,
     })
 }
 

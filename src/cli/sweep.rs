@@ -36,27 +36,19 @@ fn read_json(p: &Path) -> Option<Value> {
     serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()
 }
 
-/// Largest value of each `<gauge>_h` column of gauges.csv.
+/// Largest value of each `<gauge>_h` column of gauges.csv (none when the run wrote no gauges).
 fn gauge_maxima(p: &Path) -> Vec<(String, f64)> {
-    let Ok(text) = std::fs::read_to_string(p) else {
-        return vec![];
-    };
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let mut max = vec![0.0f64; head.len()];
-    for l in lines {
-        for (k, v) in l.split(',').enumerate() {
-            if let (Ok(x), Some(m)) = (v.parse::<f64>(), max.get_mut(k)) {
-                if x.is_finite() {
-                    *m = m.max(x);
-                }
-            }
-        }
-    }
-    head.iter()
-        .zip(max)
-        .filter(|(h, _)| h.ends_with("_h"))
-        .map(|(h, m)| (format!("gauge {h} max (m)"), m))
+    super::compare::gauge_depths(p)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(g, series)| {
+            let m = series
+                .iter()
+                .map(|x| x.1)
+                .filter(|h| h.is_finite())
+                .fold(0.0, f64::max);
+            (format!("gauge {g}_h max (m)"), m)
+        })
         .collect()
 }
 
