@@ -6,7 +6,7 @@
 //! particles deep at G = 1e-2), the monitor still stops it by name.
 
 use runup::sph::timestep::DtParams;
-use runup::verify::stability_map::{measure_cells, CellKind};
+use runup::verify::stability_map::{measure_cells, CellAt, CellKind};
 
 #[test]
 fn the_depth_law_steps_where_the_map_is_stable_and_the_monitor_stops_the_rest() {
@@ -15,14 +15,14 @@ fn the_depth_law_steps_where_the_map_is_stable_and_the_monitor_stops_the_rest() 
     let g3 = law.gravity_number_at(3.0);
     assert!(g2 >= 3e-3 && g3 >= 1e-3, "law: n = 2.5 → {g2}, 3 → {g3}");
     let list = [
-        (CellKind::Tank, 2, 3, 1e-4),
-        (CellKind::Tank, 2, 3, g3),
-        (CellKind::Tank, 2, 2, 1e-4),
-        (CellKind::Tank, 2, 2, g2),
-        (CellKind::Bore, 2, 2, 1e-4),
-        (CellKind::Bore, 2, 2, g2),
-        (CellKind::Bore, 2, 1, 1e-3),
-        (CellKind::Tank, 2, 10, 1e-2),
+        CellAt::new(CellKind::Tank, 2, 3, 1e-4),
+        CellAt::new(CellKind::Tank, 2, 3, g3),
+        CellAt::new(CellKind::Tank, 2, 2, 1e-4),
+        CellAt::new(CellKind::Tank, 2, 2, g2),
+        CellAt::new(CellKind::Bore, 2, 2, 1e-4),
+        CellAt::new(CellKind::Bore, 2, 2, g2),
+        CellAt::new(CellKind::Bore, 2, 1, 1e-3),
+        CellAt::new(CellKind::Tank, 2, 10, 1e-2),
     ];
     let cells = measure_cells(&list);
     for c in &cells {
@@ -80,4 +80,64 @@ fn a_still_tank_reads_its_depth_in_particles_from_the_pressure() {
             "{dim}-D tank {n} d deep read {depth}"
         );
     }
+}
+
+/// Kinetic energy per unit mass over g (m), mean height of the fluid (m) and the front (m)
+/// of a 2-D simulation.
+fn sheet_state(sim: &runup::solve::Simulation<2>) -> (f64, f64, f64) {
+    use runup::particles::ParticleKind;
+    let ps = &sim.ps;
+    let (mut ke, mut z, mut m, mut front) = (0.0, 0.0, 0.0, f64::MIN);
+    for i in 0..ps.len() {
+        if ps.kind[i] == ParticleKind::Fluid {
+            ke += 0.5 * (ps.vel[i][0].powi(2) + ps.vel[i][1].powi(2)) / 9.81;
+            z += ps.pos[i][1];
+            front = front.max(ps.pos[i][0]);
+            m += 1.0;
+        }
+    }
+    (ke / m, z / m, front)
+}
+
+/// The single layer (a block one particle deep, 10 d long, released on a dry bed) that sets
+/// the law's n < 2 limit: above G = 1e-4 the monitor stops it for energy growth, but the
+/// growth is a bounded push, not a growing mode. The layer cannot thin (its particles stay at
+/// d/2 above the bed), so the potential energy a spreading sheet releases is not booked; its
+/// kinetic energy rises to a plateau of a few per cent of M g d within 2–4 s and then decays.
+/// And the small step is not the converged one: the front's travel grows with G at every G
+/// (resolution, not step: Ritter's front would travel 50 d).
+#[test]
+fn a_single_layer_gets_a_bounded_push_that_grows_with_the_step() {
+    use runup::solve::Simulation;
+    use runup::verify::stability_map::bore_scene;
+    let mut fronts = Vec::new();
+    for g in [3e-5, 1e-4, 1e-3, 1e-2] {
+        let s = bore_scene(1, g);
+        let (mut sim, _) = Simulation::<2>::from_scene(&s).unwrap();
+        let mut at = Vec::new();
+        for t_end in [2.0, 4.0, 8.0] {
+            while sim.time < t_end - 1e-12 {
+                sim.advance(t_end - sim.time).unwrap();
+            }
+            at.push(sheet_state(&sim));
+        }
+        let (ke4, _, _) = at[1];
+        let (ke8, z8, front8) = at[2];
+        println!("G = {g:.0e}: KE/(M g) at 2, 4, 8 s: {:.4}, {:.4}, {ke8:.4} m; mean z {z8:.3} m; front travel {:.2} d",
+            at[0].0, at[1].0, front8 - 9.5);
+        assert!(
+            ke8 <= 1.02 * ke4,
+            "G = {g}: KE grows after 4 s: {ke4} → {ke8}"
+        );
+        assert!(ke8 < 0.1, "G = {g}: KE {ke8} m of head");
+        assert!(
+            (z8 - 0.5).abs() < 0.01,
+            "G = {g}: the layer left the bed: {z8}"
+        );
+        fronts.push(front8 - 9.5);
+    }
+    for w in fronts.windows(2) {
+        assert!(w[1] > w[0], "front travel not growing with G: {fronts:?}");
+    }
+    assert!(fronts[3] < 0.3 * 50.0, "{fronts:?}");
 }

@@ -273,12 +273,16 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         resume,
         on_instability: a.on_instability,
     };
-    let (steps, wall, t, n) = if s.dim == 2 {
+    // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
+    // process: a resumed run counts from its checkpoint on).
+    let (steps, wall, t, n, limits, sweeps) = if s.dim == 2 {
         let r = run_scene::<2>(&s, &opts)?;
-        (r.sim.step, r.wall_s, r.sim.time, r.particles())
+        let (l, w) = (r.sim.limit_counts.clone(), r.sim.sweep_counts.clone());
+        (r.sim.step, r.wall_s, r.sim.time, r.particles(), l, w)
     } else {
         let r = run_scene::<3>(&s, &opts)?;
-        (r.sim.step, r.wall_s, r.sim.time, r.particles())
+        let (l, w) = (r.sim.limit_counts.clone(), r.sim.sweep_counts.clone());
+        (r.sim.step, r.wall_s, r.sim.time, r.particles(), l, w)
     };
     if root {
         let info = serde_json::json!({
@@ -290,6 +294,8 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             "peak_rss_bytes": peak_rss(),
             "ranks": opts.ranks.as_ref().map_or(1, |r| r.0.size()),
             "threads": rayon::current_num_threads(),
+            "dt_limits": limits,
+            "steps_by_sweeps": sweeps,
         });
         let path = out.join("solve.json");
         std::fs::write(&path, serde_json::to_string_pretty(&info)?)

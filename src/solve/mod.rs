@@ -6,6 +6,7 @@ pub mod hazard_run;
 pub mod identity;
 pub mod inflow;
 pub mod monitor;
+mod next_step;
 pub mod outcome;
 pub mod outflow;
 pub mod paddle;
@@ -24,7 +25,7 @@ use crate::sph::boundary::SolidGeometry;
 use crate::sph::core::{SphCore, StepReport};
 use crate::sph::params::SchemeParams;
 use crate::sph::scheme::{build, PressureScheme};
-use crate::sph::timestep::{Dt, DtInputs, DtLimit};
+use crate::sph::timestep::{Dt, DtLimit};
 use std::collections::BTreeMap;
 
 /// Default cells per support in 2-D and 3-D (earlier machine, 2 threads, 100k fluid: 2-D reach
@@ -127,6 +128,9 @@ pub struct Simulation<const D: usize> {
     pub last_dt: Option<Dt>,
     /// How often each limit bound the step.
     pub limit_counts: BTreeMap<String, u64>,
+    /// Steps taken by this process per count of Jacobi sweeps (the depth law's plan; not kept
+    /// in checkpoints: it follows from the state).
+    pub sweep_counts: BTreeMap<usize, u64>,
     /// Largest count of particles found inside a solid before projection, over all steps.
     pub max_inside: usize,
     /// Total non-penetration projections.
@@ -175,6 +179,7 @@ impl<const D: usize> Simulation<D> {
             step: 0,
             last_dt: None,
             limit_counts: BTreeMap::new(),
+            sweep_counts: BTreeMap::new(),
             max_inside: 0,
             corrections: 0,
             outlets: Vec::new(),
@@ -268,55 +273,11 @@ impl<const D: usize> Simulation<D> {
             .lap(crate::sph::phases::Phase::Sort, t);
     }
 
-    /// Largest eddy viscosity of the last density pass, m²/s (over all ranks).
-    pub fn nu_t_max(&self) -> f64 {
-        use rayon::prelude::*;
-        let m = self
-            .scheme
-            .core()
-            .nu_t
-            .par_iter()
-            .map(|&v| v as f64)
-            .reduce(|| 0.0, f64::max);
-        self.max_all(m)
-    }
-
-    /// The next step from the Δt limits, capped at `cap` (s).
-    pub fn next_dt(&self, cap: f64) -> Dt {
-        let core = self.scheme.core();
-        let params = &core.params;
-        let mut dt = self.scheme.max_dt(&DtInputs {
-            h: core.kernel.h,
-            spacing: core.spacing,
-            viscosity: params.viscosity + self.nu_t_max(),
-            gravity: params.gravity,
-            diag: core.lattice_diag,
-            u_max: self.report.u_max,
-            a_max: self.report.a_max,
-            depth_layers: self.depth_layers(),
-        });
-        dt.value *= params.dt.factor * self.dt_scale;
-        if cap < dt.value {
-            Dt {
-                value: cap,
-                limited_by: DtLimit::Output,
-            }
-        } else if !cap.is_finite() {
-            dt
-        } else {
-            // Spread the approach to an output time over equal steps instead of ending on a
-            // sliver: n = ⌈cap/Δt⌉ steps of cap/n ≤ Δt, still bound by the physical limit.
-            let n = (cap / dt.value).ceil();
-            Dt {
-                value: cap / n,
-                limited_by: dt.limited_by,
-            }
-        }
-    }
-
     /// Takes one step no longer than `cap` (s).
     pub fn advance(&mut self, cap: f64) -> Result<StepReport, SolveError> {
-        let dt = self.next_dt(cap);
+        let (dt, sweeps) = self.next_step(cap);
+        self.scheme.set_sweeps(sweeps);
+        *self.sweep_counts.entry(sweeps).or_default() += 1;
         self.remove_outflow();
         self.sort();
         if let Some(inf) = &self.inflow {

@@ -23,16 +23,26 @@ pub struct Eisph<const D: usize> {
     pub core: SphCore<D>,
     src: Vec<f64>,
     diag: Vec<f64>,
+    /// Jacobi sweeps of the next step: the scene's `sweeps`, or what the depth law sets
+    /// through [`Eisph::set_sweeps`] (ARCHITECTURE.md "Step limit by depth").
+    sweeps: usize,
 }
 
 impl<const D: usize> Eisph<D> {
     /// Builds the scheme around a core.
     pub fn new(core: SphCore<D>) -> Self {
+        let sweeps = core.params.sweeps;
         Self {
             core,
             src: Vec::new(),
             diag: Vec::new(),
+            sweeps,
         }
+    }
+
+    /// Sets the Jacobi sweeps of the next steps (at least one).
+    pub fn set_sweeps(&mut self, sweeps: usize) {
+        self.sweeps = sweeps.max(1);
     }
 
     /// Bytes of scratch held by the scheme.
@@ -56,17 +66,13 @@ impl<const D: usize> Eisph<D> {
         let mut t = self.core.phases.lap(Phase::Density, t);
         // B_i and D_i are kept only for later sweeps: one sweep (the default) computes them
         // where they are used and holds no array for them (16 B per particle).
-        let keep = if self.core.params.sweeps > 1 {
-            ps.len()
-        } else {
-            0
-        };
+        let keep = if self.sweeps > 1 { ps.len() } else { 0 };
         self.src.resize(keep, 0.0);
         self.diag.resize(keep, 0.0);
         self.core.predict(ps, grid, dt);
         halo.vectors32(&mut self.core.du);
         t = self.core.phases.lap(Phase::Predict, t);
-        for sweep in 0..self.core.params.sweeps {
+        for sweep in 0..self.sweeps {
             self.core.extrapolate_walls(ps, grid);
             halo.scalars(&mut ps.p);
             t = self.core.phases.lap(Phase::Walls, t);
@@ -98,7 +104,7 @@ impl<const D: usize> Eisph<D> {
         let diag_min = c.diag_min();
         let (vel, flags) = (&ps.vel, &c.flags);
         // One sweep (the default) keeps no B_i, D_i (`step` left the arrays empty).
-        let stored = c.params.sweeps > 1;
+        let stored = self.sweeps > 1;
         // Mirror free surface: the missing (air) part of a particle's support counts as ghosts
         // extrapolated linearly through a surface half a spacing above the last row, which
         // adds gain × (D_lattice − D_i) to D_i (ARCHITECTURE.md, "Free surface").

@@ -97,6 +97,8 @@ pub trait PressureScheme<const D: usize>: Send + Sync {
     fn stats(&self) -> SolveStats {
         SolveStats::default()
     }
+    /// Sets the Jacobi sweeps of the next steps (EISPH; the other schemes have none).
+    fn set_sweeps(&mut self, _sweeps: usize) {}
 }
 
 impl<const D: usize> PressureScheme<D> for Eisph<D> {
@@ -116,6 +118,9 @@ impl<const D: usize> PressureScheme<D> for Eisph<D> {
     }
     fn heap_bytes(&self) -> usize {
         Eisph::heap_bytes(self)
+    }
+    fn set_sweeps(&mut self, sweeps: usize) {
+        Eisph::set_sweeps(self, sweeps)
     }
 }
 

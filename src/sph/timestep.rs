@@ -60,46 +60,105 @@ pub enum GravityLaw {
     Depth,
 }
 
-/// The depth law: (n = water depth in particles, largest G = g Δt²/d at that depth), from the
-/// stability map (`runup stability --map`, ARCHITECTURE.md "Step limit by depth"): at each
-/// depth the largest G at which the 2-D tank, the 3-D tank, (n = 1, 2, 4) the bore over a dry
-/// bed and (n = 10) the Synolakis run-up are stable, as are all smaller G. Between two depths of the table the lower G of the
-/// pair holds; below the first, the first; from the last depth on (deep water), the scene's
-/// `gravity_number`, the value the deep verification tanks were tuned at. No value is ever
-/// below `gravity_number`.
-pub const DEPTH_LAW: [(f64, f64); 10] = [
-    (1.0, 1e-4),
-    (2.0, 1e-2),
-    (3.0, 3e-3),
-    (4.0, 1e-3),
-    (5.0, 1e-3),
-    (7.0, 3e-4),
-    (10.0, 1e-3),
-    (14.0, 3e-4),
-    (20.0, 3e-4),
-    (40.0, 0.0),
+/// Jacobi sweeps per step of the depth law's columns ([`DEPTH_LAW`]).
+pub const LAW_SWEEPS: [usize; 3] = [1, 2, 4];
+
+/// Cost of one more Jacobi sweep per step as a share of a one-sweep EISPH step,
+/// dimensionless: a sweep and the wall extrapolation before it, 775 + 176 ms of the 3,290 ms
+/// step of the 3-D bench at 1M particles (README "Performance"). A step of s sweeps costs
+/// 1 + 0.29 (s − 1).
+pub const SWEEP_COST: f64 = 0.29;
+
+/// The depth law: (n = water depth in particles, largest G = g Δt²/d at that depth for each
+/// count of [`LAW_SWEEPS`]), from the stability map (`runup stability --map`, ARCHITECTURE.md
+/// "Step limit by depth"): at each depth and sweep count the largest G at which the 2-D tank,
+/// the 3-D tank, (n = 1, 2, 4) the bore over a dry bed and (n = 10) the Synolakis run-up are
+/// stable, as are all smaller G. Between two depths of the table the lower G of the pair
+/// holds; below the first, the first; from the last depth on (deep water), the scene's
+/// `gravity_number` at its own `sweeps`, the values the deep verification tanks were tuned at.
+/// No value is ever below `gravity_number`.
+pub const DEPTH_LAW: [(f64, [f64; 3]); 10] = [
+    (1.0, [1e-4, 1e-4, 1e-4]),
+    (2.0, [1e-2, 1e-2, 1e-2]),
+    (3.0, [3e-3, 3e-3, 3e-3]),
+    (4.0, [1e-3, 1e-3, 1e-3]),
+    (5.0, [1e-3, 1e-3, 1e-3]),
+    (7.0, [3e-4, 3e-4, 3e-4]),
+    (10.0, [1e-3, 1e-3, 1e-3]),
+    (14.0, [3e-4, 3e-4, 3e-4]),
+    (20.0, [3e-4, 3e-4, 3e-4]),
+    (40.0, [0.0, 0.0, 0.0]),
 ];
 
+/// What the depth law gives a step: its gravity-number limit and its Jacobi sweeps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepPlan {
+    /// Largest gravity number G = g Δt²/d, dimensionless.
+    pub gravity_number: f64,
+    /// Jacobi sweeps of the pressure equation.
+    pub sweeps: usize,
+}
+
 impl DtParams {
-    /// The gravity-number limit for water `depth_layers` particles deep (infinite or NaN:
-    /// unknown, `gravity_number`).
+    /// The gravity-number limit for water `depth_layers` particles deep at one sweep
+    /// (infinite or NaN: unknown, `gravity_number`).
     pub fn gravity_number_at(&self, depth_layers: f64) -> f64 {
-        if self.gravity_law == GravityLaw::Fixed || !depth_layers.is_finite() {
-            return self.gravity_number;
+        self.plan_at(depth_layers, 1, false).gravity_number
+    }
+
+    /// The step plan for water `depth_layers` particles deep (infinite or NaN: unknown) of a
+    /// scheme that takes `sweeps` sweeps (the scene's `sweeps`, never fewer). With
+    /// `adapt_sweeps` (EISPH under [`GravityLaw::Depth`]) the law may add sweeps: of the
+    /// counts of [`LAW_SWEEPS`] it takes the one with the most physical time per unit of work,
+    /// √G / (1 + [`SWEEP_COST`] (s − 1)), the fewer sweeps on a tie.
+    pub fn plan_at(&self, depth_layers: f64, sweeps: usize, adapt_sweeps: bool) -> StepPlan {
+        let base = StepPlan {
+            gravity_number: self.gravity_number,
+            sweeps,
+        };
+        let last = DEPTH_LAW[DEPTH_LAW.len() - 1].0;
+        if self.gravity_law == GravityLaw::Fixed
+            || !depth_layers.is_finite()
+            || depth_layers >= last
+        {
+            return base;
         }
-        let law = DEPTH_LAW;
-        let mut g = law[0].1;
-        for w in law.windows(2) {
-            if depth_layers >= w[0].0 {
-                g = if depth_layers >= w[1].0 {
-                    w[1].1
-                } else {
-                    w[0].1.min(w[1].1)
+        let cols = if adapt_sweeps { LAW_SWEEPS.len() } else { 1 };
+        let mut best = base;
+        let mut best_score = 0.0;
+        for k in 0..cols {
+            // A count of sweeps below the scene's is not taken; the scene's own count is at
+            // least as stable as the largest column at or below it (more sweeps converge
+            // further).
+            let s = LAW_SWEEPS[k].max(sweeps);
+            let col = LAW_SWEEPS.iter().rposition(|&c| c <= s).unwrap_or(0).max(k);
+            let g = law_column(depth_layers, col).max(self.gravity_number);
+            let score = g.sqrt() / (1.0 + SWEEP_COST * (s as f64 - 1.0));
+            if score > best_score * (1.0 + 1e-12) {
+                best_score = score;
+                best = StepPlan {
+                    gravity_number: g,
+                    sweeps: s,
                 };
             }
         }
-        g.max(self.gravity_number)
+        best
     }
+}
+
+/// G of column `k` of [`DEPTH_LAW`] at depth `n` (n below the last depth of the table).
+fn law_column(n: f64, k: usize) -> f64 {
+    let mut g = DEPTH_LAW[0].1[k];
+    for w in DEPTH_LAW.windows(2) {
+        if n >= w[0].0 {
+            g = if n >= w[1].0 {
+                w[1].1[k]
+            } else {
+                w[0].1[k].min(w[1].1[k])
+            };
+        }
+    }
+    g
 }
 
 /// Which limit bound the step.
@@ -152,6 +211,11 @@ pub struct DtInputs {
     pub a_max: f64,
     /// Deepest water column in particles (the gravity-number law's n; infinite: unknown).
     pub depth_layers: f64,
+    /// Jacobi sweeps per step the scheme takes at least (the scene's `sweeps`).
+    pub sweeps: usize,
+    /// Whether the depth law may add sweeps (EISPH) or only sets G (ISPH: solved to
+    /// convergence; WCSPH: no gravity-number limit).
+    pub adapt_sweeps: bool,
 }
 
 /// Computes the step from the limits.
@@ -170,7 +234,11 @@ pub fn compute_dt(p: &DtParams, x: &DtInputs) -> Dt {
     }
     if x.gravity > 0.0 {
         cands.push((
-            (p.gravity_number_at(x.depth_layers) * x.spacing / x.gravity).sqrt(),
+            (p.plan_at(x.depth_layers, x.sweeps, x.adapt_sweeps)
+                .gravity_number
+                * x.spacing
+                / x.gravity)
+                .sqrt(),
             DtLimit::GravityNumber,
         ));
     }
@@ -195,21 +263,57 @@ mod tests {
         for w in DEPTH_LAW.windows(2) {
             let mid = 0.5 * (w[0].0 + w[1].0);
             let g = p.gravity_number_at(mid);
-            assert_eq!(g, w[0].1.min(w[1].1).max(p.gravity_number), "n = {mid}");
+            assert_eq!(
+                g,
+                w[0].1[0].min(w[1].1[0]).max(p.gravity_number),
+                "n = {mid}"
+            );
         }
         let last = DEPTH_LAW[DEPTH_LAW.len() - 1].0;
         for n in [last, 40.0, 1e3, f64::INFINITY, f64::NAN] {
             assert_eq!(p.gravity_number_at(n), p.gravity_number, "n = {n}");
+            assert_eq!(p.plan_at(n, 1, true).sweeps, 1, "n = {n}");
         }
         assert_eq!(
             p.gravity_number_at(0.5),
-            DEPTH_LAW[0].1.max(p.gravity_number)
+            DEPTH_LAW[0].1[0].max(p.gravity_number)
         );
         let fixed = DtParams {
             gravity_law: GravityLaw::Fixed,
             ..DtParams::default()
         };
         assert_eq!(fixed.gravity_number_at(2.0), fixed.gravity_number);
+        assert_eq!(fixed.plan_at(10.0, 1, true).sweeps, 1);
+    }
+
+    #[test]
+    fn the_law_adds_sweeps_only_where_they_buy_more_time_than_they_cost() {
+        let p = DtParams::default();
+        for &(n, cols) in &DEPTH_LAW[..DEPTH_LAW.len() - 1] {
+            let plan = p.plan_at(n, 1, true);
+            let k = LAW_SWEEPS.iter().position(|&s| s == plan.sweeps).unwrap();
+            assert_eq!(
+                plan.gravity_number,
+                cols[k].max(p.gravity_number),
+                "n = {n}"
+            );
+            let rate = |s: usize, g: f64| g.sqrt() / (1.0 + SWEEP_COST * (s as f64 - 1.0));
+            for (j, &s) in LAW_SWEEPS.iter().enumerate() {
+                let g = cols[j].max(p.gravity_number);
+                assert!(
+                    rate(plan.sweeps, plan.gravity_number) >= rate(s, g),
+                    "n = {n}, s = {s}"
+                );
+            }
+            // Without adaptation (ISPH) or with the law off: the scene's one sweep.
+            assert_eq!(p.plan_at(n, 1, false).sweeps, 1);
+            assert_eq!(
+                p.plan_at(n, 1, false).gravity_number,
+                cols[0].max(p.gravity_number)
+            );
+            // A scene that asks for more sweeps keeps them.
+            assert!(p.plan_at(n, 3, true).sweeps >= 3);
+        }
     }
 
     #[test]
@@ -225,6 +329,8 @@ mod tests {
             u_max: 5.0,
             a_max: 9.81,
             depth_layers: f64::INFINITY,
+            sweeps: 1,
+            adapt_sweeps: true,
         };
         let dt = compute_dt(&DtParams::default(), &x);
         assert_eq!(dt.limited_by, DtLimit::Lag);

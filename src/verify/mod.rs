@@ -16,6 +16,7 @@ pub mod solitary;
 pub mod spheric;
 pub mod stability;
 pub mod stability_map;
+mod stability_map_cell;
 mod stability_map_md;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
@@ -116,6 +117,9 @@ pub struct VerifyOptions {
     /// A fixed gravity number G at every depth (`gravity_law = "fixed"`; the stability map's
     /// run-up cells), dimensionless. Default: the scene's law.
     pub dt_gravity_number: Option<f64>,
+    /// Jacobi sweeps per step at every depth (the stability map's run-up cells; with
+    /// `dt_gravity_number` it also fixes the law's sweeps). Default: the scene's.
+    pub sweeps: Option<usize>,
     /// Ranks of a decomposed run (none: serial).
     pub ranks: Option<crate::parallel::Ranks>,
 }
@@ -131,6 +135,7 @@ impl Default for VerifyOptions {
             dt_ma_eff: None,
             alpha_fraction: None,
             dt_gravity_number: None,
+            sweeps: None,
             ranks: None,
         }
     }

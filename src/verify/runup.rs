@@ -52,6 +52,9 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         sc.scheme.dt.gravity_number = g;
         sc.scheme.dt.gravity_law = crate::sph::timestep::GravityLaw::Fixed;
     }
+    if let Some(s) = opts.sweeps {
+        sc.scheme.sweeps = s;
+    }
     let tau = (DEPTH / sc.scheme.gravity).sqrt();
     let r = run_scene::<2>(&sc, &opts.run_options())?;
     let col = |name: &str| sc.probe.iter().position(|p| p.name() == name);

@@ -11,8 +11,8 @@ use crate::particles::ParticleKind;
 use crate::scene::{BoxSpec, ProbeSpec, Scene};
 use crate::solve::{run_scene, RunOptions, RunResult};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
+pub use super::stability_map_cell::{Cell, CellAt, CellKind};
 pub use super::stability_map_md::{run, write};
 
 /// Depths of the tank cells, in particles.
@@ -23,6 +23,8 @@ pub const GRAVITY_NUMBERS: [f64; 6] = [1e-4, 3e-4, 1e-3, 3e-3, 6e-3, 1e-2];
 pub const BORE_DEPTHS: [usize; 3] = [1, 2, 4];
 /// Offshore depth of the run-up cells, in particles (depth/10, the verification spacing).
 pub const RUNUP_DEPTH: usize = 10;
+/// Jacobi sweeps per step of the map's cells (each cell is run at each).
+pub const SWEEPS: [usize; 3] = [1, 2, 4];
 
 /// A cell is stable when its run reached the end time with no monitor stop and no particle
 /// inside a solid, and the large step made it no worse than the small one: each metric within
@@ -48,99 +50,6 @@ pub const STABLE_FRONT: f64 = 0.05;
 pub const TANK_TIME: f64 = 20.0;
 /// G of the reference cells.
 pub const REFERENCE_G: f64 = 1e-4;
-
-/// What a cell runs.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(rename_all = "kebab-case")]
-pub enum CellKind {
-    /// Still water in a closed tank, started hydrostatic.
-    Tank,
-    /// A water block released over a dry flat bed.
-    Bore,
-    /// Synolakis' solitary wave running up the plane beach (the `runup-synolakis-2d`
-    /// verification case at depth/10: 10 particles deep offshore, thinning to none at the
-    /// shoreline), G as the cap over its CFL and lag limits.
-    Runup,
-}
-
-/// One cell of the map and what it measured.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Cell {
-    /// Tank or bore.
-    pub kind: CellKind,
-    /// 2 or 3.
-    pub dim: usize,
-    /// Water depth in particles H/d.
-    pub depth_layers: usize,
-    /// Gravity number G = g Δt²/d of the run (the cap on Δt for a bore).
-    pub g: f64,
-    /// Steps taken.
-    pub steps: u64,
-    /// Share of the steps G bound (the rest: CFL or lag).
-    #[serde(deserialize_with = "nan_if_null")]
-    pub g_bound: f64,
-    /// Mean Δt over the run, s.
-    #[serde(deserialize_with = "nan_if_null")]
-    pub mean_dt: f64,
-    /// Pressure L2 over non-surface fluid / (ρ0 g H), mean over the last 20 % (NaN: no
-    /// non-surface fluid).
-    #[serde(deserialize_with = "nan_if_null")]
-    pub pressure_l2: f64,
-    /// Largest |mean interior ρ/ρ0 − 1| over the samples.
-    #[serde(deserialize_with = "nan_if_null")]
-    pub density_drift: f64,
-    /// Largest fluid speed over the second half of the run / √(gH) (tanks).
-    #[serde(deserialize_with = "nan_if_null")]
-    pub spurious_speed: f64,
-    /// Fluid particles inside a solid before the projection (most in one step).
-    pub inside: usize,
-    /// (E_end − E_0)/(M g H), E = kinetic + potential energy of the fluid.
-    #[serde(deserialize_with = "nan_if_null")]
-    pub energy_drift: f64,
-    /// Bore: distance the front travelled by the end over Ritter's 2 √(gH) t (shallow-water
-    /// dam break on a dry frictionless bed); tanks: NaN.
-    #[serde(deserialize_with = "nan_if_null")]
-    pub front_ratio: f64,
-    /// Run-up cells: the maximum run-up over the run-up law's (Synolakis 1987); else NaN.
-    #[serde(deserialize_with = "nan_if_null")]
-    pub runup_ratio: f64,
-    /// The monitor's (or another) error when the run stopped.
-    pub stopped: Option<String>,
-    /// The verdict under [`STABLE_L2`] and its siblings.
-    pub stable: bool,
-    /// Wall time, s.
-    pub wall_s: f64,
-}
-
-/// JSON writes NaN as null; read it back as NaN.
-fn nan_if_null<'de, De: serde::Deserializer<'de>>(d: De) -> Result<f64, De::Error> {
-    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
-}
-
-impl Default for Cell {
-    fn default() -> Self {
-        Self {
-            kind: CellKind::Tank,
-            dim: 2,
-            depth_layers: 0,
-            g: f64::NAN,
-            steps: 0,
-            g_bound: f64::NAN,
-            mean_dt: f64::NAN,
-            pressure_l2: f64::NAN,
-            density_drift: f64::NAN,
-            spurious_speed: f64::NAN,
-            inside: 0,
-            energy_drift: f64::NAN,
-            front_ratio: f64::NAN,
-            runup_ratio: f64::NAN,
-            stopped: None,
-            stable: false,
-            wall_s: 0.0,
-        }
-    }
-}
 
 fn b(lo: [f64; 3], hi: [f64; 3]) -> BoxSpec {
     BoxSpec { lo, hi }
@@ -222,18 +131,20 @@ fn energy<const D_: usize>(r: &RunResult<D_>) -> (f64, f64) {
     (e, mass)
 }
 
-/// A run-up cell: the verification case at G = `g_number` everywhere.
-fn measure_runup(g_number: f64) -> Cell {
+/// A run-up cell: the verification case at G = `g_number` everywhere and `sweeps` sweeps.
+fn measure_runup(g_number: f64, sweeps: usize) -> Cell {
     let t = std::time::Instant::now();
     let mut cell = Cell {
         kind: CellKind::Runup,
         dim: 2,
         depth_layers: RUNUP_DEPTH,
+        sweeps,
         g: g_number,
         ..Cell::default()
     };
     let opts = super::VerifyOptions {
         dt_gravity_number: Some(g_number),
+        sweeps: Some(sweeps),
         ..Default::default()
     };
     match super::runup::run(super::runup::DEPTH / RUNUP_DEPTH as f64, &opts) {
@@ -250,18 +161,21 @@ fn measure_runup(g_number: f64) -> Cell {
     cell
 }
 
-fn measure<const D_: usize>(kind: CellKind, layers: usize, g_number: f64) -> Cell {
-    let scene = match kind {
+fn measure<const D_: usize>(at: CellAt) -> Cell {
+    let (kind, layers, g_number) = (at.kind, at.depth, at.g);
+    let mut scene = match kind {
         CellKind::Tank => tank_scene(D_, layers, g_number),
         CellKind::Bore => bore_scene(layers, g_number),
-        CellKind::Runup => return measure_runup(g_number),
+        CellKind::Runup => return measure_runup(g_number, at.sweeps),
     };
+    scene.scheme.sweeps = at.sweeps;
     let h = layers as f64 * D;
     let t = std::time::Instant::now();
     let mut cell = Cell {
         kind,
         dim: D_,
         depth_layers: layers,
+        sweeps: at.sweeps,
         g: g_number,
         ..Cell::default()
     };
@@ -324,43 +238,53 @@ fn judge(c: &mut Cell, r: &Cell) {
         && near(c.runup_ratio, r.runup_ratio, STABLE_FRONT);
 }
 
-/// The cells of the whole map (`slice`: only those named, for tests).
-pub fn cells() -> Vec<(CellKind, usize, usize, f64)> {
+/// The cells of the whole map: every case at every G and every count of [`SWEEPS`] (more than
+/// one sweep from the second G on: the reference is the one-sweep cell at [`REFERENCE_G`]).
+pub fn cells() -> Vec<CellAt> {
     let mut v = Vec::new();
-    for dim in [2, 3] {
-        for n in TANK_DEPTHS {
-            for g in GRAVITY_NUMBERS {
-                v.push((CellKind::Tank, dim, n, g));
+    for sweeps in SWEEPS {
+        let gs = if sweeps == 1 {
+            &GRAVITY_NUMBERS[..]
+        } else {
+            &GRAVITY_NUMBERS[1..]
+        };
+        for dim in [2, 3] {
+            for n in TANK_DEPTHS {
+                for &g in gs {
+                    v.push(CellAt::new(CellKind::Tank, dim, n, g).sweeps(sweeps));
+                }
             }
         }
-    }
-    for n in BORE_DEPTHS {
-        for g in GRAVITY_NUMBERS {
-            v.push((CellKind::Bore, 2, n, g));
+        for n in BORE_DEPTHS {
+            for &g in gs {
+                v.push(CellAt::new(CellKind::Bore, 2, n, g).sweeps(sweeps));
+            }
         }
-    }
-    for g in GRAVITY_NUMBERS {
-        v.push((CellKind::Runup, 2, RUNUP_DEPTH, g));
+        for &g in gs {
+            v.push(CellAt::new(CellKind::Runup, 2, RUNUP_DEPTH, g).sweeps(sweeps));
+        }
     }
     v
 }
 
 /// Measures the given cells (in parallel; each run's own passes share the pool) and judges them.
-/// Each is judged against its depth's G = 1e-4 cell when that is among them (else itself).
-pub fn measure_cells(list: &[(CellKind, usize, usize, f64)]) -> Vec<Cell> {
+/// Each is judged against its depth's one-sweep G = 1e-4 cell when that is among them (else
+/// itself).
+pub fn measure_cells(list: &[CellAt]) -> Vec<Cell> {
     let mut out: Vec<Cell> = list
         .par_iter()
-        .map(|&(kind, dim, n, g)| {
-            let c = if dim == 2 {
-                measure::<2>(kind, n, g)
+        .map(|&at| {
+            let c = if at.dim == 2 {
+                measure::<2>(at)
             } else {
-                measure::<3>(kind, n, g)
+                measure::<3>(at)
             };
             tracing::info!(
-                ?kind,
-                dim,
-                depth = n,
-                g,
+                kind = ?at.kind,
+                dim = at.dim,
+                depth = at.depth,
+                sweeps = at.sweeps,
+                g = at.g,
                 steps = c.steps,
                 l2 = c.pressure_l2,
                 density = c.density_drift,
@@ -378,10 +302,14 @@ pub fn measure_cells(list: &[(CellKind, usize, usize, f64)]) -> Vec<Cell> {
     out
 }
 
-/// Judges every cell against its depth's G = 1e-4 cell when that is among them (else itself);
-/// `runup stability --map --from` re-judges a stored map with it.
+/// Judges every cell against its depth's one-sweep G = 1e-4 cell (today's small step) when that
+/// is among them (else itself); `runup stability --map --from` re-judges a stored map with it.
 pub fn judge_all(out: &mut [Cell]) {
-    let refs: Vec<Cell> = out.iter().filter(|c| c.g == REFERENCE_G).cloned().collect();
+    let refs: Vec<Cell> = out
+        .iter()
+        .filter(|c| c.g == REFERENCE_G && c.sweeps == 1)
+        .cloned()
+        .collect();
     for c in out.iter_mut() {
         let same =
             |r: &&Cell| r.kind == c.kind && r.dim == c.dim && r.depth_layers == c.depth_layers;

@@ -21,8 +21,8 @@ fn f(v: f64, scale: f64, digits: usize) -> String {
 /// The table: one row per cell.
 pub fn table(cells: &[Cell]) -> String {
     let mut md = String::from(
-        "| case | dim | H/d | G | steps | G-bound | L2 % | max Δρ % | u/√gH % | inside | \
-         ΔE/MgH % | front (bore: /Ritter; run-up: R/R_law) | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| case | dim | H/d | sweeps | G | steps | G-bound | L2 % | max Δρ % | u/√gH % | inside | \
+         ΔE/MgH % | front (bore: /Ritter; run-up: R/R_law) | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cells {
         let verdict = match (&c.stopped, c.stable) {
@@ -31,7 +31,7 @@ pub fn table(cells: &[Cell]) -> String {
             (None, false) => "out of bounds".into(),
         };
         md += &format!(
-            "| {} | {} | {} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             match c.kind {
                 CellKind::Tank => "tank",
                 CellKind::Bore => "bore",
@@ -39,6 +39,7 @@ pub fn table(cells: &[Cell]) -> String {
             },
             c.dim,
             c.depth_layers,
+            c.sweeps,
             c.g,
             c.steps,
             f(c.g_bound, 100.0, 0) + if c.g_bound.is_nan() { "" } else { " %" },
@@ -80,10 +81,7 @@ pub fn run(out: &Path, from: Option<&Path>) -> Result<(), Error> {
             // Measure the cells of the map that the stored one lacks (a map grown since).
             let missing: Vec<_> = m::cells()
                 .into_iter()
-                .filter(|&(kind, dim, n, g)| {
-                    !c.iter()
-                        .any(|x| x.kind == kind && x.dim == dim && x.depth_layers == n && x.g == g)
-                })
+                .filter(|at| !c.iter().any(|x| at.is(x)))
                 .collect();
             c.extend(m::measure_cells(&missing));
             m::judge_all(&mut c);
@@ -94,10 +92,80 @@ pub fn run(out: &Path, from: Option<&Path>) -> Result<(), Error> {
     write(out, &cells)
 }
 
+/// The depth law the map implies: for each depth of its cells, the largest G per count of
+/// [`crate::sph::timestep::LAW_SWEEPS`] at which every case at that depth and count is stable
+/// together with every smaller G (the one-sweep reference at
+/// [`super::stability_map::REFERENCE_G`] stands for every count there); 0 where none is.
+/// `sph/timestep.rs`'s `DEPTH_LAW` is this table (below 40 d).
+pub fn implied_law(cells: &[Cell]) -> Vec<(usize, Vec<f64>)> {
+    use crate::sph::timestep::LAW_SWEEPS;
+    let mut depths: Vec<usize> = cells.iter().map(|c| c.depth_layers).collect();
+    depths.sort_unstable();
+    depths.dedup();
+    let mut gs: Vec<f64> = cells.iter().map(|c| c.g).collect();
+    gs.sort_by(f64::total_cmp);
+    gs.dedup();
+    depths
+        .into_iter()
+        .map(|n| {
+            let cols = LAW_SWEEPS
+                .iter()
+                .map(|&s| {
+                    let mut best = 0.0;
+                    for &g in &gs {
+                        let at: Vec<&Cell> = cells
+                            .iter()
+                            .filter(|c| {
+                                c.depth_layers == n
+                                    && c.g == g
+                                    && (c.sweeps == s
+                                        || (c.sweeps == 1
+                                            && g == super::stability_map::REFERENCE_G))
+                            })
+                            .collect();
+                        if at.is_empty() || at.iter().any(|c| !c.stable) {
+                            break;
+                        }
+                        best = g;
+                    }
+                    best
+                })
+                .collect();
+            (n, cols)
+        })
+        .collect()
+}
+
+fn law_table(cells: &[Cell]) -> String {
+    use crate::sph::timestep::LAW_SWEEPS;
+    let mut md = String::from("\n| H/d |");
+    for s in LAW_SWEEPS {
+        md += &format!(" largest G, {s} sweep(s) |");
+    }
+    md += "\n|---|";
+    md += &"---|".repeat(LAW_SWEEPS.len());
+    md += "\n";
+    for (n, cols) in implied_law(cells) {
+        md += &format!("| {n} |");
+        for g in cols {
+            md += &if g > 0.0 {
+                format!(" {g:.0e} |")
+            } else {
+                " none |".into()
+            };
+        }
+        md += "\n";
+    }
+    md
+}
+
 /// Writes stability_map.md, .json and .png into `out`.
 pub fn write(out: &Path, cells: &[Cell]) -> Result<(), Error> {
     std::fs::create_dir_all(out)?;
-    std::fs::write(out.join("stability_map.md"), table(cells))?;
+    std::fs::write(
+        out.join("stability_map.md"),
+        table(cells) + &law_table(cells),
+    )?;
     std::fs::write(
         out.join("stability_map.json"),
         serde_json::to_string_pretty(cells)?,
@@ -112,7 +180,7 @@ fn plot(path: &Path, cells: &[Cell]) -> Result<(), Error> {
     root.fill(&WHITE).map_err(e)?;
     let mut c = ChartBuilder::on(&root)
         .caption(
-            "EISPH stability map: depth in particles against G = gΔt²/d",
+            "EISPH stability map (1 sweep): depth in particles against G = gΔt²/d",
             ("sans-serif", 24),
         )
         .margin(20)
@@ -138,7 +206,7 @@ fn plot(path: &Path, cells: &[Cell]) -> Result<(), Error> {
         let pick = |stable: bool| -> Vec<(f64, f64)> {
             cells
                 .iter()
-                .filter(|x| x.kind == kind && x.dim == dim && x.stable == stable)
+                .filter(|x| x.kind == kind && x.dim == dim && x.stable == stable && x.sweeps == 1)
                 .map(|x| (x.depth_layers as f64 * nudge, x.g * nudge))
                 .collect()
         };
@@ -161,14 +229,46 @@ fn plot(path: &Path, cells: &[Cell]) -> Result<(), Error> {
     let law: Vec<(f64, f64)> = (0..=100)
         .map(|k| {
             let n = 0.8 * (75.0f64).powf(k as f64 / 100.0);
-            (n, dt.gravity_number_at(n))
+            (n, dt.plan_at(n, 1, true).gravity_number)
         })
         .collect();
     c.draw_series(LineSeries::new(law, BLACK.stroke_width(2)))
         .map_err(e)?
-        .label("step law G(n) (default)")
+        .label("step law G(n), sweeps added where they pay")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     super::plot::legend(&mut c, SeriesLabelPosition::UpperRight)?;
     root.present().map_err(e)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cell(n: usize, sweeps: usize, g: f64, stable: bool) -> Cell {
+        Cell {
+            depth_layers: n,
+            sweeps,
+            g,
+            stable,
+            ..Cell::default()
+        }
+    }
+
+    #[test]
+    fn the_implied_law_stops_at_the_first_unstable_step_of_each_sweep_count() {
+        let cells = vec![
+            cell(5, 1, 1e-4, true),
+            cell(5, 1, 3e-4, true),
+            cell(5, 1, 1e-3, false),
+            cell(5, 1, 3e-3, true), // stable again above: not taken
+            cell(5, 2, 3e-4, true),
+            cell(5, 2, 1e-3, true),
+            cell(5, 2, 3e-3, true),
+            cell(5, 4, 3e-4, false),
+            cell(5, 4, 1e-3, true),
+        ];
+        let law = implied_law(&cells);
+        assert_eq!(law, vec![(5, vec![3e-4, 3e-3, 1e-4])]);
+    }
 }
