@@ -141,3 +141,31 @@ fn a_single_layer_gets_a_bounded_push_that_grows_with_the_step() {
     }
     assert!(fronts[3] < 0.3 * 50.0, "{fronts:?}");
 }
+
+/// Where the law adds sweeps it is because one sweep does not hold the step: a still tank at
+/// the depth the law plans more sweeps for is stable at the plan's G with the plan's sweeps
+/// (against the one-sweep G = 1e-4 reference) and not with one sweep at the same G.
+#[test]
+fn the_law_adds_sweeps_where_one_sweep_does_not_hold_its_step() {
+    let law = DtParams::default();
+    let (n, plan) = [5usize, 7, 10, 14]
+        .into_iter()
+        .map(|n| (n, law.plan_at(n as f64, 1, true)))
+        .find(|(_, p)| p.sweeps > 1)
+        .expect("the law adds sweeps at some depth of 5–14 particles");
+    let list = [
+        CellAt::new(CellKind::Tank, 2, n, 1e-4),
+        CellAt::new(CellKind::Tank, 2, n, plan.gravity_number).sweeps(plan.sweeps),
+        CellAt::new(CellKind::Tank, 2, n, plan.gravity_number),
+    ];
+    let cells = measure_cells(&list);
+    for c in &cells {
+        println!(
+            "tank 2-D n = {} sweeps {} G = {:.0e}: L2 {:.4}, Δρ {:.4}, u {:.4}, ΔE {:.4}, stopped {}, stable {}",
+            c.depth_layers, c.sweeps, c.g, c.pressure_l2, c.density_drift, c.spurious_speed,
+            c.energy_drift, c.stopped.is_some(), c.stable
+        );
+    }
+    assert!(cells[1].stable, "{:?}", cells[1]);
+    assert!(!cells[2].stable, "{:?}", cells[2]);
+}

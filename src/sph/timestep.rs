@@ -79,14 +79,14 @@ pub const SWEEP_COST: f64 = 0.29;
 /// No value is ever below `gravity_number`.
 pub const DEPTH_LAW: [(f64, [f64; 3]); 10] = [
     (1.0, [1e-4, 1e-4, 1e-4]),
-    (2.0, [1e-2, 1e-2, 1e-2]),
-    (3.0, [3e-3, 3e-3, 3e-3]),
-    (4.0, [1e-3, 1e-3, 1e-3]),
-    (5.0, [1e-3, 1e-3, 1e-3]),
-    (7.0, [3e-4, 3e-4, 3e-4]),
-    (10.0, [1e-3, 1e-3, 1e-3]),
-    (14.0, [3e-4, 3e-4, 3e-4]),
-    (20.0, [3e-4, 3e-4, 3e-4]),
+    (2.0, [1e-2, 1e-2, 6e-3]),
+    (3.0, [3e-3, 1e-2, 1e-2]),
+    (4.0, [1e-3, 1e-3, 3e-3]),
+    (5.0, [1e-3, 1e-3, 6e-3]),
+    (7.0, [3e-4, 3e-4, 1e-2]),
+    (10.0, [3e-4, 1e-3, 1e-3]),
+    (14.0, [3e-4, 1e-2, 1e-2]),
+    (20.0, [3e-4, 1e-3, 1e-2]),
     (40.0, [0.0, 0.0, 0.0]),
 ];
 
@@ -289,28 +289,45 @@ mod tests {
     #[test]
     fn the_law_adds_sweeps_only_where_they_buy_more_time_than_they_cost() {
         let p = DtParams::default();
-        for &(n, cols) in &DEPTH_LAW[..DEPTH_LAW.len() - 1] {
+        // The bands (lower G of each pair of rows): 3–4 particles one sweep at 1e-3 (four
+        // sweeps would take 3e-3, not enough to pay), 5–7 four sweeps at 6e-3, 14–20 four
+        // sweeps at 1e-2.
+        assert_eq!(
+            p.plan_at(3.5, 1, true),
+            StepPlan {
+                gravity_number: 1e-3,
+                sweeps: 1
+            }
+        );
+        assert_eq!(
+            p.plan_at(6.0, 1, true),
+            StepPlan {
+                gravity_number: 6e-3,
+                sweeps: 4
+            }
+        );
+        assert_eq!(
+            p.plan_at(15.0, 1, true),
+            StepPlan {
+                gravity_number: 1e-2,
+                sweeps: 4
+            }
+        );
+        for &(n, _) in &DEPTH_LAW[..DEPTH_LAW.len() - 1] {
             let plan = p.plan_at(n, 1, true);
+            let g_at = |j: usize| law_column(n, j).max(p.gravity_number);
             let k = LAW_SWEEPS.iter().position(|&s| s == plan.sweeps).unwrap();
-            assert_eq!(
-                plan.gravity_number,
-                cols[k].max(p.gravity_number),
-                "n = {n}"
-            );
+            assert_eq!(plan.gravity_number, g_at(k), "n = {n}");
             let rate = |s: usize, g: f64| g.sqrt() / (1.0 + SWEEP_COST * (s as f64 - 1.0));
             for (j, &s) in LAW_SWEEPS.iter().enumerate() {
-                let g = cols[j].max(p.gravity_number);
                 assert!(
-                    rate(plan.sweeps, plan.gravity_number) >= rate(s, g),
+                    rate(plan.sweeps, plan.gravity_number) >= rate(s, g_at(j)),
                     "n = {n}, s = {s}"
                 );
             }
             // Without adaptation (ISPH) or with the law off: the scene's one sweep.
             assert_eq!(p.plan_at(n, 1, false).sweeps, 1);
-            assert_eq!(
-                p.plan_at(n, 1, false).gravity_number,
-                cols[0].max(p.gravity_number)
-            );
+            assert_eq!(p.plan_at(n, 1, false).gravity_number, g_at(0));
             // A scene that asks for more sweeps keeps them.
             assert!(p.plan_at(n, 3, true).sweeps >= 3);
         }
