@@ -139,7 +139,11 @@ fn still_inflow_keeps_a_tank_still() {
 
 /// Issue 6: inflow u = 0.1 m/s, η = 0.1 m into a channel that drains through an outlet; the
 /// budget in + out = start + inflow closes exactly at every sample (1 and 2 ranks alike) and
-/// the inflow mass is the flux ρ0 u η t within one lattice column.
+/// the inflow mass is the flux ρ0 u η t within one lattice column. Run at the fixed
+/// gravity-number step (G = 9e-5, 9.0 kg at 1 s): at the depth law's larger steps one or two
+/// particles flow back across the plane and are returned to the buffer (8.9 kg at G = 1e-3,
+/// 8.8 kg at 3e-4, whatever the sweeps), 0.1–0.2 kg under this bound; the budget stays exact
+/// (ARCHITECTURE.md "Step limit by depth").
 #[test]
 fn inflow_flux_and_budget_close() {
     let tmp = tempfile::tempdir().unwrap();
@@ -149,7 +153,8 @@ fn inflow_flux_and_budget_close() {
          [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
          [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
          [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
-         [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n"
+         [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
+         [scheme.dt]\ngravity_law = \"fixed\"\n"
     );
     let scene = tmp.path().join("channel.toml");
     std::fs::write(&scene, text).unwrap();

@@ -188,8 +188,10 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Takes a captured state into a simulation built from the same scene, before it is
-    /// decomposed. The particles come back sorted by (cell, id) with their flags, as the step
-    /// that produced them left them, so a sample taken now reads what it read then.
+    /// decomposed. The particles come back sorted by (cell, id) at their positions, with their
+    /// flags, so a sample taken now reads what it read then to round-off (the kept state was in
+    /// the order of its step's sort, made before that step moved them; the next step's sort
+    /// gives both the same order, so the run continues as it would have).
     pub fn restore(&mut self, s: SimState) {
         self.ps = ParticleSet {
             pos: unflat::<D>(&s.pos),

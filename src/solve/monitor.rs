@@ -185,7 +185,8 @@ mod tests {
     use crate::scene::Scene;
 
     /// Issue 24: a rollback restores a state whose monitor quantities (interior density,
-    /// volume, kinetic energy, probes, penetration) equal those sampled when it was kept.
+    /// volume, kinetic energy, probes, penetration) equal those sampled when it was kept (sums
+    /// to round-off, see below).
     #[test]
     fn a_restored_state_samples_as_it_did_when_kept() {
         let text = "dim = 2\nspacing = 0.0146\nend_time = 0.3\nprobe_interval = 0.005\n\
@@ -215,7 +216,19 @@ mod tests {
             v.extend(&s.probes);
             v
         };
-        assert_eq!(v(&kept), v(&again));
+        // Equal to round-off: the restore sorts the particles by (cell, id) at their present
+        // positions, the kept state was in the order of its step's sort (before that step moved
+        // them), so the sums of a sample run in another order; maxima, time and probes are
+        // exact. (The broken restore of issue 24 read 15.8 % against 0.6 %.)
+        for (k, (a, b)) in v(&kept).iter().zip(v(&again)).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs().max(1e-300),
+                "quantity {k}: {a} vs {b}"
+            );
+        }
+        assert_eq!(kept.t, again.t);
+        assert_eq!(kept.u_max, again.u_max);
+        assert_eq!(kept.probes, again.probes);
         assert_eq!(sim.report.penetration.inside, inside);
         assert_eq!(sim.next_dt(f64::INFINITY).value, dt);
     }
