@@ -2,7 +2,7 @@
 //! plan (ARCHITECTURE.md "Step limit by depth").
 
 use super::Simulation;
-use crate::sph::timestep::{Dt, DtInputs, DtLimit};
+use crate::sph::timestep::{Dt, DtInputs, DtLimit, GravityLaw, LAW_GROWTH};
 
 impl<const D: usize> Simulation<D> {
     /// Largest eddy viscosity of the last density pass, m²/s (over all ranks).
@@ -47,6 +47,19 @@ impl<const D: usize> Simulation<D> {
             .sweeps;
         let mut dt = self.scheme.max_dt(&x);
         dt.value *= params.dt.factor * self.dt_scale;
+        // Under the depth law a step grows by at most LAW_GROWTH over the one before
+        // (`sph/timestep.rs`): the law's bands jump by up to 100× in G.
+        if params.dt.gravity_law == GravityLaw::Depth {
+            if let Some(last) = self.last_dt {
+                let most = LAW_GROWTH * last.value;
+                if dt.value > most {
+                    dt = Dt {
+                        value: most,
+                        limited_by: DtLimit::Growth,
+                    };
+                }
+            }
+        }
         let dt = if cap < dt.value {
             Dt {
                 value: cap,

@@ -90,13 +90,14 @@ pub const DEPTH_LAW: [(f64, [f64; 3]); 10] = [
     (40.0, [0.0, 0.0, 0.0]),
 ];
 
-/// Layers added to the depth before the law's table is read, so a column at rest exactly n
-/// particles deep (the map's depths are whole particles) reads mid-band, n + ½: its step then
-/// takes the lower G of rows n and n + 1 and does not flicker between two bands with the
-/// pressure's noise. Without it a still 2-D tank 20 d deep read n just under and over 20 and
-/// alternated between the [14, 20) band (1e-2, 4 sweeps) and the deep 9e-5, and its interior
-/// density passed the monitor's 5 % at 1.79 s (tests/outflow.rs `still_inflow_keeps_a_tank_still`).
-pub const LAW_MARGIN: f64 = 0.5;
+/// Largest ratio of a step to the one before under [`GravityLaw::Depth`], dimensionless (a
+/// shorter step is taken at once). The law's bands differ by up to 100× in G at a whole-particle
+/// depth, and a still column sits on such a boundary: a 2-D tank 20 d deep read n just under
+/// and over 20 and alternated between the [14, 20) band (1e-2, 4 sweeps) and the deep 9e-5
+/// (Δt × 10 and back) until its interior density passed the monitor's 5 % at 1.79 s
+/// (tests/outflow.rs `still_inflow_keeps_a_tank_still`); with steps growing by at most 20 %
+/// it stays still. The usual bound on step growth in adaptive integrators.
+pub const LAW_GROWTH: f64 = 1.2;
 
 /// What the depth law gives a step: its gravity-number limit and its Jacobi sweeps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,7 +126,6 @@ impl DtParams {
             sweeps,
         };
         let last = DEPTH_LAW[DEPTH_LAW.len() - 1].0;
-        let depth_layers = depth_layers + LAW_MARGIN;
         if self.gravity_law == GravityLaw::Fixed
             || !depth_layers.is_finite()
             || depth_layers >= last
@@ -190,6 +190,8 @@ pub enum DtLimit {
     Acoustic,
     /// Shortened to land on an output time.
     Output,
+    /// Held to [`LAW_GROWTH`] × the step before (the depth law's band changes).
+    Growth,
 }
 
 /// A time step and the limit that set it.
@@ -271,7 +273,7 @@ mod tests {
         let p = DtParams::default();
         for w in DEPTH_LAW.windows(2) {
             let mid = 0.5 * (w[0].0 + w[1].0);
-            let g = p.gravity_number_at(mid - LAW_MARGIN);
+            let g = p.gravity_number_at(mid);
             assert_eq!(
                 g,
                 w[0].1[0].min(w[1].1[0]).max(p.gravity_number),
@@ -279,7 +281,7 @@ mod tests {
             );
         }
         let last = DEPTH_LAW[DEPTH_LAW.len() - 1].0;
-        for n in [last - LAW_MARGIN, 40.0, 1e3, f64::INFINITY, f64::NAN] {
+        for n in [last, 40.0, 1e3, f64::INFINITY, f64::NAN] {
             assert_eq!(p.gravity_number_at(n), p.gravity_number, "n = {n}");
             assert_eq!(p.plan_at(n, 1, true).sweeps, 1, "n = {n}");
         }
@@ -298,7 +300,7 @@ mod tests {
     #[test]
     fn the_law_adds_sweeps_only_where_they_buy_more_time_than_they_cost() {
         let p = DtParams::default();
-        // The bands (lower G of each pair of rows; the depth read + ½): 3–4 particles one sweep at 1e-3 (four
+        // The bands (lower G of each pair of rows): 3–4 particles one sweep at 1e-3 (four
         // sweeps would take 3e-3, not enough to pay), 5–7 four sweeps at 6e-3, 14–20 four
         // sweeps at 1e-2.
         assert_eq!(
@@ -324,7 +326,7 @@ mod tests {
         );
         for &(n, _) in &DEPTH_LAW[..DEPTH_LAW.len() - 1] {
             let plan = p.plan_at(n, 1, true);
-            let g_at = |j: usize| law_column(n + LAW_MARGIN, j).max(p.gravity_number);
+            let g_at = |j: usize| law_column(n, j).max(p.gravity_number);
             let k = LAW_SWEEPS.iter().position(|&s| s == plan.sweeps).unwrap();
             assert_eq!(plan.gravity_number, g_at(k), "n = {n}");
             let rate = |s: usize, g: f64| g.sqrt() / (1.0 + SWEEP_COST * (s as f64 - 1.0));
