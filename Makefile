@@ -62,7 +62,7 @@ stability: build
 	./target/release/runup -v stability --out target/stability
 
 # The stability map over depth H/d and gravity number G (target/stability/stability_map.md,
-# .json, .png): 250 runs (1, 2 and 4 sweeps per step), about 38 min on 2 cores.
+# .json, .png): 352 runs (1, 2 and 4 sweeps per step), about 70 min on 2 cores.
 stability-map: build
 	./target/release/runup -v stability --map --out target/stability
 
