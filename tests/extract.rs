@@ -4,8 +4,10 @@
 //! ground within d/2; the dam break's maps pass `gdalinfo -stats`.
 
 use gdal::Dataset;
+use runup::hazard::surface::Stencil;
 use runup::hazard::{column_sums, Accumulators, HazardGrid};
 use runup::output::{write_hazard, MapMeta};
+use runup::sph::kernel::{Kernel, KernelKind};
 use std::path::Path;
 use std::process::Command;
 
@@ -75,9 +77,14 @@ fn synthetic_field_comes_out_as_the_analytic_maps_in_the_dem_crs() {
             fluid.extend(std::iter::repeat_n((x, y, u, v), n));
         }
     }
-    let mut a = Accumulators::new(grid.clone(), d, 3, None, vec![0.0; grid.len()]);
-    a.update(0.0, &column_sums(&grid, std::iter::empty()));
-    a.update(2.0, &column_sums(&grid, fluid.into_iter()));
+    let flat = vec![0.0; grid.len()];
+    let mut a = Accumulators::new(grid.clone(), d, 3, None, flat.clone(), flat);
+    // The 3-D kernel (Wendland C2, h = 1.5 d) reaches 3 d < the 4 d cell: each cell reads
+    // its own column.
+    let st = Stencil::new(&Kernel::new(KernelKind::WendlandC2, 1.5 * d, 3), cell, 3);
+    assert_eq!(st.taps.len(), 1);
+    a.update(0.0, &column_sums(&grid, std::iter::empty()), &st);
+    a.update(2.0, &column_sums(&grid, fluid.into_iter()), &st);
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
     std::fs::create_dir_all(&run).unwrap();
@@ -181,7 +188,7 @@ fn still_basin_depth_map_is_level_minus_ground() {
          [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.2, 0.25]\n\
          [[obstacle]]\nlo = [0.2, 0.0, 0.0]\nhi = [0.4, 0.2, 0.05]\n\
          [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.2, 0.15]\n\
-         [hazard]\ngauges = \"gauges.csv\"\n\
+         [hazard]\ngauges = \"gauges.csv\"\nclock_offset = 5.0\n\
          [[gauge]]\nname = \"deep\"\nat = [0.1, 0.1]\n"
     );
     let tmp = tempfile::tempdir().unwrap();
@@ -218,6 +225,8 @@ fn still_basin_depth_map_is_level_minus_ground() {
         .map(|v| v.parse().unwrap())
         .collect();
     let col = |n: &str| last[head.iter().position(|h| *h == n).unwrap()];
+    // The experiment's clock: t = t_run + clock_offset; the last sample at the end time.
+    assert!((col("t") - col("t_run") - 5.0).abs() < 1e-12 && (col("t_run") - 0.1).abs() < 0.01);
     for (g, ground) in [("deep", 0.0), ("step", 0.05)] {
         let (h, eta) = (col(&format!("{g}_h")), col(&format!("{g}_eta")));
         assert!((h - (0.15 - ground)).abs() <= 0.5 * d + 1e-9, "{g}: h {h}");
@@ -339,10 +348,12 @@ fn sample_site_maps_are_in_the_dem_crs_and_grid() {
         .split(',')
         .map(|v| v.parse().unwrap())
         .collect();
-    // inlet_h and inlet_eta at t = 0: inside the reservoir, whose level is 28 m AHD.
-    assert!(gauges.starts_with("t,inlet_h,inlet_eta"), "{gauges}");
+    // inlet_h and inlet_eta at t = 0: inside the reservoir, whose level is 28 m AHD; the
+    // site has no experiment clock (t = t_run).
+    assert!(gauges.starts_with("t,t_run,inlet_h,inlet_eta"), "{gauges}");
+    assert_eq!(first[0], first[1]);
     assert!(
-        first[1] > 0.0 && (first[2] - 28.0).abs() <= 6.0,
+        first[2] > 0.0 && (first[3] - 28.0).abs() <= 6.0,
         "inlet at t = 0: {first:?}"
     );
     runup(&[

@@ -86,7 +86,7 @@ fn site_with(
             r[0]
         );
     }
-    // Gauge maxima of h (gauges.csv: t, then h, η, u, v, hss per gauge) and probe maxima.
+    // Gauge maxima of h (gauges.csv: t, t_run, then h, η, u, v, hss per gauge) and probe maxima.
     let mut maxima = Vec::new();
     if run.join("gauges.csv").exists() {
         let (gh, gr) = columns(&run.join("gauges.csv"));

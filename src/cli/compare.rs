@@ -62,6 +62,8 @@ pub(super) fn gauge_depths(path: &Path) -> Result<Vec<Series>, Error> {
     let text = read(path)?;
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().ok_or("empty gauges.csv")?.split(',').collect();
+    // Arrival in the run's own clock (`t_run`; files before it have `t` only).
+    let tc = head.iter().position(|h| *h == "t_run").unwrap_or(0);
     let rows: Vec<Vec<f64>> = lines
         .map(|l| {
             l.split(',')
@@ -76,7 +78,7 @@ pub(super) fn gauge_depths(path: &Path) -> Result<Vec<Series>, Error> {
         .map(|(k, g)| {
             let s = rows
                 .iter()
-                .map(|r| (r[0], r.get(k).copied().unwrap_or(f64::NAN)));
+                .map(|r| (r[tc], r.get(k).copied().unwrap_or(f64::NAN)));
             (g.to_string(), s.collect())
         })
         .collect())

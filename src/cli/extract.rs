@@ -31,7 +31,11 @@ fn accumulators(m: &HazardMaps) -> Accumulators {
         let v = &m.fields.iter().find(|(n, _)| n == name).expect("field").1;
         crate::output::north_up(g, v)
     };
-    let mut a = Accumulators::new(g.clone(), 1.0, m.meta.dim, None, south_up("ground"));
+    // The spacing from the depth of one particle: unit = d^D / cell^(D−1).
+    let dim = m.meta.dim as i32;
+    let d = (m.unit * g.cell.powi(dim - 1)).powf(1.0 / dim as f64);
+    let ground = south_up("ground");
+    let mut a = Accumulators::new(g.clone(), d, m.meta.dim, None, ground.clone(), ground);
     a.h0 = south_up("h0");
     a.h = south_up("h");
     a.s = south_up("s");
@@ -53,6 +57,18 @@ struct Settings {
     /// PNG quicklooks to draw. Default: h, s, hss, arrival_time.
     #[serde(default = "looks")]
     quicklooks: Vec<String>,
+    /// Depth classes of the h quicklook, m (increasing, > 0). Default 0.3, 0.5, 1, 2, 5 (the
+    /// classes of flood-hazard guidance at full scale); a lab site gives its own.
+    #[serde(default = "depth_classes")]
+    depth_classes: Vec<f64>,
+    /// What the run is, on the quicklooks' titles (e.g. "reservoir-release scenario").
+    /// Default: none. The particles across the depth are added to it.
+    #[serde(default)]
+    label: String,
+}
+
+fn depth_classes() -> Vec<f64> {
+    vec![0.3, 0.5, 1.0, 2.0, 5.0]
 }
 
 fn all() -> Vec<String> {
@@ -72,6 +88,8 @@ fn settings(path: Option<&Path>) -> Result<Settings, Error> {
         return Ok(Settings {
             products: all(),
             quicklooks: looks(),
+            depth_classes: depth_classes(),
+            label: String::new(),
         });
     };
     let text =
@@ -87,6 +105,17 @@ fn settings(path: Option<&Path>) -> Result<Settings, Error> {
             )
             .into());
         }
+    }
+    let c = &s.depth_classes;
+    if c.is_empty()
+        || c.iter().any(|v| !(v.is_finite() && *v > 0.0))
+        || c.windows(2).any(|w| w[1] <= w[0])
+    {
+        return Err(format!(
+            "extract settings {}: depth_classes = {c:?}: expected increasing depths > 0 m",
+            p.display()
+        )
+        .into());
     }
     Ok(s)
 }
@@ -105,6 +134,29 @@ pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<E
     let maps = read_hazard(&file)?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let (ny, nx) = maps.shape;
+    let off = maps.meta.offset;
+    let local: Vec<Footprint> = maps
+        .meta
+        .buildings
+        .iter()
+        .map(|b| b.shifted([-off[0], -off[1]]))
+        .collect();
+    let summary = summarize(&accumulators(&maps), &local, off, maps.meta.dim);
+    let across = summary
+        .depth_in_particles
+        .as_ref()
+        .map_or(String::new(), |p| {
+            format!(
+                "{:.1} particles across the depth (median; 90 %: {:.1}; d = {} m)",
+                p.p50, p.p90, p.spacing
+            )
+        });
+    let note = [set.label.as_str(), across.as_str()]
+        .iter()
+        .filter(|s| !s.is_empty())
+        .copied()
+        .collect::<Vec<_>>()
+        .join(", ");
     let mut written = Vec::new();
     let mut driver = "";
     for (name, unit, what, _) in PRODUCTS {
@@ -132,18 +184,14 @@ pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<E
         written.push(path);
         if look {
             let png = out.join(format!("{name}.png"));
-            crate::output::quicklook(&png, &maps, name, unit)?;
+            let look = crate::output::Look {
+                classes: (name == "h").then(|| set.depth_classes.clone()),
+                note: note.clone(),
+            };
+            crate::output::quicklook(&png, &maps, name, unit, &look)?;
             written.push(png);
         }
     }
-    let off = maps.meta.offset;
-    let local: Vec<Footprint> = maps
-        .meta
-        .buildings
-        .iter()
-        .map(|b| b.shifted([-off[0], -off[1]]))
-        .collect();
-    let summary = summarize(&accumulators(&maps), &local, off, maps.meta.dim);
     let mut json = serde_json::to_value(&summary)?;
     json["crs_wkt"] = maps.meta.crs_wkt.clone().into();
     json["geotiff_driver"] = driver.into();

@@ -3,12 +3,13 @@
 //! `tmax_h`, and the maximum surface elevation `eta` = ground + h. Free of GDAL/HDF5/MPI: the
 //! run loop feeds it column sums, the io layer writes it.
 //!
-//! Depth of a cell = fluid volume in its column / cell area (Σ d^D over its fluid particles,
-//! divided by cell^(D−1)): exact for water on the lattice, and a splash or a droplet above the
-//! surface adds its volume instead of lifting the surface to its height. Speed = |mean
-//! velocity| of the column (the depth-averaged speed).
+//! Depth of a cell = surface η − bed, the surface from the SPH field ([`surface`]: the colour
+//! function integrated along the column, weighted over the cells around it with the projected
+//! kernel), the bed the terrain raster's where one is given. Speed = |volume-weighted mean
+//! velocity| around the column (the depth-averaged speed).
 
 pub mod summary;
+pub mod surface;
 
 use serde::{Deserialize, Serialize};
 
@@ -148,8 +149,13 @@ pub struct Accumulators {
     pub arrival_time: Vec<f64>,
     /// Time of the maximum depth, s; NaN = always dry.
     pub tmax_h: Vec<f64>,
-    /// Ground: top of the highest solid particle in the cell at the start, m; NaN = none.
+    /// Bed the depth is measured from, m: the terrain raster at the cell centre where the
+    /// solid there is the raster's ground rounded to the lattice, else the top of the highest
+    /// solid particle in the cell at the start; NaN = no solid.
     pub ground: Vec<f64>,
+    /// Top of the highest solid particle in the cell at the start, m (cells without a solid:
+    /// the lowest top of the grid): the base of the column surfaces.
+    pub top: Vec<f64>,
     /// Updates so far.
     pub updates: u64,
     /// Wall-clock time spent in updates, s.
@@ -158,17 +164,30 @@ pub struct Accumulators {
 
 impl Accumulators {
     /// Empty fields on `grid` for particles of spacing `d` (m) in `dim` dimensions; `arrival`
-    /// (m) default: half of one particle's depth.
+    /// (m) default: half of one particle's depth; `top` the solids' top per cell (NaN: none),
+    /// `ground` the bed (NaN: none).
     pub fn new(
         grid: HazardGrid,
         d: f64,
         dim: usize,
         arrival: Option<f64>,
+        top: Vec<f64>,
         ground: Vec<f64>,
     ) -> Self {
         let n = grid.len();
         let unit = d.powi(dim as i32) / grid.cell.powi(dim as i32 - 1);
+        let low = top
+            .iter()
+            .copied()
+            .filter(|t| t.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        let low = if low.is_finite() { low } else { 0.0 };
+        let top: Vec<f64> = top
+            .iter()
+            .map(|&t| if t.is_finite() { t } else { low })
+            .collect();
         Self {
+            top,
             unit,
             arrival_depth: arrival.unwrap_or(0.5 * unit),
             h0: Vec::new(),
@@ -184,23 +203,34 @@ impl Accumulators {
         }
     }
 
-    /// Takes the column sums (over all ranks) of time `t` (s).
-    pub fn update(&mut self, t: f64, sums: &ColumnSums) {
+    /// The bed per cell for the depth, m (the solid top where the cell has no bed).
+    pub fn beds(&self) -> Vec<f64> {
+        self.ground
+            .iter()
+            .zip(&self.top)
+            .map(|(&g, &t)| if g.is_finite() { g } else { t })
+            .collect()
+    }
+
+    /// Takes the column sums (over all ranks) of time `t` (s); `st` the run's kernel on the
+    /// grid.
+    pub fn update(&mut self, t: f64, sums: &ColumnSums, st: &surface::Stencil) {
         let n = self.grid.len();
         let first = self.h0.is_empty();
         if first {
             self.h0 = vec![0.0; n];
         }
+        let beds = self.beds();
         for k in 0..n {
-            let c = sums.v[3 * k];
-            let h = c * self.unit;
+            let r = surface::read(&self.grid, st, k, sums, &self.top, &beds, self.unit);
+            let h = r.map_or(0.0, |r| r.h);
             if first {
                 self.h0[k] = h;
             }
-            if c == 0.0 {
+            let Some(r) = r else {
                 continue;
-            }
-            let s = (sums.v[3 * k + 1].powi(2) + sums.v[3 * k + 2].powi(2)).sqrt() / c;
+            };
+            let s = r.u.hypot(r.v);
             if h > self.h[k] || self.tmax_h[k].is_nan() {
                 self.h[k] = self.h[k].max(h);
                 self.tmax_h[k] = t;
@@ -265,28 +295,38 @@ mod tests {
         assert_eq!(g.centre(9), [1.75, 2.75]);
     }
 
-    /// A column of 4 particles at spacing 0.1 on 0.1 cells, moving at (3, 4) m/s: h = 0.4 m,
-    /// s = 5 m/s, hss = 10 m³/s²; a later lower column does not lower the maxima; arrival is
-    /// the first rise above h0 by half a particle.
+    /// A uniform layer of 4 particles at spacing 0.1 on 0.1 cells, moving at (3, 4) m/s:
+    /// h = 0.4 m, s = 5 m/s, hss = 10 m³/s² in every cell; a later thinner layer does not
+    /// lower the maxima; arrival is the first rise above h0 by half a particle.
     #[test]
     fn column_sums_give_depth_speed_and_momentum_flux() {
-        let g = HazardGrid::covering([0.0, 0.0], [0.2, 0.1], 0.1, None, 3);
-        let mut a = Accumulators::new(g, 0.1, 3, None, vec![0.0; 2]);
-        let mut s = ColumnSums::zeros(2);
-        a.update(0.0, &s);
-        for _ in 0..4 {
-            s.add(1, 3.0, 4.0);
+        let g = HazardGrid::covering([0.0, 0.0], [0.6, 0.6], 0.1, None, 3);
+        let n = g.len();
+        let st = surface::Stencil::new(
+            &crate::sph::kernel::Kernel::new(crate::sph::kernel::KernelKind::WendlandC2, 0.15, 3),
+            0.1,
+            3,
+        );
+        let mut a = Accumulators::new(g, 0.1, 3, None, vec![0.0; n], vec![0.0; n]);
+        a.update(0.0, &ColumnSums::zeros(n), &st);
+        let layer = |m: usize, u: f64, v: f64| {
+            let mut s = ColumnSums::zeros(n);
+            for k in 0..n {
+                for _ in 0..m {
+                    s.add(k, u, v);
+                }
+            }
+            s
+        };
+        a.update(1.0, &layer(4, 3.0, 4.0), &st);
+        a.update(2.0, &layer(1, 1.0, 0.0), &st);
+        for k in 0..n {
+            assert!((a.h[k] - 0.4).abs() < 1e-12, "h {}", a.h[k]);
+            assert!((a.s[k] - 5.0).abs() < 1e-12);
+            assert!((a.hss[k] - 10.0).abs() < 1e-9);
+            assert_eq!(a.arrival_time[k], 1.0);
+            assert_eq!(a.tmax_h[k], 1.0);
+            assert!((a.eta()[k] - 0.4).abs() < 1e-12);
         }
-        a.update(1.0, &s);
-        let mut s2 = ColumnSums::zeros(2);
-        s2.add(1, 1.0, 0.0);
-        a.update(2.0, &s2);
-        assert!((a.h[1] - 0.4).abs() < 1e-12);
-        assert!((a.s[1] - 5.0).abs() < 1e-12);
-        assert!((a.hss[1] - 10.0).abs() < 1e-9);
-        assert_eq!(a.arrival_time[1], 1.0);
-        assert_eq!(a.tmax_h[1], 1.0);
-        assert!(a.arrival_time[0].is_nan() && a.h[0] == 0.0);
-        assert!((a.eta()[1] - 0.4).abs() < 1e-12 && a.eta()[0].is_nan());
     }
 }

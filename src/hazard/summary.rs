@@ -51,9 +51,31 @@ pub struct BuildingMaxima {
     pub arrival_time: Option<f64>,
 }
 
+/// How many particles span the flow depth: the maximum depth h over the cells that were wet,
+/// in particle spacings d.
+#[derive(Clone, Debug, Serialize)]
+pub struct DepthInParticles {
+    /// Particle spacing d, m.
+    pub spacing: f64,
+    /// Median of h / d over the wet cells.
+    pub p50: f64,
+    /// 90th percentile of h / d.
+    pub p90: f64,
+    /// Largest h / d.
+    pub max: f64,
+    /// Share of the wet cells where h < 3 d (fewer than the 3 particles across the depth that
+    /// SPH needs to resolve a flow).
+    pub below_3: f64,
+    /// Cells per bin of h / d: bin k holds 0.1 k ≤ h / d < 0.1 (k + 1); the last, h ≥ 10 d
+    /// (a quantised depth shows as spikes at whole multiples).
+    pub histogram: Vec<usize>,
+}
+
 /// The run's summary.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
+    /// Particles across the flow depth (null: never wet).
+    pub depth_in_particles: Option<DepthInParticles>,
     /// Area that was dry at the start and wet later, m² (m in 2-D: a length).
     pub inundated_area: f64,
     /// Cells of that area.
@@ -86,6 +108,30 @@ fn peak(a: &Accumulators, f: &[f64], keep: impl Fn(usize) -> bool, off: [f64; 2]
     Some(Peak {
         value: f[k],
         at: [c[0] + off[0], c[1] + off[1]],
+    })
+}
+
+/// The maximum depth of the wet cells in particle spacings (d from the depth of one particle,
+/// unit = d^D / cell^(D−1)).
+fn depth_in_particles(a: &Accumulators, dim: usize) -> Option<DepthInParticles> {
+    let d = (a.unit * a.grid.cell.powi(dim as i32 - 1)).powf(1.0 / dim as f64);
+    let mut n: Vec<f64> = a.h.iter().filter(|&&h| h > 0.0).map(|h| h / d).collect();
+    if n.is_empty() || d.is_nan() || d <= 0.0 {
+        return None;
+    }
+    n.sort_by(f64::total_cmp);
+    let q = |p: f64| n[((n.len() - 1) as f64 * p).round() as usize];
+    let mut histogram = vec![0usize; 101];
+    for v in &n {
+        histogram[((v * 10.0 + 1e-9).floor() as usize).min(100)] += 1;
+    }
+    Some(DepthInParticles {
+        spacing: d,
+        p50: q(0.5),
+        p90: q(0.9),
+        max: n[n.len() - 1],
+        below_3: n.iter().filter(|&&v| v < 3.0).count() as f64 / n.len() as f64,
+        histogram,
     })
 }
 
@@ -166,6 +212,7 @@ pub fn summarize(
         })
         .collect();
     Summary {
+        depth_in_particles: depth_in_particles(a, dim),
         inundated_area: area,
         inundated_cells: n_inund,
         h_max_onshore: peak(a, &a.h, dry0, offset),

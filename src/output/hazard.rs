@@ -47,6 +47,8 @@ pub struct HazardMaps {
     pub meta: MapMeta,
     /// The accumulators' grid in local coordinates and their bookkeeping.
     pub grid: HazardGrid,
+    /// Depth of one particle in a cell, d^D / cell^(D−1), m.
+    pub unit: f64,
     /// Updates and their cost, s.
     pub updates: u64,
     /// Wall-clock time of the updates, s.
@@ -192,6 +194,7 @@ pub fn read_hazard(path: &Path) -> Result<HazardMaps, OutputError> {
             buildings,
             dim: int("dim")? as usize,
         },
+        unit: scalar("unit")?,
         updates: int("updates")?,
         cost_s: scalar("cost_s")?,
         grid,

@@ -8,7 +8,7 @@ mod quicklook;
 #[cfg(feature = "hdf5")]
 pub use hazard::read_hazard;
 pub use hazard::{geotransform, north_up, write_hazard, HazardMaps, MapMeta, FIELDS};
-pub use quicklook::{quicklook, viridis};
+pub use quicklook::{quicklook, viridis, Look};
 
 use crate::particles::ParticleSet;
 use crate::scene::ProbeSpec;

@@ -44,8 +44,30 @@ fn scale_length(width: f64) -> f64 {
         .unwrap_or(p)
 }
 
+/// How a quicklook is drawn beyond its field.
+#[derive(Clone, Debug, Default)]
+pub struct Look {
+    /// Class edges (unit of the field, increasing): the field in these classes instead of a
+    /// continuous ramp (depth: the classes an engineer reads, e.g. 0.3 / 0.5 / 1 / 2 / 5 m).
+    pub classes: Option<Vec<f64>>,
+    /// A second title line (what the run is: scenario, particles across the depth).
+    pub note: String,
+}
+
+/// The class of `v` among `edges` (0: below the first edge) as a ramp position in [0, 1].
+fn class_of(v: f64, edges: &[f64]) -> f64 {
+    let k = edges.iter().filter(|&&e| v >= e).count();
+    k as f64 / edges.len().max(1) as f64
+}
+
 /// Draws field `name` (unit `unit`) of `maps` to `path`.
-pub fn quicklook(path: &Path, maps: &HazardMaps, name: &str, unit: &str) -> Result<(), Error> {
+pub fn quicklook(
+    path: &Path,
+    maps: &HazardMaps,
+    name: &str,
+    unit: &str,
+    look: &Look,
+) -> Result<(), Error> {
     crate::verify::plot::register_font()?;
     let Some((_, v)) = maps.fields.iter().find(|(n, _)| n == name) else {
         return Err(format!("no field {name}").into());
@@ -69,6 +91,7 @@ pub fn quicklook(path: &Path, maps: &HazardMaps, name: &str, unit: &str) -> Resu
     };
     let span = (vmax - vmin).max(1e-12);
     let title = format!("{name} ({unit}), max {vmax:.3}");
+    let classes = look.classes.as_deref().filter(|c| !c.is_empty() && ny > 1);
     if ny == 1 {
         let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
@@ -99,9 +122,19 @@ pub fn quicklook(path: &Path, maps: &HazardMaps, name: &str, unit: &str) -> Resu
     let (w, h) = (nx.div_ceil(step), ny.div_ceil(step));
     let px = (800.0 / w.max(h) as f64).floor().max(1.0) as u32;
     let (mw, mh) = (w as u32 * px, h as u32 * px);
-    let root = BitMapBackend::new(path, (mw + 230, mh + 110)).into_drawing_area();
+    let top = if look.note.is_empty() { 0 } else { 26 };
+    let root = BitMapBackend::new(path, (mw + 230, mh + 110 + top)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
-    let (map_area, bar_area) = root.split_horizontally(mw + 110);
+    let (head, body) = root.split_vertically(top);
+    if top > 0 {
+        head.draw_text(
+            &look.note,
+            &("sans-serif", 15).into_text_style(&head),
+            (10, 6),
+        )
+        .map_err(e)?;
+    }
+    let (map_area, bar_area) = body.split_horizontally(mw + 110);
     let mut c = ChartBuilder::on(&map_area)
         .caption(title, ("sans-serif", 22))
         .margin(10)
@@ -129,7 +162,10 @@ pub fn quicklook(path: &Path, maps: &HazardMaps, name: &str, unit: &str) -> Resu
                 }
             }
             let colour = if m.is_finite() && (m > 0.0 || vmin != 0.0) {
-                viridis((m - vmin) / span)
+                match classes {
+                    Some(c) => viridis(class_of(m, c)),
+                    None => viridis((m - vmin) / span),
+                }
             } else {
                 RGBColor(225, 225, 225)
             };
@@ -167,6 +203,9 @@ pub fn quicklook(path: &Path, maps: &HazardMaps, name: &str, unit: &str) -> Resu
         ("sans-serif", 15),
     )))
     .map_err(e)?;
+    if let Some(c) = classes {
+        return class_bar(&bar_area, c, name, unit).and_then(|_| root.present().map_err(e));
+    }
     // Colour bar.
     let mut cb = ChartBuilder::on(&bar_area)
         .margin_top(40)
@@ -194,6 +233,48 @@ pub fn quicklook(path: &Path, maps: &HazardMaps, name: &str, unit: &str) -> Resu
     root.present().map_err(e)
 }
 
+/// The legend of a classed map: one band per class, labelled by its lower edge.
+fn class_bar(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    edges: &[f64],
+    name: &str,
+    unit: &str,
+) -> Result<(), Error> {
+    let n = edges.len() + 1;
+    let mut cb = ChartBuilder::on(area)
+        .margin_top(40)
+        .margin_bottom(50)
+        .margin_right(10)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, 0.0..n as f64)
+        .map_err(e)?;
+    let label = |y: &f64| {
+        let k = y.round() as usize;
+        match k {
+            0 => "> 0".to_string(),
+            k if k <= edges.len() => format!("{}", edges[k - 1]),
+            _ => String::new(),
+        }
+    };
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(n + 1)
+        .y_label_formatter(&label)
+        .y_desc(format!("{name} ({unit}), class from"))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(e)?;
+    cb.draw_series((0..n).map(|k| {
+        Rectangle::new(
+            [(0.0, k as f64), (1.0, k as f64 + 1.0)],
+            viridis(k as f64 / edges.len().max(1) as f64).filled(),
+        )
+    }))
+    .map_err(e)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -204,5 +285,9 @@ mod tests {
         assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
         assert_eq!(scale_length(1000.0), 200.0);
         assert_eq!(scale_length(3.0), 0.5);
+        let edges = [0.3, 0.5, 1.0, 2.0, 5.0];
+        assert_eq!(class_of(0.1, &edges), 0.0);
+        assert_eq!(class_of(0.5, &edges), 0.4);
+        assert_eq!(class_of(9.0, &edges), 1.0);
     }
 }

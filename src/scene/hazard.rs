@@ -21,6 +21,10 @@ pub struct HazardSpec {
     /// CRS of a CSV gauge file ("EPSG:4326", WKT, PROJ), reprojected to the terrain raster's
     /// CRS. Default: the scene's coordinates. (A vector file carries its own CRS.)
     pub gauge_crs: Option<String>,
+    /// The experiment's (benchmark's) clock at scene time 0, s: gauges.csv's `t` is the scene
+    /// time plus this, so that the series lie over the published records unchanged (`t_run`
+    /// keeps the scene time). Default 0.
+    pub clock_offset: f64,
 }
 
 impl Default for HazardSpec {
@@ -31,6 +35,7 @@ impl Default for HazardSpec {
             arrival_depth: None,
             gauges: None,
             gauge_crs: None,
+            clock_offset: 0.0,
         }
     }
 }
@@ -62,6 +67,13 @@ impl super::Scene {
                     &format!("a cell ≥ the particle spacing {} m", self.spacing),
                 ));
             }
+        }
+        if !self.hazard.clock_offset.is_finite() {
+            return Err(super::field(
+                "hazard.clock_offset",
+                self.hazard.clock_offset,
+                "a time (s)",
+            ));
         }
         if let Some(a) = self.hazard.arrival_depth {
             if !(a >= 0.0 && a.is_finite()) {

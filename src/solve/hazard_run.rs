@@ -2,6 +2,7 @@
 //! one sum over ranks, the update on rank 0.
 
 use super::Simulation;
+use crate::hazard::surface::Stencil;
 use crate::hazard::{ground_from_solids, Accumulators, ColumnSums, HazardGrid};
 use crate::particles::ParticleKind;
 use crate::scene::Scene;
@@ -46,8 +47,10 @@ fn plan<const D: usize>(p: &[f64; D]) -> (f64, f64) {
 }
 
 impl<const D: usize> Simulation<D> {
-    /// Empty accumulators for `scene`, ground from the solids of this (still serial) state;
-    /// `None` when the scene turns them off.
+    /// Empty accumulators for `scene`, the solids' tops from this (still serial) state, the
+    /// bed from the terrain raster where the solid there is its ground rounded to the lattice
+    /// (top within ½ d of the raster; a building or obstacle stands higher); `None` when the
+    /// scene turns them off.
     pub fn hazard_accumulators(&self, scene: &Scene) -> Option<Accumulators> {
         if scene.hazard.every == 0 {
             return None;
@@ -60,14 +63,37 @@ impl<const D: usize> Simulation<D> {
                 let (x, y) = plan(&self.ps.pos[i]);
                 ([x, y, self.ps.pos[i][D - 1]], half)
             });
-        let ground = ground_from_solids(&grid, solids);
+        let top = ground_from_solids(&grid, solids);
+        let field = scene.terrain.as_ref().and_then(|t| t.field.as_ref());
+        let ground = (0..grid.len())
+            .map(|k| {
+                let c = grid.centre(k);
+                match field {
+                    Some(f) if top[k].is_finite() => {
+                        let z = f.sample(c[0], if D == 3 { c[1] } else { 0.0 });
+                        if z.is_finite() && top[k] - z < half * (1.0 + 1e-9) {
+                            z
+                        } else {
+                            top[k]
+                        }
+                    }
+                    _ => top[k],
+                }
+            })
+            .collect();
         Some(Accumulators::new(
             grid,
             scene.spacing,
             D,
             scene.hazard.arrival_depth,
+            top,
             ground,
         ))
+    }
+
+    /// The run's kernel projected on the cells of `grid`.
+    pub fn stencil(&self, grid: &HazardGrid) -> Stencil {
+        Stencil::new(&self.scheme.core().kernel, grid.cell, D)
     }
 
     /// Column sums of the fluid over all ranks on `grid` (collective).
@@ -91,41 +117,25 @@ impl<const D: usize> Simulation<D> {
             })
     }
 
-    /// Gauge readings [h, η, u, v, h·(u²+v²)] per gauge cell (collective). `cells` are the
-    /// gauges' hazard cells (`None`: outside the raster, read as NaN).
+    /// Gauge readings [h, η, u, v, h·(u²+v²)] per gauge cell (collective), read from the
+    /// field as the maps are ([`crate::hazard::surface`]); a dry gauge reads h = 0, η = its
+    /// bed, u = v = 0. `cells` are the gauges' hazard cells (`None`: outside the raster, read
+    /// as NaN).
     pub fn gauge_readings(&self, acc: &Accumulators, cells: &[Option<usize>]) -> Vec<f64> {
-        let mut sums = vec![0.0; 3 * cells.len()];
-        for (x, y, u, v) in self.owned_fluid() {
-            if let Some(k) = acc.grid.index(x, y) {
-                for (g, c) in cells.iter().enumerate() {
-                    if *c == Some(k) {
-                        sums[3 * g] += 1.0;
-                        sums[3 * g + 1] += u;
-                        sums[3 * g + 2] += v;
-                    }
-                }
-            }
-        }
-        self.sum_all(&mut sums);
+        let sums = self.column_sums(&acc.grid);
+        let st = self.stencil(&acc.grid);
+        let beds = acc.beds();
         let mut out = Vec::with_capacity(5 * cells.len());
-        for (g, c) in cells.iter().enumerate() {
+        for c in cells {
             let Some(k) = *c else {
                 out.extend([f64::NAN; 5]);
                 continue;
             };
-            let n = sums[3 * g];
-            let h = n * acc.unit;
-            let (u, v) = if n > 0.0 {
-                (sums[3 * g + 1] / n, sums[3 * g + 2] / n)
-            } else {
-                (0.0, 0.0)
-            };
-            let ground = if acc.ground[k].is_finite() {
-                acc.ground[k]
-            } else {
-                0.0
-            };
-            out.extend([h, ground + h, u, v, h * (u * u + v * v)]);
+            match crate::hazard::surface::read(&acc.grid, &st, k, &sums, &acc.top, &beds, acc.unit)
+            {
+                Some(r) => out.extend([r.h, r.eta, r.u, r.v, r.h * (r.u * r.u + r.v * r.v)]),
+                None => out.extend([0.0, beds[k], 0.0, 0.0, 0.0]),
+            }
         }
         out
     }
@@ -185,18 +195,20 @@ pub fn hazard_update<const D: usize>(
     let t = std::time::Instant::now();
     let sums = sim.column_sums(&a.grid);
     if root {
-        a.update(sim.time, &sums);
+        a.update(sim.time, &sums, &sim.stencil(&a.grid));
     }
     a.cost_s += t.elapsed().as_secs_f64();
 }
 
-/// gauges.csv: `t,<g>_h,<g>_eta,<g>_u,<g>_v,<g>_hss,…` (m, m, m/s, m/s, m³/s²).
+/// gauges.csv: `t,t_run,<g>_h,<g>_eta,<g>_u,<g>_v,<g>_hss,…` (s, s, m, m, m/s, m/s, m³/s²):
+/// `t` in the experiment's clock (scene time + `clock_offset`, s), `t_run` the scene time.
 pub fn write_gauges(
     path: &std::path::Path,
     names: &[String],
     rows: &[Vec<f64>],
+    clock_offset: f64,
 ) -> std::io::Result<()> {
-    let mut s = String::from("t");
+    let mut s = String::from("t,t_run");
     for n in names {
         for q in ["h", "eta", "u", "v", "hss"] {
             s += &format!(",{n}_{q}");
@@ -204,7 +216,8 @@ pub fn write_gauges(
     }
     s.push('\n');
     for r in rows {
-        let cols: Vec<String> = r.iter().map(|v| format!("{v:e}")).collect();
+        let lab = r.first().map(|t| t + clock_offset);
+        let cols: Vec<String> = lab.iter().chain(r).map(|v| format!("{v:e}")).collect();
         s += &cols.join(",");
         s.push('\n');
     }

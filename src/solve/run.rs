@@ -343,7 +343,7 @@ pub fn run_scene<const D: usize>(
         if !scene.gauge.is_empty() {
             let names: Vec<String> = scene.gauge.iter().map(|g| g.name.clone()).collect();
             let path = dir.join("gauges.csv");
-            super::hazard_run::write_gauges(&path, &names, &st.gauges)
+            super::hazard_run::write_gauges(&path, &names, &st.gauges, scene.hazard.clock_offset)
                 .map_err(|e| SolveError::Output(format!("{}: {e}", path.display())))?;
         }
     }
