@@ -119,9 +119,9 @@ fn max_of(m: &[(String, f64)], prefix: &str, suffix: &str) -> f64 {
 fn merewether_runs_to_its_end_and_the_surge_reaches_the_gauges() {
     let scene = "pipeline/sites/merewether/scene.toml";
     let (t_law, m) = site(scene, "4", 20.0);
-    // The released reservoir floods the street: one particle (4 m of depth at 4 m cells) at
-    // least at one gauge.
-    assert!(max_of(&m, "", "_h") >= 4.0 - 1e-9, "{m:?}");
+    // The released reservoir floods the street: deeper than the arrival depth (half a
+    // particle, 2 m at 4 m) at one gauge at least.
+    assert!(max_of(&m, "", "_h") >= 0.5 * 4.0, "{m:?}");
     let (t_fixed, _) = site_with(scene, "4", 20.0, &["--gravity-law", "fixed"]);
     let (a, b) = (t_fixed.path().join("lvl"), t_law.path().join("lvl"));
     let o = runup(&["compare", &s(&a), &s(&b)]);

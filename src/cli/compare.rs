@@ -22,7 +22,8 @@ pub struct GaugeDiff {
     pub name: String,
     /// h_max of the reference and of the run, m.
     pub h_max: (f64, f64),
-    /// Arrival time (first h ≥ d/2) of the reference and of the run, s (NaN: never).
+    /// Arrival time (first h ≥ d/2, linear between the two samples around the crossing) of
+    /// the reference and of the run, s (NaN: never).
     pub arrival: (f64, f64),
     /// Both within their bounds.
     pub pass: bool,
@@ -117,11 +118,28 @@ fn level(dir: &Path) -> Result<Level, Error> {
     })
 }
 
+/// The first time the series (t, h) reaches `level`, linear between the samples before and at
+/// the crossing (the field's depth is continuous; a gauge sampled every 0.5 s would otherwise
+/// quantise a 10 s arrival by 5 %); NaN: never.
+pub fn crossing(s: &[(f64, f64)], level: f64) -> f64 {
+    let Some(k) = s.iter().position(|p| p.1 >= level) else {
+        return f64::NAN;
+    };
+    if k == 0 {
+        return s[0].0;
+    }
+    let ((t0, h0), (t1, h1)) = (s[k - 1], s[k]);
+    if !(h0.is_finite() && h1 > h0) {
+        return t1;
+    }
+    t0 + (level - h0) / (h1 - h0) * (t1 - t0)
+}
+
 /// Compares run `b` with reference `a` (level folders).
 pub fn compare(a: &Path, b: &Path) -> Result<Comparison, Error> {
     let (ra, rb) = (level(a)?, level(b)?);
     let d = rb.spacing;
-    let arrival = |s: &[(f64, f64)]| s.iter().find(|p| p.1 >= 0.5 * d).map_or(f64::NAN, |p| p.0);
+    let arrival = |s: &[(f64, f64)]| crossing(s, 0.5 * d);
     let h_max = |s: &[(f64, f64)]| s.iter().map(|p| p.1).fold(0.0, f64::max);
     let mut list = Vec::new();
     for (name, sa) in &ra.gauges {
@@ -164,4 +182,16 @@ pub fn run(reference: &Path, run: &Path) -> Result<std::process::ExitCode, Error
     } else {
         std::process::ExitCode::from(1)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    /// A depth rising 0 → 2 m between 9 and 10 s reaches 0.5 m at 9.25 s; never reached: NaN.
+    #[test]
+    fn arrival_is_the_interpolated_crossing() {
+        let s = [(8.0, 0.0), (9.0, 0.0), (10.0, 2.0), (11.0, 2.0)];
+        assert!((super::crossing(&s, 0.5) - 9.25).abs() < 1e-12);
+        assert!(super::crossing(&s, 3.0).is_nan());
+        assert_eq!(super::crossing(&s[2..], 0.5), 10.0);
+    }
 }
