@@ -25,11 +25,22 @@ fn read_tif(path: &Path) -> (Vec<f64>, usize) {
 /// d = 0.1 m: depth 5.5 d at x = 0 to the shoreline at x = 5.5 m.
 #[test]
 fn still_water_over_a_slope_reads_the_analytic_depth() {
-    let d = 0.1;
+    still_water_over_a_slope(0.1);
+}
+
+/// The same at d = 0.05 m (depth 11 d offshore; `make verify`).
+#[test]
+#[ignore = "the fine level: make verify"]
+fn still_water_over_a_slope_reads_the_analytic_depth_fine() {
+    still_water_over_a_slope(0.05);
+}
+
+fn still_water_over_a_slope(d: f64) {
     let bed = |x: f64| -0.55 + 0.1 * x;
     let tmp = tempfile::tempdir().unwrap();
     let dem = tmp.path().join("slope.tif");
-    write_dem(&dem, None, 0.0, 0.0, d, (60, 10), |x, _| bed(x));
+    let n = (6.0 / d).round() as usize;
+    write_dem(&dem, None, 0.0, 0.0, d, (n, n / 6), |x, _| bed(x));
     let scene = format!(
         "dim = 3\nspacing = {d}\nend_time = 0.004\n\
          [tank]\nlo = [0.0, 0.0, -0.6]\nhi = [6.0, 1.0, 0.3]\n\
@@ -65,7 +76,7 @@ fn still_water_over_a_slope_reads_the_analytic_depth() {
         }
     }
     println!(
-        "still water on 1:10: max |h − (η − bed)| = {:.4} d (depth ≥ 1 d), {:.4} d (0.3–1 d), \
+        "still water on 1:10 at d = {d}: max |h − (η − bed)| = {:.4} d (depth ≥ 1 d), {:.4} d (0.3–1 d), \
          {dry_wet} cells above the shoreline read wet",
         deep / d,
         shore / d
