@@ -18,8 +18,9 @@
 //! of the flow, not a kernel's reach beyond its edge), or when it lies below a neighbour's
 //! surface (the shore of still water that the lattice holds no particle over).
 //!
-//! The column sums stay integer particle counts (exact in any order of the sum over ranks,
-//! so an MPI run keeps the serial maps bit for bit); the weighting is done on rank 0.
+//! The column counts stay integers (exact in any order of the sum over ranks, so an MPI run
+//! keeps the serial depth and surface bit for bit; the velocity sums, as before, agree to
+//! round-off); the weighting is done on rank 0.
 
 use super::{ColumnSums, HazardGrid};
 use crate::sph::kernel::Kernel;
