@@ -3,6 +3,8 @@
 //! within the lattice's d/2, in the DEM's CRS; a still basin's depth map is water level −
 //! ground within d/2; the dam break's maps pass `gdalinfo -stats`.
 
+mod common;
+
 use gdal::Dataset;
 use runup::hazard::surface::Stencil;
 use runup::hazard::{column_sums, Accumulators, HazardGrid};
@@ -24,15 +26,8 @@ fn runup(args: &[&str]) -> String {
 
 /// (values north-up, geotransform, nodata) of band 1.
 fn read_tif(path: &Path) -> (Vec<f64>, [f64; 6], Option<f64>) {
-    let ds = Dataset::open(path).unwrap();
-    let b = ds.rasterband(1).unwrap();
-    let (w, h) = ds.raster_size();
-    let buf = b.read_as::<f64>((0, 0), (w, h), (w, h), None).unwrap();
-    (
-        buf.data().to_vec(),
-        ds.geo_transform().unwrap(),
-        b.no_data_value(),
-    )
+    let (v, _, gt, nodata) = common::read_tif(path);
+    (v, gt, nodata)
 }
 
 fn gdalinfo(path: &Path) -> String {

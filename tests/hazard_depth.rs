@@ -6,20 +6,10 @@
 
 mod common;
 
-use common::{runup, write_dem};
+use common::{read_tif, runup, write_dem};
 use runup::hazard::surface::{read, Stencil};
 use runup::hazard::{ColumnSums, HazardGrid};
 use runup::sph::kernel::{Kernel, KernelKind};
-use std::path::Path;
-
-/// (values north-up, columns) of band 1 of a GeoTIFF.
-fn read_tif(path: &Path) -> (Vec<f64>, usize) {
-    let ds = gdal::Dataset::open(path).unwrap();
-    let b = ds.rasterband(1).unwrap();
-    let (w, h) = ds.raster_size();
-    let buf = b.read_as::<f64>((0, 0), (w, h), (w, h), None).unwrap();
-    (buf.data().to_vec(), w)
-}
 
 /// Bed z = −0.55 + 0.1 x (1:10) under still water at η = 0 in a 3-D flume 6 × 1 m at
 /// d = 0.1 m: depth 5.5 d at x = 0 to the shoreline at x = 5.5 m.
@@ -61,7 +51,7 @@ fn still_water_over_a_slope(d: f64) {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The largest depth over a run of 4 ms at rest: the initial field.
-    let (h, nx) = read_tif(&maps.join("h.tif"));
+    let (h, nx, _, _) = read_tif(&maps.join("h.tif"));
     let (mut deep, mut shore, mut dry_wet) = (0.0f64, 0.0f64, 0usize);
     for (k, v) in h.iter().enumerate() {
         let x = ((k % nx) as f64 + 0.5) * d;
@@ -88,8 +78,9 @@ fn still_water_over_a_slope(d: f64) {
 
 /// A sheet one particle thick over the staircase of a 1:10 bed (the rasterizer's columns: the
 /// solid top rounded to the nearest lattice level), d = 1. Over the raster's bed the model's
-/// sheet is 0.5–1.5 d thick (the staircase); the field reads it smoothed — within d/3 of the
-/// mean thickness, taking many values, its mean the mean thickness within 2 %. (The ±d/2 of
+/// sheet is 0.5–1.5 d thick (the staircase); the field reads it smoothed — closer to the mean
+/// thickness than the staircase's ± d/2 (a reading per column would give those), taking many
+/// values, its mean the mean thickness within 2 % (the volume). (The ±d/2 of
 /// the staircase is the rasterizer's rounding of the bed, which no reading of the water
 /// removes: ARCHITECTURE.md "Depth from the SPH field".)
 #[test]

@@ -31,11 +31,9 @@ fn accumulators(m: &HazardMaps) -> Accumulators {
         let v = &m.fields.iter().find(|(n, _)| n == name).expect("field").1;
         crate::output::north_up(g, v)
     };
-    // The spacing from the depth of one particle: unit = d^D / cell^(D−1).
-    let dim = m.meta.dim as i32;
-    let d = (m.unit * g.cell.powi(dim - 1)).powf(1.0 / dim as f64);
     let ground = south_up("ground");
-    let mut a = Accumulators::new(g.clone(), d, m.meta.dim, None, ground.clone(), ground);
+    let mut a = Accumulators::new(g.clone(), 1.0, m.meta.dim, None, ground.clone(), ground);
+    a.unit = m.unit;
     a.h0 = south_up("h0");
     a.h = south_up("h");
     a.s = south_up("s");

@@ -203,6 +203,18 @@ impl Accumulators {
         }
     }
 
+    /// The particle spacing d, m, from the depth of one particle (unit = d^D / cell^(D−1)),
+    /// to 12 significant digits (the root leaves round-off: 0.1 → 0.10000000000000003).
+    pub fn spacing(&self, dim: usize) -> f64 {
+        let d = (self.unit * self.grid.cell.powi(dim as i32 - 1)).powf(1.0 / dim as f64);
+        if d > 0.0 && d.is_finite() {
+            let p = 10f64.powi(11 - d.log10().floor() as i32);
+            (d * p).round() / p
+        } else {
+            d
+        }
+    }
+
     /// The bed per cell for the depth, m (the solid top where the cell has no bed).
     pub fn beds(&self) -> Vec<f64> {
         self.ground

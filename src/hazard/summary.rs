@@ -111,17 +111,9 @@ fn peak(a: &Accumulators, f: &[f64], keep: impl Fn(usize) -> bool, off: [f64; 2]
     })
 }
 
-/// The maximum depth of the wet cells in particle spacings (d from the depth of one particle,
-/// unit = d^D / cell^(D−1)).
+/// The maximum depth of the wet cells in particle spacings.
 fn depth_in_particles(a: &Accumulators, dim: usize) -> Option<DepthInParticles> {
-    let d = (a.unit * a.grid.cell.powi(dim as i32 - 1)).powf(1.0 / dim as f64);
-    // The root leaves round-off (0.1 → 0.10000000000000003): 12 significant digits.
-    let d = if d > 0.0 {
-        let p = 10f64.powi(11 - d.log10().floor() as i32);
-        (d * p).round() / p
-    } else {
-        d
-    };
+    let d = a.spacing(dim);
     let mut n: Vec<f64> = a.h.iter().filter(|&&h| h > 0.0).map(|h| h / d).collect();
     if n.is_empty() || d.is_nan() || d <= 0.0 {
         return None;

@@ -141,3 +141,17 @@ impl Lcg {
         &v[self.next() as usize % v.len()]
     }
 }
+
+/// Band 1 of a GeoTIFF through GDAL: values north-up, width, geotransform, nodata.
+pub fn read_tif(path: &Path) -> (Vec<f64>, usize, [f64; 6], Option<f64>) {
+    let ds = gdal::Dataset::open(path).unwrap();
+    let b = ds.rasterband(1).unwrap();
+    let (w, h) = ds.raster_size();
+    let buf = b.read_as::<f64>((0, 0), (w, h), (w, h), None).unwrap();
+    (
+        buf.data().to_vec(),
+        w,
+        ds.geo_transform().unwrap(),
+        b.no_data_value(),
+    )
+}
