@@ -24,16 +24,20 @@
 
 pub mod bench;
 pub mod cli;
+pub mod extract;
 pub mod hazard;
 pub mod io;
 pub mod math;
 pub mod neighbour;
-pub mod output;
 pub mod parallel;
 pub mod particles;
+pub mod partition;
+pub mod rasterize;
 pub mod scene;
-pub mod site;
 pub mod solve;
 pub mod sph;
 pub mod terrain;
 pub mod verify;
+
+/// The error of a stage or command: any error, with its message naming the file, field and value.
+pub type Error = Box<dyn std::error::Error + Send + Sync>;

@@ -8,7 +8,7 @@ mod common;
 use gdal::Dataset;
 use runup::hazard::surface::Stencil;
 use runup::hazard::{column_sums, Accumulators, HazardGrid};
-use runup::output::{write_hazard, MapMeta};
+use runup::io::hazard_h5::{write_hazard, MapMeta};
 use runup::sph::kernel::{Kernel, KernelKind};
 use std::path::Path;
 use std::process::Command;

@@ -5,8 +5,9 @@ use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
 use gdal::vector::LayerAccess;
 use gdal::Dataset;
 use geo::{Contains, MultiPolygon, Point};
+use runup::io::error::InputError;
 use runup::particles::ParticleKind;
-use runup::site::{rasterize_site, RasterizeOptions, SiteError};
+use runup::rasterize::{rasterize_site, RasterizeOptions};
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -21,7 +22,11 @@ fn site(dir: &Path, body: &str) -> PathBuf {
     p
 }
 
-fn run(path: &Path, res: f64, out: &Path) -> Result<runup::site::RasterizeSummary, SiteError> {
+fn run(
+    path: &Path,
+    res: f64,
+    out: &Path,
+) -> Result<runup::rasterize::RasterizeSummary, InputError> {
     rasterize_site(
         path,
         &RasterizeOptions {
@@ -179,17 +184,17 @@ fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
 }
 
 fn expect(
-    res: Result<runup::site::RasterizeSummary, SiteError>,
+    res: Result<runup::rasterize::RasterizeSummary, InputError>,
     out: &Path,
     name: &str,
-    check: impl Fn(&SiteError) -> bool,
+    check: impl Fn(&InputError) -> bool,
 ) {
     let e = res.err().unwrap_or_else(|| panic!("{name}: accepted"));
     assert!(check(&e), "{name}: wrong error {e}");
     assert!(!out.join("particles.h5").exists(), "{name}: output written");
 }
 
-type Check = Box<dyn Fn(&SiteError) -> bool>;
+type Check = Box<dyn Fn(&InputError) -> bool>;
 
 #[test]
 fn bad_inputs_are_refused_by_name_without_output() {
@@ -223,19 +228,19 @@ fn bad_inputs_are_refused_by_name_without_output() {
             "missing DEM",
             "dem = \"nope.tif\"\n".into(),
             1.0,
-            Box::new(|e| matches!(e, SiteError::Missing { what: "DEM", .. })),
+            Box::new(|e| matches!(e, InputError::Missing { what: "DEM", .. })),
         ),
         (
             "unreadable raster",
             "dem = \"garbage.tif\"\n".into(),
             1.0,
-            Box::new(|e| matches!(e, SiteError::Unreadable { .. })),
+            Box::new(|e| matches!(e, InputError::Unreadable { .. })),
         ),
         (
             "raster without CRS",
             "dem = \"nocrs.tif\"\n".into(),
             1.0,
-            Box::new(|e| matches!(e, SiteError::NoCrs { .. })),
+            Box::new(|e| matches!(e, InputError::NoCrs { .. })),
         ),
         (
             "missing footprints",
@@ -245,7 +250,7 @@ fn bad_inputs_are_refused_by_name_without_output() {
             Box::new(|e| {
                 matches!(
                     e,
-                    SiteError::Missing {
+                    InputError::Missing {
                         what: "building footprints",
                         ..
                     }
@@ -256,7 +261,7 @@ fn bad_inputs_are_refused_by_name_without_output() {
             "footprints off the DEM",
             format!("dem = \"ok.tif\"\n{}", fp("default_height = 3.0\n")),
             1.0,
-            Box::new(|e| matches!(e, SiteError::FootprintsOutside { features: 60, .. })),
+            Box::new(|e| matches!(e, InputError::FootprintsOutside { features: 60, .. })),
         ),
         (
             "unknown height attribute",
@@ -266,26 +271,26 @@ fn bad_inputs_are_refused_by_name_without_output() {
             ),
             1.0,
             Box::new(
-                |e| matches!(e, SiteError::UnknownAttribute { field, .. } if field == "storeys"),
+                |e| matches!(e, InputError::UnknownAttribute { field, .. } if field == "storeys"),
             ),
         ),
         (
             "spacing 0",
             "dem = \"ok.tif\"\n".into(),
             0.0,
-            Box::new(|e| matches!(e, SiteError::Field { field, .. } if field == "--res")),
+            Box::new(|e| matches!(e, InputError::Field { field, .. } if field == "--res")),
         ),
         (
             "spacing < 0",
             "dem = \"ok.tif\"\n".into(),
             -1.0,
-            Box::new(|e| matches!(e, SiteError::Field { .. })),
+            Box::new(|e| matches!(e, InputError::Field { .. })),
         ),
         (
             "memory over RAM",
             "dem = \"ok.tif\"\nstill_water_level = 100.0\n".into(),
             0.002,
-            Box::new(|e| matches!(e, SiteError::Memory { .. })),
+            Box::new(|e| matches!(e, InputError::Memory { .. })),
         ),
     ];
     for (name, body, res, check) in cases {

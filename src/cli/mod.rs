@@ -1,12 +1,8 @@
 //! The `runup` command line: clap arguments turned into validated configurations.
 
 mod checks;
-mod compare;
-mod extract;
 mod parallel;
-mod scene_stages;
 mod solve;
-mod sweep;
 
 use crate::sph::scheme::SchemeKind;
 use crate::verify::Case;
@@ -242,7 +238,7 @@ pub fn run<I: IntoIterator<Item = OsString>>(args: I) -> ExitCode {
     }
 }
 
-type Error = Box<dyn std::error::Error + Send + Sync>;
+use crate::Error;
 
 /// A count that must be at least 1 (threads, ranks, parts): 0 is refused by name.
 pub(crate) fn at_least_one() -> clap::builder::RangedU64ValueParser<usize> {
@@ -258,19 +254,19 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             parallel::respawn(n)
         }
         Command::Partition { input, parts, out } => {
-            let out = out.unwrap_or_else(|| parallel::default_out(&input));
-            parallel::partition(&input, parts, &out)
+            let out = out.unwrap_or_else(|| crate::partition::default_out(&input));
+            crate::partition::partition(&input, parts, &out)
         }
         Command::Solve(args) => solve::solve(args),
-        Command::Compare { reference, run } => compare::run(&reference, &run),
+        Command::Compare { reference, run } => crate::extract::compare::run(&reference, &run),
         Command::Stability { out, map, from } => checks::stability(&out, map, from.as_deref()),
         Command::Sweep {
             site_runs,
             res,
             out,
-        } => sweep::sweep(&site_runs, &res, &out),
+        } => crate::extract::sweep::sweep(&site_runs, &res, &out),
         Command::Extract { run, out, settings } => {
-            extract::extract(&run, &out, settings.as_deref())
+            crate::extract::extract(&run, &out, settings.as_deref())
         }
         Command::Rasterize {
             site,
@@ -286,7 +282,7 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             if is_site {
                 rasterize(site, res, out, dry_run)
             } else {
-                scene_stages::rasterize_scene(&site, res, &out, dry_run)
+                crate::rasterize::rasterize_scene(&site, res, &out, dry_run)
             }
         }
         Command::Verify {
@@ -347,9 +343,9 @@ fn rasterize(
     out: PathBuf,
     dry_run: bool,
 ) -> Result<ExitCode, Error> {
-    let s = crate::site::rasterize_site(
+    let s = crate::rasterize::rasterize_site(
         &site,
-        &crate::site::RasterizeOptions {
+        &crate::rasterize::RasterizeOptions {
             spacing: res,
             out_dir: out,
             dry_run,

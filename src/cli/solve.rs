@@ -213,7 +213,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         s.end_time = t;
     }
     s.validate()?;
-    super::scene_stages::check_memory(&s, &record.scene)?;
+    crate::rasterize::check_memory(&s, &record.scene)?;
     crate::io::dem::load_scene_terrain(&mut s)?;
     if let Some(k) = record.scheme {
         s.scheme.method = k;
@@ -225,10 +225,10 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     if let Some(file) = &a.particles {
         if s.dim == 2 {
             let (sim, _) = crate::solve::Simulation::<2>::from_scene(&s)?;
-            super::scene_stages::check_particles(&sim, file)?;
+            crate::solve::particles_check::check_particles(&sim, file)?;
         } else {
             let (sim, _) = crate::solve::Simulation::<3>::from_scene(&s)?;
-            super::scene_stages::check_particles(&sim, file)?;
+            crate::solve::particles_check::check_particles(&sim, file)?;
         }
     }
     let ranks = parallel::world()?;

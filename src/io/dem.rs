@@ -1,6 +1,6 @@
 //! DEM reading through GDAL: geotransform, CRS (or the site's override), nodata.
 
-use crate::site::SiteError;
+use crate::io::error::InputError;
 use crate::terrain::HeightField;
 use gdal::spatial_ref::{AxisMappingStrategy, SpatialRef};
 use gdal::Dataset;
@@ -16,8 +16,8 @@ pub struct Dem {
     pub wkt: String,
 }
 
-fn unreadable(path: &Path, e: impl std::fmt::Display) -> SiteError {
-    SiteError::Unreadable {
+fn unreadable(path: &Path, e: impl std::fmt::Display) -> InputError {
+    InputError::Unreadable {
         what: "DEM",
         path: path.into(),
         message: e.to_string(),
@@ -25,10 +25,10 @@ fn unreadable(path: &Path, e: impl std::fmt::Display) -> SiteError {
 }
 
 /// Reads band 1 of any GDAL raster. `crs` overrides (or supplies) the CRS.
-pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
+pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, InputError> {
     let ds = open(path)?;
     let mut srs = match crs {
-        Some(def) => SpatialRef::from_definition(def).map_err(|e| SiteError::Field {
+        Some(def) => SpatialRef::from_definition(def).map_err(|e| InputError::Field {
             path: path.into(),
             field: "site.crs".into(),
             value: format!("{def:?}"),
@@ -36,12 +36,12 @@ pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
         })?,
         None => match ds.spatial_ref() {
             Ok(s) if !ds.projection().is_empty() => s,
-            _ => return Err(SiteError::NoCrs { path: path.into() }),
+            _ => return Err(InputError::NoCrs { path: path.into() }),
         },
     };
     srs.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
     if !srs.is_projected() || (srs.linear_units() - 1.0).abs() > 1e-9 {
-        return Err(SiteError::NotProjected {
+        return Err(InputError::NotProjected {
             path: path.into(),
             name: srs.name().unwrap_or_else(|| "unnamed".into()),
         });
@@ -54,13 +54,13 @@ pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, SiteError> {
 
 /// Reads band 1 of any GDAL raster as a height field in its own units, without a CRS (a lab
 /// tank's bathymetry).
-pub fn read_heightfield(path: &Path) -> Result<HeightField, SiteError> {
+pub fn read_heightfield(path: &Path) -> Result<HeightField, InputError> {
     grid(path, &open(path)?)
 }
 
-fn open(path: &Path) -> Result<Dataset, SiteError> {
+fn open(path: &Path) -> Result<Dataset, InputError> {
     if !path.exists() {
-        return Err(SiteError::Missing {
+        return Err(InputError::Missing {
             what: "DEM",
             path: path.into(),
         });
@@ -72,12 +72,12 @@ fn open(path: &Path) -> Result<Dataset, SiteError> {
     Ok(ds)
 }
 
-fn grid(path: &Path, ds: &Dataset) -> Result<HeightField, SiteError> {
+fn grid(path: &Path, ds: &Dataset) -> Result<HeightField, InputError> {
     let gt = ds
         .geo_transform()
         .map_err(|e| unreadable(path, format!("no geotransform ({e})")))?;
     if gt[2] != 0.0 || gt[4] != 0.0 {
-        return Err(SiteError::Rotated {
+        return Err(InputError::Rotated {
             path: path.into(),
             gt,
         });
@@ -118,7 +118,7 @@ fn grid(path: &Path, ds: &Dataset) -> Result<HeightField, SiteError> {
 
 /// Reads the terrain raster a lab scene names (if any) into the scene; node-registered
 /// values are shifted by half a cell, nodata holes filled.
-pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteError> {
+pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
     let (o, lo, hi) = (scene.origin, scene.tank.lo, scene.tank.hi);
     let Some(t) = scene.terrain.as_mut() else {
         return Ok(());
@@ -129,7 +129,7 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteErr
     // without one is taken in the scene's units).
     if let Some(s) = &srs {
         if !s.is_projected() || (s.linear_units() - 1.0).abs() > 1e-9 {
-            return Err(SiteError::NotProjected {
+            return Err(InputError::NotProjected {
                 path: t.raster.clone(),
                 name: s.name().unwrap_or_else(|| "unnamed".into()),
             });
@@ -166,7 +166,7 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteErr
     }
     let (holes, cells) = covers(&t.raster, &hf, lo, hi)?;
     if holes > 0 && t.nodata == crate::scene::NodataPolicy::Error {
-        return Err(SiteError::Field {
+        return Err(InputError::Field {
             path: t.raster.clone(),
             field: "terrain.nodata".into(),
             value: format!("{holes} of the {cells} cells under the tank are nodata"),
@@ -187,13 +187,13 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), SiteErr
 pub const MAX_ABS_HEIGHT: f64 = 12_000.0;
 
 /// Refuses heights no terrain has (the first one named with its cell).
-fn check_heights(path: &Path, hf: &HeightField) -> Result<(), SiteError> {
+fn check_heights(path: &Path, hf: &HeightField) -> Result<(), InputError> {
     match hf
         .z
         .iter()
         .position(|v| v.is_finite() && v.abs() > MAX_ABS_HEIGHT)
     {
-        Some(k) => Err(SiteError::Field {
+        Some(k) => Err(InputError::Field {
             path: path.into(),
             field: format!(
                 "band 1, cell (column {}, row {} from the south)",
@@ -214,11 +214,11 @@ fn covers(
     hf: &HeightField,
     lo: [f64; 3],
     hi: [f64; 3],
-) -> Result<(usize, usize), SiteError> {
+) -> Result<(usize, usize), InputError> {
     let (x1, y1) = (hf.x0 + hf.nx as f64 * hf.dx, hf.y0 + hf.ny as f64 * hf.dy);
     let tol = 0.5 * hf.dx.max(hf.dy);
     if lo[0] < hf.x0 - tol || hi[0] > x1 + tol || lo[1] < hf.y0 - tol || hi[1] > y1 + tol {
-        return Err(SiteError::Field {
+        return Err(InputError::Field {
             path: path.into(),
             field: "extent".into(),
             value: format!(

@@ -2,7 +2,8 @@
 //! polygons repaired (GEOS make-valid) or skipped with a warning naming the feature, heights
 //! from an attribute, a storey count, or a default.
 
-use crate::site::{Buildings, SiteError};
+use crate::io::error::InputError;
+use crate::scene::Buildings;
 use crate::terrain::Building;
 use gdal::cpl::CslStringList;
 use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
@@ -54,15 +55,15 @@ pub fn read_buildings(
     b: &Buildings,
     dem_srs: &SpatialRef,
     roi: [f64; 4],
-) -> Result<(Vec<Building>, FootprintStats), SiteError> {
+) -> Result<(Vec<Building>, FootprintStats), InputError> {
     let path = &b.path;
     if !path.exists() {
-        return Err(SiteError::Missing {
+        return Err(InputError::Missing {
             what: "building footprints",
             path: path.clone(),
         });
     }
-    let unreadable = |e: &dyn std::fmt::Display| SiteError::Unreadable {
+    let unreadable = |e: &dyn std::fmt::Display| InputError::Unreadable {
         what: "building footprints",
         path: path.clone(),
         message: e.to_string(),
@@ -74,7 +75,7 @@ pub fn read_buildings(
     };
     let names: Vec<String> = layer.defn().fields().map(|f| f.name()).collect();
     let index = |n: &str| names.iter().position(|x| x == n);
-    let unknown = |field: &str| SiteError::UnknownAttribute {
+    let unknown = |field: &str| InputError::UnknownAttribute {
         path: path.clone(),
         field: field.into(),
         available: names.join(", "),
@@ -98,7 +99,7 @@ pub fn read_buildings(
     let transform = match layer.spatial_ref() {
         Some(mut src) if src != *dem_srs => {
             src.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
-            let ct = CoordTransform::new(&src, dem_srs).map_err(|e| SiteError::Reproject {
+            let ct = CoordTransform::new(&src, dem_srs).map_err(|e| InputError::Reproject {
                 path: path.clone(),
                 message: e.to_string(),
             })?;
@@ -196,7 +197,7 @@ pub fn read_buildings(
     }
     stats.kept = out.len();
     if stats.features == 0 {
-        return Err(SiteError::Field {
+        return Err(InputError::Field {
             path: path.clone(),
             field: "layer".into(),
             value: "no features".into(),
@@ -204,7 +205,7 @@ pub fn read_buildings(
         });
     }
     if out.is_empty() && stats.features > 0 && stats.outside > 0 {
-        return Err(SiteError::FootprintsOutside {
+        return Err(InputError::FootprintsOutside {
             path: path.clone(),
             features: stats.features,
             roi,

@@ -1,18 +1,24 @@
 //! Readers and writers of the pipeline's files: DEMs and footprints through GDAL/OGR
 //! (feature `gdal`), particles.h5 through HDF5 (feature `hdf5`). The numerics never see them.
 
+pub mod chart;
 #[cfg(feature = "gdal")]
 pub mod dem;
+pub mod error;
 #[cfg(feature = "gdal")]
 pub mod footprints;
 #[cfg(feature = "gdal")]
 pub mod gauges;
 #[cfg(feature = "gdal")]
 pub mod geotiff;
+pub mod hazard_h5;
 #[cfg(feature = "hdf5")]
 pub mod particles_h5;
 #[cfg(feature = "hdf5")]
 pub mod partition_h5;
+#[cfg(feature = "hdf5")]
+mod snapshot_h5;
+pub mod snapshots;
 
 /// SHA-256 of a file as lowercase hex (recorded for every source file of an output).
 pub fn sha256_file(path: &std::path::Path) -> std::io::Result<String> {

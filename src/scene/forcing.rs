@@ -4,7 +4,6 @@
 
 use super::series::TimeSeries;
 use super::{field, BoxSpec, SceneError};
-use crate::terrain::HeightField;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -149,49 +148,6 @@ pub struct InitialWave {
     pub depth: f64,
     /// Crest position x, m.
     pub crest: f64,
-}
-
-/// A raster (any GDAL format) as the tank floor: heights in metres on the scene's z axis,
-/// x and y in the scene's metres.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TerrainSpec {
-    /// The raster file, relative to the scene file's folder.
-    pub raster: PathBuf,
-    /// The values are nodes at the cell corners' lattice (x = x0 + i·dx), not cell centres:
-    /// shift by half a cell. Default false.
-    #[serde(default)]
-    pub nodes: bool,
-    /// What to do with nodata cells under the tank: `"error"` (default: refused, with their
-    /// count) or `"fill"` (from the nearest valid heights).
-    #[serde(default = "nodata_error")]
-    pub nodata: NodataPolicy,
-    /// The height field, read by the io layer before the run.
-    #[serde(skip)]
-    pub field: Option<Arc<HeightField>>,
-    /// The raster's CRS as WKT (empty: none), read with the field.
-    #[serde(skip)]
-    pub crs_wkt: Option<String>,
-    /// Building footprints standing on the terrain (any OGR vector, reprojected to the
-    /// raster's CRS; height rules as in site files). Default: none (no footprint work).
-    #[serde(default)]
-    pub buildings: Option<crate::site::Buildings>,
-    /// The footprints, read by the io layer and shifted to local coordinates.
-    #[serde(skip)]
-    pub footprints: Option<Arc<Vec<crate::terrain::Building>>>,
-}
-
-impl PartialEq for TerrainSpec {
-    fn eq(&self, o: &Self) -> bool {
-        self.raster == o.raster && self.nodes == o.nodes && self.nodata == o.nodata
-    }
-}
-
-pub use crate::terrain::NodataPolicy;
-
-/// A scene's terrain refuses nodata under the tank unless told to fill it.
-fn nodata_error() -> NodataPolicy {
-    NodataPolicy::Error
 }
 
 impl super::Scene {

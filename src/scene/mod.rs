@@ -7,14 +7,15 @@ mod forcing;
 mod hazard;
 mod series;
 mod shore;
+mod terrain;
 
 pub use build::{build_particles, BuiltScene};
 pub use forcing::{
-    InflowSpec, InflowVelocity, InitialWave, NodataPolicy, SlopeSpec, SpongeSpec, TerrainSpec,
-    Toward, WaveKind, WavemakerSpec,
+    InflowSpec, InflowVelocity, InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec,
 };
 pub use hazard::{GaugeSpec, HazardSpec};
 pub use series::{SeriesError, TimeSeries};
+pub use terrain::{Buildings, NodataPolicy, TerrainSpec};
 
 use crate::sph::params::{ParamError, SchemeParams};
 use serde::{Deserialize, Serialize};

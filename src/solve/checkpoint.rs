@@ -254,7 +254,7 @@ pub fn write<const D: usize>(
     sim: &Simulation<D>,
     st: &mut LoopState,
     line: &Option<super::runup_line::RunupLine>,
-    snaps: Option<&crate::output::Snapshots>,
+    snaps: Option<&crate::io::snapshots::Snapshots>,
     dir: Option<&std::path::Path>,
     identity: &RunIdentity,
 ) -> Result<(), super::SolveError> {

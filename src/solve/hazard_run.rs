@@ -143,7 +143,7 @@ impl<const D: usize> Simulation<D> {
 
 /// Georeferencing and buildings of a lab scene's maps: local = map coordinates, the terrain
 /// raster's CRS, the obstacles' plans as footprints.
-pub fn scene_maps(scene: &Scene) -> crate::output::MapMeta {
+pub fn scene_maps(scene: &Scene) -> crate::io::hazard_h5::MapMeta {
     use crate::hazard::summary::Footprint;
     let mut buildings: Vec<Footprint> = scene
         .obstacle
@@ -175,7 +175,7 @@ pub fn scene_maps(scene: &Scene) -> crate::output::MapMeta {
             });
         }
     }
-    crate::output::MapMeta {
+    crate::io::hazard_h5::MapMeta {
         offset: scene.origin,
         crs_wkt: terrain.and_then(|t| t.crs_wkt.clone()).unwrap_or_default(),
         buildings,

@@ -10,6 +10,8 @@ mod next_step;
 pub mod outcome;
 pub mod outflow;
 pub mod paddle;
+pub mod particles_check;
+pub mod probe_csv;
 pub mod probes;
 mod progress;
 pub mod run;

@@ -1,6 +1,6 @@
 //! The run loop's progress bar and the path of the last good state.
 
-use crate::output::Snapshots;
+use crate::io::snapshots::Snapshots;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// The newest state on disk: the checkpoint, else the last snapshot.

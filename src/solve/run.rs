@@ -1,10 +1,11 @@
 //! Runs a scene to its end time with probes, snapshots and a progress bar.
 
 use super::checkpoint::LoopState;
+use super::probe_csv::ProbeCsv;
 use super::progress::{last_good_state, progress_bar};
 use super::sample::{probe_grounds, take_sample};
 use super::{Simulation, SolveError};
-use crate::output::{ProbeCsv, Snapshots};
+use crate::io::snapshots::Snapshots;
 use crate::scene::Scene;
 use std::time::Instant;
 
@@ -329,7 +330,7 @@ pub fn run_scene<const D: usize>(
             .collect();
     }
     if let (Some(dir), Some(a)) = (out_dir, &st.hazard) {
-        crate::output::write_hazard(
+        crate::io::hazard_h5::write_hazard(
             &dir.join("hazard.h5"),
             a,
             &super::hazard_run::scene_maps(scene),

@@ -1,19 +1,6 @@
-//! Run output: HDF5 snapshots with an XDMF index for ParaView, and probes as CSV.
-
-#[cfg(feature = "hdf5")]
-mod h5;
-mod hazard;
-mod quicklook;
-
-#[cfg(feature = "hdf5")]
-pub use hazard::read_hazard;
-pub use hazard::{geotransform, north_up, write_hazard, HazardMaps, MapMeta, FIELDS};
-pub use quicklook::{quicklook, viridis, Look};
+//! Run output: HDF5 snapshots with an XDMF index for ParaView.
 
 use crate::particles::ParticleSet;
-use crate::scene::ProbeSpec;
-use crate::solve::run::Sample;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Output failure, naming the file.
@@ -48,7 +35,7 @@ pub enum OutputError {
     NoHdf5,
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io {
         path: path.into(),
         source,
@@ -103,7 +90,7 @@ impl Snapshots {
         let name = format!("snap_{:05}.h5", self.written.len());
         let path = self.dir.join(&name);
         #[cfg(feature = "hdf5")]
-        h5::write_snapshot(&path, ps, order, t, step)?;
+        super::snapshot_h5::write_snapshot(&path, ps, order, t, step)?;
         #[cfg(not(feature = "hdf5"))]
         let _ = (order, step, &path);
         self.written.push((t, name, ps.len()));
@@ -145,55 +132,5 @@ impl Snapshots {
         }
         s += "</Grid>\n</Domain>\n</Xdmf>\n";
         std::fs::write(&path, s).map_err(io(&path))
-    }
-}
-
-/// probes.csv: `t,<probe names…>,volume,mean_interior_density,kinetic_energy,u_max`.
-pub struct ProbeCsv {
-    path: PathBuf,
-    file: std::io::BufWriter<std::fs::File>,
-}
-
-impl ProbeCsv {
-    /// Creates the file and writes the header.
-    pub fn create(path: &Path, probes: &[ProbeSpec]) -> Result<Self, OutputError> {
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir).map_err(io(dir))?;
-        }
-        let f = std::fs::File::create(path).map_err(io(path))?;
-        let mut me = Self {
-            path: path.into(),
-            file: std::io::BufWriter::new(f),
-        };
-        let names: Vec<&str> = probes.iter().map(|p| p.name()).collect();
-        let header = format!(
-            "t,{}{}volume,mean_interior_density,kinetic_energy,u_max,fluid_kg,outflow_kg,inflow_kg\n",
-            names.join(","),
-            if names.is_empty() { "" } else { "," }
-        );
-        me.file.write_all(header.as_bytes()).map_err(io(path))?;
-        Ok(me)
-    }
-
-    /// Appends one sample and flushes, so a killed run keeps its series.
-    pub fn write(&mut self, s: &Sample) -> Result<(), OutputError> {
-        let mut line = format!("{:e}", s.t);
-        for v in &s.probes {
-            line += &format!(",{v:e}");
-        }
-        line += &format!(
-            ",{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
-            s.volume.volume,
-            s.volume.mean_interior_density,
-            s.volume.kinetic_energy,
-            s.u_max,
-            s.mass.in_domain,
-            s.mass.outflow,
-            s.mass.inflow
-        );
-        self.file
-            .write_all(line.as_bytes())
-            .map_err(io(&self.path))?;
-        self.file.flush().map_err(io(&self.path))
     }
 }

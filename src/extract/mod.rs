@@ -1,11 +1,17 @@
 //! `runup extract DIR/run -o DIR/maps`: one GeoTIFF per hazard field, PNG quicklooks and
 //! summary.json from the run's hazard.h5.
 
-use super::Error;
+pub mod compare;
+mod quicklook;
+pub mod sweep;
+
+pub use quicklook::{viridis, Look};
+
 use crate::hazard::summary::{summarize, Footprint};
 use crate::hazard::Accumulators;
 use crate::io::geotiff::{write_map, MapRaster};
-use crate::output::{read_hazard, HazardMaps};
+use crate::io::hazard_h5::{read_hazard, HazardMaps};
+use crate::Error;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -29,7 +35,7 @@ fn accumulators(m: &HazardMaps) -> Accumulators {
     let g = &m.grid;
     let south_up = |name: &str| -> Vec<f64> {
         let v = &m.fields.iter().find(|(n, _)| n == name).expect("field").1;
-        crate::output::north_up(g, v)
+        crate::io::hazard_h5::north_up(g, v)
     };
     let ground = south_up("ground");
     let mut a = Accumulators::new(g.clone(), 1.0, m.meta.dim, None, ground.clone(), ground);
@@ -182,11 +188,11 @@ pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<E
         written.push(path);
         if look {
             let png = out.join(format!("{name}.png"));
-            let look = crate::output::Look {
+            let look = quicklook::Look {
                 classes: (name == "h").then(|| set.depth_classes.clone()),
                 note: note.clone(),
             };
-            crate::output::quicklook(&png, &maps, name, unit, &look)?;
+            quicklook::quicklook(&png, &maps, name, unit, &look)?;
             written.push(png);
         }
     }

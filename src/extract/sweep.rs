@@ -3,7 +3,7 @@
 //! grid-convergence index where three levels exist (Roache; Celik et al. 2008), and a PNG of
 //! the map metrics and the run time against the spacing.
 
-use super::Error;
+use crate::Error;
 use plotters::prelude::*;
 use serde_json::Value;
 use std::path::Path;
@@ -212,7 +212,7 @@ fn e<E: std::fmt::Display>(x: E) -> Error {
 
 /// Map metrics normalised by their finest value, and the run time, against the spacing.
 fn plot(path: &Path, levels: &[Level]) -> Result<(), Error> {
-    crate::verify::plot::register_font()?;
+    crate::io::chart::register_font()?;
     let root = BitMapBackend::new(path, (1100, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
     let (a, b) = root.split_horizontally(560);

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 /// Why a site cannot be rasterized. Every variant is raised before particles are generated.
 #[derive(Debug, thiserror::Error)]
-pub enum SiteError {
+pub enum InputError {
     /// The site file could not be read.
     #[error("cannot read site file {path}: {source}")]
     Read {

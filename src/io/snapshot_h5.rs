@@ -1,6 +1,6 @@
 //! HDF5 snapshot writer (hdf5-metno over Debian's libhdf5).
 
-use super::OutputError;
+use super::snapshots::OutputError;
 use crate::particles::ParticleSet;
 use std::path::Path;
 

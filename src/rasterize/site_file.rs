@@ -2,16 +2,8 @@
 //! height rules, CRS override, region of interest, still-water level, initial water and
 //! inflow regions, spacing. Validated with named errors before any file is opened.
 
-mod error;
-#[cfg(all(feature = "gdal", feature = "hdf5"))]
-mod rasterize;
-
-pub use error::SiteError;
-#[cfg(all(feature = "gdal", feature = "hdf5"))]
-pub use rasterize::{
-    mem_available, rasterize_site, RasterizeOptions, RasterizeSummary, SOLVE_BYTES_PER_PARTICLE,
-};
-
+use crate::io::error::InputError;
+use crate::scene::Buildings;
 use crate::terrain::{NodataPolicy, WaterRegion};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -63,28 +55,6 @@ pub struct Site {
     pub inflow: Option<Inflow>,
 }
 
-/// Building footprint layer and height rules: `height_attribute` (m), else
-/// `levels_attribute` × `storey_height`, else `default_height`.
-#[derive(Clone, Debug, PartialEq, Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Buildings {
-    /// Any OGR vector (GeoJSON, Shapefile, GeoPackage), path relative to the site file.
-    pub path: PathBuf,
-    /// Layer name. Default: the first layer.
-    pub layer: Option<String>,
-    /// Field with the height in m. Default: none.
-    pub height_attribute: Option<String>,
-    /// Field with the number of storeys (OSM `building:levels`, also found inside OSM's
-    /// `other_tags`). Default: none.
-    pub levels_attribute: Option<String>,
-    /// Storey height, m. Default 3 m.
-    #[serde(default = "default_storey")]
-    pub storey_height: f64,
-    /// Height of buildings without a usable attribute, m; none = such buildings are skipped
-    /// with a warning. Default none.
-    pub default_height: Option<f64>,
-}
-
 /// A plan region where the forcing stage injects water.
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -102,9 +72,6 @@ fn default_spacing() -> f64 {
 fn default_layers() -> usize {
     3
 }
-fn default_storey() -> f64 {
-    3.0
-}
 
 fn bbox_ok(b: &[f64; 4]) -> bool {
     b.iter().all(|v| v.is_finite()) && b[2] > b[0] && b[3] > b[1]
@@ -112,12 +79,12 @@ fn bbox_ok(b: &[f64; 4]) -> bool {
 
 impl SiteFile {
     /// Reads and validates a site file; relative paths are resolved against its directory.
-    pub fn load(path: &Path) -> Result<Self, SiteError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SiteError::Read {
+    pub fn load(path: &Path) -> Result<Self, InputError> {
+        let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
             path: path.into(),
             source,
         })?;
-        let mut f: SiteFile = toml::from_str(&text).map_err(|e| SiteError::Parse {
+        let mut f: SiteFile = toml::from_str(&text).map_err(|e| InputError::Parse {
             path: path.into(),
             message: e.to_string(),
         })?;
@@ -131,9 +98,9 @@ impl SiteFile {
         Ok(f)
     }
 
-    fn validate(&self, path: &Path) -> Result<(), SiteError> {
+    fn validate(&self, path: &Path) -> Result<(), InputError> {
         let s = &self.site;
-        let bad = |field: &str, value: String, expected: &str| SiteError::Field {
+        let bad = |field: &str, value: String, expected: &str| InputError::Field {
             path: path.into(),
             field: field.into(),
             value,

@@ -1,7 +1,8 @@
 //! `runup rasterize`: site file → DEM and footprints (GDAL/OGR) → lattice particles →
 //! particles.h5, with a memory estimate checked before any particle is made.
 
-use super::{SiteError, SiteFile};
+use super::site_file::SiteFile;
+use crate::io::error::InputError;
 use crate::io::footprints::{read_buildings, FootprintStats};
 use crate::io::{dem::read_dem, particles_h5, sha256_file};
 use crate::terrain::{self, NodataPolicy, RasterParams};
@@ -129,13 +130,13 @@ fn estimate(hf: &terrain::HeightField, p: &RasterParams, buildings: &[terrain::B
 }
 
 /// Runs the stage.
-pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSummary, SiteError> {
+pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSummary, InputError> {
     let t0 = Instant::now();
     let file = SiteFile::load(path)?;
     let s = &file.site;
     let d = o.spacing.unwrap_or(s.spacing);
     if !(d > 0.0 && d.is_finite()) {
-        return Err(SiteError::Field {
+        return Err(InputError::Field {
             path: path.into(),
             field: "--res".into(),
             value: d.to_string(),
@@ -155,7 +156,7 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
             } else {
                 "no valid cell to fill from"
             };
-            return Err(SiteError::Nodata {
+            return Err(InputError::Nodata {
                 path: s.dem.clone(),
                 holes,
                 policy,
@@ -176,7 +177,7 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
         (None, Some(r)) => r,
         (None, None) => extent,
     };
-    let roi = intersect(asked, extent).ok_or_else(|| SiteError::RoiOutside {
+    let roi = intersect(asked, extent).ok_or_else(|| InputError::RoiOutside {
         path: s.dem.clone(),
         roi: asked,
         extent,
@@ -207,10 +208,10 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
     };
     let avail = o.mem_available.unwrap_or_else(mem_available);
     let columns_est = ((roi[2] - roi[0]) / d).floor() * ((roi[3] - roi[1]) / d).floor();
-    let check = |particles: f64| -> Result<(), SiteError> {
+    let check = |particles: f64| -> Result<(), InputError> {
         let need = particles * SOLVE_BYTES_PER_PARTICLE + columns_est * COLUMN_BYTES;
         if need > avail {
-            return Err(SiteError::Memory {
+            return Err(InputError::Memory {
                 spacing: d,
                 particles: particles as usize,
                 need_gib: need / 1024f64.powi(3),
@@ -225,7 +226,7 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
     let counts = terrain::count(&cols, z0, d);
     let asked = s.still_water_level.is_some() || !s.water.is_empty();
     if counts[0] == 0 && asked && s.inflow.is_none() {
-        return Err(SiteError::Field {
+        return Err(InputError::Field {
             path: path.into(),
             field: "site.still_water_level / site.water".into(),
             value: format!("no fluid particle at d = {d} m"),
@@ -284,7 +285,7 @@ pub fn rasterize_site(path: &Path, o: &RasterizeOptions) -> Result<RasterizeSumm
         &json,
         serde_json::to_string_pretty(&summary).unwrap_or_default(),
     )
-    .map_err(|e| SiteError::Write {
+    .map_err(|e| InputError::Write {
         path: json,
         message: e.to_string(),
     })?;
@@ -299,10 +300,10 @@ fn write_output(
     cols: &terrain::Columns,
     wkt: &str,
     buildings: &[terrain::Building],
-) -> Result<(), SiteError> {
+) -> Result<(), InputError> {
     let s = &file.site;
     let out = o.out_dir.join("particles.h5");
-    let werr = |m: String| SiteError::Write {
+    let werr = |m: String| InputError::Write {
         path: out.clone(),
         message: m,
     };

@@ -2,7 +2,7 @@
 //! cells, a colour bar with the field's name and unit, building outlines and a scale bar.
 //! 2-D runs (one row of cells) get a profile of the field along x instead.
 
-use super::HazardMaps;
+use crate::io::hazard_h5::HazardMaps;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -68,7 +68,7 @@ pub fn quicklook(
     unit: &str,
     look: &Look,
 ) -> Result<(), Error> {
-    crate::verify::plot::register_font()?;
+    crate::io::chart::register_font()?;
     let Some((_, v)) = maps.fields.iter().find(|(n, _)| n == name) else {
         return Err(format!("no field {name}").into());
     };

@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-type Error = Box<dyn std::error::Error + Send + Sync>;
+use crate::Error;
 
 /// Largest relative change of the inundated area.
 pub const AREA_TOL: f64 = 0.05;
