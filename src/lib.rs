@@ -25,6 +25,7 @@
 pub mod bench;
 pub mod cli;
 pub mod extract;
+pub mod forcing;
 pub mod hazard;
 pub mod io;
 pub mod math;

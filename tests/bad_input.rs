@@ -262,17 +262,22 @@ fn reading_a_bad_hazard_file_says_read_not_write() {
     assert!(!err.contains("cannot write"), "{err}");
 }
 
-/// The `[site]` rasterize path refuses the same nonsense: a DEM of 1e30 (a panic on capacity
-/// overflow before), an empty footprint layer and water entirely below the ground.
+/// The rasterize stage refuses the same nonsense from a scene's `[terrain]`: a DEM of 1e30 (a
+/// panic on capacity overflow before), an empty footprint layer and still water entirely below
+/// the ground.
 #[test]
-fn site_files_with_nonsense_terrain_or_no_water_are_refused() {
+fn scenes_with_nonsense_terrain_or_no_water_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let site = |body: &str| {
-        let p = d.join("site.toml");
+        let p = d.join("scene.toml");
         std::fs::write(
             &p,
-            format!("[site]\nname = \"t\"\ndem = \"dem.tif\"\n{body}"),
+            format!(
+                "spacing = 2.0\nend_time = 1.0\norigin = [382000.0, 6354000.0]\n\
+                 [tank]\nlo = [0.0, 0.0, -10.0]\nhi = [40.0, 40.0, 10.0]\n\
+                 [terrain]\nraster = \"dem.tif\"\n{body}"
+            ),
         )
         .unwrap();
         s(&p)
@@ -312,7 +317,7 @@ fn site_files_with_nonsense_terrain_or_no_water_are_refused() {
         r#"{"type": "FeatureCollection", "features": []}"#,
     )
     .unwrap();
-    let p = site("still_water_level = 2.0\n[site.buildings]\npath = \"empty.geojson\"\n");
+    let p = site("still_water_level = 2.0\n[terrain.buildings]\npath = \"empty.geojson\"\n");
     refused(
         &runup(&["rasterize", &p, "--res", "2", "-o", &out]),
         &["empty.geojson", "no features"],

@@ -240,7 +240,7 @@ fn ranks_without_fluid_run_and_foreign_partitions_are_refused() {
 #[test]
 fn partition_of_a_rasterized_site_balances_and_reports_its_halo() {
     let tmp = tempfile::tempdir().unwrap();
-    let site = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether.toml");
+    let site = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether/scene.toml");
     let o = runup()
         .arg("rasterize")
         .arg(&site)

@@ -1,5 +1,7 @@
-//! The rasterize stage against analytic volumes, the real Merewether site, reprojected OSM
-//! footprints, and each bad input it must refuse by name without writing output.
+//! The rasterize stage of a scene with a `[terrain]`: still water against analytic volumes
+//! (connected to the tank's edge or not, inside a polygon), the real Merewether DEM with its
+//! houses, reprojected OSM footprints, and each bad input it must refuse by name without
+//! writing output.
 
 use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
 use gdal::vector::LayerAccess;
@@ -7,7 +9,8 @@ use gdal::Dataset;
 use geo::{Contains, MultiPolygon, Point};
 use runup::io::error::InputError;
 use runup::particles::ParticleKind;
-use runup::rasterize::{rasterize_site, RasterizeOptions};
+use runup::rasterize::{rasterize, RasterizeSummary};
+use runup::scene::SceneError;
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -16,25 +19,26 @@ use common::write_dem;
 
 const REPO: &str = env!("CARGO_MANIFEST_DIR");
 
-fn site(dir: &Path, body: &str) -> PathBuf {
-    let p = dir.join("site.toml");
-    std::fs::write(&p, format!("[site]\nname = \"test\"\n{body}")).unwrap();
+/// A 3-D scene at map `origin` with the tank (lo, hi) in local metres and `terrain` as the
+/// body of its `[terrain]` table (plus `extra` tables after it).
+fn scene(dir: &Path, origin: [f64; 2], lo: [f64; 3], hi: [f64; 3], terrain: &str) -> PathBuf {
+    let p = dir.join("scene.toml");
+    let text = format!(
+        "dim = 3\nspacing = 1.0\nend_time = 1.0\norigin = {origin:?}\n\
+         [tank]\nlo = {lo:?}\nhi = {hi:?}\n[terrain]\n{terrain}"
+    );
+    std::fs::write(&p, text).unwrap();
     p
 }
 
-fn run(
-    path: &Path,
-    res: f64,
-    out: &Path,
-) -> Result<runup::rasterize::RasterizeSummary, InputError> {
-    rasterize_site(
-        path,
-        &RasterizeOptions {
-            spacing: Some(res),
-            out_dir: out.into(),
-            ..Default::default()
-        },
-    )
+/// Held while a test writes an HDF5 file or starts a process: a process forked while
+/// particles.h5 is open for writing inherits its descriptor and HDF5's lock on it, and the
+/// test's own read of the file then fails with EAGAIN (`cargo test` runs tests in threads).
+static FILES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn run(path: &Path, res: f64, out: &Path) -> Result<RasterizeSummary, runup::Error> {
+    let _one = FILES.lock().unwrap_or_else(|e| e.into_inner());
+    rasterize(path, Some(res), out, false)
 }
 
 #[test]
@@ -52,12 +56,66 @@ fn plane_beach_fluid_volume_matches_the_analytic_volume_at_two_spacings() {
         (200, 100),
         |x, _| -5.0 + 0.05 * (x - x0),
     );
-    let s = site(dir.path(), "dem = \"beach.tif\"\nstill_water_level = 0.0\n");
+    let s = scene(
+        dir.path(),
+        [x0, y0],
+        [0.0, 0.0, -8.0],
+        [200.0, 100.0, 2.0],
+        "raster = \"beach.tif\"\nstill_water_level = 0.0\n",
+    );
     for d in [1.0, 0.5] {
         let r = run(&s, d, &dir.path().join(format!("out{d}"))).unwrap();
-        let v = r.fluid as f64 * d * d * d;
+        let v = r.fluid_volume;
         assert!((v / 25_000.0 - 1.0).abs() < 0.01, "d = {d}: V = {v} m³");
     }
+}
+
+/// A sea 2 m deep (x < 30 m, 40 m wide) and land 2 m above it holding a hollow 1 m below the
+/// level (x 40–70 m, y 10–30 m), still water at 0; the raster's cells are the lattice's
+/// columns (d = 1 m), so every volume is exact: the sea 2,400 m³, the hollow 600 m³.
+#[test]
+fn still_water_fills_the_connected_sea_inside_the_polygon() {
+    let dir = tempfile::tempdir().unwrap();
+    let (x0, y0) = (500_000.0, 4_000_000.0);
+    write_dem(
+        &dir.path().join("shore.tif"),
+        Some(32610),
+        x0,
+        y0,
+        1.0,
+        (100, 40),
+        |x, y| {
+            let (u, v) = (x - x0, y - y0);
+            if u < 30.0 {
+                -2.0
+            } else if (40.0..70.0).contains(&u) && (10.0..30.0).contains(&v) {
+                -1.0
+            } else {
+                2.0
+            }
+        },
+    );
+    let volume = |terrain: &str, name: &str| {
+        let s = scene(
+            dir.path(),
+            [x0, y0],
+            [0.0, 0.0, -4.0],
+            [100.0, 40.0, 3.0],
+            &format!("raster = \"shore.tif\"\nstill_water_level = 0.0\n{terrain}"),
+        );
+        run(&s, 1.0, &dir.path().join(name)).unwrap().fluid_volume
+    };
+    assert_eq!(volume("", "connected"), 2400.0);
+    assert_eq!(volume("connected_water = false\n", "all"), 3000.0);
+    // The polygon keeps the sea's first 15 m (map coordinates).
+    let poly = format!(
+        "roi_polygon = [[{x0}, {y0}], [{}, {y0}], [{}, {}], [{x0}, {}]]\n",
+        x0 + 15.0,
+        x0 + 15.0,
+        y0 + 40.0,
+        y0 + 40.0
+    );
+    assert_eq!(volume(&poly, "polygon"), 1200.0);
 }
 
 fn houses() -> Vec<(String, MultiPolygon<f64>)> {
@@ -85,16 +143,30 @@ fn houses() -> Vec<(String, MultiPolygon<f64>)> {
         .collect()
 }
 
+/// The Merewether DEM flooded from a still level of 22 m AHD connected to the tank's edge,
+/// with its 60 houses raised 3 m (the source study's treatment).
 #[test]
 fn merewether_rasterizes_at_2_m_and_1_m_with_houses_walled_and_dry() {
     let dir = tempfile::tempdir().unwrap();
-    let site = Path::new(REPO).join("pipeline/sites/merewether.toml");
+    let data = format!("{REPO}/data-samples/merewether");
+    let site = scene(
+        dir.path(),
+        [382250.0, 6354265.0],
+        [20.0, 10.0, 14.0],
+        [310.0, 375.0, 30.0],
+        &format!(
+            "raster = \"{data}/merewether_dem_1m.tif\"\nstill_water_level = 22.0\n\
+             [terrain.buildings]\npath = \"{data}/merewether_houses_epsg32756.geojson\"\n\
+             default_height = 3.0\n"
+        ),
+    );
     let houses = houses();
     assert_eq!(houses.len(), 60);
     let mut counts = Vec::new();
     for d in [2.0, 1.0] {
         let out = dir.path().join(format!("d{d}"));
-        run(&site, d, &out).unwrap();
+        let sum = run(&site, d, &out).unwrap();
+        assert_eq!(sum.buildings, 60, "{sum:?}");
         let (r, meta) = runup::io::particles_h5::read(&out.join("particles.h5")).unwrap();
         let mut srs = SpatialRef::from_wkt(&meta.crs_wkt).unwrap();
         srs.auto_identify_epsg().unwrap();
@@ -161,10 +233,14 @@ fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
         n,
         |_, _| 2.0,
     );
-    let s = site(
+    let s = scene(
         dir.path(),
+        [x0, y0],
+        [0.0, 0.0, 0.0],
+        [n.0 as f64, n.1 as f64, 5.0],
         &format!(
-            "dem = \"flat.tif\"\nstill_water_level = 4.0\n[site.buildings]\npath = \"{}\"\nlevels_attribute = \"building:levels\"\ndefault_height = 6.0\n",
+            "raster = \"flat.tif\"\nstill_water_level = 4.0\n[terrain.buildings]\npath = \"{}\"\n\
+             levels_attribute = \"building:levels\"\ndefault_height = 6.0\n",
             osm.display()
         ),
     );
@@ -173,8 +249,7 @@ fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
     assert!(fp.reprojected);
     assert_eq!(fp.kept + fp.skipped, fp.features);
     assert!(fp.kept >= 5, "{fp:?}");
-    // The reprojected buildings land where GDAL puts their vertices: a wall particle of
-    // building 1 lies within 3 m (1.5 d) of its footprint.
+    // Every kept building stands: its columns' solids carry its id.
     let (r, meta) = runup::io::particles_h5::read(&dir.path().join("out/particles.h5")).unwrap();
     let buildings_seen: std::collections::BTreeSet<u32> =
         r.building.iter().copied().filter(|b| *b > 0).collect();
@@ -183,71 +258,77 @@ fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
     assert_eq!(labels.len(), fp.kept);
 }
 
-fn expect(
-    res: Result<runup::rasterize::RasterizeSummary, InputError>,
-    out: &Path,
-    name: &str,
-    check: impl Fn(&InputError) -> bool,
-) {
-    let e = res.err().unwrap_or_else(|| panic!("{name}: accepted"));
-    assert!(check(&e), "{name}: wrong error {e}");
-    assert!(!out.join("particles.h5").exists(), "{name}: output written");
+type Check = Box<dyn Fn(&runup::Error) -> bool>;
+
+fn input(check: impl Fn(&InputError) -> bool + 'static) -> Check {
+    Box::new(move |e| e.downcast_ref::<InputError>().is_some_and(&check))
 }
 
-type Check = Box<dyn Fn(&InputError) -> bool>;
+fn scene_field(name: &'static str) -> Check {
+    Box::new(
+        move |e| matches!(e.downcast_ref::<SceneError>(), Some(SceneError::Field { field, .. }) if field == name),
+    )
+}
 
 #[test]
 fn bad_inputs_are_refused_by_name_without_output() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
     let out = p.join("out");
+    let (x0, y0) = (500_000.0, 4_000_000.0);
     write_dem(
         &p.join("ok.tif"),
         Some(32610),
-        500_000.0,
-        4_000_000.0,
+        x0,
+        y0,
         1.0,
         (50, 50),
-        |x, _| x * 1e-3 - 500.0,
+        |x, _| (x - x0) * 1e-3,
     );
-    write_dem(
-        &p.join("nocrs.tif"),
-        None,
-        500_000.0,
-        4_000_000.0,
-        1.0,
-        (50, 50),
-        |_, _| 0.0,
-    );
+    write_dem(&p.join("nocrs.tif"), None, x0, y0, 1.0, (50, 50), |_, _| {
+        0.0
+    });
     std::fs::write(p.join("garbage.tif"), b"this is not a raster").unwrap();
     let fp = |extra: &str| {
-        format!("[site.buildings]\npath = \"{REPO}/data-samples/merewether/merewether_houses_epsg32756.geojson\"\n{extra}")
+        format!("[terrain.buildings]\npath = \"{REPO}/data-samples/merewether/merewether_houses_epsg32756.geojson\"\n{extra}")
     };
+    let wet = "still_water_level = 1.0\n";
     let cases: Vec<(&str, String, f64, Check)> = vec![
         (
             "missing DEM",
-            "dem = \"nope.tif\"\n".into(),
+            format!("raster = \"nope.tif\"\n{wet}"),
             1.0,
-            Box::new(|e| matches!(e, InputError::Missing { what: "DEM", .. })),
+            input(|e| matches!(e, InputError::Missing { what: "DEM", .. })),
         ),
         (
             "unreadable raster",
-            "dem = \"garbage.tif\"\n".into(),
+            format!("raster = \"garbage.tif\"\n{wet}"),
             1.0,
-            Box::new(|e| matches!(e, InputError::Unreadable { .. })),
+            input(|e| matches!(e, InputError::Unreadable { .. })),
         ),
         (
-            "raster without CRS",
-            "dem = \"nocrs.tif\"\n".into(),
+            "footprints on a raster without CRS",
+            format!("raster = \"nocrs.tif\"\n{wet}{}", fp("default_height = 3.0\n")),
             1.0,
-            Box::new(|e| matches!(e, InputError::NoCrs { .. })),
+            input(|e| matches!(e, InputError::NoCrs { .. })),
+        ),
+        (
+            "a CRS override in degrees",
+            format!("raster = \"nocrs.tif\"\ncrs = \"EPSG:4326\"\n{wet}"),
+            1.0,
+            input(|e| matches!(e, InputError::NotProjected { .. })),
+        ),
+        (
+            "a CRS override GDAL cannot read",
+            format!("raster = \"nocrs.tif\"\ncrs = \"EPSG:nonsense\"\n{wet}"),
+            1.0,
+            input(|e| matches!(e, InputError::Field { field, .. } if field == "terrain.crs")),
         ),
         (
             "missing footprints",
-            "dem = \"ok.tif\"\n[site.buildings]\npath = \"nope.geojson\"\ndefault_height = 3.0\n"
-                .to_string(),
+            format!("raster = \"ok.tif\"\n{wet}[terrain.buildings]\npath = \"nope.geojson\"\ndefault_height = 3.0\n"),
             1.0,
-            Box::new(|e| {
+            input(|e| {
                 matches!(
                     e,
                     InputError::Missing {
@@ -259,57 +340,108 @@ fn bad_inputs_are_refused_by_name_without_output() {
         ),
         (
             "footprints off the DEM",
-            format!("dem = \"ok.tif\"\n{}", fp("default_height = 3.0\n")),
+            format!("raster = \"ok.tif\"\n{wet}{}", fp("default_height = 3.0\n")),
             1.0,
-            Box::new(|e| matches!(e, InputError::FootprintsOutside { features: 60, .. })),
+            input(|e| matches!(e, InputError::FootprintsOutside { features: 60, .. })),
         ),
         (
             "unknown height attribute",
             format!(
-                "dem = \"ok.tif\"\n{}",
+                "raster = \"ok.tif\"\n{wet}{}",
                 fp("height_attribute = \"storeys\"\n")
             ),
             1.0,
-            Box::new(
-                |e| matches!(e, InputError::UnknownAttribute { field, .. } if field == "storeys"),
-            ),
+            input(|e| matches!(e, InputError::UnknownAttribute { field, .. } if field == "storeys")),
         ),
         (
-            "spacing 0",
-            "dem = \"ok.tif\"\n".into(),
-            0.0,
-            Box::new(|e| matches!(e, InputError::Field { field, .. } if field == "--res")),
+            "still water above the tank",
+            "raster = \"ok.tif\"\nstill_water_level = 40.0\n".into(),
+            1.0,
+            scene_field("terrain.still_water_level"),
         ),
         (
-            "spacing < 0",
-            "dem = \"ok.tif\"\n".into(),
-            -1.0,
-            Box::new(|e| matches!(e, InputError::Field { .. })),
+            "a polygon of two vertices",
+            format!("raster = \"ok.tif\"\n{wet}roi_polygon = [[{x0}, {y0}], [{}, {y0}]]\n", x0 + 9.0),
+            1.0,
+            scene_field("terrain.roi_polygon"),
         ),
+        (
+            "no water at all",
+            "raster = \"ok.tif\"\n".into(),
+            1.0,
+            scene_field("water"),
+        ),
+        (
+            "water under the ground",
+            "raster = \"ok.tif\"\nstill_water_level = -1.0\n".into(),
+            1.0,
+            Box::new(|e| e.to_string().contains("no fluid particle")),
+        ),
+        ("spacing 0", format!("raster = \"ok.tif\"\n{wet}"), 0.0, scene_field("spacing")),
+        ("spacing < 0", format!("raster = \"ok.tif\"\n{wet}"), -1.0, scene_field("spacing")),
         (
             "memory over RAM",
-            "dem = \"ok.tif\"\nstill_water_level = 100.0\n".into(),
-            0.002,
-            Box::new(|e| matches!(e, InputError::Memory { .. })),
+            format!("raster = \"ok.tif\"\n{wet}"),
+            0.0005,
+            Box::new(|e| e.to_string().contains("refused before building")),
         ),
     ];
     for (name, body, res, check) in cases {
-        let s = site(p, &body);
-        expect(run(&s, res, &out), &out, name, check);
+        let s = scene(p, [x0, y0], [0.0, 0.0, -2.0], [50.0, 50.0, 5.0], &body);
+        let e = run(&s, res, &out)
+            .err()
+            .unwrap_or_else(|| panic!("{name}: accepted"));
+        assert!(check(&e), "{name}: wrong error {e}");
+        assert!(!out.join("particles.h5").exists(), "{name}: output written");
     }
-    // The override makes the CRS-less raster usable.
-    let s = site(p, "dem = \"nocrs.tif\"\ncrs = \"EPSG:32610\"\n");
-    assert!(run(&s, 1.0, &out).is_ok());
+    // The override makes the CRS-less raster usable, in its CRS.
+    let s = scene(
+        p,
+        [x0, y0],
+        [0.0, 0.0, -2.0],
+        [50.0, 50.0, 5.0],
+        &format!("raster = \"nocrs.tif\"\ncrs = \"EPSG:32610\"\n{wet}"),
+    );
+    run(&s, 1.0, &out).unwrap();
+    let (_, meta) = runup::io::particles_h5::read(&out.join("particles.h5")).unwrap();
+    let mut srs = SpatialRef::from_wkt(&meta.crs_wkt).unwrap();
+    srs.auto_identify_epsg().unwrap();
+    assert_eq!(srs.auth_code().unwrap(), 32610);
+}
+
+/// A `[site]` file of earlier versions gets a named error that says how to convert it.
+#[test]
+fn an_old_site_file_is_refused_with_the_conversion() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("site.toml");
+    std::fs::write(
+        &p,
+        "[site]\nname = \"t\"\ndem = \"dem.tif\"\nstill_water_level = 1.0\n",
+    )
+    .unwrap();
+    let e = run(&p, 1.0, &dir.path().join("out"))
+        .unwrap_err()
+        .to_string();
+    for word in [
+        "[site]",
+        "[tank]",
+        "[terrain]",
+        "raster",
+        "still_water_level",
+    ] {
+        assert!(e.contains(word), "{word} missing from: {e}");
+    }
 }
 
 #[test]
 fn cli_dry_run_prints_counts_and_memory_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
+    let _one = FILES.lock().unwrap_or_else(|e| e.into_inner());
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_runup"))
         .args([
             "rasterize",
-            &format!("{REPO}/pipeline/sites/merewether.toml"),
+            &format!("{REPO}/pipeline/sites/merewether/scene.toml"),
             "--res",
             "4",
             "--dry-run",
@@ -320,14 +452,15 @@ fn cli_dry_run_prints_counts_and_memory_and_writes_nothing() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(j["fluid"].as_u64().unwrap() > 0 && j["wall"].as_u64().unwrap() > 0);
+    assert!(j["counts"][0].as_u64().unwrap() > 0 && j["counts"][1].as_u64().unwrap() > 0);
+    assert_eq!(j["buildings"].as_u64(), Some(60));
     assert!(j["solve_memory_bytes"].as_f64().unwrap() > 0.0);
     assert!(!out.exists());
     let bad = std::process::Command::new(env!("CARGO_BIN_EXE_runup"))
-        .args(["rasterize", "/nonexistent/site.toml", "-o"])
+        .args(["rasterize", "/nonexistent/scene.toml", "-o"])
         .arg(&out)
         .output()
         .unwrap();
     assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent/site.toml"));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent/scene.toml"));
 }

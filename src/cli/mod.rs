@@ -89,7 +89,7 @@ enum Command {
     /// Stage 1: DEM + building footprints of a site (TOML) → wall, dummy and fluid particles in
     /// DIR/particles.h5 (and DIR/rasterize.json).
     Rasterize {
-        /// Site file (`[site]`: DEM + footprints) or a scene (tank, terrain, water, forcing).
+        /// The scene (tank, terrain, water, forcing).
         site: PathBuf,
         /// Particle spacing d, m (default: the site's `spacing`).
         #[arg(long)]
@@ -274,16 +274,9 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             out,
             dry_run,
         } => {
-            let text = std::fs::read_to_string(&site)
-                .map_err(|e| format!("cannot read {}: {e}", site.display()))?;
-            let is_site = text
-                .parse::<toml::Table>()
-                .is_ok_and(|t| t.contains_key("site"));
-            if is_site {
-                rasterize(site, res, out, dry_run)
-            } else {
-                crate::rasterize::rasterize_scene(&site, res, &out, dry_run)
-            }
+            let s = crate::rasterize::rasterize(&site, res, &out, dry_run)?;
+            println!("{}", serde_json::to_string_pretty(&s)?);
+            Ok(ExitCode::SUCCESS)
         }
         Command::Verify {
             case,
@@ -334,30 +327,4 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-#[cfg(all(feature = "gdal", feature = "hdf5"))]
-fn rasterize(
-    site: PathBuf,
-    res: Option<f64>,
-    out: PathBuf,
-    dry_run: bool,
-) -> Result<ExitCode, Error> {
-    let s = crate::rasterize::rasterize_site(
-        &site,
-        &crate::rasterize::RasterizeOptions {
-            spacing: res,
-            out_dir: out,
-            dry_run,
-            progress: true,
-            mem_available: None,
-        },
-    )?;
-    println!("{}", serde_json::to_string_pretty(&s)?);
-    Ok(ExitCode::SUCCESS)
-}
-
-#[cfg(not(all(feature = "gdal", feature = "hdf5")))]
-fn rasterize(_: PathBuf, _: Option<f64>, _: PathBuf, _: bool) -> Result<ExitCode, Error> {
-    Err("runup was built without the `gdal` and `hdf5` features: rasterize needs both".into())
 }

@@ -1,4 +1,4 @@
-//! DEM reading through GDAL: geotransform, CRS (or the site's override), nodata.
+//! DEM reading through GDAL: geotransform, CRS (or the scene's override), nodata.
 
 use crate::io::error::InputError;
 use crate::terrain::HeightField;
@@ -6,50 +6,12 @@ use gdal::spatial_ref::{AxisMappingStrategy, SpatialRef};
 use gdal::Dataset;
 use std::path::Path;
 
-/// A DEM read into memory with its CRS.
-pub struct Dem {
-    /// Heights (nodata = NaN), north-up, in the CRS below.
-    pub field: HeightField,
-    /// The CRS.
-    pub srs: SpatialRef,
-    /// The CRS as WKT.
-    pub wkt: String,
-}
-
 fn unreadable(path: &Path, e: impl std::fmt::Display) -> InputError {
     InputError::Unreadable {
         what: "DEM",
         path: path.into(),
         message: e.to_string(),
     }
-}
-
-/// Reads band 1 of any GDAL raster. `crs` overrides (or supplies) the CRS.
-pub fn read_dem(path: &Path, crs: Option<&str>) -> Result<Dem, InputError> {
-    let ds = open(path)?;
-    let mut srs = match crs {
-        Some(def) => SpatialRef::from_definition(def).map_err(|e| InputError::Field {
-            path: path.into(),
-            field: "site.crs".into(),
-            value: format!("{def:?}"),
-            expected: format!("a CRS definition GDAL understands ({e})"),
-        })?,
-        None => match ds.spatial_ref() {
-            Ok(s) if !ds.projection().is_empty() => s,
-            _ => return Err(InputError::NoCrs { path: path.into() }),
-        },
-    };
-    srs.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
-    if !srs.is_projected() || (srs.linear_units() - 1.0).abs() > 1e-9 {
-        return Err(InputError::NotProjected {
-            path: path.into(),
-            name: srs.name().unwrap_or_else(|| "unnamed".into()),
-        });
-    }
-    let wkt = srs.to_wkt().map_err(|e| unreadable(path, e))?;
-    let field = grid(path, &ds)?;
-    check_heights(path, &field)?;
-    Ok(Dem { field, srs, wkt })
 }
 
 /// Reads band 1 of any GDAL raster as a height field in its own units, without a CRS (a lab
@@ -124,7 +86,19 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputEr
         return Ok(());
     };
     let mut hf = read_heightfield(&t.raster)?;
-    let srs = open(&t.raster)?.spatial_ref().ok();
+    let srs = match &t.crs {
+        Some(def) => {
+            let mut s = SpatialRef::from_definition(def).map_err(|e| InputError::Field {
+                path: t.raster.clone(),
+                field: "terrain.crs".into(),
+                value: format!("{def:?}"),
+                expected: format!("a CRS definition GDAL understands ({e})"),
+            })?;
+            s.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
+            Some(s)
+        }
+        None => open(&t.raster)?.spatial_ref().ok(),
+    };
     // A raster with a CRS must be in metres: a scene's lengths are metres (a lab raster
     // without one is taken in the scene's units).
     if let Some(s) = &srs {
@@ -149,10 +123,9 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputEr
             Some(w) => gdal::spatial_ref::SpatialRef::from_wkt(w)
                 .map_err(|e| unreadable(&t.raster, format!("CRS unreadable ({e})")))?,
             None => {
-                return Err(unreadable(
-                    &t.raster,
-                    "has no CRS: terrain buildings need one to reproject the footprints to",
-                ))
+                return Err(InputError::NoCrs {
+                    path: t.raster.clone(),
+                })
             }
         };
         let roi = [lo[0] + o[0], lo[1] + o[1], hi[0] + o[0], hi[1] + o[1]];
@@ -163,6 +136,7 @@ pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputEr
         }
         tracing::info!(buildings = bs.len(), ?stats, "terrain footprints");
         t.footprints = Some(std::sync::Arc::new(bs));
+        t.footprint_stats = Some(stats);
     }
     let (holes, cells) = covers(&t.raster, &hf, lo, hi)?;
     if holes > 0 && t.nodata == crate::scene::NodataPolicy::Error {

@@ -1,32 +1,17 @@
-//! Named errors of the rasterize stage: which file, which field, what was expected.
+//! Named errors of the input readers (DEM, footprints, gauges): which file, which field,
+//! what was expected.
 
 use std::path::PathBuf;
 
-/// Why a site cannot be rasterized. Every variant is raised before particles are generated.
+/// Why an input file cannot be used. Every variant is raised before particles are generated.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    /// The site file could not be read.
-    #[error("cannot read site file {path}: {source}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// The TOML does not parse or does not match the schema.
-    #[error("site file {path} is not a valid site: {message}")]
-    Parse {
-        /// The file.
-        path: PathBuf,
-        /// Parser message (names the field and line).
-        message: String,
-    },
     /// A field with an invalid value.
     #[error("{path}: `{field}` = {value}: expected {expected}")]
     Field {
         /// The file.
         path: PathBuf,
-        /// Field, e.g. `site.spacing`.
+        /// Field, e.g. `terrain.nodata`.
         field: String,
         /// The value given.
         value: String,
@@ -51,8 +36,8 @@ pub enum InputError {
         /// GDAL's message.
         message: String,
     },
-    /// The DEM has no CRS and the site gives none.
-    #[error("DEM {path} has no coordinate reference system: set `site.crs` (e.g. \"EPSG:32756\")")]
+    /// The DEM has no CRS and the scene gives none, while footprints need one.
+    #[error("DEM {path} has no coordinate reference system: set `crs` in [terrain] (e.g. \"EPSG:32756\")")]
     NoCrs {
         /// The DEM.
         path: PathBuf,
@@ -73,27 +58,7 @@ pub enum InputError {
         /// The geotransform.
         gt: [f64; 6],
     },
-    /// Nodata cells with `nodata = "error"`, or a DEM with no valid cell.
-    #[error("DEM {path}: {holes} nodata cells ({policy})")]
-    Nodata {
-        /// The DEM.
-        path: PathBuf,
-        /// Nodata cells.
-        holes: usize,
-        /// What was asked for.
-        policy: &'static str,
-    },
-    /// The region of interest lies outside the DEM.
-    #[error("site.roi {roi:?} does not overlap the DEM extent {extent:?} ({path})")]
-    RoiOutside {
-        /// The DEM.
-        path: PathBuf,
-        /// Requested region.
-        roi: [f64; 4],
-        /// DEM extent.
-        extent: [f64; 4],
-    },
-    /// The height attribute named in the site does not exist in the layer.
+    /// The height attribute named in [terrain.buildings] does not exist in the layer.
     #[error("building footprints {path}: no field `{field}` (fields: {available})")]
     UnknownAttribute {
         /// The footprint file.
@@ -119,26 +84,6 @@ pub enum InputError {
         /// The footprint file.
         path: PathBuf,
         /// GDAL's message.
-        message: String,
-    },
-    /// The solve would not fit the machine's memory.
-    #[error("at d = {spacing} m the site makes about {particles} particles; the solve needs about {need_gib:.1} GiB but {avail_gib:.1} GiB is available: use a coarser --res or a smaller site.roi")]
-    Memory {
-        /// Spacing, m.
-        spacing: f64,
-        /// Estimated particles.
-        particles: usize,
-        /// Estimated memory, GiB.
-        need_gib: f64,
-        /// Available memory, GiB.
-        avail_gib: f64,
-    },
-    /// Writing the output failed.
-    #[error("cannot write {path}: {message}")]
-    Write {
-        /// The output file.
-        path: PathBuf,
-        /// Cause.
         message: String,
     },
 }

@@ -5,28 +5,12 @@
 use crate::io::error::InputError;
 use crate::scene::Buildings;
 use crate::terrain::Building;
+pub use crate::terrain::FootprintStats;
 use gdal::cpl::CslStringList;
 use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
 use gdal::vector::{Feature, FieldValue, LayerAccess};
 use gdal::Dataset;
 use geo::{BoundingRect, Intersects, MultiPolygon, Rect};
-
-/// What reading the layer did.
-#[derive(Clone, Debug, Default, serde::Serialize)]
-pub struct FootprintStats {
-    /// Features in the layer.
-    pub features: usize,
-    /// Kept (inside the region, with a height).
-    pub kept: usize,
-    /// Repaired by make-valid.
-    pub repaired: usize,
-    /// Skipped: invalid beyond repair, not polygonal, or without a height.
-    pub skipped: usize,
-    /// Outside the region of interest.
-    pub outside: usize,
-    /// Reprojected from another CRS.
-    pub reprojected: bool,
-}
 
 fn as_f64(v: FieldValue) -> Option<f64> {
     match v {

@@ -26,6 +26,13 @@ pub struct CellGrid<const D: usize> {
     perm: Vec<u32>,
 }
 
+/// Default cells per support in 2-D and 3-D (earlier machine, 2 threads, 100k fluid: 2-D reach
+/// 1 3.11 M particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M). Issue 10,
+/// this machine, 3-D, 2 threads: at 293k particles reach 2 0.415 M, 3 0.449 M, 4 0.362 M; at 1M
+/// reach 3 is 0.338 M against 0.303 M but takes 119.8 B/particle against 110 (the cell array
+/// covers the air too), so 3-D stays at 2 (`cell_reach = 3` where memory allows).
+pub const REACH_DEFAULT: [usize; 2] = [1, 2];
+
 impl<const D: usize> CellGrid<D> {
     /// An empty grid for search radius `radius` metres (use the kernel support 2h), one cell
     /// per radius.
@@ -58,6 +65,12 @@ impl<const D: usize> CellGrid<D> {
     /// Search radius, m.
     pub fn radius(&self) -> f64 {
         self.radius
+    }
+
+    /// The halo of a decomposed run, m: the search radius plus one cell, so that every
+    /// neighbour of an owned particle is owned or a ghost wherever it sits in its cell.
+    pub fn halo_width(&self) -> f64 {
+        self.radius + self.cell_size
     }
 
     /// Number of cells in the grid.

@@ -20,8 +20,7 @@ pub fn partition(input: &Path, parts: usize, out: &Path) -> Result<ExitCode, Err
     }
     let is_scene = input.extension().is_some_and(|e| e == "toml");
     if is_scene {
-        let mut scene = crate::scene::Scene::load(input)?;
-        crate::io::dem::load_scene_terrain(&mut scene)?;
+        let scene = crate::rasterize::load(input, None)?;
         if scene.dim == 2 {
             from_scene::<2>(&scene, input, parts, out)
         } else {
@@ -38,10 +37,21 @@ fn from_scene<const D: usize>(
     parts: usize,
     out: &Path,
 ) -> Result<ExitCode, Error> {
-    let (sim, _) = crate::solve::Simulation::<D>::from_scene(scene)?;
-    let (ps, _) = sim.gather_by_id().ok_or("gather")?;
-    let width = sim.halo_width();
-    finish(&ps.pos, &ps.kind, sim.window(), width, parts, input, out)
+    let (built, _) = crate::forcing::build::<D>(scene);
+    let mut ps = built.particles;
+    let perm = ps.id_order();
+    ps.reorder(&perm, &mut Vec::new());
+    let grid = scene.scheme.cell_grid::<D>(scene.spacing);
+    let window = crate::parallel::plan::grid_window(&ps.pos, grid.cell_size());
+    finish(
+        &ps.pos,
+        &ps.kind,
+        window,
+        grid.halo_width(),
+        parts,
+        input,
+        out,
+    )
 }
 
 #[cfg(feature = "hdf5")]
@@ -51,13 +61,18 @@ fn from_particles(input: &Path, parts: usize, out: &Path) -> Result<ExitCode, Er
     }
     let (r, meta) = crate::io::particles_h5::read(input)
         .map_err(|e| format!("particle file {}: {e}", input.display()))?;
-    // The solve's defaults at this spacing: kernel support and 2 cells per support in 3-D.
-    let params = crate::sph::params::SchemeParams::default();
-    let radius = params.kernel(meta.spacing, 3).support();
-    let reach = params.cell_reach.unwrap_or(2) as f64;
-    let width = radius * (1.0 + 1.0 / reach);
-    let window = crate::parallel::plan::grid_window(&r.pos, radius / reach);
-    finish(&r.pos, &r.kind, window, width, parts, input, out)
+    // The solve's default parameters at this spacing (a site's particles are 3-D).
+    let grid = crate::sph::params::SchemeParams::default().cell_grid::<3>(meta.spacing);
+    let window = crate::parallel::plan::grid_window(&r.pos, grid.cell_size());
+    finish(
+        &r.pos,
+        &r.kind,
+        window,
+        grid.halo_width(),
+        parts,
+        input,
+        out,
+    )
 }
 
 #[cfg(not(feature = "hdf5"))]

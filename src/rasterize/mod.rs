@@ -1,61 +1,133 @@
-//! The pipeline stages of a scene-defined site: `rasterize` of a scene (its particles, counts
-//! and the solve's memory, refused before anything is made when it will not fit) and the check
-//! that a solve's particles are those of the particles.h5 it is given.
+//! Stage 1, `runup rasterize SCENE.toml --res D -o DIR`: the scene's particles (tank walls,
+//! terrain columns from the DEM with the footprints standing on it, water blocks and still
+//! water, the forcing's paddle and inflow buffer) from the one builder the solve uses too
+//! ([`crate::forcing::build`]), written as DIR/particles.h5 with DIR/rasterize.json. A scene
+//! whose solve would not fit the memory is refused before anything is built.
 
-mod site_file;
-#[cfg(all(feature = "gdal", feature = "hdf5"))]
-mod site_stage;
-
-pub use site_file::SiteFile;
-#[cfg(all(feature = "gdal", feature = "hdf5"))]
-pub use site_stage::{mem_available, rasterize_site, RasterizeOptions, RasterizeSummary};
-
-use crate::particles::ParticleSet;
+use crate::forcing;
+use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::Scene;
-use crate::solve::Simulation;
 use crate::Error;
-use site_stage::SOLVE_BYTES_PER_PARTICLE;
 use std::path::Path;
-use std::process::ExitCode;
+use std::time::Instant;
+
+/// Solve memory per particle, bytes: the 3-D EISPH state measured by `runup bench` (113 B
+/// peak since issue 10) plus the snapshot's gather and conversion buffers, rounded up.
+pub const SOLVE_BYTES_PER_PARTICLE: f64 = 200.0;
 
 /// Share of the available memory a run may plan to use.
 const MEMORY_SHARE: f64 = 0.8;
 
-/// What `rasterize` of a scene reports (rasterize.json).
-#[derive(Debug, serde::Serialize)]
-struct SceneRasterized {
-    scene: String,
-    spacing: f64,
-    particles: usize,
-    counts: [usize; 3],
-    solve_memory_bytes: f64,
-    available_memory_bytes: f64,
-    output: Option<String>,
+/// MemAvailable of /proc/meminfo, bytes (∞ where unknown).
+pub fn mem_available() -> f64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemAvailable:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(f64::INFINITY, |kib| kib * 1024.0)
 }
 
-fn counts<const D: usize>(ps: &ParticleSet<D>) -> [usize; 3] {
-    use crate::particles::ParticleKind::*;
-    [ps.count(Fluid), ps.count(Wall), ps.count(Dummy)]
+/// A scene without fluid and without an inflow to bring any.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "the scene holds no fluid particle at d = {spacing} m: every [[water]] block lies under \
+     the terrain or inside solids, and so does the terrain's still water (check the water \
+     heights against the ground), and no [inflow] brings water in"
+)]
+pub struct NoFluid {
+    /// The spacing, m.
+    pub spacing: f64,
 }
 
-/// `runup rasterize SCENE.toml --res D -o DIR [--dry-run]`.
-pub fn rasterize_scene(
-    path: &Path,
-    res: Option<f64>,
-    out: &Path,
-    dry_run: bool,
-) -> Result<ExitCode, Error> {
+/// Refuses a scene that holds no fluid and has no inflow to bring any.
+pub fn no_fluid_check(scene: &Scene, fluid: usize) -> Result<(), NoFluid> {
+    if fluid == 0 && scene.inflow.is_none() {
+        return Err(NoFluid {
+            spacing: scene.spacing,
+        });
+    }
+    Ok(())
+}
+
+/// What the stage did (rasterize.json).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RasterizeSummary {
+    /// The scene file.
+    pub scene: String,
+    /// Spacing d, m.
+    pub spacing: f64,
+    /// All particles.
+    pub particles: usize,
+    /// Particles per kind [fluid, wall, dummy].
+    pub counts: [usize; 3],
+    /// Fluid particles × d^dim: m³ in 3-D, m² in 2-D.
+    pub fluid_volume: f64,
+    /// Footprints standing on the terrain.
+    pub buildings: usize,
+    /// What reading the footprints did (features, kept, repaired, skipped, reprojected).
+    pub footprints: Option<crate::terrain::FootprintStats>,
+    /// Memory the solve needs, bytes (particles × [`SOLVE_BYTES_PER_PARTICLE`]).
+    pub solve_memory_bytes: f64,
+    /// Memory available, bytes.
+    pub available_memory_bytes: f64,
+    /// Wall time of the stage, s.
+    pub wall_s: f64,
+    /// particles.h5, unless a dry run.
+    pub output: Option<String>,
+}
+
+/// Loads a scene for a stage: parsed, `res` (m) applied, validated, its terrain read.
+pub fn load(path: &Path, res: Option<f64>) -> Result<Scene, Error> {
     let mut scene = Scene::load(path)?;
     if let Some(d) = res {
         scene.spacing = d;
     }
     scene.validate()?;
     crate::io::dem::load_scene_terrain(&mut scene)?;
-    if scene.dim == 2 {
-        write::<2>(&scene, path, out, dry_run)
+    Ok(scene)
+}
+
+/// `runup rasterize SCENE.toml --res D -o DIR [--dry-run]`: writes DIR/particles.h5 and
+/// DIR/rasterize.json (nothing with `dry_run`) and returns the summary.
+pub fn rasterize(
+    path: &Path,
+    res: Option<f64>,
+    out: &Path,
+    dry_run: bool,
+) -> Result<RasterizeSummary, Error> {
+    let t0 = Instant::now();
+    let scene = load(path, res)?;
+    let avail = check_memory(&scene, path)?;
+    let mut s = if scene.dim == 2 {
+        write::<2>(&scene, path, out, dry_run)?
     } else {
-        write::<3>(&scene, path, out, dry_run)
+        write::<3>(&scene, path, out, dry_run)?
+    };
+    s.available_memory_bytes = avail;
+    s.wall_s = t0.elapsed().as_secs_f64();
+    if !dry_run {
+        std::fs::write(
+            out.join("rasterize.json"),
+            serde_json::to_string_pretty(&s)?,
+        )?;
     }
+    let need = s.solve_memory_bytes;
+    if need > MEMORY_SHARE * avail {
+        return Err(format!(
+            "{} at d = {} m: {} particles need {:.2} GB for the solve, {:.2} GB available \
+             (80 % usable): use a coarser --res",
+            path.display(),
+            s.spacing,
+            s.particles,
+            need / 1e9,
+            avail / 1e9
+        )
+        .into());
+    }
+    Ok(s)
 }
 
 /// Refuses a scene whose lattice could not fit 80 % of the available memory in the solve,
@@ -83,76 +155,119 @@ pub fn check_memory(scene: &Scene, path: &Path) -> Result<f64, Error> {
     Ok(avail)
 }
 
+fn counts<const D: usize>(ps: &ParticleSet<D>) -> [usize; 3] {
+    use ParticleKind::*;
+    [ps.count(Fluid), ps.count(Wall), ps.count(Dummy)]
+}
+
 fn write<const D: usize>(
     scene: &Scene,
     path: &Path,
     out: &Path,
     dry_run: bool,
-) -> Result<ExitCode, Error> {
+) -> Result<RasterizeSummary, Error> {
     let d = scene.spacing;
-    let avail = check_memory(scene, path)?;
-    let (sim, _) = Simulation::<D>::from_scene(scene)?;
-    let (ps, _) = sim.gather_by_id().ok_or("gather")?;
+    let (built, _) = forcing::build::<D>(scene);
+    let mut ps = built.particles;
+    let perm = ps.id_order();
+    ps.reorder(&perm, &mut Vec::new());
     let c = counts(&ps);
-    crate::solve::run::no_fluid_check(scene, c[0])?;
-    let need = ps.len() as f64 * SOLVE_BYTES_PER_PARTICLE;
-    let mut rep = SceneRasterized {
+    no_fluid_check(scene, c[0])?;
+    let terrain = scene.terrain.as_ref();
+    let labels: Vec<String> = terrain
+        .and_then(|t| t.footprints.as_deref())
+        .map_or(Vec::new(), |b| b.iter().map(|b| b.label.clone()).collect());
+    let mut rep = RasterizeSummary {
         scene: path.display().to_string(),
         spacing: d,
         particles: ps.len(),
         counts: c,
-        solve_memory_bytes: need,
-        available_memory_bytes: avail,
+        fluid_volume: c[0] as f64 * d.powi(D as i32),
+        buildings: labels.len(),
+        footprints: terrain.and_then(|t| t.footprint_stats.clone()),
+        solve_memory_bytes: ps.len() as f64 * SOLVE_BYTES_PER_PARTICLE,
+        available_memory_bytes: 0.0,
+        wall_s: 0.0,
         output: None,
     };
-    if !dry_run {
-        std::fs::create_dir_all(out)
-            .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-        let file = out.join("particles.h5");
-        let r = crate::terrain::Rasterized {
-            origin: [scene.origin[0], scene.origin[1], 0.0],
-            pos: ps.pos.iter().map(crate::math::to_xyz).collect(),
-            kind: ps.kind.clone(),
-            building: vec![0; ps.len()],
-            counts: c,
-        };
-        let sha = crate::io::sha256_file(path)?;
-        let meta = crate::io::particles_h5::ParticlesMeta {
-            site: path.display().to_string(),
-            crs_wkt: scene
-                .terrain
-                .as_ref()
-                .and_then(|t| t.crs_wkt.clone())
-                .unwrap_or_default(),
-            origin: r.origin,
-            spacing: d,
-            counts: [c[0] as u64, c[1] as u64, c[2] as u64],
-            grid: [0, 0],
-            still_water_level: f64::NAN,
-            inflow_local: vec![],
-            sources_json: serde_json::to_string(&[serde_json::json!({
-                "path": path.display().to_string(), "sha256": sha
-            })])?,
-            buildings_json: "[]".into(),
-        };
-        crate::io::particles_h5::write(&file, &r, &[], &meta)
-            .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
-        rep.output = Some(file.display().to_string());
-        std::fs::write(
-            out.join("rasterize.json"),
-            serde_json::to_string_pretty(&rep)?,
-        )?;
+    if dry_run {
+        return Ok(rep);
     }
-    println!("{}", serde_json::to_string_pretty(&rep)?);
-    if need > MEMORY_SHARE * avail {
-        return Err(format!(
-            "{} at d = {d} m: {} particles need {:.2} GB for the solve, {:.2} GB available",
-            path.display(),
-            ps.len(),
-            need / 1e9,
-            avail / 1e9
-        )
-        .into());
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let file = out.join("particles.h5");
+    let cols = crate::scene::scene_columns(scene, D);
+    let pos: Vec<[f64; 3]> = ps.pos.iter().map(crate::math::to_xyz).collect();
+    let building = match &cols {
+        Some(cols) => building_ids(scene, cols, &pos, &ps.kind),
+        None => vec![0; ps.len()],
+    };
+    let r = crate::terrain::Rasterized {
+        origin: [scene.origin[0], scene.origin[1], 0.0],
+        pos,
+        kind: ps.kind.clone(),
+        building,
+        counts: c,
+    };
+    let cols_grid = cols.as_ref().map_or([0, 0], |c| [c.nx as u64, c.ny as u64]);
+    // Every file the particles come from, with its checksum.
+    let mut sources = vec![path.to_path_buf()];
+    if let Some(t) = terrain {
+        sources.push(t.raster.clone());
+        sources.extend(t.buildings.as_ref().map(|b| b.path.clone()));
     }
-    Ok(ExitCode::SUCCESS)
+    let mut listed = Vec::new();
+    for p in &sources {
+        let sha = crate::io::sha256_file(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        listed.push(serde_json::json!({"path": p.display().to_string(), "sha256": sha}));
+    }
+    let meta = crate::io::particles_h5::ParticlesMeta {
+        site: path.display().to_string(),
+        crs_wkt: terrain.and_then(|t| t.crs_wkt.clone()).unwrap_or_default(),
+        origin: r.origin,
+        spacing: d,
+        counts: [c[0] as u64, c[1] as u64, c[2] as u64],
+        grid: cols_grid,
+        still_water_level: terrain
+            .and_then(|t| t.still_water_level)
+            .unwrap_or(f64::NAN),
+        inflow_local: vec![],
+        sources_json: serde_json::to_string(&listed)?,
+        buildings_json: serde_json::to_string(&labels)?,
+    };
+    let ground = cols.map_or(Vec::new(), |c| c.ground);
+    crate::io::particles_h5::write(&file, &r, &ground, &meta)
+        .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+    rep.output = Some(file.display().to_string());
+    Ok(rep)
+}
+
+/// The building (1-based id into the footprints) of each solid particle of a building column
+/// of the terrain, 0 for every other particle (particles.h5's `building`).
+fn building_ids(
+    scene: &Scene,
+    cols: &crate::terrain::Columns,
+    pos: &[[f64; 3]],
+    kind: &[ParticleKind],
+) -> Vec<u32> {
+    let (d, lo) = (scene.spacing, scene.tank.lo);
+    pos.iter()
+        .zip(kind)
+        .map(|(p, k)| {
+            let (fi, fj) = ((p[0] - lo[0]) / d, (p[1] - lo[1]) / d);
+            if *k == ParticleKind::Fluid || fi < 0.0 || fj < 0.0 {
+                return 0;
+            }
+            let (i, j) = (fi as usize, fj as usize);
+            if i >= cols.nx || j >= cols.ny {
+                return 0;
+            }
+            let c = j * cols.nx + i;
+            let level = ((p[2] - lo[2]) / d).floor() as i64;
+            if (cols.low[c]..=cols.top[c]).contains(&level) {
+                cols.building[c]
+            } else {
+                0
+            }
+        })
+        .collect()
 }

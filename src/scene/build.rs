@@ -89,6 +89,7 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
             .iter()
             .filter(|(a, b)| shore.in_water(a, b, &x))
             .map(|(_, b)| b[D - 1] + shore.rise(&x))
+            .chain(shore.sea_top(&idx))
             .reduce(f64::max)
         {
             let p = if scene.scheme.hydrostatic_init {

@@ -15,6 +15,7 @@ pub use forcing::{
 };
 pub use hazard::{GaugeSpec, HazardSpec};
 pub use series::{SeriesError, TimeSeries};
+pub use shore::scene_columns;
 pub use terrain::{Buildings, NodataPolicy, TerrainSpec};
 
 use crate::sph::params::{ParamError, SchemeParams};
@@ -278,6 +279,22 @@ impl Scene {
     /// Parses scene TOML text, reads the series files it names (relative to `base`) and
     /// validates it.
     pub fn parse_in(text: &str, base: &Path) -> Result<Self, SceneError> {
+        if text
+            .parse::<toml::Table>()
+            .is_ok_and(|t| t.contains_key("site"))
+        {
+            return Err(SceneError::Field {
+                field: "site".into(),
+                value: "a `[site]` table (the site format of earlier versions)".into(),
+                expected: "a scene: `[tank]` (lo/hi in local metres = map minus `origin`; it \
+                           replaces `roi`), `spacing`, `end_time`, and `[terrain]` with \
+                           `raster` (was `dem`), `crs`, `nodata`, `still_water_level`, \
+                           `connected_water`, `roi_polygon` and `[terrain.buildings]`; \
+                           `[site.water]` regions become `[[water]]` blocks (README, \
+                           \"Scene files\"; pipeline/sites/merewether/scene.toml is an example)"
+                    .into(),
+            });
+        }
         let mut scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
             path: PathBuf::from("<text>"),
             message: e.to_string(),
@@ -322,8 +339,16 @@ impl Scene {
                 return Err(field("tank", self.tank, "a tank at least 2 spacings wide"));
             }
         }
-        if self.water.is_empty() {
-            return Err(field("water", "[]", "at least one [[water]] block"));
+        let sea = self.terrain.as_ref().and_then(|t| t.still_water_level);
+        if self.water.is_empty() && sea.is_none() {
+            return Err(field(
+                "water",
+                "[]",
+                "at least one [[water]] block, or a [terrain] still_water_level",
+            ));
+        }
+        if let Some(t) = &self.terrain {
+            t.validate(&self.tank)?;
         }
         let inside = |b: &BoxSpec| {
             axes.iter()
@@ -366,11 +391,20 @@ impl Scene {
             .unwrap_or_else(|| (2.0 * self.scheme.h_over_d(self.dim) - 1e-9).ceil() as usize)
     }
 
-    /// Depth of the deepest water block, m (sets the α limit).
+    /// Depth of the deepest water block, m (sets the α limit); a terrain's still water counts
+    /// from the tank's floor or the raster's lowest height, whichever is higher.
     pub fn max_depth(&self) -> f64 {
+        let sea = self.terrain.as_ref().and_then(|t| {
+            let low = t
+                .field
+                .as_ref()
+                .map_or(self.tank.lo[2], |f| f.range().0.max(self.tank.lo[2]));
+            t.still_water_level.map(|l| l - low)
+        });
         self.water
             .iter()
             .map(|w| w.hi[2] - w.lo[2])
+            .chain(sea)
             .fold(0.0, f64::max)
     }
 

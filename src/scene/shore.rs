@@ -62,33 +62,7 @@ impl<const D: usize> Shore<D> {
                 }
             })
             .collect();
-        let terrain = scene
-            .terrain
-            .as_ref()
-            .and_then(|t| t.field.as_ref())
-            .map(|hf| {
-                let p = RasterParams {
-                    spacing: d,
-                    // Half a spacing beyond the last column so that round-off cannot drop it.
-                    roi: [
-                        lo[0],
-                        lo[1],
-                        lo[0] + (counts[0] as f64 + 0.5) * d,
-                        lo[1] + (counts[1] as f64 + 0.5) * d,
-                    ],
-                    roi_polygon: None,
-                    still_water: None,
-                    connected: false,
-                    water: vec![],
-                    layers: scene.wall_layers(),
-                };
-                let buildings = scene
-                    .terrain
-                    .as_ref()
-                    .and_then(|t| t.footprints.as_deref())
-                    .map_or(&[][..], |b| &b[..]);
-                columns(hf, buildings, &p, lo[2])
-            });
+        let terrain = scene_columns(scene, D);
         Self {
             d,
             layers: scene.wall_layers(),
@@ -119,6 +93,15 @@ impl<const D: usize> Shore<D> {
             (Some(t), Some(c)) => idx[D - 1] <= t.top[c],
             _ => false,
         }
+    }
+
+    /// The terrain's still-water surface (m) over a tank lattice point in a column that holds
+    /// still water at that level ([`crate::terrain::Columns::fluid_range`]); `None` elsewhere.
+    pub(super) fn sea_top(&self, idx: &[i64; D]) -> Option<f64> {
+        let (t, c) = (self.terrain.as_ref()?, self.column(idx)?);
+        t.fluid_range(c, self.lo[2], self.d)
+            .contains(&idx[D - 1])
+            .then(|| t.water[c])
     }
 
     /// Inside the water block (lo, hi) with the wave's rise, and clear of every beach.
@@ -230,6 +213,50 @@ impl<const D: usize> Shore<D> {
             })
             .collect()
     }
+}
+
+/// The column pass of a scene's terrain on the tank's lattice in `dim` dimensions (the
+/// tank's x, y columns; one row in 2-D), with its still water; `None` without a loaded
+/// terrain. The lattice builder and the rasterize stage's building ids read the same pass.
+pub fn scene_columns(scene: &Scene, dim: usize) -> Option<Columns> {
+    let (d, lo, hi) = (scene.spacing, scene.tank.lo, scene.tank.hi);
+    let n_of = |k: usize| ((hi[k] - lo[k]) / d + 1e-6).floor() as usize;
+    let counts = [n_of(0), if dim == 3 { n_of(1) } else { 1 }];
+    scene
+        .terrain
+        .as_ref()
+        .and_then(|t| t.field.as_ref())
+        .map(|hf| {
+            let spec = scene.terrain.as_ref();
+            let o = scene.origin;
+            let p = RasterParams {
+                spacing: d,
+                // Half a spacing beyond the last column so that round-off cannot drop it.
+                roi: [
+                    lo[0],
+                    lo[1],
+                    lo[0] + (counts[0] as f64 + 0.5) * d,
+                    lo[1] + (counts[1] as f64 + 0.5) * d,
+                ],
+                // The polygon in local coordinates (map minus the scene's origin).
+                roi_polygon: spec.and_then(|t| t.roi_polygon.as_ref()).map(|v| {
+                    geo::Polygon::new(
+                        v.iter()
+                            .map(|q| geo::coord! { x: q[0] - o[0], y: q[1] - o[1] })
+                            .collect(),
+                        vec![],
+                    )
+                }),
+                still_water: spec.and_then(|t| t.still_water_level),
+                connected: spec.is_none_or(|t| t.connected_water),
+                water: vec![],
+                layers: scene.wall_layers(),
+            };
+            let buildings = spec
+                .and_then(|t| t.footprints.as_deref())
+                .map_or(&[][..], |b| &b[..]);
+            columns(hf, buildings, &p, lo[2])
+        })
 }
 
 fn gamma(w: &InitialWave) -> f64 {

@@ -20,6 +20,25 @@ pub struct TerrainSpec {
     /// count) or `"fill"` (from the nearest valid heights).
     #[serde(default = "nodata_error")]
     pub nodata: NodataPolicy,
+    /// CRS of the raster as any GDAL definition ("EPSG:32756", WKT, PROJ), for rasters
+    /// without one; overrides the file's own. A CRS must be projected in metres. Default: the
+    /// file's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crs: Option<String>,
+    /// Still-water level, m on the scene's z axis (the raster's vertical datum): the columns
+    /// whose ground lies below it hold still water up to it, as a `[[water]]` block would.
+    /// Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub still_water_level: Option<f64>,
+    /// Fill only the still water connected to the tank's edge: hollows inland below the
+    /// level stay dry. Default true.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub connected_water: bool,
+    /// A plan polygon [[x, y], …] in the raster's CRS (map coordinates, m; at least 3
+    /// vertices): the columns whose centre lies outside it hold no still water. Their terrain
+    /// still stands, so the tank stays closed. Default: none (the whole tank).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roi_polygon: Option<Vec<[f64; 2]>>,
     /// The height field, read by the io layer before the run.
     #[serde(skip)]
     pub field: Option<Arc<HeightField>>,
@@ -27,18 +46,74 @@ pub struct TerrainSpec {
     #[serde(skip)]
     pub crs_wkt: Option<String>,
     /// Building footprints standing on the terrain (any OGR vector, reprojected to the
-    /// raster's CRS; height rules as in site files). Default: none (no footprint work).
+    /// raster's CRS; height rules in [`Buildings`]). Default: none (no footprint work).
     #[serde(default)]
     pub buildings: Option<Buildings>,
     /// The footprints, read by the io layer and shifted to local coordinates.
     #[serde(skip)]
     pub footprints: Option<Arc<Vec<crate::terrain::Building>>>,
+    /// What reading the footprints did, with them.
+    #[serde(skip)]
+    pub footprint_stats: Option<crate::terrain::FootprintStats>,
 }
 
 impl PartialEq for TerrainSpec {
     fn eq(&self, o: &Self) -> bool {
-        self.raster == o.raster && self.nodes == o.nodes && self.nodata == o.nodata
+        self.raster == o.raster
+            && self.nodes == o.nodes
+            && self.nodata == o.nodata
+            && self.crs == o.crs
+            && self.still_water_level == o.still_water_level
+            && self.connected_water == o.connected_water
+            && self.roi_polygon == o.roi_polygon
     }
+}
+
+impl TerrainSpec {
+    /// Checks the still-water level (inside the tank's height) and the polygon.
+    pub(super) fn validate(&self, tank: &super::BoxSpec) -> Result<(), super::SceneError> {
+        if let Some(l) = self.still_water_level {
+            if !(l > tank.lo[2] && l <= tank.hi[2]) {
+                return Err(super::field(
+                    "terrain.still_water_level",
+                    l,
+                    "a level inside the tank's height (m)",
+                ));
+            }
+        }
+        if let Some(p) = &self.roi_polygon {
+            if p.len() < 3 || p.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(super::field(
+                    "terrain.roi_polygon",
+                    p,
+                    "at least 3 finite [x, y] vertices (map coordinates, m)",
+                ));
+            }
+        }
+        if let Some(b) = &self.buildings {
+            if !(b.storey_height > 0.0 && b.storey_height.is_finite()) {
+                return Err(super::field(
+                    "terrain.buildings.storey_height",
+                    b.storey_height,
+                    "> 0 m",
+                ));
+            }
+            if let Some(h) = b.default_height {
+                if !(h > 0.0 && h.is_finite()) {
+                    return Err(super::field("terrain.buildings.default_height", h, "> 0 m"));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 pub use crate::terrain::NodataPolicy;

@@ -12,9 +12,9 @@
 //! the bincode encoding of [`Checkpoint`] (little-endian, f64 bits exact). A damaged file fails
 //! the checksum; a checkpoint of another scene, spacing or dimension fails its [`RunIdentity`].
 
-use super::inflow::InflowState;
 use super::run::Sample;
 use super::Simulation;
+use crate::forcing::inflow::InflowState;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::sph::timestep::Dt;
 use bincode::Options;
@@ -174,7 +174,7 @@ impl<const D: usize> Simulation<D> {
             u_max: self.report.u_max,
             a_max: self.report.a_max,
             nu_t_max,
-            inflow: self.inflow.as_ref().map(|i| i.state()),
+            inflow: self.forcing.inflow.as_ref().map(|i| i.state()),
             pos: flat(&ps.pos),
             vel: flat(&ps.vel),
             p: ps.p,
@@ -226,7 +226,7 @@ impl<const D: usize> Simulation<D> {
         core.ghost.clear();
         core.nu_t.clear();
         core.nu_t.push(s.nu_t_max as f32);
-        if let (Some(inf), Some(st)) = (self.inflow.as_mut(), s.inflow) {
+        if let (Some(inf), Some(st)) = (self.forcing.inflow.as_mut(), s.inflow) {
             inf.set_state(st);
         }
     }

@@ -11,7 +11,7 @@ impl<const D: usize> Simulation<D> {
     /// Halo width for this grid, m: the search radius plus one cell (every particle of a cell
     /// next to an owned particle's cell).
     pub fn halo_width(&self) -> f64 {
-        self.grid.radius() + self.grid.cell_size()
+        self.grid.halo_width()
     }
 
     /// The cell-grid window (lo, hi), m.

@@ -2,14 +2,12 @@
 
 pub mod checkpoint;
 pub mod dist;
+mod forcing_step;
 pub mod hazard_run;
 pub mod identity;
-pub mod inflow;
 pub mod monitor;
 mod next_step;
 pub mod outcome;
-pub mod outflow;
-pub mod paddle;
 pub mod particles_check;
 pub mod probe_csv;
 pub mod probes;
@@ -17,7 +15,6 @@ mod progress;
 pub mod run;
 pub mod runup_line;
 mod sample;
-pub mod sponge;
 
 pub use run::{run_scene, RunOptions, RunResult};
 
@@ -29,13 +26,6 @@ use crate::sph::params::SchemeParams;
 use crate::sph::scheme::{build, PressureScheme};
 use crate::sph::timestep::{Dt, DtLimit};
 use std::collections::BTreeMap;
-
-/// Default cells per support in 2-D and 3-D (earlier machine, 2 threads, 100k fluid: 2-D reach
-/// 1 3.11 M particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M). Issue 10,
-/// this machine, 3-D, 2 threads: at 293k particles reach 2 0.415 M, 3 0.449 M, 4 0.362 M; at 1M
-/// reach 3 is 0.338 M against 0.303 M but takes 119.8 B/particle against 110 (the cell array
-/// covers the air too), so 3-D stays at 2 (`cell_reach = 3` where memory allows).
-const REACH_DEFAULT: [usize; 2] = [1, 2];
 
 /// A run that had to stop.
 #[derive(Debug, thiserror::Error)]
@@ -101,15 +91,8 @@ pub enum SolveError {
     #[error("output: {0}")]
     Output(String),
     /// The scene holds no fluid and nothing brings any in.
-    #[error(
-        "the scene holds no fluid particle at d = {spacing} m: every [[water]] block lies under \
-         the terrain or inside solids (check the water heights against the ground), and no \
-         [inflow] brings water in"
-    )]
-    NoFluid {
-        /// The spacing, m.
-        spacing: f64,
-    },
+    #[error("{0}")]
+    NoFluid(#[from] crate::rasterize::NoFluid),
 }
 
 /// The simulation state of one scene.
@@ -137,16 +120,10 @@ pub struct Simulation<const D: usize> {
     pub max_inside: usize,
     /// Total non-penetration projections.
     pub corrections: u64,
-    /// Outlet boxes (lo, hi), m: fluid entering one is removed at the next step.
-    pub outlets: Vec<(crate::math::Vector<D>, crate::math::Vector<D>)>,
+    /// The wavemaker, inflow, sponges and outlets.
+    pub forcing: crate::forcing::Forcing<D>,
     /// Fluid particles removed through outlets so far (all ranks).
     pub removed: u64,
-    /// The inflow buffer, if the scene has one.
-    pub inflow: Option<inflow::Inflow<D>>,
-    /// The wavemaker paddle, if the scene has one.
-    pub paddle: Option<paddle::Paddle<D>>,
-    /// Damping zones.
-    pub sponges: Vec<sponge::Sponge<D>>,
     /// This rank's share of a decomposed run; `None` in a serial run.
     pub dist: Option<crate::parallel::Decomposition<D>>,
     /// Multiplier of the limited Δt set by instability retries (1: none).
@@ -170,10 +147,7 @@ impl<const D: usize> Simulation<D> {
         core.depth = depth;
         let scheme = build(params.method, core);
         let mut sim = Self {
-            grid: CellGrid::with_reach(
-                scheme.core().kernel.support(),
-                params.cell_reach.unwrap_or(REACH_DEFAULT[D - 2]),
-            ),
+            grid: params.cell_grid::<D>(spacing),
             ps,
             scheme,
             geom,
@@ -184,11 +158,8 @@ impl<const D: usize> Simulation<D> {
             sweep_counts: BTreeMap::new(),
             max_inside: 0,
             corrections: 0,
-            outlets: Vec::new(),
+            forcing: Default::default(),
             removed: 0,
-            inflow: None,
-            paddle: None,
-            sponges: Vec::new(),
             dist: None,
             dt_scale: 1.0,
             visited: Vec::new(),
@@ -217,14 +188,7 @@ impl<const D: usize> Simulation<D> {
         let alpha = scene
             .scheme
             .resolve_alpha(scene.spacing, D, scene.max_depth())?;
-        // A wavemaker's paddle is built as one more (last) obstacle.
-        let mut with_paddle = scene.clone();
-        if let Some(w) = &scene.wavemaker {
-            with_paddle.obstacle.push(w.paddle);
-        }
-        let mut built = crate::scene::build_particles::<D>(&with_paddle);
-        let paddle = paddle::Paddle::from_scene(scene, &built.particles, scene.obstacle.len() + 1);
-        let inflow = inflow::Inflow::build(scene, &mut built.particles);
+        let (built, forcing) = crate::forcing::build::<D>(scene);
         let ps = &built.particles;
         let counts = [
             ps.count(ParticleKind::Fluid),
@@ -239,19 +203,7 @@ impl<const D: usize> Simulation<D> {
             alpha,
             scene.max_depth(),
         );
-        sim.paddle = paddle;
-        sim.inflow = inflow;
-        sim.sponges = sponge::Sponge::from_scene(scene);
-        sim.outlets = scene
-            .outlet
-            .iter()
-            .map(|b| {
-                (
-                    crate::math::from_xyz::<D>(b.lo),
-                    crate::math::from_xyz::<D>(b.hi),
-                )
-            })
-            .collect();
+        sim.forcing = forcing;
         Ok((sim, counts))
     }
 
@@ -282,10 +234,10 @@ impl<const D: usize> Simulation<D> {
         *self.sweep_counts.entry(sweeps).or_default() += 1;
         self.remove_outflow();
         self.sort();
-        if let Some(inf) = &self.inflow {
+        if let Some(inf) = &self.forcing.inflow {
             inf.before_step(&mut self.ps);
         }
-        let paddle_dx = match &self.paddle {
+        let paddle_dx = match &self.forcing.paddle {
             Some(p) => p.before_step(
                 &mut self.ps,
                 &mut self.geom,
@@ -303,7 +255,7 @@ impl<const D: usize> Simulation<D> {
         let mut rep = self
             .scheme
             .step(&mut self.ps, &self.grid, &self.geom, dt.value, halo);
-        if let Some(p) = &self.paddle {
+        if let Some(p) = &self.forcing.paddle {
             p.after_step(&mut self.ps, paddle_dx);
         }
         self.damp(dt.value);

@@ -39,7 +39,7 @@ pub struct Sample {
     /// Largest fluid speed, m/s.
     pub u_max: f64,
     /// Fluid mass in the domain, out through outlets, in through inflows, kg.
-    pub mass: super::outflow::MassBudget,
+    pub mass: crate::forcing::outlet::MassBudget,
 }
 
 /// A finished run.

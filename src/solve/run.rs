@@ -17,7 +17,7 @@ pub fn run_scene<const D: usize>(
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
     let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
-    no_fluid_check(scene, counts[0])?;
+    crate::rasterize::no_fluid_check(scene, counts[0])?;
     let mut st = LoopState {
         next_log: 0.1,
         hazard: opts
@@ -163,7 +163,7 @@ pub fn run_scene<const D: usize>(
                     sn.write(&ps, None, sim.time, sim.step)?;
                 }
             }
-            if sim.inflow.is_some() || !sim.outlets.is_empty() {
+            if sim.forcing.inflow.is_some() || !sim.forcing.outlets.is_empty() {
                 // Collective: every rank adds its share.
                 let m = sim.mass_budget();
                 if root {
@@ -367,15 +367,4 @@ pub fn run_scene<const D: usize>(
         gauges: st.gauges,
         halvings,
     })
-}
-
-/// Refuses a scene that holds no fluid and has no inflow to bring any: every `[[water]]` block
-/// lies under the terrain, inside solids or outside the raster.
-pub fn no_fluid_check(scene: &Scene, fluid: usize) -> Result<(), SolveError> {
-    if fluid == 0 && scene.inflow.is_none() {
-        return Err(SolveError::NoFluid {
-            spacing: scene.spacing,
-        });
-    }
-    Ok(())
 }

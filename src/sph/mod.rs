@@ -9,7 +9,6 @@ pub mod halo;
 pub mod isph;
 pub mod kernel;
 pub mod lattice;
-pub mod paddle;
 pub mod params;
 pub mod phases;
 pub mod scheme;

@@ -303,6 +303,15 @@ impl SchemeParams {
         Kernel::new(self.kernel_kind(dim), self.h(spacing, dim), dim)
     }
 
+    /// The run's (empty) neighbour grid at spacing `spacing` (m): the kernel's support as the
+    /// search radius, `cell_reach` cells per support (default by dimension).
+    pub fn cell_grid<const D: usize>(&self, spacing: f64) -> crate::neighbour::CellGrid<D> {
+        let reach = self
+            .cell_reach
+            .unwrap_or(crate::neighbour::REACH_DEFAULT[D - 2]);
+        crate::neighbour::CellGrid::with_reach(self.kernel(spacing, D).support(), reach)
+    }
+
     /// Lattice constants for spacing `d` (m) and dimension `dim`.
     pub fn lattice(&self, spacing: f64, dim: usize) -> LatticeStats {
         let k = self.kernel(spacing, dim);

@@ -24,6 +24,23 @@ pub struct Building {
     pub height: f64,
 }
 
+/// What reading a footprint layer did.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct FootprintStats {
+    /// Features in the layer.
+    pub features: usize,
+    /// Kept (inside the region, with a height).
+    pub kept: usize,
+    /// Repaired by make-valid.
+    pub repaired: usize,
+    /// Skipped: invalid beyond repair, not polygonal, or without a height.
+    pub skipped: usize,
+    /// Outside the region of interest.
+    pub outside: usize,
+    /// Reprojected from another CRS.
+    pub reprojected: bool,
+}
+
 /// An initial water region: a box in plan, filled up to `level`.
 #[derive(Clone, Copy, Debug, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]

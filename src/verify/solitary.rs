@@ -124,7 +124,11 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     metrics.insert("crest_speed_rel_error".into(), (speed / c - 1.0).abs());
     metrics.insert(
         "paddle_stroke_m".into(),
-        r.sim.paddle.as_ref().map_or(0.0, |p| p.motion.stroke()),
+        r.sim
+            .forcing
+            .paddle
+            .as_ref()
+            .map_or(0.0, |p| p.motion.stroke()),
     );
     metrics.insert("particles_inside_wall".into(), r.sim.max_inside as f64);
     let tolerances = BTreeMap::from([

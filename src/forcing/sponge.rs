@@ -2,9 +2,7 @@
 //! towards zero, u ← u / (1 + σ Δt), σ = rate · s², s ∈ [0, 1] across the zone in its
 //! direction, so that waves are absorbed over the zone's length instead of reflected.
 
-use super::Simulation;
 use crate::math::{from_xyz, Vector};
-use crate::particles::ParticleKind;
 use crate::scene::{Scene, Toward};
 
 /// One damping zone.
@@ -47,27 +45,6 @@ impl<const D: usize> Sponge<D> {
             Toward::MinusX => 1.0 - f,
         };
         self.rate * s * s
-    }
-}
-
-impl<const D: usize> Simulation<D> {
-    /// Relaxes the fluid velocity in the damping zones after a step of `dt` (s).
-    pub(super) fn damp(&mut self, dt: f64) {
-        if self.sponges.is_empty() {
-            return;
-        }
-        for i in 0..self.ps.len() {
-            if self.ps.kind[i] != ParticleKind::Fluid {
-                continue;
-            }
-            let sigma: f64 = self.sponges.iter().map(|s| s.sigma(&self.ps.pos[i])).sum();
-            if sigma > 0.0 {
-                let f = 1.0 / (1.0 + sigma * dt);
-                for v in self.ps.vel[i].iter_mut() {
-                    *v *= f;
-                }
-            }
-        }
     }
 }
 

@@ -10,55 +10,54 @@
 //! plane, and fluid more than d behind the plane leaves the domain (counted out). Rows are
 //! added or removed so that the buffer holds round((level − floor) / d) layers.
 
-use super::Simulation;
 use crate::math::Vector;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::{InflowVelocity, Scene, TimeSeries};
 use std::sync::Arc;
 
 /// Column index of a particle that is not in the buffer.
-const NONE: i32 = i32::MIN;
+pub(crate) const NONE: i32 = i32::MIN;
 
 /// The inflow buffer of a scene.
 #[derive(Clone, Debug)]
 pub struct Inflow<const D: usize> {
     /// Inflow plane x, m.
-    plane: f64,
+    pub(crate) plane: f64,
     /// Still level, m.
-    datum: f64,
+    pub(crate) datum: f64,
     /// Constant velocity part, m/s.
     u0: f64,
-    rule: InflowVelocity,
-    series: Option<Arc<TimeSeries>>,
+    pub(crate) rule: InflowVelocity,
+    pub(crate) series: Option<Arc<TimeSeries>>,
     /// Series time at t = 0, s.
-    offset: f64,
+    pub(crate) offset: f64,
     /// √(g / h) of linear theory, 1/s.
-    linear: f64,
+    pub(crate) linear: f64,
     /// Tank floor z, m.
-    floor: f64,
+    pub(crate) floor: f64,
     /// y of the points of a row (one 0 in 2-D), m.
-    ys: Vec<f64>,
+    pub(crate) ys: Vec<f64>,
     /// x of column 0 at rest (half a spacing from the wall), m.
-    x_first: f64,
+    pub(crate) x_first: f64,
     /// Buffer displacement ∫u dt, m.
-    shift: f64,
+    pub(crate) shift: f64,
     /// Columns present: a_min..=a_max.
-    a_min: i64,
-    a_max: i64,
+    pub(crate) a_min: i64,
+    pub(crate) a_max: i64,
     /// Rows present.
-    rows: usize,
+    pub(crate) rows: usize,
     /// Column of each buffer particle by id (NONE: not in the buffer).
-    col: Vec<i32>,
+    pub(crate) col: Vec<i32>,
     /// Velocity now, m/s.
-    u_now: f64,
-    next_id: u32,
+    pub(crate) u_now: f64,
+    pub(crate) next_id: u32,
     /// Buffer particles turned fluid so far (all ranks).
     pub entered: u64,
     /// Fluid particles that left back through the plane so far (all ranks).
     pub returned: u64,
-    spacing: f64,
+    pub(crate) spacing: f64,
     rho0: f64,
-    g: f64,
+    pub(crate) g: f64,
 }
 
 /// The moving part of a buffer, for checkpoints (the rest follows from the scene).
@@ -187,19 +186,19 @@ impl<const D: usize> Inflow<D> {
         }
     }
 
-    fn target_rows(&self, t: f64) -> usize {
+    pub(crate) fn target_rows(&self, t: f64) -> usize {
         ((self.level(t) - self.floor) / self.spacing)
             .round()
             .max(1.0) as usize
     }
 
-    fn column_x(&self, a: i64) -> f64 {
+    pub(crate) fn column_x(&self, a: i64) -> f64 {
         self.x_first + self.shift + a as f64 * self.spacing
     }
 
     /// Appends the points of column `a` in `rows` that `keep` accepts; every point takes an id
     /// (on every rank alike). Returns how many were appended.
-    fn push_points(
+    pub(crate) fn push_points(
         &mut self,
         ps: &mut ParticleSet<D>,
         a: i64,
@@ -242,7 +241,7 @@ impl<const D: usize> Inflow<D> {
     /// The buffer column of a particle, if it is in the buffer. A rank that held no copy of
     /// a particle when it crossed the plane keeps its id marked, so the kind decides too.
     #[inline]
-    fn column_of(&self, id: u32, kind: ParticleKind) -> Option<i64> {
+    pub(crate) fn column_of(&self, id: u32, kind: ParticleKind) -> Option<i64> {
         match self.col.get(id as usize) {
             Some(&a) if a != NONE && kind != ParticleKind::Fluid => Some(a as i64),
             _ => None,
@@ -257,122 +256,5 @@ impl<const D: usize> Inflow<D> {
                 ps.vel[i][0] = self.u_now;
             }
         }
-    }
-}
-
-impl<const D: usize> Simulation<D> {
-    /// After a step of `dt` (s) that ended at `self.time + dt`: moves the buffer, turns the
-    /// columns past the plane into fluid, removes fluid that went back behind it, lets columns
-    /// in and out at the wall and the plane, and adds or removes rows to follow the level.
-    pub(super) fn inflow_after_step(&mut self, dt: f64) {
-        let Some(mut inf) = self.inflow.take() else {
-            return;
-        };
-        let d = inf.spacing;
-        let t_end = self.time + dt;
-        inf.shift += inf.u_now * dt;
-        // Columns that leave: past the plane (turn fluid) or behind the wall.
-        while inf.a_max >= inf.a_min && inf.column_x(inf.a_max) > inf.plane {
-            inf.a_max -= 1;
-        }
-        let wall_gone = |inf: &Inflow<D>, a: i64| inf.column_x(a) < inf.x_first - 1e-9 * d;
-        while inf.a_min <= inf.a_max && wall_gone(&inf, inf.a_min) {
-            inf.a_min += 1;
-        }
-        let target = inf.target_rows(t_end);
-        // Fluid that flowed back into the slab of the buffer's last column (as it stands after
-        // this step's new columns, centred ≤ the plane) returns into the buffer: a column that
-        // comes in at the plane (u < 0) is placed where the fluid drifting back with it is, and
-        // both would overlap (Monai stopped at t = 4.9 s with ρ = 1.43 ρ0 at the plane).
-        let a_top = ((inf.plane - inf.x_first - inf.shift) / d).floor() as i64;
-        let back = inf.column_x(a_top) + 0.5 * d;
-        let (mut entered, mut returned) = (0u64, 0u64);
-        let mut keep = vec![true; self.ps.len()];
-        let mut any_removed = false;
-        for i in 0..self.ps.len() {
-            let (id, kind) = (self.ps.id[i], self.ps.kind[i]);
-            match inf.column_of(id, kind) {
-                Some(a) if a > inf.a_max => {
-                    self.ps.pos[i][0] = inf.column_x(a);
-                    self.ps.kind[i] = ParticleKind::Fluid;
-                    inf.col[id as usize] = NONE;
-                    entered += u64::from(self.owns(i));
-                }
-                Some(a) => {
-                    self.ps.pos[i][0] = inf.column_x(a);
-                    let row = ((self.ps.pos[i][D - 1] - inf.floor) / d).floor() as usize;
-                    if a < inf.a_min || row >= target {
-                        inf.col[id as usize] = NONE;
-                        keep[i] = !self.owns(i);
-                        any_removed |= !keep[i];
-                    }
-                }
-                None if kind == ParticleKind::Fluid && self.owns(i) && self.ps.pos[i][0] < back => {
-                    keep[i] = false;
-                    any_removed = true;
-                    returned += 1;
-                }
-                None => {}
-            }
-        }
-        let removed_here = keep.iter().filter(|k| !**k).count() as u64;
-        let mut n = [entered, returned, removed_here];
-        if let Some(dd) = &self.dist {
-            dd.comm().sum_u64(&mut n);
-        }
-        if let Some(dd) = self.dist.as_mut() {
-            // The expected total drops on every rank, whichever removed the particles.
-            dd.total -= n[2];
-            if any_removed {
-                dd.retain(&keep);
-            }
-        }
-        if any_removed {
-            self.retain_particles(&keep);
-        }
-        inf.entered += n[0];
-        inf.returned += n[1];
-        // Columns that come in: at the wall (u > 0) and at the plane (u < 0), then the rows.
-        let rows = inf.rows.min(target);
-        let mut new_cols = Vec::new();
-        while !wall_gone(&inf, inf.a_min - 1) {
-            inf.a_min -= 1;
-            new_cols.push(inf.a_min);
-        }
-        while inf.column_x(inf.a_max + 1) <= inf.plane {
-            inf.a_max += 1;
-            new_cols.push(inf.a_max);
-        }
-        inf.rows = rows;
-        let mut added = 0;
-        for a in new_cols {
-            added += self.push_inflow(&mut inf, a, 0..rows);
-        }
-        if target > rows {
-            for a in inf.a_min..=inf.a_max {
-                added += self.push_inflow(&mut inf, a, rows..target);
-            }
-            inf.rows = target;
-        }
-        if let Some(dd) = self.dist.as_mut() {
-            dd.adopt(added);
-        }
-        inf.u_now = inf.velocity(t_end);
-        self.inflow = Some(inf);
-    }
-
-    /// Appends the points of column `a` in `rows` that this rank owns.
-    fn push_inflow(&mut self, inf: &mut Inflow<D>, a: i64, rows: std::ops::Range<usize>) -> usize {
-        match &self.dist {
-            Some(dd) => inf.push_points(&mut self.ps, a, rows, |p| dd.owns_point(p)),
-            None => inf.push_points(&mut self.ps, a, rows, |_| true),
-        }
-    }
-
-    /// Net fluid particles that came in through the inflow so far (all ranks).
-    pub fn inflow_count(&self) -> i64 {
-        self.inflow
-            .as_ref()
-            .map_or(0, |i| i.entered as i64 - i.returned as i64)
     }
 }

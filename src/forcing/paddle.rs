@@ -1,11 +1,11 @@
 //! The moving paddle of a piston wavemaker: its particles (found by id), its solid for the
 //! non-penetration test, and its prescribed motion applied around each step.
 
+use super::piston::PaddleMotion;
 use crate::math::Vector;
 use crate::particles::ParticleSet;
 use crate::scene::{Scene, WaveKind};
 use crate::sph::boundary::{Solid, SolidGeometry};
-use crate::sph::paddle::PaddleMotion;
 
 /// A paddle moved along +x by a prescribed trajectory.
 #[derive(Clone, Debug)]

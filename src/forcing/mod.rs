@@ -1,0 +1,55 @@
+//! The forcing of a scene: the piston wavemaker ([`paddle`], its motion in [`piston`]), the
+//! inflow buffer ([`inflow`]), the sponges ([`sponge`]) and the outlets with the mass budget
+//! ([`outlet`]), built with the scene's particles by [`build`], the one particle builder of
+//! `rasterize`, `partition` and `solve`. Their step on the simulation is
+//! `solve::forcing_step`.
+
+pub mod inflow;
+pub mod outlet;
+pub mod paddle;
+pub mod piston;
+pub mod sponge;
+
+use crate::math::Vector;
+use crate::scene::{build_particles, BuiltScene, Scene};
+
+/// The forcing state of a run.
+#[derive(Clone, Debug, Default)]
+pub struct Forcing<const D: usize> {
+    /// The inflow buffer, if the scene has one.
+    pub inflow: Option<inflow::Inflow<D>>,
+    /// The wavemaker paddle, if the scene has one.
+    pub paddle: Option<paddle::Paddle<D>>,
+    /// Damping zones.
+    pub sponges: Vec<sponge::Sponge<D>>,
+    /// Outlet boxes (lo, hi), m.
+    pub outlets: Vec<(Vector<D>, Vector<D>)>,
+}
+
+/// The particles of a validated scene with its forcing: the wavemaker's paddle is built as one
+/// more (last) obstacle, and the inflow buffer's columns are added to the particles.
+pub fn build<const D: usize>(scene: &Scene) -> (BuiltScene<D>, Forcing<D>) {
+    let mut with_paddle = scene.clone();
+    if let Some(w) = &scene.wavemaker {
+        with_paddle.obstacle.push(w.paddle);
+    }
+    let mut built = build_particles::<D>(&with_paddle);
+    let paddle = paddle::Paddle::from_scene(scene, &built.particles, scene.obstacle.len() + 1);
+    let inflow = inflow::Inflow::build(scene, &mut built.particles);
+    let forcing = Forcing {
+        inflow,
+        paddle,
+        sponges: sponge::Sponge::from_scene(scene),
+        outlets: scene
+            .outlet
+            .iter()
+            .map(|b| {
+                (
+                    crate::math::from_xyz::<D>(b.lo),
+                    crate::math::from_xyz::<D>(b.hi),
+                )
+            })
+            .collect(),
+    };
+    (built, forcing)
+}

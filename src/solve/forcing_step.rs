@@ -1,0 +1,213 @@
+//! The forcing's step on the simulation: the inflow buffer after each step (columns in and
+//! out, rows to the level), the sponges' damping, the outlets' removal and the mass budget.
+//! The forcing's state and its construction live in [`crate::forcing`].
+
+use super::Simulation;
+use crate::forcing::inflow::{Inflow, NONE};
+use crate::forcing::outlet::{retain, retain_per_particle, MassBudget};
+use crate::math::Vector;
+use crate::particles::ParticleKind;
+
+impl<const D: usize> Simulation<D> {
+    /// After a step of `dt` (s) that ended at `self.time + dt`: moves the buffer, turns the
+    /// columns past the plane into fluid, removes fluid that went back behind it, lets columns
+    /// in and out at the wall and the plane, and adds or removes rows to follow the level.
+    pub(super) fn inflow_after_step(&mut self, dt: f64) {
+        let Some(mut inf) = self.forcing.inflow.take() else {
+            return;
+        };
+        let d = inf.spacing;
+        let t_end = self.time + dt;
+        inf.shift += inf.u_now * dt;
+        // Columns that leave: past the plane (turn fluid) or behind the wall.
+        while inf.a_max >= inf.a_min && inf.column_x(inf.a_max) > inf.plane {
+            inf.a_max -= 1;
+        }
+        let wall_gone = |inf: &Inflow<D>, a: i64| inf.column_x(a) < inf.x_first - 1e-9 * d;
+        while inf.a_min <= inf.a_max && wall_gone(&inf, inf.a_min) {
+            inf.a_min += 1;
+        }
+        let target = inf.target_rows(t_end);
+        // Fluid that flowed back into the slab of the buffer's last column (as it stands after
+        // this step's new columns, centred ≤ the plane) returns into the buffer: a column that
+        // comes in at the plane (u < 0) is placed where the fluid drifting back with it is, and
+        // both would overlap (Monai stopped at t = 4.9 s with ρ = 1.43 ρ0 at the plane).
+        let a_top = ((inf.plane - inf.x_first - inf.shift) / d).floor() as i64;
+        let back = inf.column_x(a_top) + 0.5 * d;
+        let (mut entered, mut returned) = (0u64, 0u64);
+        let mut keep = vec![true; self.ps.len()];
+        let mut any_removed = false;
+        for i in 0..self.ps.len() {
+            let (id, kind) = (self.ps.id[i], self.ps.kind[i]);
+            match inf.column_of(id, kind) {
+                Some(a) if a > inf.a_max => {
+                    self.ps.pos[i][0] = inf.column_x(a);
+                    self.ps.kind[i] = ParticleKind::Fluid;
+                    inf.col[id as usize] = NONE;
+                    entered += u64::from(self.owns(i));
+                }
+                Some(a) => {
+                    self.ps.pos[i][0] = inf.column_x(a);
+                    let row = ((self.ps.pos[i][D - 1] - inf.floor) / d).floor() as usize;
+                    if a < inf.a_min || row >= target {
+                        inf.col[id as usize] = NONE;
+                        keep[i] = !self.owns(i);
+                        any_removed |= !keep[i];
+                    }
+                }
+                None if kind == ParticleKind::Fluid && self.owns(i) && self.ps.pos[i][0] < back => {
+                    keep[i] = false;
+                    any_removed = true;
+                    returned += 1;
+                }
+                None => {}
+            }
+        }
+        let removed_here = keep.iter().filter(|k| !**k).count() as u64;
+        let mut n = [entered, returned, removed_here];
+        if let Some(dd) = &self.dist {
+            dd.comm().sum_u64(&mut n);
+        }
+        if let Some(dd) = self.dist.as_mut() {
+            // The expected total drops on every rank, whichever removed the particles.
+            dd.total -= n[2];
+            if any_removed {
+                dd.retain(&keep);
+            }
+        }
+        if any_removed {
+            self.retain_particles(&keep);
+        }
+        inf.entered += n[0];
+        inf.returned += n[1];
+        // Columns that come in: at the wall (u > 0) and at the plane (u < 0), then the rows.
+        let rows = inf.rows.min(target);
+        let mut new_cols = Vec::new();
+        while !wall_gone(&inf, inf.a_min - 1) {
+            inf.a_min -= 1;
+            new_cols.push(inf.a_min);
+        }
+        while inf.column_x(inf.a_max + 1) <= inf.plane {
+            inf.a_max += 1;
+            new_cols.push(inf.a_max);
+        }
+        inf.rows = rows;
+        let mut added = 0;
+        for a in new_cols {
+            added += self.push_inflow(&mut inf, a, 0..rows);
+        }
+        if target > rows {
+            for a in inf.a_min..=inf.a_max {
+                added += self.push_inflow(&mut inf, a, rows..target);
+            }
+            inf.rows = target;
+        }
+        if let Some(dd) = self.dist.as_mut() {
+            dd.adopt(added);
+        }
+        inf.u_now = inf.velocity(t_end);
+        self.forcing.inflow = Some(inf);
+    }
+
+    /// Appends the points of column `a` in `rows` that this rank owns.
+    fn push_inflow(&mut self, inf: &mut Inflow<D>, a: i64, rows: std::ops::Range<usize>) -> usize {
+        match &self.dist {
+            Some(dd) => inf.push_points(&mut self.ps, a, rows, |p| dd.owns_point(p)),
+            None => inf.push_points(&mut self.ps, a, rows, |_| true),
+        }
+    }
+
+    /// Net fluid particles that came in through the inflow so far (all ranks).
+    pub fn inflow_count(&self) -> i64 {
+        self.forcing
+            .inflow
+            .as_ref()
+            .map_or(0, |i| i.entered as i64 - i.returned as i64)
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Relaxes the fluid velocity in the damping zones after a step of `dt` (s).
+    pub(super) fn damp(&mut self, dt: f64) {
+        if self.forcing.sponges.is_empty() {
+            return;
+        }
+        for i in 0..self.ps.len() {
+            if self.ps.kind[i] != ParticleKind::Fluid {
+                continue;
+            }
+            let sigma: f64 = self
+                .forcing
+                .sponges
+                .iter()
+                .map(|s| s.sigma(&self.ps.pos[i]))
+                .sum();
+            if sigma > 0.0 {
+                let f = 1.0 / (1.0 + sigma * dt);
+                for v in self.ps.vel[i].iter_mut() {
+                    *v *= f;
+                }
+            }
+        }
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Removes particles where `keep` is false from the particle set and from the last step's
+    /// per-particle flags, so that a sample taken before the next step (the monitor's interior
+    /// density, the hydrostatic probes) reads each particle's own flag.
+    pub(super) fn retain_particles(&mut self, keep: &[bool]) {
+        retain(&mut self.ps, keep);
+        let core = self.scheme.core_mut();
+        retain_per_particle(&mut core.flags, keep);
+        retain_per_particle(&mut core.neighbours, keep);
+        retain_per_particle(&mut core.ghost, keep);
+    }
+
+    /// Removes the owned fluid particles inside an outlet; returns how many left over all ranks.
+    pub(super) fn remove_outflow(&mut self) -> u64 {
+        if self.forcing.outlets.is_empty() {
+            return 0;
+        }
+        let inside = |x: &Vector<D>, (lo, hi): &(Vector<D>, Vector<D>)| {
+            (0..D).all(|k| x[k] >= lo[k] && x[k] <= hi[k])
+        };
+        let keep: Vec<bool> = (0..self.ps.len())
+            .map(|i| {
+                !(self.ps.kind[i] == ParticleKind::Fluid
+                    && self.owns(i)
+                    && self
+                        .forcing
+                        .outlets
+                        .iter()
+                        .any(|b| inside(&self.ps.pos[i], b)))
+            })
+            .collect();
+        let local = keep.iter().filter(|k| !**k).count() as u64;
+        let mut n = [local];
+        if let Some(d) = self.dist.as_mut() {
+            d.retain(&keep);
+            d.comm().sum_u64(&mut n);
+            d.total -= n[0];
+        }
+        if local > 0 {
+            self.retain_particles(&keep);
+        }
+        self.removed += n[0];
+        n[0]
+    }
+
+    /// The mass budget now (collective in a decomposed run).
+    pub fn mass_budget(&self) -> MassBudget {
+        let m = self.scheme.core().mass;
+        let mut v = [(0..self.ps.len())
+            .filter(|&i| self.ps.kind[i] == ParticleKind::Fluid && self.owns(i))
+            .count() as f64];
+        self.sum_all(&mut v);
+        MassBudget {
+            in_domain: v[0] * m,
+            outflow: self.removed as f64 * m,
+            inflow: self.inflow_count() as f64 * m,
+        }
+    }
+}
