@@ -10,6 +10,7 @@ mod shore;
 mod terrain;
 
 pub use build::{build_particles, BuiltScene};
+pub use checks::ProbeSpec;
 pub use forcing::{
     InflowSpec, InflowVelocity, InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec,
 };
@@ -30,69 +31,6 @@ pub struct BoxSpec {
     pub lo: [f64; 3],
     /// Upper corner (x, y, z), m.
     pub hi: [f64; 3],
-}
-
-/// A probe sampled every `probe_interval`.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum ProbeSpec {
-    /// Pressure at a point (Shepard interpolation over fluid), Pa.
-    Pressure {
-        /// Column name in probes.csv.
-        name: String,
-        /// Point (x, y, z), m.
-        at: [f64; 3],
-    },
-    /// Water height at (x, y): highest fluid particle within d horizontally, plus d/2, m.
-    Height {
-        /// Column name in probes.csv.
-        name: String,
-        /// Point (x, y), m (z ignored).
-        at: [f64; 3],
-    },
-    /// Surge front: largest x of a connected fluid particle, m.
-    Front {
-        /// Column name in probes.csv.
-        name: String,
-    },
-    /// Water level (surface elevation) at (x, y): the ground under the point (top of the
-    /// solid column there) plus the water height, m.
-    Level {
-        /// Column name in probes.csv.
-        name: String,
-        /// Point (x, y), m (z ignored).
-        at: [f64; 3],
-    },
-    /// Run-up: elevation of the highest wetted point of an upward-facing solid surface (no
-    /// steeper than 60°; container side walls do not count): over the fluid particles that
-    /// are not isolated and lie within 1.5 d of a solid, the surface point below them
-    /// (x − φ n), m. The scene's solids must describe the shore (a `[[slope]]`).
-    Runup {
-        /// Column name in probes.csv.
-        name: String,
-    },
-    /// L2 of (P − ρ0 g (H − z)) / (ρ0 g H) over interior fluid (spec §8.1), for a still
-    /// tank of water depth H (dimensionless).
-    HydrostaticError {
-        /// Column name in probes.csv.
-        name: String,
-        /// Water depth H above z = 0, m.
-        depth: f64,
-    },
-}
-
-impl ProbeSpec {
-    /// The probe's column name.
-    pub fn name(&self) -> &str {
-        match self {
-            ProbeSpec::Pressure { name, .. }
-            | ProbeSpec::Height { name, .. }
-            | ProbeSpec::Level { name, .. }
-            | ProbeSpec::Runup { name }
-            | ProbeSpec::Front { name }
-            | ProbeSpec::HydrostaticError { name, .. } => name,
-        }
-    }
 }
 
 /// Most snapshots a scene may ask for (end_time / output_interval).

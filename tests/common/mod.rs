@@ -1,5 +1,5 @@
 //! Helpers shared by the integration tests: the binary, with and without a time bound, and a
-//! GeoTIFF writer (GDAL) for DEMs made in a test.
+//! GeoTIFF writer (GDAL) for DEMs made in a test, scenes on such a DEM and their rasterize.
 #![allow(dead_code)]
 
 use gdal::raster::Buffer;
@@ -154,4 +154,36 @@ pub fn read_tif(path: &Path) -> (Vec<f64>, usize, [f64; 6], Option<f64>) {
         ds.geo_transform().unwrap(),
         b.no_data_value(),
     )
+}
+
+/// A 3-D scene at map `origin` with the tank (lo, hi) in local metres and `terrain` as the
+/// body of its `[terrain]` table (plus `extra` tables after it).
+pub fn terrain_scene(
+    dir: &Path,
+    origin: [f64; 2],
+    lo: [f64; 3],
+    hi: [f64; 3],
+    terrain: &str,
+) -> std::path::PathBuf {
+    let p = dir.join("scene.toml");
+    let text = format!(
+        "dim = 3\nspacing = 1.0\nend_time = 1.0\norigin = {origin:?}\n\
+         [tank]\nlo = {lo:?}\nhi = {hi:?}\n[terrain]\n{terrain}"
+    );
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Held while a test writes an HDF5 file or starts a process: a process forked while
+/// particles.h5 is open for writing inherits its descriptor and HDF5's lock on it, and the
+/// test's own read of the file then fails with EAGAIN (`cargo test` runs tests in threads).
+pub static FILES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+pub fn rasterize_at(
+    path: &Path,
+    res: f64,
+    out: &Path,
+) -> Result<runup::rasterize::RasterizeSummary, runup::Error> {
+    let _one = FILES.lock().unwrap_or_else(|e| e.into_inner());
+    runup::rasterize::rasterize(path, Some(res), out, false)
 }
