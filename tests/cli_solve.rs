@@ -43,6 +43,11 @@ fn solve_writes_snapshots_and_hydrostatic_probes() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Off a terminal (stderr is a pipe here, as under make) the progress lines show without
+    // `-v`: every tenth of the run, the last at 100 %.
+    let log = String::from_utf8_lossy(&o.stderr);
+    let lines = log.lines().filter(|l| l.contains("progress")).count();
+    assert!(lines >= 10 && log.contains("progress 100 %"), "{log}");
     let xmf = std::fs::read_to_string(out.join("snapshots.xmf")).unwrap();
     // t = 0, 0.1, 0.2, 0.3.
     assert_eq!(xmf.matches("<Grid Name=\"t").count(), 4, "{xmf}");

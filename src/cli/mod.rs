@@ -191,8 +191,15 @@ enum Command {
 }
 
 fn init_logging(verbose: u8) {
+    // Off a terminal (make, CI, a log file) the progress bar is hidden, so the long stages'
+    // periodic progress lines (target `runup::progress`) are shown without `-v`.
+    let quiet = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        "warn"
+    } else {
+        "warn,runup::progress=info"
+    };
     let level = match verbose {
-        0 => "warn",
+        0 => quiet,
         1 => "info",
         _ => "debug",
     };

@@ -22,6 +22,6 @@ pub(super) fn progress_bar(show: bool, end: f64) -> ProgressBar {
         ProgressStyle::with_template("{bar:30} {percent:>3}% ETA {eta} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    tracing::info!(end_time = end, "solving");
+    tracing::info!(target: "runup::progress", end_time = end, "solving");
     bar
 }

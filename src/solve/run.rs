@@ -271,6 +271,7 @@ pub fn run_scene<const D: usize>(
             let el = started.elapsed().as_secs_f64();
             let frac = (sim.time - t0) / (scene.end_time - t0).max(eps);
             tracing::info!(
+                target: "runup::progress",
                 t = sim.time,
                 steps = sim.step,
                 steps_per_s = (sim.step - step0) as f64 / el.max(1e-9),
