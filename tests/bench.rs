@@ -4,13 +4,14 @@
 //! scaling and the rasterize throughput. Figures are the machine's; this checks their presence
 //! and their internal consistency (phases add up to the step), not their size.
 
-use std::process::Command;
+
+mod common;
 
 #[test]
 fn quick_bench_writes_every_field_the_issue_names() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bench.json");
-    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
+    let o = common::runup_command()
         .args(["bench", "--quick", "--out"])
         .arg(&out)
         .output()

@@ -1,7 +1,9 @@
 //! `runup solve` end to end: HDF5 snapshots, XDMF and probes.csv, checked against hydrostatics;
 //! bad input refused by name before compute.
 
-use std::process::Command;
+mod common;
+
+use common::runup_command;
 
 const TANK: &str = r#"
 dim = 2
@@ -25,17 +27,13 @@ name = "h"
 at = [0.1, 0.0, 0.0]
 "#;
 
-fn runup() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_runup"))
-}
-
 #[test]
 fn solve_writes_snapshots_and_hydrostatic_probes() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("tank.toml");
     std::fs::write(&scene, TANK).unwrap();
     let out = dir.path().join("run");
-    let o = runup()
+    let o = runup_command()
         .arg("solve")
         .arg(&scene)
         .arg("-o")
@@ -85,7 +83,7 @@ fn alpha_above_limit_is_refused_before_compute() {
     let scene = dir.path().join("tank.toml");
     std::fs::write(&scene, format!("{TANK}\n[scheme]\nalpha = 0.05\n")).unwrap();
     let out = dir.path().join("run");
-    let o = runup()
+    let o = runup_command()
         .arg("solve")
         .arg(&scene)
         .arg("-o")
@@ -106,7 +104,7 @@ fn bad_scene_field_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("tank.toml");
     std::fs::write(&scene, TANK.replace("spacing = 0.01", "spacing = \"fine\"")).unwrap();
-    let o = runup()
+    let o = runup_command()
         .arg("solve")
         .arg(&scene)
         .arg("-o")
@@ -125,7 +123,7 @@ fn bad_scene_field_is_named() {
 fn verify_writes_json_with_the_required_keys_and_a_png() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("v");
-    let o = runup()
+    let o = runup_command()
         .args(["verify", "dambreak-ko-2d", "--res", "0.0073", "--out"])
         .arg(&out)
         .output()

@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::ok as runup;
 use gdal::Dataset;
 use runup::hazard::surface::Stencil;
 use runup::hazard::{column_sums, Accumulators, HazardGrid};
@@ -14,15 +15,6 @@ use std::path::Path;
 use std::process::Command;
 
 const DEM: &str = "data-samples/merewether/merewether_dem_1m.tif";
-
-fn runup(args: &[&str]) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into()
-}
 
 /// (values north-up, geotransform, nodata) of band 1.
 fn read_tif(path: &Path) -> (Vec<f64>, [f64; 6], Option<f64>) {
@@ -243,7 +235,7 @@ fn gauge_file_with_a_crs_needs_a_scene_crs() {
     )
     .unwrap();
     std::fs::write(tmp.path().join("g.csv"), "name,x,y\na,151.7,-32.9\n").unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
+    let o = common::runup_command()
         .args(["solve", path.to_str().unwrap(), "-o"])
         .arg(tmp.path().join("run"))
         .output()

@@ -3,24 +3,10 @@
 //! coarse spacing, and the Monai tank on its bathymetry with gauges and the run-up line.
 
 use std::path::Path;
-use std::process::Command;
 
-/// probes.csv as (header, rows).
-fn table(dir: &Path, file: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let csv = std::fs::read_to_string(dir.join(file)).unwrap();
-    let mut lines = csv.lines();
-    let head = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    (head, rows)
-}
+mod common;
 
-fn col(head: &[String], name: &str) -> usize {
-    head.iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
-}
+use common::{col, csv, solve};
 
 /// Asserts that in the domain + out − in stays the starting mass at every sample (to
 /// round-off) and returns the budget columns per sample.
@@ -46,18 +32,6 @@ fn budget_closes(head: &[String], rows: &[Vec<f64>]) -> Vec<[f64; 3]> {
 
 /// A sampled series (t s, value).
 type Series = Vec<(f64, f64)>;
-
-fn solve(scene: &Path, out: &Path, extra: &[&str]) {
-    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
-        .arg("solve")
-        .arg(scene)
-        .arg("-o")
-        .arg(out)
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
 
 /// The water-level record of the inflow test: up 3 cm, down to −2 cm, back (t s, η m).
 const RECORD: [(f64, f64); 5] = [
@@ -105,7 +79,7 @@ fn a_recorded_level_drives_the_inflow_and_the_budget_closes() {
         let out = tmp.path().join(format!("np{ranks}"));
         let extra: &[&str] = if ranks == "1" { &[] } else { &["--ranks", "2"] };
         solve(&scene, &out, extra);
-        let (head, rows) = table(&out, "probes.csv");
+        let (head, rows) = csv(&out.join("probes.csv"));
         runs.push(budget_closes(&head, &rows));
     }
     // The budget columns are exact sums of particle counts: equal on 1 and 2 ranks.
@@ -120,7 +94,7 @@ fn a_recorded_level_drives_the_inflow_and_the_budget_closes() {
         peak = peak.max(theory);
         t += dt;
     }
-    let (head, rows) = table(&tmp.path().join("np1"), "probes.csv");
+    let (head, rows) = csv(&tmp.path().join("np1").join("probes.csv"));
     let i = col(&head, "inflow_kg");
     let got_peak = rows.iter().map(|r| r[i]).fold(0.0, f64::max);
     let got_end = rows.last().unwrap()[i];
@@ -160,7 +134,7 @@ fn channel(sponge: bool) -> (Series, Series, Series) {
     std::fs::write(&scene, text).unwrap();
     let out = tmp.path().join("run");
     solve(&scene, &out, &[]);
-    let (head, rows) = table(&out, "probes.csv");
+    let (head, rows) = csv(&out.join("probes.csv"));
     let (g, k, f) = (
         col(&head, "g"),
         col(&head, "kinetic_energy"),
@@ -229,7 +203,7 @@ fn the_monai_tank_writes_its_gauges_and_run_up_line() {
     let out = tmp.path().join("monai");
     solve(&scene, &out, &["--end-time", "0.1"]);
     let d = 0.05;
-    let (head, rows) = table(&out, "probes.csv");
+    let (head, rows) = csv(&out.join("probes.csv"));
     for g in ["offshore", "ch5", "ch7", "ch9"] {
         let c = col(&head, g);
         for r in &rows {
@@ -237,7 +211,7 @@ fn the_monai_tank_writes_its_gauges_and_run_up_line() {
         }
     }
     budget_closes(&head, &rows);
-    let (head, line) = table(&out, "runup_line.csv");
+    let (head, line) = csv(&out.join("runup_line.csv"));
     assert_eq!(head, ["y_m", "x_m", "z_m"]);
     assert!(line.len() >= 60, "{} rows of 68", line.len());
     for r in &line {

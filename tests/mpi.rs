@@ -7,6 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+
+use common::{csv, runup_command};
+
 /// 3-D dam break, Koshizuka & Oka proportions, coarse (d = L/8), to T = t √(2g/L) ≈ 1.7.
 const DAMBREAK: &str = r#"
 dim = 3
@@ -56,10 +60,6 @@ name = "mid"
 at = [0.05, 0.05, 0.06]
 "#;
 
-fn runup() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_runup"))
-}
-
 fn mpirun(np: usize) -> Command {
     let mut c = Command::new("mpirun");
     c.args([
@@ -83,12 +83,7 @@ fn check(o: &Output, what: &str) {
 }
 
 fn probes(dir: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(dir.join("probes.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
+    csv(&dir.join("probes.csv")).1
 }
 
 fn last_snapshot(dir: &Path) -> PathBuf {
@@ -108,7 +103,7 @@ fn same_as_serial(name: &str, text: &str, extra: &[&str]) {
     let scene = tmp.path().join(format!("{name}.toml"));
     std::fs::write(&scene, text).unwrap();
     let serial = tmp.path().join("serial");
-    let o = runup()
+    let o = runup_command()
         .args(["--threads", "1", "solve"])
         .arg(&scene)
         .arg("-o")
@@ -197,7 +192,7 @@ fn ranks_without_fluid_run_and_foreign_partitions_are_refused() {
     let tank = tmp.path().join("tank.toml");
     std::fs::write(&tank, TANK).unwrap();
     let part = tmp.path().join("tank-partition.h5");
-    let o = runup()
+    let o = runup_command()
         .arg("partition")
         .arg(&tank)
         .args(["--parts", "2", "-o"])
@@ -241,7 +236,7 @@ fn ranks_without_fluid_run_and_foreign_partitions_are_refused() {
 fn partition_of_a_rasterized_site_balances_and_reports_its_halo() {
     let tmp = tempfile::tempdir().unwrap();
     let site = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether/scene.toml");
-    let o = runup()
+    let o = runup_command()
         .arg("rasterize")
         .arg(&site)
         .args(["--res", "2", "-o"])
@@ -250,7 +245,7 @@ fn partition_of_a_rasterized_site_balances_and_reports_its_halo() {
         .unwrap();
     check(&o, "rasterize");
     let particles = tmp.path().join("particles.h5");
-    let o = runup()
+    let o = runup_command()
         .arg("partition")
         .arg(&particles)
         .args(["--parts", "4"])
@@ -272,13 +267,13 @@ fn partition_of_a_rasterized_site_balances_and_reports_its_halo() {
     assert!(halo > 0.0 && halo < 0.3, "{st}");
     assert!(tmp.path().join("partition.h5").exists());
     // Named refusals: no such file, zero parts.
-    let o = runup()
+    let o = runup_command()
         .args(["partition", "/nonexistent/particles.h5", "--parts", "2"])
         .output()
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/particles.h5"));
-    let o = runup()
+    let o = runup_command()
         .arg("partition")
         .arg(&particles)
         .args(["--parts", "0"])
@@ -296,7 +291,7 @@ fn verify_on_two_ranks_writes_the_serial_json() {
     let mut json = Vec::new();
     for ranks in [None, Some("2")] {
         let out = tmp.path().join(ranks.unwrap_or("serial"));
-        let mut c = runup();
+        let mut c = runup_command();
         c.args(["verify", "dambreak-ko-2d", "--res", "0.0073", "--out"])
             .arg(&out);
         if let Some(n) = ranks {

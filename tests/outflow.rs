@@ -3,6 +3,10 @@
 //! ranks, and removed particles are gone from the snapshots.
 
 use std::path::Path;
+
+mod common;
+
+use common::{col, csv};
 use std::process::Command;
 
 /// 2-D dam break (L = 0.146 m, d = L/20) whose surge runs into an outlet at the far wall.
@@ -28,27 +32,22 @@ name = "front"
 
 /// Runs `runup solve SCENE -o OUT` on `ranks` ranks ("1": serial) and asserts success.
 fn solve(scene: &Path, out: &Path, ranks: &str) {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_runup"));
-    c.arg("solve").arg(scene).arg("-o").arg(out);
-    if ranks != "1" {
-        c.args(["--ranks", ranks]);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let extra: &[&str] = if ranks == "1" {
+        &[]
+    } else {
+        &["--ranks", ranks]
+    };
+    common::solve(scene, out, extra);
 }
 
 fn budget(dir: &Path) -> Vec<(f64, f64, f64)> {
-    let csv = std::fs::read_to_string(dir.join("probes.csv")).unwrap();
-    let mut lines = csv.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
-    let (f, o, i) = (col("fluid_kg"), col("outflow_kg"), col("inflow_kg"));
-    lines
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            (v[f], v[o], v[i])
-        })
-        .collect()
+    let (head, rows) = csv(&dir.join("probes.csv"));
+    let (f, o, i) = (
+        col(&head, "fluid_kg"),
+        col(&head, "outflow_kg"),
+        col(&head, "inflow_kg"),
+    );
+    rows.iter().map(|v| (v[f], v[o], v[i])).collect()
 }
 
 #[test]
@@ -108,14 +107,10 @@ fn still_tank_speed(with_inflow: bool, end: f64) -> f64 {
     std::fs::write(&scene, text).unwrap();
     let out = tmp.path().join("run");
     solve(&scene, &out, "1");
-    let csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
-    let mut lines = csv.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let cu = head.iter().position(|h| *h == "u_max").unwrap();
-    let ci = head.iter().position(|h| *h == "inflow_kg").unwrap();
+    let (head, rows) = csv(&out.join("probes.csv"));
+    let (cu, ci) = (col(&head, "u_max"), col(&head, "inflow_kg"));
     let mut umax: f64 = 0.0;
-    for l in lines {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+    for v in rows {
         assert_eq!(v[ci], 0.0, "a buffer at rest lets nothing in");
         if v[0] >= 0.5 {
             umax = umax.max(v[cu]);

@@ -5,23 +5,10 @@
 //! the tank (the front reaches the far wall by T = 3: 4L − L wetted).
 
 use std::path::Path;
-use std::process::Command;
 
-fn runup(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_runup"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod common;
 
-fn ok(args: &[&str]) {
-    let o = runup(args);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
+use common::{ok, runup};
 
 const BASIN: &str = "dim = 3\nspacing = 0.02\nend_time = 0.05\n\
     [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.3, 0.2, 0.2]\n\

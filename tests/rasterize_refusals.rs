@@ -191,7 +191,7 @@ fn cli_dry_run_prints_counts_and_memory_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let _one = FILES.lock().unwrap_or_else(|e| e.into_inner());
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_runup"))
+    let o = common::runup_command()
         .args([
             "rasterize",
             &format!("{REPO}/pipeline/sites/merewether/scene.toml"),
@@ -209,7 +209,7 @@ fn cli_dry_run_prints_counts_and_memory_and_writes_nothing() {
     assert_eq!(j["buildings"].as_u64(), Some(60));
     assert!(j["solve_memory_bytes"].as_f64().unwrap() > 0.0);
     assert!(!out.exists());
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_runup"))
+    let bad = common::runup_command()
         .args(["rasterize", "/nonexistent/scene.toml", "-o"])
         .arg(&out)
         .output()

@@ -1,13 +1,14 @@
 //! `runup report` end to end at the coarsest level: every scheme and the EISPH sweep run, the
 //! report's numbers are those of the run records it points to, and the files are written.
 
-use std::process::Command;
+
+mod common;
 
 #[test]
 fn report_runs_end_to_end_on_the_coarsest_level() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("rep");
-    let o = Command::new(env!("CARGO_BIN_EXE_runup"))
+    let o = common::runup_command()
         .args(["report", "--levels", "12", "--spheric-res", "0.1", "--out"])
         .arg(&out)
         .output()

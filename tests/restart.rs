@@ -6,6 +6,8 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 /// An inflow channel (u = 0.1 m/s, η = 0.1 m) draining through an outlet, with a gauge: the
 /// state carries the inflow buffer, the outflow count, probes, gauges and hazard fields.
 const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval = 0.02\n\
@@ -20,7 +22,7 @@ const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval =
 const EVERY: u64 = 300;
 
 fn solve(args: &[&str], ranks: &str) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_runup"));
+    let mut c = common::runup_command();
     c.arg("-v").arg("solve").args(args);
     c.args(["--checkpoint-steps", &EVERY.to_string()]);
     c.env("RAYON_NUM_THREADS", "2");

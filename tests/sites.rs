@@ -6,26 +6,10 @@
 
 mod common;
 
-use common::{runup, s};
+use common::{csv, runup, s};
 use std::path::Path;
 
 const REPO: &str = env!("CARGO_MANIFEST_DIR");
-
-/// The columns of a CSV file with a header line, by name.
-fn columns(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (head, rows)
-}
 
 /// Runs rasterize, solve and extract of `scene` at `res` into a temporary folder; checks the
 /// end time and the budget and returns the run folder's probes and gauges (name → max).
@@ -74,7 +58,7 @@ fn site_with(
         (t - end).abs() < 1e-9 * end,
         "{scene:?} ended at {t} s, not {end} s"
     );
-    let (head, rows) = columns(&run.join("probes.csv"));
+    let (head, rows) = csv(&run.join("probes.csv"));
     let col = |n: &str| head.iter().position(|h| h == n).unwrap();
     let (f, o, i) = (col("fluid_kg"), col("outflow_kg"), col("inflow_kg"));
     let m0 = rows[0][f];
@@ -89,7 +73,7 @@ fn site_with(
     // Gauge maxima of h (gauges.csv: t, t_run, then h, η, u, v, hss per gauge) and probe maxima.
     let mut maxima = Vec::new();
     if run.join("gauges.csv").exists() {
-        let (gh, gr) = columns(&run.join("gauges.csv"));
+        let (gh, gr) = csv(&run.join("gauges.csv"));
         for (k, name) in gh.iter().enumerate().filter(|(_, n)| n.ends_with("_h")) {
             maxima.push((name.clone(), gr.iter().map(|r| r[k]).fold(0.0, f64::max)));
         }

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::Lcg;
+use common::{runup, Lcg};
 use runup::scene::Scene;
 use runup::verify::stability;
 
@@ -122,13 +122,6 @@ fn scene_parser_never_panics_on_mangled_input() {
         named > 1000,
         "only {named} of 3000 mangled scenes were refused"
     );
-}
-
-fn runup(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_runup"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 /// Truncated or wrong files (raster, particles.h5, checkpoint, hazard.h5) give a named error

@@ -9,12 +9,61 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+/// A command for the `runup` binary of this build.
+pub fn runup_command() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_runup"))
+}
+
 /// Runs the `runup` binary with `args` to its end.
 pub fn runup(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_runup"))
-        .args(args)
+    runup_command().args(args).output().unwrap()
+}
+
+/// Runs the binary with `args`, asserts that it succeeded and returns its standard output.
+pub fn ok(args: &[&str]) -> String {
+    let o = runup(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into()
+}
+
+/// `runup solve SCENE -o OUT EXTRA…`, asserting that it succeeded.
+pub fn solve(scene: &Path, out: &Path, extra: &[&str]) {
+    let o = runup_command()
+        .arg("solve")
+        .arg(scene)
+        .arg("-o")
+        .arg(out)
+        .args(extra)
         .output()
-        .unwrap()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// A CSV file of numbers with a header line (probes.csv, gauges.csv): (names, rows).
+pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let head = lines
+        .next()
+        .unwrap_or_default()
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (head, rows)
+}
+
+/// The index of column `name` of a CSV header.
+pub fn col(head: &[String], name: &str) -> usize {
+    head.iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
 }
 
 /// Runs the binary, killing it after `limit_s` (a hang fails the test that asserts on the
