@@ -4,7 +4,6 @@
 //! scaling and the rasterize throughput. Figures are the machine's; this checks their presence
 //! and their internal consistency (phases add up to the step), not their size.
 
-
 mod common;
 
 #[test]

@@ -1,7 +1,6 @@
 //! `runup report` end to end at the coarsest level: every scheme and the EISPH sweep run, the
 //! report's numbers are those of the run records it points to, and the files are written.
 
-
 mod common;
 
 #[test]

@@ -1,4 +1,4 @@
-//! Stability monitor, checked at every probe sample (spec §4.3, §6): mechanical energy must
+//! Stability monitor, checked at every probe sample (ARCHITECTURE.md "Source term and α", "Time step limits"): mechanical energy must
 //! not grow in an unforced scene (gravity and viscosity only take energy out), the mean
 //! interior density must stay near ρ0, and no more than 1 % of the fluid may be found inside
 //! a solid in one step (before the non-penetration pass projects it out). Non-finite values are caught every step by the step itself.

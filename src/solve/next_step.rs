@@ -1,4 +1,4 @@
-//! The next step's length and Jacobi sweeps: the Δt limits of spec §6 with the depth law's
+//! The next step's length and Jacobi sweeps: the Δt limits (ARCHITECTURE.md "Time step limits") with the depth law's
 //! plan (ARCHITECTURE.md "Step limit by depth").
 
 use super::Simulation;

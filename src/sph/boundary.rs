@@ -1,5 +1,4 @@
-//! Walls: pressure of wall/dummy particles by Neumann extrapolation (Adami et al. 2012, spec
-//! §5.2) and the geometric non-penetration guard (spec §5.3).
+//! Walls: pressure of wall/dummy particles by Neumann extrapolation (Adami, Hu & Adams 2012) and the geometric non-penetration guard (ARCHITECTURE.md "Free surface, walls, non-penetration").
 
 use super::kernel::Kernel;
 use crate::math::{add_scaled, dot, Vector};

@@ -1,4 +1,4 @@
-//! What every pressure scheme shares (spec §3 steps 1–2 and 6–8): summation density and
+//! What every pressure scheme shares (ARCHITECTURE.md "One EISPH step", 2–3 and 6–7): summation density and
 //! surface flags, Smagorinsky eddy viscosity, viscous predictor, Neumann wall pressures,
 //! symmetric pressure gradient, position update, non-penetration and the non-finite check.
 
@@ -26,7 +26,7 @@ pub const FLAG_SURFACE: u8 = 1;
 /// either flag, so they read the same for every free-surface condition.
 pub const FLAG_THIN: u8 = 2;
 
-/// ρ_i/ρ0 below which a particle is short of support for the diagnostics (the spec's β).
+/// ρ_i/ρ0 below which a particle is short of support for the diagnostics (β of ARCHITECTURE.md "Free surface, walls, non-penetration").
 pub const THIN_DENSITY: f64 = 0.95;
 
 /// What one step measured.
@@ -259,7 +259,7 @@ impl<const D: usize> SphCore<D> {
             });
     }
 
-    /// The source B_i = −(ρ0/Δt)⟨∇·u*⟩_i − α(ρ0 − ρ_i)/Δt² (spec §4.1), the α term only where
+    /// The source B_i = −(ρ0/Δt)⟨∇·u*⟩_i − α(ρ0 − ρ_i)/Δt² (ARCHITECTURE.md "Source term and α"), the α term only where
     /// ρ_i/ρ0 ≥ `alpha_min_density`.
     #[inline(always)]
     pub fn source(&self, div: f64, rho: f64, dt: f64) -> f64 {

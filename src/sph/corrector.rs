@@ -1,12 +1,12 @@
-//! Corrector and position update (spec §3 steps 7–8), with optional Fickian particle shifting
+//! Corrector and position update (ARCHITECTURE.md "One EISPH step", 6), with optional Fickian particle shifting
 //! (Lind et al. 2012, diffusion coefficient of Skillen et al. 2013) fused into the same
 //! neighbour pass.
 //!
-//! Off by default (spec §3). Measured in the 2-D still tank 20 d deep (max speed over
+//! Off by default. Measured in the 2-D still tank 20 d deep (max speed over
 //! 0.5–3 s): 0.43 % of √(gH) with shifting against 0.48 % without it, with the mirror free
 //! surface, a small gain; with the P = 0-only surface it did not stop the convection that
 //! surface drives (ARCHITECTURE.md "Free surface"). It is here for flows that disorder the
-//! particles (the spec's Taylor–Green note). Velocities are not Taylor-corrected after the
+//! particles (Taylor–Green). Velocities are not Taylor-corrected after the
 //! shift.
 
 use super::core::{SphCore, FLAG_SURFACE, PASS_CHUNK};
@@ -33,7 +33,7 @@ pub enum ShiftingLaw {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ShiftingParams {
-    /// Shifting law. Default: off (spec §3; in the still tank it did not help, see the
+    /// Shifting law. Default: off (in the still tank it did not help, see the
     /// module note).
     pub law: ShiftingLaw,
     /// A in the diffusion coefficient D = A h |u_i| Δt, dimensionless. Default 2 (Skillen et

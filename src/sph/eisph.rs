@@ -1,4 +1,4 @@
-//! The stabilized explicit incompressible SPH step (spec §3): the shared predictor, the relaxed
+//! The stabilized explicit incompressible SPH step (ARCHITECTURE.md "One EISPH step"): the shared predictor, the relaxed
 //! source, Neumann wall pressures, one (or `sweeps`) explicit Jacobi sweep(s)
 //! P_i = (B_i + Σ A_ij P_j^n)/Σ A_ij, then the shared corrector.
 
@@ -11,7 +11,7 @@ use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
-/// ρ_i/ρ0 below which the mirror free surface adds the missing support (spec §4.3's "full
+/// ρ_i/ρ0 below which the mirror free surface adds the missing support (ARCHITECTURE.md "Free surface, walls, non-penetration": "full
 /// support" bound). Still tank 0.5–3 s: 0.48 % of √(gH) at 0.99, 7.2 % at 0.95 (the second row
 /// needs it too); coarse KO dam break volume drift 0.33 % at 0.99, 1.34 % for every particle.
 const MIRROR_BELOW: f64 = 0.99;

@@ -1,4 +1,4 @@
-//! Reference scheme (a): semi-implicit stabilized ISPH (Asai et al. 2012, spec §10a). The same
+//! Reference scheme (a): semi-implicit stabilized ISPH (Asai et al. 2012; ARCHITECTURE.md "Pressure schemes"). The same
 //! source as EISPH; the pressure Poisson equation M P = b with M_ii = D_i, M_ij = −A_ij over the
 //! non-surface fluid is solved matrix-free by Jacobi-preconditioned conjugate gradients,
 //! warm-started from P^n. Wall pressures (Neumann extrapolation) and surface values (P = 0) go
@@ -15,7 +15,7 @@ use crate::particles::ParticleSet;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Semi-implicit ISPH settings (spec §10a).
+/// Semi-implicit ISPH settings (ARCHITECTURE.md "Pressure schemes").
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IsphParams {
@@ -270,7 +270,7 @@ impl<const D: usize> PressureScheme<D> for Isph<D> {
         let (u_max, a_max) = self.core.correct(ps, grid, dt);
         self.core.finish(ps, geom, u_max, a_max)
     }
-    /// No EISPH lag limit: the converged PPE has none (spec §10a). The gravity-number limit
+    /// No EISPH lag limit: the converged PPE has none (ARCHITECTURE.md "Pressure schemes"). The gravity-number limit
     /// stays: the projection's density drift grows with G for any pressure solver.
     fn max_dt(&self, x: &DtInputs) -> Dt {
         let mut p = self.core.params.dt.clone();

@@ -1,4 +1,4 @@
-//! SPH kernels (support radius 2h), one source for 2-D and 3-D (spec §2).
+//! SPH kernels (support radius 2h), one source for 2-D and 3-D (ARCHITECTURE.md "Kernels and operators").
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;

@@ -1,4 +1,4 @@
-//! Scheme parameters with units and defaults (spec §1), and the α limit of spec §4.3.
+//! Scheme parameters with units and defaults, and the α limit of ARCHITECTURE.md "Source term and α".
 
 use super::kernel::{Kernel, KernelKind};
 use super::lattice::{lattice_stats, LatticeStats};
@@ -9,7 +9,7 @@ pub use super::isph::IsphParams;
 pub use super::timestep::DtParams;
 pub use super::wcsph::WcsphParams;
 
-/// What to do when α exceeds the stability limit for the water depth (spec §4.3).
+/// What to do when α exceeds the stability limit for the water depth (ARCHITECTURE.md "Source term and α").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum AlphaPolicy {
@@ -20,7 +20,7 @@ pub enum AlphaPolicy {
     Warn,
 }
 
-/// Free-surface pressure condition of the EISPH sweep (spec §5.1).
+/// Free-surface pressure condition of the EISPH sweep (ARCHITECTURE.md "Free surface, walls, non-penetration").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum FreeSurface {
@@ -30,7 +30,7 @@ pub enum FreeSurface {
     /// tank stays below 0.5 % of √(gH) over 3 s where `zero` reaches 4.7 % by 1 s and 18 % by 3 s.
     #[default]
     Mirror,
-    /// P = 0 on surface particles only (the spec's literal step 5).
+    /// P = 0 on surface particles only (the textbook condition).
     Zero,
 }
 
@@ -77,7 +77,7 @@ pub struct SchemeParams {
     /// Free-surface threshold β on ρ_i/ρ0: below it a particle is a surface particle with
     /// P = 0, dimensionless. Default: 0.7 for EISPH with the mirror free surface (the mirror
     /// term already takes P to 0 above the last row; at 0.95 it would never act), 0.95
-    /// otherwise (spec §5.1).
+    /// otherwise (ARCHITECTURE.md "Free surface, walls, non-penetration").
     pub beta: Option<f64>,
     /// How the EISPH sweep imposes P = 0 at the free surface. Default: mirror.
     pub free_surface: FreeSurface,
@@ -87,14 +87,14 @@ pub struct SchemeParams {
     /// the 3-D Wendland C2 at h = 1.5 d); 2 is Shao and Lo's plain mirror (ghosts at −P_i).
     pub mirror_gain: Option<f64>,
     /// Density-relaxation coefficient α, dimensionless. Default: none = automatic,
-    /// `alpha_auto_fraction` × the stability limit for the deepest water (spec §4.3).
+    /// `alpha_auto_fraction` × the stability limit for the deepest water (ARCHITECTURE.md "Source term and α").
     pub alpha: Option<f64>,
     /// Fraction of the α limit taken when `alpha` is not given, dimensionless. Default 0: in
     /// the hydrostatic and dam-break cases α = ¼ limit gave equal or larger volume drift than
     /// α = 0 in 3 of 4 measurements (ARCHITECTURE.md).
     pub alpha_auto_fraction: f64,
     /// The α term applies only to particles with ρ_i/ρ0 at least this (full support),
-    /// dimensionless. Default 0.99 (spec §4.3 [I]).
+    /// dimensionless. Default 0.99 (ARCHITECTURE.md "Source term and α").
     pub alpha_min_density: f64,
     /// What to do when α is above the limit for the depth. Default: refuse.
     pub alpha_policy: AlphaPolicy,
@@ -110,12 +110,12 @@ pub struct SchemeParams {
     pub isolated_fraction: f64,
     /// Non-penetration distance from the solid surface as a fraction of d. Default 0.5.
     pub wall_gap: f64,
-    /// Initialise fluid pressure hydrostatically. Default true (spec §6.2).
+    /// Initialise fluid pressure hydrostatically. Default true (ARCHITECTURE.md "Time step limits").
     pub hydrostatic_init: bool,
     /// Neighbour-grid cells per kernel support (1: cells of 2h and a 3-cell stencil per axis;
     /// 2: cells of h and a 5-cell stencil, fewer candidate pairs). Default: by dimension.
     pub cell_reach: Option<usize>,
-    /// Particle shifting (`[scheme.shifting]`, spec §3 "optional shifting").
+    /// Particle shifting (`[scheme.shifting]`, ARCHITECTURE.md "One EISPH step", 6).
     pub shifting: ShiftingParams,
     /// Time-step limits.
     pub dt: DtParams,
@@ -168,7 +168,7 @@ pub enum ParamError {
         /// The admissible range, in words.
         expected: &'static str,
     },
-    /// α above the EISPH stability limit for the water depth (spec §4.3).
+    /// α above the EISPH stability limit for the water depth (ARCHITECTURE.md "Source term and α").
     #[error(
         "alpha = {alpha:e} exceeds the EISPH stability limit alpha_max = {limit:e} for water {depth} m \
          deep (h = {h} m, {sweeps} sweep(s)); lower alpha, raise `sweeps`, or set \
@@ -318,11 +318,11 @@ impl SchemeParams {
         lattice_stats(&k, spacing, self.eta_over_h * k.h, dim)
     }
 
-    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² for EISPH (spec §4.3);
+    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² for EISPH (ARCHITECTURE.md "Source term and α");
     /// just under 2 for the converged ISPH solve.
     pub fn alpha_limit(&self, spacing: f64, dim: usize, depth: f64) -> f64 {
         if self.method != super::scheme::SchemeKind::Eisph {
-            // The exactly solved PPE is stable for every α < 2 (spec §4.3); WCSPH has no α.
+            // The exactly solved PPE is stable for every α < 2 (ARCHITECTURE.md "Source term and α"); WCSPH has no α.
             return 2.0 - 1e-9;
         }
         let h = self.h(spacing, dim);

@@ -1,9 +1,9 @@
-//! Adaptive time step (spec §6): the minimum of the CFL, viscous, force, EISPH-lag and gravity
+//! Adaptive time step (ARCHITECTURE.md "Time step limits"): the minimum of the CFL, viscous, force, EISPH-lag and gravity
 //! number limits, with the binding limit named.
 
 use serde::{Deserialize, Serialize};
 
-/// Time-step limits of spec §6. The step is the minimum of all of them.
+/// Time-step limits (ARCHITECTURE.md "Time step limits"). The step is the minimum of all of them.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DtParams {

@@ -1,4 +1,4 @@
-//! Reference scheme (b): weakly compressible SPH, DualSPHysics-like (spec §10b). Tait equation
+//! Reference scheme (b): weakly compressible SPH, DualSPHysics-like (ARCHITECTURE.md "Pressure schemes"; Domínguez et al. 2022). Tait equation
 //! of state P = B[(ρ/ρ0)^γ − 1], B = c0²ρ0/γ, c0 = k √(g H_max); continuity equation with
 //! δ-SPH density diffusion (Molteni & Colagrossi 2009, with the hydrostatic correction of
 //! Fourtakas et al. 2019); Monaghan artificial viscosity; the same
@@ -17,7 +17,7 @@ use crate::particles::{ParticleKind, ParticleSet};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// WCSPH settings (spec §10b, DualSPHysics-like).
+/// WCSPH settings (DualSPHysics-like: Domínguez et al. 2022).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WcsphParams {

@@ -1,4 +1,4 @@
-//! Verification cases against analytic and experimental references (spec §8). Each case
+//! Verification cases against analytic and experimental references (ARCHITECTURE.md "Verification"). Each case
 //! writes `<case>.json` (case, scheme, dim, spacing_m, particles, steps, wall_s, metrics,
 //! tolerances, pass) and a PNG plot of the compared quantity against its reference.
 
