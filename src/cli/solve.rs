@@ -29,7 +29,7 @@ pub struct SolveArgs {
     pub resume: Option<PathBuf>,
     /// Pressure scheme (overrides the scene's `[scheme] method`).
     #[arg(long, value_enum)]
-    pub scheme: Option<SchemeKind>,
+    pub scheme: Option<super::SchemeArg>,
     /// Gravity-number step law, `fixed` or `depth` (overrides the scene's
     /// `[scheme.dt] gravity_law`; ARCHITECTURE.md "Step limit by depth").
     #[arg(long, value_parser = parse_gravity_law)]
@@ -199,7 +199,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
                 scene,
                 res: a.res,
                 end_time: a.end_time,
-                scheme: a.scheme,
+                scheme: a.scheme.map(Into::into),
                 gravity_law: a.gravity_law,
             };
             (r, a.out.clone().ok_or("-o DIR is needed")?, None)

@@ -21,9 +21,10 @@ pub use run::{run_scene, RunOptions, RunResult};
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use crate::sph::boundary::SolidGeometry;
+use crate::sph::build;
 use crate::sph::core::{SphCore, StepReport};
 use crate::sph::params::SchemeParams;
-use crate::sph::scheme::{build, PressureScheme};
+use crate::sph::scheme::PressureScheme;
 use crate::sph::timestep::{Dt, DtLimit};
 use std::collections::BTreeMap;
 

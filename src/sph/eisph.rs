@@ -6,6 +6,8 @@ use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport, FLAG_SURFACE, PASS_CHUNK};
 use super::halo::HaloSync;
 use super::params::FreeSurface;
+use super::scheme::{core_access, PressureScheme, SchemeKind};
+use super::timestep::{compute_dt, Dt, DtInputs};
 use crate::math::dot;
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
@@ -172,5 +174,28 @@ impl<const D: usize> Eisph<D> {
         }
         std::mem::swap(&mut ps.p, &mut p_new);
         self.core.p_tmp = p_new;
+    }
+}
+
+impl<const D: usize> PressureScheme<D> for Eisph<D> {
+    core_access!(SchemeKind::Eisph);
+    fn step(
+        &mut self,
+        ps: &mut ParticleSet<D>,
+        grid: &CellGrid<D>,
+        geom: &SolidGeometry<D>,
+        dt: f64,
+        halo: &mut dyn HaloSync<D>,
+    ) -> StepReport {
+        Eisph::step(self, ps, grid, geom, dt, halo)
+    }
+    fn max_dt(&self, x: &DtInputs) -> Dt {
+        compute_dt(&self.core.params.dt, x)
+    }
+    fn heap_bytes(&self) -> usize {
+        Eisph::heap_bytes(self)
+    }
+    fn set_sweeps(&mut self, sweeps: usize) {
+        Eisph::set_sweeps(self, sweeps)
     }
 }

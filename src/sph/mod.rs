@@ -14,3 +14,21 @@ pub mod phases;
 pub mod scheme;
 pub mod timestep;
 pub mod wcsph;
+
+/// Builds the scheme of `kind` around a core.
+pub fn build<const D: usize>(
+    kind: scheme::SchemeKind,
+    core: core::SphCore<D>,
+) -> Box<dyn scheme::PressureScheme<D>> {
+    if kind == scheme::SchemeKind::Isph {
+        tracing::warn!(
+            "reference scheme `isph` is experimental (issue 3): its CG converges, but in the \
+             40-d hydrostatic tank the pressure L2 error grows to 6 % by t = 1 s"
+        );
+    }
+    match kind {
+        scheme::SchemeKind::Eisph => Box::new(eisph::Eisph::new(core)),
+        scheme::SchemeKind::Isph => Box::new(isph::Isph::new(core)),
+        scheme::SchemeKind::Wcsph => Box::new(wcsph::Wcsph::new(core)),
+    }
+}

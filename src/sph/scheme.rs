@@ -1,19 +1,17 @@
-//! The pressure-scheme interface: EISPH and the reference schemes share the core (kernel,
-//! neighbour search, walls, probes, output) and differ in how the pressure is found.
+//! The pressure-scheme interface and the schemes' names: EISPH and the reference schemes share
+//! the core (kernel, neighbour search, walls, probes, output) and differ in how the pressure is
+//! found. Each scheme implements the trait in its own file; [`super::build`] picks one.
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
-use super::eisph::Eisph;
 use super::halo::HaloSync;
-use super::timestep::{compute_dt, Dt, DtInputs};
+use super::timestep::{Dt, DtInputs};
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use serde::{Deserialize, Serialize};
 
 /// Which pressure scheme.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum, Hash,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, Hash)]
 #[serde(rename_all = "kebab-case")]
 pub enum SchemeKind {
     /// Stabilized explicit incompressible SPH: one (or `sweeps`) Jacobi sweep per step.
@@ -99,42 +97,4 @@ pub trait PressureScheme<const D: usize>: Send + Sync {
     }
     /// Sets the Jacobi sweeps of the next steps (EISPH; the other schemes have none).
     fn set_sweeps(&mut self, _sweeps: usize) {}
-}
-
-impl<const D: usize> PressureScheme<D> for Eisph<D> {
-    core_access!(SchemeKind::Eisph);
-    fn step(
-        &mut self,
-        ps: &mut ParticleSet<D>,
-        grid: &CellGrid<D>,
-        geom: &SolidGeometry<D>,
-        dt: f64,
-        halo: &mut dyn HaloSync<D>,
-    ) -> StepReport {
-        Eisph::step(self, ps, grid, geom, dt, halo)
-    }
-    fn max_dt(&self, x: &DtInputs) -> Dt {
-        compute_dt(&self.core.params.dt, x)
-    }
-    fn heap_bytes(&self) -> usize {
-        Eisph::heap_bytes(self)
-    }
-    fn set_sweeps(&mut self, sweeps: usize) {
-        Eisph::set_sweeps(self, sweeps)
-    }
-}
-
-/// Builds the scheme of `kind` around a core.
-pub fn build<const D: usize>(kind: SchemeKind, core: SphCore<D>) -> Box<dyn PressureScheme<D>> {
-    if kind == SchemeKind::Isph {
-        tracing::warn!(
-            "reference scheme `isph` is experimental (issue 3): its CG converges, but in the \
-             40-d hydrostatic tank the pressure L2 error grows to 6 % by t = 1 s"
-        );
-    }
-    match kind {
-        SchemeKind::Eisph => Box::new(Eisph::new(core)),
-        SchemeKind::Isph => Box::new(super::isph::Isph::new(core)),
-        SchemeKind::Wcsph => Box::new(super::wcsph::Wcsph::new(core)),
-    }
 }
