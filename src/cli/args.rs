@@ -210,4 +210,3 @@ impl From<SchemeArg> for SchemeKind {
 pub(crate) fn at_least_one() -> clap::builder::RangedU64ValueParser<usize> {
     clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
 }
-

@@ -12,7 +12,7 @@ type Error = Box<dyn std::error::Error + Send + Sync>;
 /// stable, stopped by name or recovered.
 pub(super) fn stability(out: &Path, map: bool, from: Option<&Path>) -> Result<ExitCode, Error> {
     if map {
-        crate::verify::stability_map::run(out, from)?;
+        crate::verify::stability_map_md::run(out, from)?;
         print!("{}", std::fs::read_to_string(out.join("stability_map.md"))?);
         return Ok(ExitCode::SUCCESS);
     }

@@ -6,10 +6,10 @@ mod checks;
 mod parallel;
 mod solve;
 
+use crate::Error;
 pub(crate) use args::at_least_one;
 use args::Command;
 pub use args::{Cli, SchemeArg};
-use crate::Error;
 use clap::Parser;
 use std::ffi::OsString;
 use std::process::ExitCode;

@@ -12,7 +12,7 @@
 //! the bincode encoding of [`Checkpoint`] (little-endian, f64 bits exact). A damaged file fails
 //! the checksum; a checkpoint of another scene, spacing or dimension fails its [`RunIdentity`].
 
-use super::run::Sample;
+use super::sample::Sample;
 use super::Simulation;
 use crate::forcing::inflow::InflowState;
 use crate::particles::{ParticleKind, ParticleSet};
@@ -23,7 +23,7 @@ use std::collections::BTreeMap;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-pub use super::identity::RunIdentity;
+pub use super::identity::{CheckpointError, RunIdentity};
 
 const MAGIC: &[u8; 8] = b"RUNUPCK3";
 
@@ -54,27 +54,6 @@ impl CheckpointPolicy {
         every_steps: 0,
         every_minutes: 0.0,
     };
-}
-
-/// A checkpoint that cannot be read or does not fit the scene.
-#[derive(Debug, thiserror::Error)]
-pub enum CheckpointError {
-    /// Filesystem error.
-    #[error("checkpoint {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// Not a checkpoint, or a damaged one.
-    #[error("checkpoint {path}: {why}")]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        why: String,
-    },
 }
 
 /// The particles and the scalars of a [`Simulation`] that carry over a step.

@@ -1,9 +1,29 @@
 //! The identity of a run that a checkpoint carries, so that a resume refuses a checkpoint of
 //! another scene, spacing or dimension (ARCHITECTURE.md, "Checkpoints and resume").
 
-use super::checkpoint::CheckpointError;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// A checkpoint that cannot be read or does not fit the scene.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// Filesystem error.
+    #[error("checkpoint {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Not a checkpoint, or a damaged one.
+    #[error("checkpoint {path}: {why}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+}
 
 /// What ties a checkpoint to its run: the scene (every field but the end time, which
 /// `--resume --end-time` may extend), its spacing and dimension, and the rank count.

@@ -210,7 +210,7 @@ mod tests {
         }
         sim.restore(state);
         let again = take_sample(&scene, &sim, &grounds);
-        let v = |s: &super::super::run::Sample| {
+        let v = |s: &super::super::sample::Sample| {
             let mut v = vec![s.t, s.u_max, s.volume.volume, s.volume.kinetic_energy];
             v.push(s.volume.mean_interior_density);
             v.extend(&s.probes);

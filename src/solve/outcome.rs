@@ -1,7 +1,7 @@
-//! What a run is given ([`RunOptions`]) and what it gives back ([`RunResult`], [`Sample`]).
+//! What a run is given ([`RunOptions`]) and what it gives back ([`RunResult`]).
 
 use super::checkpoint::CheckpointPolicy;
-use super::probes::VolumeStats;
+use super::sample::Sample;
 use super::Simulation;
 use std::path::PathBuf;
 
@@ -25,21 +25,6 @@ pub struct RunOptions {
     pub resume: Option<PathBuf>,
     /// Stop on a monitor violation, or go back and halve Δt.
     pub on_instability: super::monitor::OnInstability,
-}
-
-/// One probe sample.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct Sample {
-    /// Time, s.
-    pub t: f64,
-    /// Probe values in scene order.
-    pub probes: Vec<f64>,
-    /// Volume diagnostics.
-    pub volume: VolumeStats,
-    /// Largest fluid speed, m/s.
-    pub u_max: f64,
-    /// Fluid mass in the domain, out through outlets, in through inflows, kg.
-    pub mass: crate::forcing::outlet::MassBudget,
 }
 
 /// A finished run.

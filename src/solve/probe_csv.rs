@@ -1,6 +1,6 @@
 //! probes.csv: one line per probe sample, flushed as it is written.
 
-use super::run::Sample;
+use super::sample::Sample;
 use crate::io::snapshots::{io, OutputError};
 use crate::scene::ProbeSpec;
 use std::io::Write;

@@ -9,7 +9,8 @@ use crate::io::snapshots::Snapshots;
 use crate::scene::Scene;
 use std::time::Instant;
 
-pub use super::outcome::{RunOptions, RunResult, Sample};
+pub use super::outcome::{RunOptions, RunResult};
+pub use super::sample::Sample;
 
 /// Builds and runs a validated scene in `D` dimensions.
 pub fn run_scene<const D: usize>(

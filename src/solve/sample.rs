@@ -1,10 +1,24 @@
 //! Probe samples of a run: probe values, volume diagnostics, largest speed, mass budget.
 
-use super::probes::{finish, finish_volume, partial, volume_partial, Combine};
-use super::run::Sample;
+use super::probes::{finish, finish_volume, partial, volume_partial, Combine, VolumeStats};
 use super::Simulation;
 use crate::particles::ParticleKind;
 use crate::scene::Scene;
+
+/// One probe sample.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Probe values in scene order.
+    pub probes: Vec<f64>,
+    /// Volume diagnostics.
+    pub volume: VolumeStats,
+    /// Largest fluid speed, m/s.
+    pub u_max: f64,
+    /// Fluid mass in the domain, out through outlets, in through inflows, kg.
+    pub mass: crate::forcing::outlet::MassBudget,
+}
 
 /// The ground under each water-level probe (0 for the other probes), m, over all ranks.
 pub(super) fn probe_grounds<const D: usize>(scene: &Scene, sim: &Simulation<D>) -> Vec<f64> {

@@ -205,7 +205,7 @@ pub fn wall_pressures<const D: usize>(
     out.resize(p.len(), 0.0);
     out.par_iter_mut()
         .enumerate()
-        .with_max_len(super::core::PASS_CHUNK)
+        .with_max_len(super::PASS_CHUNK)
         .for_each(|(i, o)| {
             if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                 *o = p[i];

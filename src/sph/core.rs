@@ -13,10 +13,7 @@ use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
-/// Most particles one rayon task of a neighbour pass takes. Solid particles (most of a 3-D
-/// tank's, in long index runs) cost nothing, fluid ones a neighbour loop: small tasks let the
-/// threads share such uneven ranges (3-D bench, 1 → 2 threads: see the commit that set it).
-pub const PASS_CHUNK: usize = 256;
+pub use super::PASS_CHUNK;
 
 /// Per-particle flag: free surface or isolated (Dirichlet P = 0).
 pub const FLAG_SURFACE: u8 = 1;

@@ -15,6 +15,11 @@ pub mod scheme;
 pub mod timestep;
 pub mod wcsph;
 
+/// Most particles one rayon task of a neighbour pass takes. Solid particles (most of a 3-D
+/// tank's, in long index runs) cost nothing, fluid ones a neighbour loop: small tasks let the
+/// threads share such uneven ranges (3-D bench, 1 → 2 threads: see the commit that set it).
+pub const PASS_CHUNK: usize = 256;
+
 /// Builds the scheme of `kind` around a core.
 pub fn build<const D: usize>(
     kind: scheme::SchemeKind,

@@ -11,13 +11,14 @@ mod reference;
 pub mod report;
 mod report_md;
 mod report_plot;
+mod report_row;
 pub mod runup;
 pub mod solitary;
 pub mod spheric;
 pub mod stability;
 pub mod stability_map;
 mod stability_map_cell;
-mod stability_map_md;
+pub mod stability_map_md;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
 pub use reference::{load_series, RefSeries};

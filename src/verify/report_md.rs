@@ -1,6 +1,6 @@
 //! `report.md`: one table per case, the numbers taken from the run records.
 
-use super::report::{machine, ReportRow};
+use super::report_row::{machine, ReportRow};
 
 fn mark(p: bool) -> &'static str {
     if p {

@@ -1,6 +1,6 @@
 //! The report's error-against-run-time plot (log time axis, one line per scheme, Pareto front).
 
-use super::report::ReportRow;
+use super::report_row::ReportRow;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -15,7 +15,7 @@ pub fn error_vs_time(path: &Path, rows: &[ReportRow], front: &[bool]) -> Result<
     let Some(case) = rows.first().map(|r| r.case.clone()) else {
         return Ok(());
     };
-    let metric = super::report::error_metric(&case);
+    let metric = super::report_row::error_metric(&case);
     let (title, ylabel) = if metric == "h24_rms_m" {
         ("SPHERIC Test 2", "mean RMS of H2, H4 against record, m")
     } else {

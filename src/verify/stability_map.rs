@@ -13,7 +13,6 @@ use crate::solve::{run_scene, RunOptions, RunResult};
 use rayon::prelude::*;
 
 pub use super::stability_map_cell::{Cell, CellAt, CellKind};
-pub use super::stability_map_md::{run, write};
 
 /// Depths of the tank cells, in particles.
 pub const TANK_DEPTHS: [usize; 9] = [2, 3, 4, 5, 7, 10, 14, 20, 40];

@@ -3,7 +3,7 @@
 //! over them.
 
 use super::plot::e;
-use super::stability_map::{Cell, CellKind};
+use super::stability_map_cell::{Cell, CellKind};
 use crate::sph::timestep::DtParams;
 use plotters::prelude::*;
 use std::path::Path;
