@@ -12,6 +12,8 @@ pub mod particles_check;
 pub mod probe_csv;
 pub mod probes;
 mod progress;
+mod recorder;
+mod rollback;
 pub mod run;
 pub mod runup_line;
 mod sample;

@@ -1,11 +1,12 @@
-//! Runs a scene to its end time with probes, snapshots and a progress bar.
+//! Runs a scene to its end time: a loop of named parts, the recorder (probes, snapshots,
+//! gauges: `recorder.rs`), the rollback (`rollback.rs`), the hazard fields, the checkpoint and
+//! the progress (`progress.rs`).
 
 use super::checkpoint::LoopState;
-use super::probe_csv::ProbeCsv;
-use super::progress::{last_good_state, progress_bar};
-use super::sample::{probe_grounds, take_sample};
+use super::progress::{last_good_state, Progress};
+use super::recorder::Recorder;
+use super::rollback::Rollback;
 use super::{Simulation, SolveError};
-use crate::io::snapshots::Snapshots;
 use crate::scene::Scene;
 use std::time::Instant;
 
@@ -68,190 +69,61 @@ pub fn run_scene<const D: usize>(
         dim = D,
         "scene built"
     );
-    let out_dir = opts.out_dir.as_ref().filter(|_| root);
-    let mut snaps = match out_dir {
-        Some(dir) => Some(Snapshots::resume(dir, st.snapshots.clone())?),
-        None => None,
-    };
-    let mut csv = match out_dir {
-        Some(dir) => Some(ProbeCsv::create(&dir.join("probes.csv"), &scene.probe)?),
-        None => None,
-    };
-    if let Some(c) = csv.as_mut() {
-        for s in &st.samples {
-            c.write(s)?;
-        }
-    }
-    let bar = progress_bar(opts.progress && root, scene.end_time);
-    let probe_dt = scene.probe_interval();
-    let out_dt = if scene.output_interval > 0.0 {
-        scene.output_interval
-    } else {
-        f64::INFINITY
-    };
-    let started = Instant::now();
-    let (step0, t0, mut last_cp) = (sim.step, sim.time, Instant::now());
-    let eps = 1e-12 * scene.end_time;
-    let grounds = probe_grounds(scene, &sim);
-    let mut line = st.runup_line.take().or_else(|| {
-        scene.runup_line.then(|| {
-            super::runup_line::RunupLine::new(scene.tank.lo[1], scene.tank.hi[1], scene.spacing, D)
-        })
-    });
-    let gauge_cells: Vec<Option<usize>> = match &st.hazard {
-        Some(a) => scene
-            .gauge
-            .iter()
-            .map(|g| a.grid.index(g.at[0], g.at[1]))
-            .collect(),
-        None => Vec::new(),
-    };
+    let mut rec = Recorder::open(scene, opts.out_dir.as_deref(), &sim, &mut st)?;
+    let progress = Progress::start(opts.progress && root, &sim, scene.end_time);
+    let mut last_cp = Instant::now();
     let every = scene.hazard.every.max(1);
     if st.hazard.as_ref().is_some_and(|a| a.updates == 0) {
         super::hazard_run::hazard_update(&sim, &mut st, root);
     }
     let mut monitor = super::monitor::Monitor::new(scene);
-    let halve = opts.on_instability == super::monitor::OnInstability::HalveDt && sim.dist.is_none();
-    let (mut good, mut retries) = (None, 0u32);
-    let mut halvings: Vec<super::monitor::Halving> = Vec::new();
+    let mut rollback = Rollback::new(opts.on_instability, &sim);
     loop {
+        // The probes, checked by the monitor; the state kept for a rollback.
         let mut failed = None;
-        let mut sample = None;
-        if sim.time + eps >= st.next_probe {
-            let s = take_sample(scene, &sim, &grounds);
+        if rec.sample_due(&sim, &st) {
+            let s = rec.sample(&sim);
             let (ke, rho) = (s.volume.kinetic_energy, s.volume.mean_interior_density);
             match monitor.check(&sim, ke, rho) {
                 Err(e) => failed = Some(e),
-                Ok(used) => sample = Some((s, used)),
-            }
-        }
-        if sample.as_ref().is_some_and(|s| s.1 < 0.5) && halve {
-            let mut ls = st.clone();
-            ls.snapshots = snaps.as_ref().map_or(vec![], |s| s.written().to_vec());
-            ls.runup_line = line.clone();
-            good = sim.capture().map(|c| (c, ls));
-        }
-        if let Some((s, _)) = sample {
-            if let Some(c) = csv.as_mut() {
-                c.write(&s)?;
-            }
-            st.samples.push(s);
-            if let Some(l) = line.as_mut() {
-                l.sample(&sim);
-            }
-            if let (Some(a), false) = (&st.hazard, gauge_cells.is_empty()) {
-                let mut row = vec![sim.time];
-                row.extend(sim.gauge_readings(a, &gauge_cells));
-                st.gauges.push(row);
-            }
-            // Probes are sampled at the first step at or past each probe time (with the true
-            // time): they never shorten the step.
-            while st.next_probe <= sim.time + eps {
-                st.next_probe += probe_dt;
-            }
-        }
-        let done = failed.is_none() && sim.time + eps >= scene.end_time;
-        if failed.is_none() && (sim.time + eps >= st.next_out || done) {
-            // Snapshots hold the particles in id order: the same file for any rank count.
-            // (The gather is collective: every rank asks, rank 0 writes.)
-            if opts.out_dir.is_some() {
-                if sim.dist.is_none() {
-                    // Serial: rows in id order through a 4 B/particle order, no copy.
-                    if let Some(sn) = snaps.as_mut() {
-                        sn.write(&sim.ps, Some(&sim.ps.id_order()), sim.time, sim.step)?;
-                    }
-                } else if let (Some(sn), Some((ps, _))) = (snaps.as_mut(), sim.gather_by_id()) {
-                    sn.write(&ps, None, sim.time, sim.step)?;
+                Ok(used) => {
+                    rollback.keep(&sim, used, || rec.keep(&st));
+                    rec.record(&sim, &mut st, s)?;
                 }
             }
-            if sim.forcing.inflow.is_some() || !sim.forcing.outlets.is_empty() {
-                // Collective: every rank adds its share.
-                let m = sim.mass_budget();
-                if root {
-                    tracing::info!(
-                        t = sim.time,
-                        in_domain_kg = m.in_domain,
-                        outflow_kg = m.outflow,
-                        inflow_kg = m.inflow,
-                        "mass budget"
-                    );
-                }
-            }
-            while st.next_out <= sim.time + eps {
-                st.next_out += out_dt;
-            }
+        }
+        // Snapshots at the output times and at the end.
+        let done = failed.is_none() && rec.at_end(&sim);
+        if failed.is_none() && rec.output_due(&sim, &st, done) {
+            rec.output(&sim, &mut st)?;
         }
         if done {
             break;
         }
-        let cap = (st.next_out.min(scene.end_time) - sim.time).max(eps);
+        // The step, and the way back when it fails.
         if failed.is_none() {
-            failed = sim.advance(cap).err();
+            failed = sim.advance(rec.step_cap(&sim, &st)).err();
         }
-        if let Some(h) = halvings.last_mut().filter(|h| h.dt_after.is_nan()) {
-            // The first step not shortened to meet an output time.
-            match (&failed, sim.last_dt) {
-                (None, Some(d)) if d.limited_by != crate::sph::timestep::DtLimit::Output => {
-                    h.dt_after = d.value;
-                    tracing::info!(dt = d.value, limit = ?d.limited_by, "first step after the rollback");
+        rollback.note_step(&sim, &failed);
+        if let Some(e) = failed {
+            match rollback.recover(&mut sim, e) {
+                Ok(ls) => {
+                    st = ls;
+                    rec.reopen(&mut st)?;
+                    continue;
                 }
-                _ => {}
-            }
-        }
-        if let Some(mut e) = failed {
-            let failed_time = sim.time;
-            let unstable = matches!(
-                e,
-                SolveError::NonFinite { .. } | SolveError::Unstable { .. }
-            );
-            if let (true, true, Some((ss, ls))) = (
-                unstable,
-                retries < super::monitor::MAX_RETRIES,
-                good.clone(),
-            ) {
-                retries += 1;
-                sim.restore(ss);
-                // The step the restored state takes with the old multiplier, then halved.
-                let dt_before = sim.next_dt(f64::INFINITY).value;
-                sim.dt_scale *= 0.5;
-                tracing::warn!(
-                    retry = retries,
-                    back_to = sim.time,
-                    dt_before,
-                    dt_scale = sim.dt_scale,
-                    "{}: going back to the state kept in memory at t = {:.6} s with every Δt \
-                     limit × {}",
-                    super::monitor::in_memory(e, sim.time),
-                    sim.time,
-                    sim.dt_scale
-                );
-                halvings.push(super::monitor::Halving {
-                    failed_at: failed_time,
-                    back_to: sim.time,
-                    dt_before,
-                    dt_after: f64::NAN,
-                    dt_scale: sim.dt_scale,
-                });
-                st = ls;
-                line = st.runup_line.take();
-                if let Some(dir) = out_dir {
-                    snaps = Some(Snapshots::resume(dir, st.snapshots.clone())?);
-                    let mut c = ProbeCsv::create(&dir.join("probes.csv"), &scene.probe)?;
-                    for s in &st.samples {
-                        c.write(s)?;
+                Err(mut e) => {
+                    if let SolveError::NonFinite { last_good, .. }
+                    | SolveError::Unstable { last_good, .. } = &mut e
+                    {
+                        *last_good = last_good_state(opts.out_dir.as_deref(), rec.snaps.as_ref());
                     }
-                    csv = Some(c);
+                    progress.abandon();
+                    return Err(Box::new(e));
                 }
-                continue;
             }
-            if let SolveError::NonFinite { last_good, .. }
-            | SolveError::Unstable { last_good, .. } = &mut e
-            {
-                *last_good = last_good_state(opts.out_dir.as_deref(), snaps.as_ref());
-            }
-            bar.abandon();
-            return Err(Box::new(e));
         }
+        // Hazard fields, checkpoint, progress.
         if st.hazard.is_some() && sim.step.is_multiple_of(every) {
             super::hazard_run::hazard_update(&sim, &mut st, root);
         }
@@ -260,45 +132,16 @@ pub fn run_scene<const D: usize>(
             super::checkpoint::write(
                 &sim,
                 &mut st,
-                &line,
-                snaps.as_ref(),
+                &rec.line,
+                rec.snaps.as_ref(),
                 opts.out_dir.as_deref(),
                 &identity,
             )?;
             last_cp = Instant::now();
         }
-        if sim.time >= st.next_log * scene.end_time && root {
-            // The bar is hidden off a terminal (CI, mpirun): progress also goes to the log.
-            let el = started.elapsed().as_secs_f64();
-            let frac = (sim.time - t0) / (scene.end_time - t0).max(eps);
-            tracing::info!(
-                target: "runup::progress",
-                t = sim.time,
-                steps = sim.step,
-                steps_per_s = (sim.step - step0) as f64 / el.max(1e-9),
-                eta_s = el * (1.0 - frac) / frac.max(1e-9),
-                dt = sim.last_dt.map_or(0.0, |d| d.value),
-                limit = ?sim.last_dt.map(|d| d.limited_by),
-                "progress {:.0} %",
-                frac * 100.0
-            );
-            st.next_log += 0.1;
-        }
-        if sim.step % 50 == 0 {
-            let el = started.elapsed().as_secs_f64();
-            bar.set_position((sim.time / scene.end_time * 1000.0) as u64);
-            bar.set_message(format!(
-                "t = {:.4} s, {} steps, {:.0} steps/s, dt {:.2e} ({:?})",
-                sim.time,
-                sim.step,
-                (sim.step - step0) as f64 / el.max(1e-9),
-                sim.last_dt.map_or(0.0, |d| d.value),
-                sim.last_dt.map(|d| d.limited_by)
-            ));
-        }
+        progress.update(&sim, &mut st);
     }
-    bar.finish_and_clear();
-    let wall_s = started.elapsed().as_secs_f64();
+    let wall_s = progress.finish();
     if let Some(d) = &sim.dist {
         let t = d.traffic;
         tracing::info!(
@@ -318,38 +161,7 @@ pub fn run_scene<const D: usize>(
         inflow_kg = budget.inflow,
         "mass budget"
     );
-    let mut runup_line = Vec::new();
-    if let Some(l) = &line {
-        let combined = l.combine(&sim);
-        if let Some(dir) = out_dir {
-            l.write(&dir.join("runup_line.csv"), &combined)?;
-        }
-        runup_line = combined
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.0.is_finite())
-            .map(|(j, r)| (l.y(j), r.0, r.1))
-            .collect();
-    }
-    if let (Some(dir), Some(a)) = (out_dir, &st.hazard) {
-        crate::io::hazard_h5::write_hazard(
-            &dir.join("hazard.h5"),
-            a,
-            &super::hazard_run::scene_maps(scene),
-        )?;
-        tracing::info!(
-            updates = a.updates,
-            cost_s = a.cost_s,
-            share_of_solve = a.cost_s / wall_s.max(1e-9),
-            "hazard fields"
-        );
-        if !scene.gauge.is_empty() {
-            let names: Vec<String> = scene.gauge.iter().map(|g| g.name.clone()).collect();
-            let path = dir.join("gauges.csv");
-            super::hazard_run::write_gauges(&path, &names, &st.gauges, scene.hazard.clock_offset)
-                .map_err(|e| SolveError::Output(format!("{}: {e}", path.display())))?;
-        }
-    }
+    let runup_line = rec.finish(&sim, &st, wall_s)?;
     let ranks = sim.dist.as_ref().map_or(1, |d| d.comm().size());
     sim.collect();
     tracing::info!(
@@ -367,6 +179,6 @@ pub fn run_scene<const D: usize>(
         runup_line,
         hazard: st.hazard.filter(|_| root),
         gauges: st.gauges,
-        halvings,
+        halvings: rollback.halvings,
     })
 }
