@@ -9,10 +9,39 @@ use crate::math::Vector;
 use crate::particles::ParticleKind;
 
 impl<const D: usize> Simulation<D> {
+    /// The forcing before a step of `dt` (s) on the sorted particles: the inflow buffer's
+    /// velocity, the paddle moved to its next position (its solid too). Returns the paddle's
+    /// displacement, m, for [`Self::forcing_after_step`].
+    pub(super) fn forcing_before_step(&mut self, dt: f64) -> f64 {
+        if let Some(inf) = &self.forcing.inflow {
+            inf.before_step(&mut self.ps);
+        }
+        match &self.forcing.paddle {
+            Some(p) => p.before_step(
+                &mut self.ps,
+                &mut self.geom,
+                &mut self.scheme.core_mut().solid_acc,
+                self.time,
+                dt,
+            ),
+            None => 0.0,
+        }
+    }
+
+    /// The forcing after a step of `dt` (s): the paddle's particles placed on it, the sponges'
+    /// damping, the inflow buffer's columns and rows.
+    pub(super) fn forcing_after_step(&mut self, dt: f64, paddle_dx: f64) {
+        if let Some(p) = &self.forcing.paddle {
+            p.after_step(&mut self.ps, paddle_dx);
+        }
+        self.damp(dt);
+        self.inflow_after_step(dt);
+    }
+
     /// After a step of `dt` (s) that ended at `self.time + dt`: moves the buffer, turns the
     /// columns past the plane into fluid, removes fluid that went back behind it, lets columns
     /// in and out at the wall and the plane, and adds or removes rows to follow the level.
-    pub(super) fn inflow_after_step(&mut self, dt: f64) {
+    fn inflow_after_step(&mut self, dt: f64) {
         let Some(mut inf) = self.forcing.inflow.take() else {
             return;
         };
@@ -128,7 +157,7 @@ impl<const D: usize> Simulation<D> {
 
 impl<const D: usize> Simulation<D> {
     /// Relaxes the fluid velocity in the damping zones after a step of `dt` (s).
-    pub(super) fn damp(&mut self, dt: f64) {
+    fn damp(&mut self, dt: f64) {
         if self.forcing.sponges.is_empty() {
             return;
         }

@@ -237,19 +237,7 @@ impl<const D: usize> Simulation<D> {
         *self.sweep_counts.entry(sweeps).or_default() += 1;
         self.remove_outflow();
         self.sort();
-        if let Some(inf) = &self.forcing.inflow {
-            inf.before_step(&mut self.ps);
-        }
-        let paddle_dx = match &self.forcing.paddle {
-            Some(p) => p.before_step(
-                &mut self.ps,
-                &mut self.geom,
-                &mut self.scheme.core_mut().solid_acc,
-                self.time,
-                dt.value,
-            ),
-            None => 0.0,
-        };
+        let paddle_dx = self.forcing_before_step(dt.value);
         let mut serial = crate::sph::halo::NoHalo;
         let halo: &mut dyn crate::sph::halo::HaloSync<D> = match self.dist.as_mut() {
             Some(d) => d,
@@ -258,11 +246,7 @@ impl<const D: usize> Simulation<D> {
         let mut rep = self
             .scheme
             .step(&mut self.ps, &self.grid, &self.geom, dt.value, halo);
-        if let Some(p) = &self.forcing.paddle {
-            p.after_step(&mut self.ps, paddle_dx);
-        }
-        self.damp(dt.value);
-        self.inflow_after_step(dt.value);
+        self.forcing_after_step(dt.value, paddle_dx);
         self.step += 1;
         self.time += dt.value;
         if let Some((got, expected)) = self.reduce_report(&mut rep) {
