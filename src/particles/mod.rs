@@ -25,7 +25,8 @@ impl ParticleKind {
 }
 
 /// Particles as struct-of-arrays. Positions are relative to a local origin (metres), so that
-/// UTM-scale sites keep their precision; pressure and density are f64 (ARCHITECTURE.md "Numerics reference").
+/// UTM-scale sites keep their precision; pressure and density are f64 (ARCHITECTURE.md "Numerics
+/// reference").
 #[derive(Clone, Debug, Default)]
 pub struct ParticleSet<const D: usize> {
     /// Position relative to the local origin, m.

@@ -42,8 +42,8 @@ pub enum ProbeSpec {
         /// Column name in probes.csv.
         name: String,
     },
-    /// L2 of (P − ρ0 g (H − z)) / (ρ0 g H) over interior fluid (ARCHITECTURE.md "Verification"), for a still
-    /// tank of water depth H (dimensionless).
+    /// L2 of (P − ρ0 g (H − z)) / (ρ0 g H) over interior fluid (ARCHITECTURE.md "Verification"),
+    /// for a still tank of water depth H (dimensionless).
     HydrostaticError {
         /// Column name in probes.csv.
         name: String,

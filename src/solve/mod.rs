@@ -72,7 +72,8 @@ pub enum SolveError {
         dt: f64,
         /// Gravity number of the last step.
         g_number: f64,
-        /// Effective Mach number of the EISPH lag, U_max Δt √D (ARCHITECTURE.md "Time step limits").
+        /// Effective Mach number of the EISPH lag, U_max Δt √D (ARCHITECTURE.md "Time step
+        /// limits").
         ma_eff: f64,
         /// What to change.
         remedy: &'static str,

@@ -1,7 +1,8 @@
-//! Stability monitor, checked at every probe sample (ARCHITECTURE.md "Source term and α", "Time step limits"): mechanical energy must
-//! not grow in an unforced scene (gravity and viscosity only take energy out), the mean
-//! interior density must stay near ρ0, and no more than 1 % of the fluid may be found inside
-//! a solid in one step (before the non-penetration pass projects it out). Non-finite values are caught every step by the step itself.
+//! Stability monitor, checked at every probe sample (ARCHITECTURE.md "Source term and α", "Time
+//! step limits"): mechanical energy must not grow in an unforced scene (gravity and viscosity only
+//! take energy out), the mean interior density must stay near ρ0, and no more than 1 % of the fluid
+//! may be found inside a solid in one step (before the non-penetration pass projects it out).
+//! Non-finite values are caught every step by the step itself.
 //!
 //! `--on-instability halve-dt` keeps the state of the last sample that passed and, on a
 //! violation, goes back to it with half the step (at most [`MAX_RETRIES`] times, one rank).
@@ -237,9 +238,9 @@ mod tests {
     /// particles after the step left the surface flags of the step's density pass shifted
     /// against the particles, so the monitor's mean interior density (flags == 0) read thin
     /// particles as interior; and a column that came in at the plane was placed on the fluid
-    /// drifting back with it. Every fluid particle's thin flag must agree with its own density after each
-    /// step, while the buffer draws water out (u < 0 removes rows and brings columns in at the
-    /// plane), and no column comes in on top of fluid that drifted back across the plane.
+    /// drifting back with it. Every fluid particle's thin flag must agree with its own density
+    /// after each step, while the buffer draws water out (u < 0 removes rows and brings columns in
+    /// at the plane), and no column comes in on top of fluid that drifted back across the plane.
     #[test]
     fn flags_stay_with_their_particles_when_the_inflow_removes_some() {
         use crate::particles::ParticleKind;

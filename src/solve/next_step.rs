@@ -1,5 +1,5 @@
-//! The next step's length and Jacobi sweeps: the Δt limits (ARCHITECTURE.md "Time step limits") with the depth law's
-//! plan (ARCHITECTURE.md "Step limit by depth").
+//! The next step's length and Jacobi sweeps: the Δt limits (ARCHITECTURE.md "Time step limits")
+//! with the depth law's plan (ARCHITECTURE.md "Step limit by depth").
 
 use super::Simulation;
 use crate::sph::timestep::{Dt, DtInputs, DtLimit, GravityLaw, LAW_GROWTH};

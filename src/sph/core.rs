@@ -1,6 +1,7 @@
-//! What every pressure scheme shares (ARCHITECTURE.md "One EISPH step", 2–3 and 6–7): summation density and
-//! surface flags, Smagorinsky eddy viscosity, viscous predictor, Neumann wall pressures,
-//! symmetric pressure gradient, position update, non-penetration and the non-finite check.
+//! What every pressure scheme shares (ARCHITECTURE.md "One EISPH step", 2–3 and 6–7): summation
+//! density and surface flags, Smagorinsky eddy viscosity, viscous predictor, Neumann wall
+//! pressures, symmetric pressure gradient, position update, non-penetration and the non-finite
+//! check.
 
 use super::boundary::{
     active_solids, enforce_nonpenetration, wall_pressures, Penetration, SolidGeometry,
@@ -23,8 +24,15 @@ pub const FLAG_SURFACE: u8 = 1;
 /// either flag, so they read the same for every free-surface condition.
 pub const FLAG_THIN: u8 = 2;
 
-/// ρ_i/ρ0 below which a particle is short of support for the diagnostics (β of ARCHITECTURE.md "Free surface, walls, non-penetration").
+/// ρ_i/ρ0 below which a particle is short of support for the diagnostics (ARCHITECTURE.md
+/// "Free surface, walls, non-penetration").
 pub const THIN_DENSITY: f64 = 0.95;
+
+/// ρ_i/ρ0 from which a particle counts as fully supported: below it the mirror free surface
+/// adds the missing support, the α relaxation is off and shifting moves only along the
+/// surface (ARCHITECTURE.md
+/// "Free surface, walls, non-penetration").
+pub const FULL_SUPPORT: f64 = 0.99;
 
 /// What one step measured.
 #[derive(Clone, Copy, Debug, Default)]
@@ -224,7 +232,7 @@ impl<const D: usize> SphCore<D> {
                     c += 1;
                     if smag && r2 > 0.0 {
                         // ∇u_i = Σ V_j (u_j − u_i) ⊗ ∇_i W_ij.
-                        let f = k.f_inside(rr) * m / rho0;
+                        let f = k.dw_over_r_inside(rr) * m / rho0;
                         let du = sub(&vel[j], &vel[i]);
                         for a in 0..D {
                             for b in 0..D {
@@ -256,8 +264,8 @@ impl<const D: usize> SphCore<D> {
             });
     }
 
-    /// The source B_i = −(ρ0/Δt)⟨∇·u*⟩_i − α(ρ0 − ρ_i)/Δt² (ARCHITECTURE.md "Source term and α"), the α term only where
-    /// ρ_i/ρ0 ≥ `alpha_min_density`.
+    /// The source B_i = −(ρ0/Δt)⟨∇·u*⟩_i − α(ρ0 − ρ_i)/Δt² (ARCHITECTURE.md "Source term and α"),
+    /// the α term only where ρ_i/ρ0 ≥ `alpha_min_density`.
     #[inline(always)]
     pub fn source(&self, div: f64, rho: f64, dt: f64) -> f64 {
         let rho0 = self.params.rho0;
@@ -370,7 +378,7 @@ impl<const D: usize> SphCore<D> {
                             };
                             let l = r2 + eta2;
                             let inv = 1.0 / (r * l);
-                            let f = k.f_inside_inv(r, l * inv);
+                            let f = k.dw_over_r_inside_with_inv(r, l * inv);
                             let a = -2.0 * vol * r2 * f * (r * inv) * (nu + nt);
                             let du = sub(&vel[j], &vel[i]);
                             add_scaled(&mut lap, a, &du);

@@ -1,6 +1,6 @@
-//! Corrector and position update (ARCHITECTURE.md "One EISPH step", 6), with optional Fickian particle shifting
-//! (Lind et al. 2012, diffusion coefficient of Skillen et al. 2013) fused into the same
-//! neighbour pass.
+//! Corrector and position update (ARCHITECTURE.md "One EISPH step", 6), with optional Fickian
+//! particle shifting (Lind et al. 2012, diffusion coefficient of Skillen et al. 2013) fused into
+//! the same neighbour pass.
 //!
 //! Off by default. Measured in the 2-D still tank 20 d deep (max speed over
 //! 0.5–3 s): 0.43 % of √(gH) with shifting against 0.48 % without it, with the mirror free
@@ -57,7 +57,7 @@ impl Default for ShiftingParams {
             coefficient: 2.0,
             tensile: 0.2,
             max_fraction: 0.1,
-            full_support_density: 0.99,
+            full_support_density: super::core::FULL_SUPPORT,
         }
     }
 }
@@ -177,7 +177,7 @@ impl<const D: usize> SphCore<D> {
                 grid.for_each_neighbour(pos, i, |j, r, r2| {
                     if r2 > 0.0 {
                         let rr = r2.sqrt();
-                        let f = k.f_inside(rr);
+                        let f = k.dw_over_r_inside(rr);
                         add_scaled(&mut grad, m * (pi + pr2[j]) * f, r);
                         if SHIFT {
                             let q = k.w(rr) * sh.inv_wd;

@@ -1,9 +1,9 @@
-//! The stabilized explicit incompressible SPH step (ARCHITECTURE.md "One EISPH step"): the shared predictor, the relaxed
-//! source, Neumann wall pressures, one (or `sweeps`) explicit Jacobi sweep(s)
-//! P_i = (B_i + Σ A_ij P_j^n)/Σ A_ij, then the shared corrector.
+//! The stabilized explicit incompressible SPH step (ARCHITECTURE.md "One EISPH step"): the shared
+//! predictor, the relaxed source, Neumann wall pressures, one (or `sweeps`) explicit Jacobi
+//! sweep(s) P_i = (B_i + Σ A_ij P_j^n)/Σ A_ij, then the shared corrector.
 
 use super::boundary::SolidGeometry;
-use super::core::{SphCore, StepReport, FLAG_SURFACE, PASS_CHUNK};
+use super::core::{SphCore, StepReport, FLAG_SURFACE, FULL_SUPPORT, PASS_CHUNK};
 use super::halo::HaloSync;
 use super::params::FreeSurface;
 use super::scheme::{core_access, PressureScheme, SchemeKind};
@@ -13,10 +13,11 @@ use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
-/// ρ_i/ρ0 below which the mirror free surface adds the missing support (ARCHITECTURE.md "Free surface, walls, non-penetration": "full
-/// support" bound). Still tank 0.5–3 s: 0.48 % of √(gH) at 0.99, 7.2 % at 0.95 (the second row
-/// needs it too); coarse KO dam break volume drift 0.33 % at 0.99, 1.34 % for every particle.
-const MIRROR_BELOW: f64 = 0.99;
+/// ρ_i/ρ0 below which the mirror free surface adds the missing support: [`FULL_SUPPORT`]
+/// (ARCHITECTURE.md "Free surface, walls, non-penetration"). Still tank 0.5–3 s: 0.48 % of
+/// √(gH) at 0.99, 7.2 % at 0.95 (the second row needs it too); coarse KO dam break volume
+/// drift 0.33 % at 0.99, 1.34 % for every particle.
+const MIRROR_BELOW: f64 = FULL_SUPPORT;
 
 /// EISPH: the shared core plus the source and diagonal of the sweep.
 #[derive(Debug)]
@@ -131,7 +132,7 @@ impl<const D: usize> Eisph<D> {
                     let rr = r2.sqrt();
                     let l = r2 + eta2;
                     let inv = 1.0 / (rr * l);
-                    let f = k.f_inside_inv(rr, l * inv);
+                    let f = k.dw_over_r_inside_with_inv(rr, l * inv);
                     let a = -2.0 * vol * r2 * f * (rr * inv);
                     q += a * p[j];
                     if first {

@@ -1,8 +1,8 @@
-//! Reference scheme (a): semi-implicit stabilized ISPH (Asai et al. 2012; ARCHITECTURE.md "Pressure schemes"). The same
-//! source as EISPH; the pressure Poisson equation M P = b with M_ii = D_i, M_ij = −A_ij over the
-//! non-surface fluid is solved matrix-free by Jacobi-preconditioned conjugate gradients,
-//! warm-started from P^n. Wall pressures (Neumann extrapolation) and surface values (P = 0) go
-//! to the right-hand side; `outer` passes re-extrapolate the walls from the new solution.
+//! Reference scheme (a): semi-implicit stabilized ISPH (Asai et al. 2012; ARCHITECTURE.md "Pressure
+//! schemes"). The same source as EISPH; the pressure Poisson equation M P = b with M_ii = D_i, M_ij
+//! = −A_ij over the non-surface fluid is solved matrix-free by Jacobi-preconditioned conjugate
+//! gradients, warm-started from P^n. Wall pressures (Neumann extrapolation) and surface values (P =
+//! 0) go to the right-hand side; `outer` passes re-extrapolate the walls from the new solution.
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
@@ -270,8 +270,9 @@ impl<const D: usize> PressureScheme<D> for Isph<D> {
         let (u_max, a_max) = self.core.correct(ps, grid, dt);
         self.core.finish(ps, geom, u_max, a_max)
     }
-    /// No EISPH lag limit: the converged PPE has none (ARCHITECTURE.md "Pressure schemes"). The gravity-number limit
-    /// stays: the projection's density drift grows with G for any pressure solver.
+    /// No EISPH lag limit: the converged PPE has none (ARCHITECTURE.md "Pressure schemes"). The
+    /// gravity-number limit stays: the projection's density drift grows with G for any pressure
+    /// solver.
     fn max_dt(&self, x: &DtInputs) -> Dt {
         let mut p = self.core.params.dt.clone();
         p.ma_eff = f64::INFINITY;

@@ -1,4 +1,5 @@
-//! SPH kernels (support radius 2h), one source for 2-D and 3-D (ARCHITECTURE.md "Kernels and operators").
+//! SPH kernels (support radius 2h), one source for 2-D and 3-D (ARCHITECTURE.md "Kernels and
+//! operators").
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -103,23 +104,24 @@ impl Kernel {
         }
     }
 
-    /// F(r) = W'(r)/r, 1/m^(dim+2), for 0 < r < 2h (a neighbour inside the support), without
+    /// W'(r)/r, 1/m^(dim+2), for 0 < r < 2h (a neighbour inside the support), without
     /// a division where the kernel allows: Wendland C2 F = −5σ/h² (1 − q/2)³; the cubic
     /// spline's inner branch σ/h² (−3 + 9q/4). The inner loops multiply by it instead of
     /// dividing W' by r (one division per pair fewer in every pass).
     #[inline(always)]
-    pub fn f_inside(&self, r: f64) -> f64 {
+    pub fn dw_over_r_inside(&self, r: f64) -> f64 {
         self.f_with(r, || 1.0 / r)
     }
 
-    /// [`Kernel::f_inside`] given 1/r as well (a pass that needs 1/r for another term
+    /// [`Kernel::dw_over_r_inside`] given 1/r as well (a pass that needs 1/r for another term
     /// anyway): no division at all.
     #[inline(always)]
-    pub fn f_inside_inv(&self, r: f64, inv_r: f64) -> f64 {
+    pub fn dw_over_r_inside_with_inv(&self, r: f64, inv_r: f64) -> f64 {
         self.f_with(r, || inv_r)
     }
 
-    /// F(r), taking 1/r from `inv_r` only where the kernel needs it (the cubic outer branch).
+    /// W'(r)/r inside the support, taking 1/r from `inv_r` only where the kernel needs it (the
+    /// cubic outer branch).
     #[inline(always)]
     fn f_with(&self, r: f64, inv_r: impl Fn() -> f64) -> f64 {
         let q = r * self.inv_h;
@@ -196,9 +198,9 @@ mod tests {
                 let k = Kernel::new(kind, 0.7, dim);
                 for s in 1..400 {
                     let r = s as f64 * k.support() / 400.0;
-                    let (a, b) = (k.f_inside(r), k.dw(r) / r);
+                    let (a, b) = (k.dw_over_r_inside(r), k.dw(r) / r);
                     assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-300), "{kind:?} {r}");
-                    let c = k.f_inside_inv(r, 1.0 / r);
+                    let c = k.dw_over_r_inside_with_inv(r, 1.0 / r);
                     assert!((c - b).abs() <= 1e-12 * b.abs().max(1e-300), "{kind:?} {r}");
                 }
             }

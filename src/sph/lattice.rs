@@ -1,5 +1,6 @@
-//! Sums over a perfect lattice around one interior particle: the reference values of ARCHITECTURE.md "Kernels and operators"
-//! and the constants the Δt and α limits need (D_i h², lattice neighbour count).
+//! Sums over a perfect lattice around one interior particle: the reference values of
+//! ARCHITECTURE.md "Kernels and operators" and the constants the Δt and α limits need (D_i h²,
+//! lattice neighbour count).
 
 use super::kernel::Kernel;
 

@@ -1,4 +1,5 @@
-//! Scheme parameters with units and defaults, and the α limit of ARCHITECTURE.md "Source term and α".
+//! Scheme parameters with units and defaults, and the α limit of ARCHITECTURE.md "Source term and
+//! α".
 
 use super::kernel::{Kernel, KernelKind};
 use super::lattice::{lattice_stats, LatticeStats};
@@ -9,7 +10,8 @@ pub use super::isph::IsphParams;
 pub use super::timestep::DtParams;
 pub use super::wcsph::WcsphParams;
 
-/// What to do when α exceeds the stability limit for the water depth (ARCHITECTURE.md "Source term and α").
+/// What to do when α exceeds the stability limit for the water depth (ARCHITECTURE.md "Source term
+/// and α").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum AlphaPolicy {
@@ -20,13 +22,14 @@ pub enum AlphaPolicy {
     Warn,
 }
 
-/// Free-surface pressure condition of the EISPH sweep (ARCHITECTURE.md "Free surface, walls, non-penetration").
+/// Free-surface pressure condition of the EISPH sweep (ARCHITECTURE.md "Free surface, walls,
+/// non-penetration").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum FreeSurface {
     /// P = 0 on surface particles, and the missing (air) part of the support of every other
-    /// particle with ρ_i < 0.99 ρ0 counts as neighbours at −P_i: D_i + 2 (D_lattice − D_i)⁺ in the sweep's
-    /// denominator, so P falls to 0 half a spacing above the last row. The default: a still
+    /// particle with ρ_i < 0.99 ρ0 counts as neighbours at −P_i: D_i + 2 (D_lattice − D_i)⁺ in the
+    /// sweep's denominator, so P falls to 0 half a spacing above the last row. The default: a still
     /// tank stays below 0.5 % of √(gH) over 3 s where `zero` reaches 4.7 % by 1 s and 18 % by 3 s.
     #[default]
     Mirror,
@@ -87,7 +90,8 @@ pub struct SchemeParams {
     /// the 3-D Wendland C2 at h = 1.5 d); 2 is Shao and Lo's plain mirror (ghosts at −P_i).
     pub mirror_gain: Option<f64>,
     /// Density-relaxation coefficient α, dimensionless. Default: none = automatic,
-    /// `alpha_auto_fraction` × the stability limit for the deepest water (ARCHITECTURE.md "Source term and α").
+    /// `alpha_auto_fraction` × the stability limit for the deepest water (ARCHITECTURE.md "Source
+    /// term and α").
     pub alpha: Option<f64>,
     /// Fraction of the α limit taken when `alpha` is not given, dimensionless. Default 0: in
     /// the hydrostatic and dam-break cases α = ¼ limit gave equal or larger volume drift than
@@ -110,7 +114,8 @@ pub struct SchemeParams {
     pub isolated_fraction: f64,
     /// Non-penetration distance from the solid surface as a fraction of d. Default 0.5.
     pub wall_gap: f64,
-    /// Initialise fluid pressure hydrostatically. Default true (ARCHITECTURE.md "Time step limits").
+    /// Initialise fluid pressure hydrostatically. Default true (ARCHITECTURE.md "Time step
+    /// limits").
     pub hydrostatic_init: bool,
     /// Neighbour-grid cells per kernel support (1: cells of 2h and a 3-cell stencil per axis;
     /// 2: cells of h and a 5-cell stencil, fewer candidate pairs). Default: by dimension.
@@ -140,7 +145,7 @@ impl Default for SchemeParams {
             mirror_gain: None,
             alpha: None,
             alpha_auto_fraction: 0.0,
-            alpha_min_density: 0.99,
+            alpha_min_density: super::core::FULL_SUPPORT,
             alpha_policy: AlphaPolicy::Refuse,
             sweeps: 1,
             clamp_negative: false,
@@ -318,11 +323,12 @@ impl SchemeParams {
         lattice_stats(&k, spacing, self.eta_over_h * k.h, dim)
     }
 
-    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² for EISPH (ARCHITECTURE.md "Source term and α");
-    /// just under 2 for the converged ISPH solve.
+    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² for EISPH (ARCHITECTURE.md
+    /// "Source term and α"); just under 2 for the converged ISPH solve.
     pub fn alpha_limit(&self, spacing: f64, dim: usize, depth: f64) -> f64 {
         if self.method != super::scheme::SchemeKind::Eisph {
-            // The exactly solved PPE is stable for every α < 2 (ARCHITECTURE.md "Source term and α"); WCSPH has no α.
+            // The exactly solved PPE is stable for every α < 2 (ARCHITECTURE.md "Source term and
+            // α"); WCSPH has no α.
             return 2.0 - 1e-9;
         }
         let h = self.h(spacing, dim);

@@ -1,5 +1,5 @@
-//! Adaptive time step (ARCHITECTURE.md "Time step limits"): the minimum of the CFL, viscous, force, EISPH-lag and gravity
-//! number limits, with the binding limit named.
+//! Adaptive time step (ARCHITECTURE.md "Time step limits"): the minimum of the CFL, viscous, force,
+//! EISPH-lag and gravity number limits, with the binding limit named.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,7 +1,7 @@
-//! Reference scheme (b): weakly compressible SPH, DualSPHysics-like (ARCHITECTURE.md "Pressure schemes"; Domínguez et al. 2022). Tait equation
-//! of state P = B[(ρ/ρ0)^γ − 1], B = c0²ρ0/γ, c0 = k √(g H_max); continuity equation with
-//! δ-SPH density diffusion (Molteni & Colagrossi 2009, with the hydrostatic correction of
-//! Fourtakas et al. 2019); Monaghan artificial viscosity; the same
+//! Reference scheme (b): weakly compressible SPH, DualSPHysics-like (ARCHITECTURE.md "Pressure
+//! schemes"; Domínguez et al. 2022). Tait equation of state P = B[(ρ/ρ0)^γ − 1], B = c0²ρ0/γ, c0 =
+//! k √(g H_max); continuity equation with δ-SPH density diffusion (Molteni & Colagrossi 2009, with
+//! the hydrostatic correction of Fourtakas et al. 2019); Monaghan artificial viscosity; the same
 //! viscous predictor, walls (Adami extrapolation, wall density from the inverse EOS) and
 //! non-penetration as EISPH; symplectic Euler in time (velocity first, then density from the
 //! new velocity, then position); Δt ≤ C h/(c0 + U_max).

@@ -1,5 +1,5 @@
-//! Scene definitions of the verification cases (ARCHITECTURE.md "Verification"), built as ordinary scenes so that
-//! they test the code the sites use.
+//! Scene definitions of the verification cases (ARCHITECTURE.md "Verification"), built as ordinary
+//! scenes so that they test the code the sites use.
 
 use crate::scene::{BoxSpec, ProbeSpec, Scene};
 use crate::sph::params::SchemeParams;

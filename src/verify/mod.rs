@@ -1,6 +1,7 @@
-//! Verification cases against analytic and experimental references (ARCHITECTURE.md "Verification"). Each case
-//! writes `<case>.json` (case, scheme, dim, spacing_m, particles, steps, wall_s, metrics,
-//! tolerances, pass) and a PNG plot of the compared quantity against its reference.
+//! Verification cases against analytic and experimental references (ARCHITECTURE.md
+//! "Verification"). Each case writes `<case>.json` (case, scheme, dim, spacing_m, particles, steps,
+//! wall_s, metrics, tolerances, pass) and a PNG plot of the compared quantity against its
+//! reference.
 
 mod buchner;
 pub mod cases;

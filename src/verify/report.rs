@@ -1,8 +1,8 @@
-//! `runup report`: error against run time for the three schemes (ARCHITECTURE.md "Pressure schemes"). The 2-D
-//! dam break runs each scheme at several resolutions plus an EISPH sweep over the lag limit
-//! (Δt) and α; SPHERIC Test 2 runs each scheme at its own (coarse, 3-D) spacings. Writes
-//! `report.json`, `report.md`, one `error_vs_time_<case>.png` per case and, per run, the case
-//! JSON and plot under `runs/`.
+//! `runup report`: error against run time for the three schemes (ARCHITECTURE.md "Pressure
+//! schemes"). The 2-D dam break runs each scheme at several resolutions plus an EISPH sweep over
+//! the lag limit (Δt) and α; SPHERIC Test 2 runs each scheme at its own (coarse, 3-D) spacings.
+//! Writes `report.json`, `report.md`, one `error_vs_time_<case>.png` per case and, per run, the
+//! case JSON and plot under `runs/`.
 
 use super::{run_case, Case, Error, VerifyOptions};
 use crate::sph::scheme::SchemeKind;

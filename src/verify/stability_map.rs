@@ -30,8 +30,8 @@ pub const SWEEPS: [usize; 3] = [1, 2, 4];
 /// an allowance of the same depth's G = 1e-4 cell (the reference; its errors at that depth are
 /// the discretisation's, not the step's), or under a floor. Pressure L2 (non-surface fluid, over
 /// ρ0 g H): ≤ max(5 %, ref + 3 %; the reference's own L2 varies by ±2 % with the phase of its
-/// ringing, 11 % in the 3-D column 40 d deep). Largest |mean interior ρ/ρ0 − 1|: ≤ max(2 %, ref + 1 %).
-/// Spurious speed over √(gH): ≤ max(5 %, ref + 2 %). Energy drift over M g H: no more than 2 %
+/// ringing, 11 % in the 3-D column 40 d deep). Largest |mean interior ρ/ρ0 − 1|: ≤ max(2 %, ref + 1
+/// %). Spurious speed over √(gH): ≤ max(5 %, ref + 2 %). Energy drift over M g H: no more than 2 %
 /// above the reference's or above the start, whichever is higher (growth is the instability;
 /// a bore at a larger step dissipates less, which is not). Bore front over Ritter's, and the
 /// run-up over the run-up law's: within 0.05 of the reference's.
