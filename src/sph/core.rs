@@ -30,8 +30,7 @@ pub const THIN_DENSITY: f64 = 0.95;
 
 /// ρ_i/ρ0 from which a particle counts as fully supported: below it the mirror free surface
 /// adds the missing support, the α relaxation is off and shifting moves only along the
-/// surface (ARCHITECTURE.md
-/// "Free surface, walls, non-penetration").
+/// surface (ARCHITECTURE.md "Free surface, walls, non-penetration").
 pub const FULL_SUPPORT: f64 = 0.99;
 
 /// What one step measured.
