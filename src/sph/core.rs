@@ -70,11 +70,14 @@ pub struct SphCore<const D: usize> {
     pub(crate) gvec: Vector<D>,
     /// Predictor increment δu_i = u*_i − u_i = Δt(ν⟨∇²u⟩ + g), m/s, in f32: it is small
     /// (Δt g ≈ 1e-3 m/s), so f32 keeps it to ~1e-10 m/s while u stays f64 (12 B per
-    /// particle saved in 3-D). Zero for solids (u* = u_w).
-    pub(crate) du: Vec<[f32; D]>,
+    /// particle saved in 3-D). Zero for solids (u* = u_w). The corrector reads each δu once
+    /// and leaves the shift δr (m) in its slot.
+    pub(crate) increment: Vec<[f32; D]>,
     /// Eddy viscosity ν_t of the last step, m²/s.
     pub nu_t: Vec<f32>,
-    pub(crate) p_tmp: Vec<f64>,
+    /// Per-particle scratch: the new pressure of a sweep or of the wall pass, Pa (swapped
+    /// with P), then P_j/ρ_j² in the corrector, Pa m⁶/kg².
+    pub(crate) pressure_scratch: Vec<f64>,
     active: Vec<bool>,
     fluid_before: Vec<u32>,
     /// Flags of the last step ([`FLAG_SURFACE`], [`FLAG_THIN`]).
@@ -112,9 +115,9 @@ impl<const D: usize> SphCore<D> {
             alpha,
             spacing,
             params,
-            du: Vec::new(),
+            increment: Vec::new(),
             nu_t: Vec::new(),
-            p_tmp: Vec::new(),
+            pressure_scratch: Vec::new(),
             active: Vec::new(),
             fluid_before: Vec::new(),
             flags: Vec::new(),
@@ -150,7 +153,7 @@ impl<const D: usize> SphCore<D> {
     pub(crate) fn u_star_of(&self, u: &Vector<D>, i: usize) -> Vector<D> {
         let mut r = *u;
         for k in 0..D {
-            r[k] += self.du[i][k] as f64;
+            r[k] += self.increment[i][k] as f64;
         }
         r
     }
@@ -160,7 +163,7 @@ impl<const D: usize> SphCore<D> {
     pub(crate) fn du_star(&self, vel: &[Vector<D>], j: usize, i: usize) -> Vector<D> {
         let mut r = sub(&vel[j], &vel[i]);
         for k in 0..D {
-            r[k] += (self.du[j][k] - self.du[i][k]) as f64;
+            r[k] += (self.increment[j][k] - self.increment[i][k]) as f64;
         }
         r
     }
@@ -171,18 +174,18 @@ impl<const D: usize> SphCore<D> {
     }
 
     pub(crate) fn resize(&mut self, n: usize) {
-        self.du.resize(n, [0.0; D]);
+        self.increment.resize(n, [0.0; D]);
         self.nu_t.resize(n, 0.0);
-        self.p_tmp.resize(n, 0.0);
+        self.pressure_scratch.resize(n, 0.0);
         self.flags.resize(n, 0);
         self.neighbours.resize(n, 0);
     }
 
     /// Bytes of scratch held by the scheme.
     pub fn heap_bytes(&self) -> usize {
-        self.du.capacity() * std::mem::size_of::<[f32; D]>()
+        self.increment.capacity() * std::mem::size_of::<[f32; D]>()
             + self.nu_t.capacity() * 4
-            + self.p_tmp.capacity() * 8
+            + self.pressure_scratch.capacity() * 8
             + self.flags.capacity()
             + self.active.capacity()
             + self.fluid_before.capacity() * 4
@@ -341,9 +344,9 @@ impl<const D: usize> SphCore<D> {
             &self.active,
             &self.ghost,
             &self.solid_acc,
-            &mut self.p_tmp,
+            &mut self.pressure_scratch,
         );
-        std::mem::swap(&mut ps.p, &mut self.p_tmp);
+        std::mem::swap(&mut ps.p, &mut self.pressure_scratch);
     }
 
     /// Viscous predictor (step 2): u* = u + Δt (ν⟨∇²u⟩ + g) for fluid, u* = u_w for solids.
@@ -355,7 +358,7 @@ impl<const D: usize> SphCore<D> {
         let vol = self.mass / self.params.rho0;
         let eta2 = (self.params.eta_over_h * k.h).powi(2);
         let ghost = &self.ghost;
-        self.du
+        self.increment
             .par_iter_mut()
             .enumerate()
             .with_max_len(PASS_CHUNK)

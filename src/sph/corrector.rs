@@ -114,8 +114,8 @@ impl<const D: usize> SphCore<D> {
     /// δr from [`ShiftingParams`]; returns (max |u|, max |a|).
     pub fn correct(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64) -> (f64, f64) {
         // P_j/ρ_j² once per particle (in the free pressure scratch), not once per pair.
-        self.p_tmp.resize(ps.p.len(), 0.0);
-        self.p_tmp
+        self.pressure_scratch.resize(ps.p.len(), 0.0);
+        self.pressure_scratch
             .par_iter_mut()
             .zip(ps.p.par_iter().zip(ps.rho.par_iter()))
             .for_each(|(o, (p, r))| *o = p / (r * r));
@@ -128,7 +128,7 @@ impl<const D: usize> SphCore<D> {
             near_rho: sh.full_support_density * self.params.rho0,
         };
         // δu is read once per particle (its own u*), then its slot holds the shift δr.
-        let mut du = std::mem::take(&mut self.du);
+        let mut du = std::mem::take(&mut self.increment);
         let r = if sh.law == ShiftingLaw::Fickian {
             self.correct_pass::<true>(ps, grid, dt, &mut du, shift)
         } else {
@@ -146,7 +146,7 @@ impl<const D: usize> SphCore<D> {
                     }
                 }
             });
-        self.du = du;
+        self.increment = du;
         r
     }
 
@@ -161,7 +161,7 @@ impl<const D: usize> SphCore<D> {
         let (pos, kind, rho, vel) = (&ps.pos, &ps.kind, &ps.rho, &mut ps.vel);
         let (k, m) = (self.kernel, self.mass);
         let vol = m / self.params.rho0;
-        let (ghost, flags, pr2) = (&self.ghost, &self.flags, &self.p_tmp);
+        let (ghost, flags, pr2) = (&self.ghost, &self.flags, &self.pressure_scratch);
         let (u2, a2) = vel
             .par_iter_mut()
             .zip(du.par_iter_mut())

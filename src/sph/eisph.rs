@@ -73,7 +73,7 @@ impl<const D: usize> Eisph<D> {
         self.src.resize(keep, 0.0);
         self.diag.resize(keep, 0.0);
         self.core.predict(ps, grid, dt);
-        halo.vectors32(&mut self.core.du);
+        halo.vectors32(&mut self.core.increment);
         t = self.core.phases.lap(Phase::Predict, t);
         for sweep in 0..self.sweeps {
             self.core.extrapolate_walls(ps, grid);
@@ -98,7 +98,7 @@ impl<const D: usize> Eisph<D> {
     /// leaves the new iterate in `ps.p`.
     fn sweep(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>, dt: f64, first: bool) {
         let (pos, kind, rho, p) = (&ps.pos, &ps.kind, &ps.rho, &ps.p);
-        let mut p_new = std::mem::take(&mut self.core.p_tmp);
+        let mut p_new = std::mem::take(&mut self.core.pressure_scratch);
         let c = &self.core;
         let k = c.kernel;
         let vol = c.mass / c.params.rho0;
@@ -174,7 +174,7 @@ impl<const D: usize> Eisph<D> {
                 .for_each(|(i, ((pn, b), dg))| *pn = solve(i, b, dg));
         }
         std::mem::swap(&mut ps.p, &mut p_new);
-        self.core.p_tmp = p_new;
+        self.core.pressure_scratch = p_new;
     }
 }
 

@@ -197,7 +197,7 @@ impl<const D: usize> PressureScheme<D> for Wcsph<D> {
                 }
             });
         self.core.predict(ps, grid, dt);
-        halo.vectors32(&mut self.core.du);
+        halo.vectors32(&mut self.core.increment);
         self.accelerations(ps, grid);
         let (acc, core) = (&self.acc, &self.core);
         let (u2, a2) = ps
