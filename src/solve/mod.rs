@@ -147,9 +147,8 @@ impl<const D: usize> Simulation<D> {
         alpha: f64,
         depth: f64,
     ) -> Self {
-        let mut core = SphCore::new(params.clone(), spacing, alpha);
-        core.depth = depth;
-        let scheme = build(params.method, core);
+        let core = SphCore::new(params.clone(), spacing, alpha);
+        let scheme = build(params.method, core, depth);
         let mut sim = Self {
             grid: params.cell_grid::<D>(spacing),
             ps,

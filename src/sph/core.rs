@@ -87,8 +87,6 @@ pub struct SphCore<const D: usize> {
     /// Write the summation density into `ps.rho` (EISPH, ISPH). WCSPH evolves ρ by the
     /// continuity equation and only takes the surface flags from the summation.
     pub summation_density: bool,
-    /// Deepest water of the scene, m (sets the WCSPH sound speed).
-    pub depth: f64,
     /// Ghost particles of a decomposed domain (empty in a serial run): the passes skip them
     /// and take their values from the owning rank through [`HaloSync`].
     pub ghost: Vec<bool>,
@@ -123,7 +121,6 @@ impl<const D: usize> SphCore<D> {
             flags: Vec::new(),
             neighbours: Vec::new(),
             summation_density: true,
-            depth: 0.0,
             ghost: Vec::new(),
             solid_acc: Vec::new(),
             phases: Default::default(),

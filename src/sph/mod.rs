@@ -20,10 +20,12 @@ pub mod wcsph;
 /// threads share such uneven ranges (3-D bench, 1 → 2 threads: see the commit that set it).
 pub const PASS_CHUNK: usize = 256;
 
-/// Builds the scheme of `kind` around a core.
+/// Builds the scheme of `kind` around a core, for water `depth` (m) deep at most (WCSPH's
+/// sound speed).
 pub fn build<const D: usize>(
     kind: scheme::SchemeKind,
     core: core::SphCore<D>,
+    depth: f64,
 ) -> Box<dyn scheme::PressureScheme<D>> {
     if kind == scheme::SchemeKind::Isph {
         tracing::warn!(
@@ -34,6 +36,6 @@ pub fn build<const D: usize>(
     match kind {
         scheme::SchemeKind::Eisph => Box::new(eisph::Eisph::new(core)),
         scheme::SchemeKind::Isph => Box::new(isph::Isph::new(core)),
-        scheme::SchemeKind::Wcsph => Box::new(wcsph::Wcsph::new(core)),
+        scheme::SchemeKind::Wcsph => Box::new(wcsph::Wcsph::new(core, depth)),
     }
 }

@@ -50,17 +50,21 @@ impl Default for WcsphParams {
 #[derive(Debug)]
 pub struct Wcsph<const D: usize> {
     core: SphCore<D>,
+    /// Deepest water of the scene, m: sets the sound speed.
+    depth: f64,
     drho: Vec<f64>,
     acc: Vec<Vector<D>>,
     initialised: bool,
 }
 
 impl<const D: usize> Wcsph<D> {
-    /// Builds the scheme around a core (continuity density from here on).
-    pub fn new(mut core: SphCore<D>) -> Self {
+    /// Builds the scheme around a core (continuity density from here on) for water `depth`
+    /// (m) deep at most.
+    pub fn new(mut core: SphCore<D>, depth: f64) -> Self {
         core.summation_density = false;
         Self {
             core,
+            depth,
             drho: Vec::new(),
             acc: Vec::new(),
             initialised: false,
@@ -70,7 +74,7 @@ impl<const D: usize> Wcsph<D> {
     /// Sound speed c0, m/s.
     pub fn sound_speed(&self) -> f64 {
         let c = &self.core;
-        c.params.wcsph.sound_speed_factor * (c.params.gravity * c.depth.max(c.spacing)).sqrt()
+        c.params.wcsph.sound_speed_factor * (c.params.gravity * self.depth.max(c.spacing)).sqrt()
     }
 
     fn tait_b(&self) -> f64 {
