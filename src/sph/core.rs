@@ -1,4 +1,4 @@
-//! What every pressure scheme shares (ARCHITECTURE.md "One EISPH step", 2–3 and 6–7): summation
+//! What every pressure scheme shares (ARCHITECTURE.md "One EISPH step", 1–2, 4 and 6–9): summation
 //! density and surface flags, Smagorinsky eddy viscosity, viscous predictor, Neumann wall
 //! pressures, symmetric pressure gradient, position update, non-penetration and the non-finite
 //! check.

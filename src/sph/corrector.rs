@@ -1,4 +1,4 @@
-//! Corrector and position update (ARCHITECTURE.md "One EISPH step", 6), with optional Fickian
+//! Corrector and position update (ARCHITECTURE.md "One EISPH step", 7–8), with optional Fickian
 //! particle shifting (Lind et al. 2012, diffusion coefficient of Skillen et al. 2013) fused into
 //! the same neighbour pass.
 //!

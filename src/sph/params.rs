@@ -120,7 +120,7 @@ pub struct SchemeParams {
     /// Neighbour-grid cells per kernel support (1: cells of 2h and a 3-cell stencil per axis;
     /// 2: cells of h and a 5-cell stencil, fewer candidate pairs). Default: by dimension.
     pub cell_reach: Option<usize>,
-    /// Particle shifting (`[scheme.shifting]`, ARCHITECTURE.md "One EISPH step", 6).
+    /// Particle shifting (`[scheme.shifting]`, ARCHITECTURE.md "One EISPH step", 8).
     pub shifting: ShiftingParams,
     /// Time-step limits.
     pub dt: DtParams,
