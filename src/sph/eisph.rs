@@ -43,56 +43,6 @@ impl<const D: usize> Eisph<D> {
         }
     }
 
-    /// Sets the Jacobi sweeps of the next steps (at least one).
-    pub fn set_sweeps(&mut self, sweeps: usize) {
-        self.sweeps = sweeps.max(1);
-    }
-
-    /// Bytes of scratch held by the scheme.
-    pub fn heap_bytes(&self) -> usize {
-        self.core.heap_bytes() + (self.src.capacity() + self.diag.capacity()) * 8
-    }
-
-    /// Advances the particles by one step of length `dt` (s). `grid` must be sorted on `ps`.
-    pub fn step(
-        &mut self,
-        ps: &mut ParticleSet<D>,
-        grid: &CellGrid<D>,
-        geom: &SolidGeometry<D>,
-        dt: f64,
-        halo: &mut dyn HaloSync<D>,
-    ) -> StepReport {
-        use super::phases::Phase;
-        let t = std::time::Instant::now();
-        self.core.prepare(ps, grid);
-        self.core.sync_density(ps, halo);
-        let mut t = self.core.phases.lap(Phase::Density, t);
-        // B_i and D_i are kept only for later sweeps: one sweep (the default) computes them
-        // where they are used and holds no array for them (16 B per particle).
-        let keep = if self.sweeps > 1 { ps.len() } else { 0 };
-        self.src.resize(keep, 0.0);
-        self.diag.resize(keep, 0.0);
-        self.core.predict(ps, grid, dt);
-        halo.vectors32(&mut self.core.increment);
-        t = self.core.phases.lap(Phase::Predict, t);
-        for sweep in 0..self.sweeps {
-            self.core.extrapolate_walls(ps, grid);
-            halo.scalars(&mut ps.p);
-            t = self.core.phases.lap(Phase::Walls, t);
-            self.sweep(ps, grid, dt, sweep == 0);
-            halo.scalars(&mut ps.p);
-            t = self.core.phases.lap(Phase::Sweep, t);
-        }
-        self.core.extrapolate_walls(ps, grid);
-        halo.scalars(&mut ps.p);
-        t = self.core.phases.lap(Phase::Walls, t);
-        let (u_max, a_max) = self.core.correct(ps, grid, dt);
-        t = self.core.phases.lap(Phase::Correct, t);
-        let rep = self.core.finish(ps, geom, u_max, a_max);
-        self.core.phases.lap(Phase::Other, t);
-        rep
-    }
-
     /// Explicit pressure sweep (step 5). On the first sweep the source B_i and D_i are computed
     /// and kept; later sweeps reuse them. Reads P from `ps.p` (walls already extrapolated) and
     /// leaves the new iterate in `ps.p`.
@@ -180,6 +130,7 @@ impl<const D: usize> Eisph<D> {
 
 impl<const D: usize> PressureScheme<D> for Eisph<D> {
     core_access!(SchemeKind::Eisph);
+    /// Advances the particles by one step of length `dt` (s). `grid` must be sorted on `ps`.
     fn step(
         &mut self,
         ps: &mut ParticleSet<D>,
@@ -188,15 +139,46 @@ impl<const D: usize> PressureScheme<D> for Eisph<D> {
         dt: f64,
         halo: &mut dyn HaloSync<D>,
     ) -> StepReport {
-        Eisph::step(self, ps, grid, geom, dt, halo)
+        use super::phases::Phase;
+        let t = std::time::Instant::now();
+        self.core.prepare(ps, grid);
+        self.core.sync_density(ps, halo);
+        let mut t = self.core.phases.lap(Phase::Density, t);
+        // B_i and D_i are kept only for later sweeps: one sweep (the default) computes them
+        // where they are used and holds no array for them (16 B per particle).
+        let keep = if self.sweeps > 1 { ps.len() } else { 0 };
+        self.src.resize(keep, 0.0);
+        self.diag.resize(keep, 0.0);
+        self.core.predict(ps, grid, dt);
+        halo.vectors32(&mut self.core.increment);
+        t = self.core.phases.lap(Phase::Predict, t);
+        for sweep in 0..self.sweeps {
+            self.core.extrapolate_walls(ps, grid);
+            halo.scalars(&mut ps.p);
+            t = self.core.phases.lap(Phase::Walls, t);
+            self.sweep(ps, grid, dt, sweep == 0);
+            halo.scalars(&mut ps.p);
+            t = self.core.phases.lap(Phase::Sweep, t);
+        }
+        self.core.extrapolate_walls(ps, grid);
+        halo.scalars(&mut ps.p);
+        t = self.core.phases.lap(Phase::Walls, t);
+        let (u_max, a_max) = self.core.correct(ps, grid, dt);
+        t = self.core.phases.lap(Phase::Correct, t);
+        let rep = self.core.finish(ps, geom, u_max, a_max);
+        self.core.phases.lap(Phase::Other, t);
+        rep
     }
+
     fn max_dt(&self, x: &DtInputs) -> Dt {
         compute_dt(&self.core.params.dt, x)
     }
+    /// Bytes of scratch held by the scheme.
     fn heap_bytes(&self) -> usize {
-        Eisph::heap_bytes(self)
+        self.core.heap_bytes() + (self.src.capacity() + self.diag.capacity()) * 8
     }
+    /// Sets the Jacobi sweeps of the next steps (at least one).
     fn set_sweeps(&mut self, sweeps: usize) {
-        Eisph::set_sweeps(self, sweeps)
+        self.sweeps = sweeps.max(1);
     }
 }
