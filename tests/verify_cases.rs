@@ -2,6 +2,10 @@
 
 use runup::verify::{run_case, Case, VerifyOptions};
 
+mod common;
+
+use common::assert_tolerances;
+
 fn opts(spacing: Option<f64>, out: &std::path::Path) -> VerifyOptions {
     VerifyOptions {
         spacing,
@@ -14,39 +18,24 @@ fn opts(spacing: Option<f64>, out: &std::path::Path) -> VerifyOptions {
 fn dambreak_2d_front_against_koshizuka_oka() {
     let dir = tempfile::tempdir().unwrap();
     let l = runup::verify::cases::KO_L;
+    // The case's tolerances: front RMS ≤ 0.35 at L/20 and ≤ 0.30 at L/50, volume ≤ 1 %, T = 3.
     for (n, tol) in [(20.0, 0.35), (50.0, 0.30)] {
         let r = run_case(Case::DambreakKo2d, &opts(Some(l / n), dir.path())).unwrap();
         println!("{}", serde_json::to_string_pretty(&r).unwrap());
-        let m = &r.metrics;
-        assert!(
-            m["front_rms_ko"] <= tol,
-            "L/{n}: front RMS {}",
-            m["front_rms_ko"]
-        );
-        assert!(
-            m["volume_drift_end"] < 0.01,
-            "L/{n}: volume drift {}",
-            m["volume_drift_end"]
-        );
-        assert!(m["t_end_star"] >= 3.0 - 1e-9);
-        assert!(r.pass);
+        assert_eq!(r.tolerances["front_rms_ko"], tol, "L/{n}");
+        assert_tolerances(&r, &[]);
     }
     assert!(dir.path().join("dambreak-ko-2d.png").exists());
 }
 
-/// Issue 2 acceptance for a hydrostatic tank: L2 < 2 %, volume drift < 0.5 %, spurious
-/// speed < 0.05 √(gH), no particle inside a wall at any step; JSON and PNG written.
+/// Issue 2 acceptance for a hydrostatic tank, the case's tolerances: L2 ≤ 2 %, bottom pressure
+/// within 3 % of ρ0 g H, volume drift ≤ 0.5 %, spurious speed ≤ 0.05 √(gH), no particle
+/// inside a wall at any step; JSON and PNG written.
 fn check_hydrostatic(case: Case) {
     let dir = tempfile::tempdir().unwrap();
     let r = run_case(case, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
-    let m = &r.metrics;
-    assert!(m["pressure_l2"] < 0.02, "L2 {}", m["pressure_l2"]);
-    assert!(m["volume_drift"] < 0.005, "volume {}", m["volume_drift"]);
-    assert!(m["spurious_speed_over_sqrt_gh"] < 0.05);
-    assert_eq!(m["particles_inside_wall"], 0.0);
-    assert!((m["bottom_pressure_ratio"] - 1.0).abs() < 0.03);
-    assert!(r.pass);
+    assert_tolerances(&r, &[]);
     for ext in ["json", "png"] {
         assert!(dir.path().join(format!("{}.{ext}", case.name())).exists());
     }
@@ -67,25 +56,14 @@ fn dambreak_3d_runs_to_t_star_3() {
     let dir = tempfile::tempdir().unwrap();
     let r = run_case(Case::Dambreak3d, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    // The 2-D case's tolerances at this spacing (L/12): front RMS ≤ 0.35 (measured 0.256 with
+    // the mirror surface), volume ≤ 1 %, T = 3.
+    assert_tolerances(&r, &[]);
     let m = &r.metrics;
-    assert!(m["t_end_star"] >= 3.0 - 1e-9);
-    assert!(
-        m["volume_drift_end"] < 0.01,
-        "volume drift {}",
-        m["volume_drift_end"]
-    );
-    // Coarse 3-D (L/12, 6 particles across a 0.5 L wide channel) leads KO by up to 39 %
-    // (RMS 0.66); guard that level until the 3-D lead is understood (closing note).
-    assert!(
-        m["front_rms_ko"] < 0.8,
-        "3-D front RMS {}",
-        m["front_rms_ko"]
-    );
     assert!(
         m["front_max_lead_ko"] > 0.0,
         "SPH fronts lead this experiment"
     );
-    assert!(r.pass);
 }
 
 /// Buchner 2002 sensor P1 at H/40: impact arrival within 0.3 t√(g/H), plateau level within
@@ -95,19 +73,8 @@ fn dambreak_buchner_p1_arrival_and_plateau() {
     let dir = tempfile::tempdir().unwrap();
     let r = run_case(Case::DambreakBuchner2d, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
-    let m = &r.metrics;
-    assert!(
-        m["p1_arrival_error_t_star"] <= 0.3,
-        "arrival {}",
-        m["p1_arrival_t_star"]
-    );
-    assert!(
-        m["p1_plateau_rel_error"] <= 0.25,
-        "plateau {}",
-        m["p1_plateau"]
-    );
-    assert_eq!(m["particles_inside_wall"], 0.0);
-    assert!(r.pass);
+    assert_tolerances(&r, &[]);
+    assert_eq!(r.metrics["particles_inside_wall"], 0.0);
     assert!(dir.path().join("dambreak-buchner-2d.png").exists());
 }
 
@@ -118,20 +85,8 @@ fn spheric2_3d_coarse_heights_and_impact_against_kleefsman() {
     let dir = tempfile::tempdir().unwrap();
     let r = run_case(Case::Spheric2_3d, &opts(Some(0.06), dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    assert_tolerances(&r, &[]);
     let m = &r.metrics;
-    assert!(m["t_end_shortfall_s"] < 1e-9, "stopped early");
-    assert!(
-        m["p1_arrival_error_s"] <= 0.08,
-        "P1 arrival {}",
-        m["p1_arrival_s"]
-    );
-    assert!(m["h2_rms_m"] <= 0.04, "H2 RMS {}", m["h2_rms_m"]);
-    assert!(m["h4_rms_m"] <= 0.04, "H4 RMS {}", m["h4_rms_m"]);
-    assert!(
-        m["volume_drift_end"] < 0.015,
-        "volume {}",
-        m["volume_drift_end"]
-    );
     // The box takes a real load: the filtered P1 peak is within a factor 3 of the record's.
     let ratio = m["p1_peak_filtered_pa"] / m["p1_peak_filtered_data_pa"];
     assert!(
@@ -142,31 +97,20 @@ fn spheric2_3d_coarse_heights_and_impact_against_kleefsman() {
     assert!(dir.path().join("spheric2-3d.png").exists());
 }
 
-/// Issue 6, wavemaker: Goring's paddle makes a solitary wave of H/d = 0.2 at d = depth/10 that
-/// passes the gauges in order. It falls short of the case's tolerances (crest within 15 % of H,
-/// speed within 5 % of √(g (d + H))): crests 0.69 / 0.64 / 0.54 H at 5 / 10 / 15 depths and a
-/// crest speed 6 % slow (0.79 / 0.75 / 0.70 H and 5.9 % at depth/20). This test guards the
-/// present level (crest ≥ 0.4 H, speed within 8 %) until the damping is understood (closing
-/// note of issue 6); the JSON keeps the real tolerances and reports `pass: false`.
+/// Issue 6, wavemaker: Goring's paddle makes a solitary wave of H/d = 0.2 at d = depth/10. An
+/// expected failure of its crest tolerance (within 15 % of H): the crest decays to 0.67 /
+/// 0.60 / 0.56 H at 5 / 10 / 15 depths (worst 44 % low). Its speed meets its tolerance
+/// (2.3 % slow against 5 %), the crests pass the gauges in order and no particle enters a wall.
 #[test]
-fn solitary_wave_from_gorings_paddle_travels_at_its_celerity() {
+fn solitary_wave_from_gorings_paddle_misses_its_crest_height() {
     let dir = tempfile::tempdir().unwrap();
     let r = run_case(Case::SolitaryWave2d, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    assert_tolerances(&r, &["crest_height_rel_error_max"]);
     let m = &r.metrics;
-    for g in 1..=3 {
-        let c = m[&format!("g{g}_crest_over_h")];
-        assert!((0.4..=1.15).contains(&c), "gauge {g}: crest {c} H");
-    }
-    assert!(
-        m["crest_speed_rel_error"] <= 0.08,
-        "speed {}",
-        m["crest_speed_m_s"]
-    );
     assert!(
         m["g1_crest_time_s"] < m["g2_crest_time_s"] && m["g2_crest_time_s"] < m["g3_crest_time_s"]
     );
-    assert_eq!(m["particles_inside_wall"], 0.0);
     assert!(dir.path().join("solitary-wave-2d.png").exists());
 }
 
@@ -180,13 +124,8 @@ fn solitary_wave_runs_up_the_plane_beach() {
     let dir = tempfile::tempdir().unwrap();
     let r = run_case(Case::RunupSynolakis2d, &opts(None, dir.path())).unwrap();
     println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    assert_tolerances(&r, &[]);
     let m = &r.metrics;
-    assert!(
-        m["runup_rel_error"] <= 0.15,
-        "run-up {}",
-        m["runup_over_depth"]
-    );
-    assert!(r.pass);
     let t = m["time_of_max_runup_over_tau"];
     assert!((35.0..=60.0).contains(&t), "maximum at {t} τ");
     assert!(dir.path().join("runup-synolakis-2d.png").exists());

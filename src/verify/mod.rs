@@ -272,6 +272,7 @@ fn hydro<const D: usize>(
         ("pressure_l2_end".into(), e.l2_end),
         ("pressure_linf".into(), e.linf),
         ("bottom_pressure_ratio".into(), e.bottom_ratio),
+        ("bottom_pressure_error".into(), (e.bottom_ratio - 1.0).abs()),
         ("volume_drift".into(), e.volume_drift),
         ("density_drift".into(), e.density_drift),
         ("spurious_speed_over_sqrt_gh".into(), e.spurious_speed),
@@ -279,6 +280,7 @@ fn hydro<const D: usize>(
     ]);
     let tolerances = BTreeMap::from([
         ("pressure_l2".into(), 0.02),
+        ("bottom_pressure_error".into(), 0.03),
         ("volume_drift".into(), 0.005),
         ("spurious_speed_over_sqrt_gh".into(), 0.05),
         ("particles_inside_wall".into(), 0.0),
@@ -349,11 +351,10 @@ fn dam<const D: usize>(
         ("volume_drift_end".into(), 0.01),
         ("t_end_star_shortfall".into(), 1e-9),
     ]);
-    if D == 2 {
-        // Issue 2: ≤ 0.35 at d = L/20, ≤ 0.30 at d = L/50 (finer than L/35 counts as fine).
-        let tol = if d <= l / 35.0 { 0.30 } else { 0.35 };
-        tolerances.insert("front_rms_ko".into(), tol);
-    }
+    // Issue 2: ≤ 0.35 at d = L/20, ≤ 0.30 at d = L/50 (finer than L/35 counts as fine); the
+    // 3-D column is held to the same bound as the 2-D one at its spacing (issue 23).
+    let tol = if d <= l / 35.0 { 0.30 } else { 0.35 };
+    tolerances.insert("front_rms_ko".into(), tol);
     if let Some(dir) = &opts.out_dir {
         plot::front(
             &dir.join(format!("{}.png", case.name())),

@@ -236,3 +236,38 @@ pub fn rasterize_at(
     let _one = FILES.lock().unwrap_or_else(|e| e.into_inner());
     runup::rasterize::rasterize(path, Some(res), out, false)
 }
+
+/// Asserts a verification record against its own tolerances (the case's one definition, also
+/// in its JSON and README's table): every metric with a tolerance within it, except those in
+/// `expected_misses`, which must each miss it. An expected miss prints its gap, and the test
+/// fails once the case meets that tolerance, so that it is re-labelled as met.
+pub fn assert_tolerances(r: &runup::verify::CaseReport, expected_misses: &[&str]) {
+    for (k, tol) in &r.tolerances {
+        let v = r.metrics[k];
+        let met = v <= *tol;
+        if expected_misses.contains(&k.as_str()) {
+            println!("expected failure: {} {k} = {v} against ≤ {tol}", r.case);
+            assert!(
+                !met,
+                "{} {k} = {v} now meets ≤ {tol}: not an expected failure",
+                r.case
+            );
+        } else {
+            assert!(met, "{} {k} = {v}, tolerance ≤ {tol}", r.case);
+        }
+    }
+    for k in expected_misses {
+        assert!(
+            r.tolerances.contains_key(*k),
+            "{}: no tolerance {k}",
+            r.case
+        );
+    }
+    assert_eq!(
+        r.pass,
+        expected_misses.is_empty(),
+        "{} pass = {}",
+        r.case,
+        r.pass
+    );
+}
