@@ -148,13 +148,14 @@ fn channel(sponge: bool) -> (Series, Series, Series) {
 }
 
 /// Issue 6: a damping zone absorbs a wave that a bare wall reflects. The initial wave's crest
-/// passes the gauge at (1.5 − 1.0)/c (c = √(g (d + H))) with at least 60 % of H (EISPH's
-/// decay over 5 depths at d/8), and 15 depths further on (x = 3 m, before the reflection) it
-/// still has H within 25 % (measured 1.06 H; a solitary wave keeps its height). By 4 s the wave
-/// has reached the far end and come back: the kinetic energy left with the wall is at least
-/// 45 % of the start's (measured 0.465 of 0.822 J/m: the crests keep their height, the
-/// kinetic share of the energy changes with the phase at 4 s), and with the sponge (default
-/// rate) less than half of what the wall leaves (measured 0.119 J/m).
+/// passes the gauge at (1.5 − 1.0)/c (c = √(g (d + H))), and 15 depths further on (x = 3 m,
+/// before the reflection) it has H within 25 % (measured 1.17 H). By 4 s the wave has reached
+/// the far end and come back: with the sponge (default rate) the kinetic energy's peak over
+/// 3–4 s is less than half of the wall's (measured 0.163 against 0.591 J/m).
+/// Expected failures (issue 23), each printed and asserted as missed:
+/// - the incident crest within 25 % of H: 1.27 H (the first-order initial wave steepens);
+/// - the wall keeping ≥ 80 % of the start's kinetic energy at its peak over 3–4 s (an energy
+///   conserving run keeps it all): 0.72 (0.591 of 0.822 J/m), EISPH's damping of the wave.
 #[test]
 fn a_sponge_absorbs_the_wave_a_wall_reflects() {
     let (h, c) = (0.02, (9.81f64 * 0.12).sqrt());
@@ -169,13 +170,26 @@ fn a_sponge_absorbs_the_wave_a_wall_reflects() {
                 (f64::NAN, f64::NEG_INFINITY),
                 |a, &b| if b.1 > a.1 { b } else { a },
             );
-    let (k0, kw, ks) = (wall[0].1, wall.last().unwrap().1, sponge.last().unwrap().1);
+    let late = |s: &[(f64, f64)]| {
+        s.iter()
+            .filter(|p| p.0 >= 3.0)
+            .map(|p| p.1)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (k0, kw, ks) = (wall[0].1, late(&wall), late(&sponge));
     println!("incident {hi} m at {ti} s (expected {t_in}); energy {k0} → wall {kw}, sponge {ks}");
     assert!(
         (ti - t_in).abs() < 0.15 * t_in + 0.04,
         "incident crest at {ti} s, not {t_in}"
     );
-    assert!(hi > 0.6 * h, "incident crest {hi}");
+    println!(
+        "expected failure: incident crest {} H against 1 ± 0.25 H",
+        hi / h
+    );
+    assert!(
+        (hi - h).abs() > 0.25 * h,
+        "incident crest {hi} m is within 25 % of H: no longer an expected failure"
+    );
     let hf = far
         .iter()
         .filter(|p| p.0 < 2.2)
@@ -186,7 +200,14 @@ fn a_sponge_absorbs_the_wave_a_wall_reflects() {
         (hf - h).abs() < 0.25 * h,
         "crest at x = 3 m: {hf} m, H = {h} m"
     );
-    assert!(kw > 0.45 * k0, "the wall kept only {kw} of {k0}");
+    println!(
+        "expected failure: the wall keeps {} of the kinetic energy against ≥ 0.8",
+        kw / k0
+    );
+    assert!(
+        kw < 0.8 * k0,
+        "the wall keeps {kw} of {k0}: no longer an expected failure"
+    );
     assert!(ks < 0.5 * kw, "sponge {ks} vs wall {kw}");
 }
 
