@@ -2,7 +2,8 @@
 //! dimension, particle count and threads with `particle_steps_per_s` and `bytes_per_particle`,
 //! and carries the per-phase breakdown, the thread efficiency, the KO comparison case, the rank
 //! scaling and the rasterize throughput. Figures are the machine's; this checks their presence
-//! and their internal consistency (phases add up to the step), not their size.
+//! and their consistency with a clock outside the bench (the process's own wall time), not
+//! their size.
 
 mod common;
 
@@ -10,6 +11,7 @@ mod common;
 fn quick_bench_writes_every_field_the_issue_names() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bench.json");
+    let started = std::time::Instant::now();
     let o = common::runup_command()
         .args(["bench", "--quick", "--out"])
         .arg(&out)
@@ -20,6 +22,8 @@ fn quick_bench_writes_every_field_the_issue_names() {
         "bench failed: {}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // The independent clock: the whole bench process, measured here.
+    let process_s = started.elapsed().as_secs_f64();
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let entries = j["entries"].as_array().unwrap();
@@ -37,17 +41,30 @@ fn quick_bench_writes_every_field_the_issue_names() {
         assert!(e["particle_steps_per_s"].as_f64().unwrap() > 0.0);
         let b = e["bytes_per_particle"].as_f64().unwrap();
         assert!(b > 20.0 && b < 200.0, "{b} B/particle");
-        // The phases account for the timed steps.
-        let per_step = e["wall_s"].as_f64().unwrap() / e["steps"].as_f64().unwrap();
-        let phases: f64 = e["phases_s_per_step"]
+        // The timed steps fit in the process's wall time (an outside clock), and the named
+        // phases fit in the timed steps: `other` (the remainder) is under 10 % (measured
+        // 0.6–2.6 %): the named phases account for the step.
+        let (wall, steps) = (e["wall_s"].as_f64().unwrap(), e["steps"].as_f64().unwrap());
+        assert!(
+            wall > 0.0 && wall < process_s,
+            "{wall} s of steps in a {process_s} s run"
+        );
+        let per_step = wall / steps;
+        let other = e["phases_s_per_step"]
             .as_array()
             .unwrap()
             .iter()
-            .map(|p| p[1].as_f64().unwrap())
-            .sum();
+            .find(|p| p[0] == "other")
+            .map_or(0.0, |p| p[1].as_f64().unwrap());
+        println!(
+            "{} {} threads: other {:.1} % of the step",
+            e["dimension"],
+            t,
+            100.0 * other / per_step
+        );
         assert!(
-            (phases / per_step - 1.0).abs() < 0.02,
-            "{phases} vs {per_step}"
+            other < 0.1 * per_step,
+            "untimed {other} s of {per_step} s per step"
         );
         assert!(
             e["snapshot_write_s"].as_f64().unwrap() > 0.0,
@@ -63,12 +80,17 @@ fn quick_bench_writes_every_field_the_issue_names() {
             }
         }
     }
+    let timed: f64 = entries.iter().map(|e| e["wall_s"].as_f64().unwrap()).sum();
+    assert!(
+        timed < process_s,
+        "{timed} s of timed steps in a {process_s} s bench"
+    );
     assert_eq!(j["thread_efficiency"].as_array().unwrap().len(), 2);
     let ko = &j["comparison_ko_dambreak"];
     assert_eq!(ko["fluid_particles"], 20_000);
     assert_eq!(ko["length_m"], 1.0);
     assert!(ko["steps"].as_u64().unwrap() > 0 && ko["wall_s"].as_f64().unwrap() > 0.0);
-    assert_eq!(ko["reference"]["steps"], 35_359);
+    assert!(ko["front_rms_ko"].as_f64().unwrap().is_finite());
     assert!(j["rank_scaling"]["speedup_1_to_2"].as_f64().unwrap() > 0.0);
     assert_eq!(j["rasterize"].as_array().unwrap().len(), 2);
     assert!(

@@ -246,6 +246,18 @@ pub fn run(out: &Path) -> Result<Vec<Outcome>, Error> {
             Err(_) => ("FAILED".to_string(), "panicked".to_string()),
             Ok(Ok(d)) if d.starts_with("FAILED") => ("FAILED".into(), d),
             Ok(Ok(d)) if halvings.is_empty() => ("stable".into(), d),
+            // "recovered" only with the evidence: each rollback's first step after it is at
+            // most half the step the restored state took before (a finite one).
+            Ok(Ok(d))
+                if !halvings.iter().all(|h| {
+                    h.dt_after.is_finite() && h.dt_after <= 0.5 * h.dt_before * (1.0 + 1e-9)
+                }) =>
+            {
+                (
+                    "FAILED".into(),
+                    format!("a rollback did not halve the step ({halvings:?}); {d}"),
+                )
+            }
             Ok(Ok(d)) => {
                 let dts: Vec<String> = halvings
                     .iter()
