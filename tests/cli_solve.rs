@@ -5,11 +5,13 @@ mod common;
 
 use common::runup_command;
 
+/// A still tank 20 particles deep that starts from rest at P = 0 and ρ = ρ0 (not from the
+/// hydrostatic state), so that the bottom pressure below is built by the solve.
 const TANK: &str = r#"
 dim = 2
 spacing = 0.01
-end_time = 0.3
-output_interval = 0.1
+end_time = 1.5
+output_interval = 0.5
 probe_interval = 0.01
 [tank]
 lo = [0.0, 0.0, 0.0]
@@ -17,6 +19,8 @@ hi = [0.2, 0.0, 0.25]
 [[water]]
 lo = [0.0, 0.0, 0.0]
 hi = [0.2, 0.0, 0.2]
+[scheme]
+hydrostatic_init = false
 [[probe]]
 kind = "pressure"
 name = "bottom"
@@ -47,7 +51,7 @@ fn solve_writes_snapshots_and_hydrostatic_probes() {
     let lines = log.lines().filter(|l| l.contains("progress")).count();
     assert!(lines >= 10 && log.contains("progress 100 %"), "{log}");
     let xmf = std::fs::read_to_string(out.join("snapshots.xmf")).unwrap();
-    // t = 0, 0.1, 0.2, 0.3.
+    // t = 0, 0.5, 1, 1.5.
     assert_eq!(xmf.matches("<Grid Name=\"t").count(), 4, "{xmf}");
     let f = hdf5::File::open(out.join("snap_00003.h5")).unwrap();
     let p: Vec<f64> = f.dataset("pressure").unwrap().read_raw().unwrap();
@@ -57,18 +61,19 @@ fn solve_writes_snapshots_and_hydrostatic_probes() {
     assert_eq!(kind.iter().filter(|&&k| k == 0).count(), 20 * 20);
     assert!(p.iter().all(|v| v.is_finite()));
     let t: f64 = f.attr("time").unwrap().read_scalar().unwrap();
-    assert!((t - 0.3).abs() < 1e-9);
-    // probes.csv: bottom pressure against ρ0 g (H − d/2) and water height against H.
-    let csv = std::fs::read_to_string(out.join("probes.csv")).unwrap();
-    let mut lines = csv.lines();
-    assert!(lines.next().unwrap().starts_with("t,bottom,h,volume"));
-    let last: Vec<f64> = lines
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    assert!((t - 1.5).abs() < 1e-9);
+    // probes.csv: bottom pressure against ρ0 g (H − d/2) and water height against H, as the
+    // mean over the last third of the run (the start from P = 0 rings for about a second).
+    let csv = common::csv(&out.join("probes.csv"));
+    assert!(csv.0.join(",").starts_with("t,bottom,h,volume"));
+    let late: Vec<&Vec<f64>> = csv.1.iter().filter(|r| r[0] >= 1.0).collect();
+    let mean = |k: usize| late.iter().map(|r| r[k]).sum::<f64>() / late.len() as f64;
+    let last = [0.0, mean(1), mean(2)];
     let p_ref = 1000.0 * 9.81 * (0.2 - 0.005);
+    println!(
+        "bottom {} Pa against {p_ref}, height {} m",
+        last[1], last[2]
+    );
     assert!(
         (last[1] / p_ref - 1.0).abs() < 0.05,
         "bottom {} vs {p_ref}",
@@ -81,7 +86,11 @@ fn solve_writes_snapshots_and_hydrostatic_probes() {
 fn alpha_above_limit_is_refused_before_compute() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("tank.toml");
-    std::fs::write(&scene, format!("{TANK}\n[scheme]\nalpha = 0.05\n")).unwrap();
+    std::fs::write(
+        &scene,
+        TANK.replace("[scheme]\n", "[scheme]\nalpha = 0.05\n"),
+    )
+    .unwrap();
     let out = dir.path().join("run");
     let o = runup_command()
         .arg("solve")

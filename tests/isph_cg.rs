@@ -1,5 +1,6 @@
 //! ISPH reference scheme: the CG pressure solve converges to its tolerance every step and
-//! reports its iteration count (issue 3); the pressure it finds is hydrostatic to within 10 %.
+//! reports its iteration count (issue 3); the pressure it finds is hydrostatic to within 10 %,
+//! from a start at rest with P = 0 (the solve, not the initial state, makes it hydrostatic).
 
 use runup::scene::Scene;
 use runup::solve::Simulation;
@@ -19,6 +20,7 @@ lo = [0.0, 0.0, 0.0]
 hi = [0.2, 0.0, 0.2]
 [scheme]
 method = "isph"
+hydrostatic_init = false
 "#;
     let scene = Scene::parse(text).unwrap();
     let (mut sim, _) = Simulation::<2>::from_scene(&scene).unwrap();
@@ -48,6 +50,7 @@ method = "isph"
         }
     }
     let ratio = s / n as f64;
+    println!("bottom-row pressure / ρ0 g (H − z) = {ratio}");
     assert!(
         (ratio - 1.0).abs() < 0.1,
         "bottom-row pressure ratio {ratio}"
