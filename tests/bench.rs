@@ -86,6 +86,18 @@ fn quick_bench_writes_every_field_the_issue_names() {
         "{timed} s of timed steps in a {process_s} s bench"
     );
     assert_eq!(j["thread_efficiency"].as_array().unwrap().len(), 2);
+    // README's figures beside this run's: at 100k, particle-steps/s and B/particle of the four
+    // entries and the two thread efficiencies, each with its difference.
+    let claims = j["readme_claims"]["figures"].as_array().unwrap();
+    assert_eq!(claims.len(), 10, "{claims:?}");
+    for c in claims {
+        let (r, m) = (
+            c["readme"].as_f64().unwrap(),
+            c["measured"].as_f64().unwrap(),
+        );
+        let d = c["difference_percent"].as_f64().unwrap();
+        assert!((d - 100.0 * (m / r - 1.0)).abs() < 1e-9, "{c}");
+    }
     let ko = &j["comparison_ko_dambreak"];
     assert_eq!(ko["fluid_particles"], 20_000);
     assert_eq!(ko["length_m"], 1.0);

@@ -81,6 +81,7 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         &[100_000, 1_000_000]
     };
     let mut efficiency = Vec::new();
+    let mut claimed = Vec::new();
     for dim in [2usize, 3] {
         for &total in totals {
             let fluid = fluid_for_total(dim, total);
@@ -123,6 +124,21 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
                     e.snapshot_write_s * 1e3
                 );
                 pair.push(e.particle_steps_per_s);
+                if let Some(c) = super::claims::CLAIMS
+                    .iter()
+                    .find(|c| c.dim == dim && c.total == total && c.threads == threads)
+                {
+                    claimed.push((
+                        format!("{dim}-D {total}, {threads} thread(s): particle-steps/s"),
+                        c.particle_steps_per_s,
+                        e.particle_steps_per_s,
+                    ));
+                    claimed.push((
+                        format!("{dim}-D {total}, {threads} thread(s): B/particle"),
+                        c.bytes_per_particle,
+                        e.bytes_per_particle,
+                    ));
+                }
                 entries.push(e);
             }
             let eff = pair[1] / (2.0 * pair[0]);
@@ -130,6 +146,16 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
                 "{dim}-D {total}: thread efficiency 1 → 2 = {:.0} %",
                 100.0 * eff
             );
+            if let Some(c) = super::claims::EFFICIENCY
+                .iter()
+                .find(|c| c.0 == dim && c.1 == total)
+            {
+                claimed.push((
+                    format!("{dim}-D {total}: thread efficiency 1 → 2"),
+                    c.2,
+                    eff,
+                ));
+            }
             efficiency.push(serde_json::json!({
                 "dimension": format!("{dim}d"), "particles_target": total, "efficiency_1_to_2": eff
             }));
@@ -189,6 +215,14 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         bw1 / 1e9,
         bw2 / 1e9
     );
+    println!(
+        "README's figures ({}) against this run:",
+        super::claims::MACHINE
+    );
+    let readme: Vec<serde_json::Value> = claimed
+        .into_iter()
+        .map(|(what, c, m)| super::claims::row(what, c, m))
+        .collect();
     let json = serde_json::json!({
         "machine": {
             "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
@@ -207,6 +241,7 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         "comparison_ko_dambreak": ko,
         "rank_scaling": scaling,
         "rasterize": rasters,
+        "readme_claims": {"machine": super::claims::MACHINE, "figures": readme},
     });
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir)?;
