@@ -46,6 +46,8 @@ verify: build
 	./target/release/runup verify dambreak-buchner-2d --out $(OUT)/wcsph --scheme wcsph
 	./target/release/runup verify hydrostatic-2d --out $(OUT)/wcsph --scheme wcsph
 	./target/release/runup verify spheric2-3d --out $(OUT) --res 0.03
+	# Expected failure (issue 23): the solitary wave's crest height (README "Expected failures");
+	# make goes on and prints the case's error.
 	-./target/release/runup verify solitary-wave-2d --out $(OUT) --res 0.01
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
 	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d6 --res 0.05
