@@ -50,6 +50,7 @@ verify: build
 	# make goes on and prints the case's error.
 	-./target/release/runup verify solitary-wave-2d --out $(OUT) --res 0.01
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
+	# Expected failure: the run-up at depth/6 overshoots (+48 % against ± 15 %, ARCHITECTURE.md).
 	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d6 --res 0.05
 	./target/release/runup report --out target/report
 	# The field's depth over a terrain slope at the fine level (issue 22).
