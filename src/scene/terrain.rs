@@ -128,7 +128,7 @@ fn nodata_error() -> NodataPolicy {
 #[derive(Clone, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Buildings {
-    /// Any OGR vector (GeoJSON, Shapefile, GeoPackage), path relative to the site file.
+    /// Any OGR vector (GeoJSON, Shapefile, GeoPackage), path relative to the scene file.
     pub path: PathBuf,
     /// Layer name. Default: the first layer.
     pub layer: Option<String>,
