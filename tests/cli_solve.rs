@@ -50,6 +50,7 @@ fn solve_writes_snapshots_and_hydrostatic_probes() {
     let log = String::from_utf8_lossy(&o.stderr);
     let lines = log.lines().filter(|l| l.contains("progress")).count();
     assert!(lines >= 10 && log.contains("progress 100 %"), "{log}");
+    assert!(!log.contains('\u{1b}'), "colour codes in a log: {log}");
     let xmf = std::fs::read_to_string(out.join("snapshots.xmf")).unwrap();
     // t = 0, 0.5, 1, 1.5.
     assert_eq!(xmf.matches("<Grid Name=\"t").count(), 4, "{xmf}");

@@ -16,8 +16,10 @@ use std::process::ExitCode;
 
 fn init_logging(verbose: u8) {
     // Off a terminal (make, CI, a log file) the progress bar is hidden, so the long stages'
-    // periodic progress lines (target `runup::progress`) are shown without `-v`.
-    let quiet = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+    // periodic progress lines (target `runup::progress`) are shown without `-v`, and without
+    // colour codes.
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let quiet = if tty {
         "warn"
     } else {
         "warn,runup::progress=info"
@@ -32,6 +34,7 @@ fn init_logging(verbose: u8) {
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(tty)
         .try_init();
 }
 
