@@ -62,14 +62,6 @@ fn one() -> usize {
     1
 }
 
-fn status_kib(field: &str) -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    s.lines()
-        .find(|l| l.starts_with(field))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .and_then(|v| v.parse::<f64>().ok())
-}
-
 /// A dam-break column in the Koshizuka & Oka proportions (L = 1 m) with about `fluid` fluid
 /// particles: the benchmark scene.
 pub fn bench_scene(dim: usize, fluid: usize) -> Scene {
@@ -113,7 +105,7 @@ pub fn run_one(
     steps: u64,
     ranks: Option<crate::parallel::Ranks>,
 ) -> Result<BenchEntry, Error> {
-    let before = status_kib("VmRSS:").unwrap_or(0.0) * 1024.0;
+    let before = crate::io::proc_kib("/proc/self/status", "VmRSS:").unwrap_or(0.0);
     let scene = bench_scene(dim, fluid);
     scene.validate()?;
     match dim {
@@ -158,7 +150,7 @@ fn measure<const D: usize>(
     phases.push(("other".into(), per_step(own - timed)));
     // Per-rank peaks add up (every rank built the full scene first: an upper bound).
     let mut v = [
-        status_kib("VmHWM:").unwrap_or(0.0) * 1024.0 - rss0,
+        crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0) - rss0,
         sim.dist
             .as_ref()
             .map_or(0, |d| d.traffic.bytes_sent - sent0) as f64,

@@ -311,12 +311,5 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
 
 /// Peak resident memory of this process (VmHWM), bytes; 0 where unknown.
 fn peak_rss() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
-        })
-        .map_or(0, |kib| kib * 1024)
+    crate::io::proc_kib("/proc/self/status", "VmHWM:").map_or(0, |b| b as u64)
 }

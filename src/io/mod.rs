@@ -36,3 +36,14 @@ pub fn sha256_file(path: &std::path::Path) -> std::io::Result<String> {
     }
     Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
+
+/// A field in kiB of a Linux `/proc` file (`VmHWM:` of /proc/self/status, `MemAvailable:` of
+/// /proc/meminfo), in bytes; `None` where the file or the field is missing.
+pub fn proc_kib(file: &str, field: &str) -> Option<f64> {
+    std::fs::read_to_string(file).ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with(field))
+            .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+            .map(|kib| kib * 1024.0)
+    })
+}

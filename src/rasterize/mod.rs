@@ -20,14 +20,7 @@ const MEMORY_SHARE: f64 = 0.8;
 
 /// MemAvailable of /proc/meminfo, bytes (∞ where unknown).
 pub fn mem_available() -> f64 {
-    std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("MemAvailable:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .map_or(f64::INFINITY, |kib| kib * 1024.0)
+    crate::io::proc_kib("/proc/meminfo", "MemAvailable:").unwrap_or(f64::INFINITY)
 }
 
 /// A scene without fluid and without an inflow to bring any.
