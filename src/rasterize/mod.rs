@@ -95,30 +95,16 @@ pub fn rasterize(
     let scene = load(path, res)?;
     let avail = check_memory(&scene, path)?;
     let mut s = if scene.dim == 2 {
-        write::<2>(&scene, path, out, dry_run)?
+        write::<2>(&scene, path, out, dry_run, avail)?
     } else {
-        write::<3>(&scene, path, out, dry_run)?
+        write::<3>(&scene, path, out, dry_run, avail)?
     };
-    s.available_memory_bytes = avail;
     s.wall_s = t0.elapsed().as_secs_f64();
     if !dry_run {
         std::fs::write(
             out.join("rasterize.json"),
             serde_json::to_string_pretty(&s)?,
         )?;
-    }
-    let need = s.solve_memory_bytes;
-    if need > MEMORY_SHARE * avail {
-        return Err(format!(
-            "{} at d = {} m: {} particles need {:.2} GB for the solve, {:.2} GB available \
-             (80 % usable): use a coarser --res",
-            path.display(),
-            s.spacing,
-            s.particles,
-            need / 1e9,
-            avail / 1e9
-        )
-        .into());
     }
     Ok(s)
 }
@@ -158,6 +144,7 @@ fn write<const D: usize>(
     path: &Path,
     out: &Path,
     dry_run: bool,
+    avail: f64,
 ) -> Result<RasterizeSummary, Error> {
     let d = scene.spacing;
     let (built, _) = forcing::build::<D>(scene);
@@ -179,10 +166,22 @@ fn write<const D: usize>(
         buildings: labels.len(),
         footprints: terrain.and_then(|t| t.footprint_stats.clone()),
         solve_memory_bytes: ps.len() as f64 * SOLVE_BYTES_PER_PARTICLE,
-        available_memory_bytes: 0.0,
+        available_memory_bytes: avail,
         wall_s: 0.0,
         output: None,
     };
+    // The exact count against the same share, before anything is written.
+    if rep.solve_memory_bytes > MEMORY_SHARE * avail {
+        return Err(format!(
+            "{} at d = {d} m: {} particles need {:.2} GB for the solve, {:.2} GB available \
+             (80 % usable): use a coarser --res",
+            path.display(),
+            rep.particles,
+            rep.solve_memory_bytes / 1e9,
+            avail / 1e9
+        )
+        .into());
+    }
     if dry_run {
         return Ok(rep);
     }
