@@ -184,6 +184,21 @@ pub enum SceneError {
     Scheme(#[from] ParamError),
 }
 
+/// The named error for a `[site]` file of earlier versions, with the conversion.
+fn old_site_file() -> SceneError {
+    SceneError::Field {
+        field: "site".into(),
+        value: "a `[site]` table (the site format of earlier versions)".into(),
+        expected: "a scene: `[tank]` (lo/hi in local metres = map minus `origin`; it \
+                   replaces `roi`), `spacing`, `end_time`, and `[terrain]` with \
+                   `raster` (was `dem`), `crs`, `nodata`, `still_water_level`, \
+                   `connected_water`, `roi_polygon` and `[terrain.buildings]`; \
+                   `[site.water]` regions become `[[water]]` blocks (README, \
+                   \"Scene files\"; pipeline/sites/merewether/scene.toml is an example)"
+            .into(),
+    }
+}
+
 fn field(field: impl Into<String>, value: impl std::fmt::Debug, expected: &str) -> SceneError {
     SceneError::Field {
         field: field.into(),
@@ -217,26 +232,24 @@ impl Scene {
     /// Parses scene TOML text, reads the series files it names (relative to `base`) and
     /// validates it.
     pub fn parse_in(text: &str, base: &Path) -> Result<Self, SceneError> {
-        if text
-            .parse::<toml::Table>()
-            .is_ok_and(|t| t.contains_key("site"))
-        {
-            return Err(SceneError::Field {
-                field: "site".into(),
-                value: "a `[site]` table (the site format of earlier versions)".into(),
-                expected: "a scene: `[tank]` (lo/hi in local metres = map minus `origin`; it \
-                           replaces `roi`), `spacing`, `end_time`, and `[terrain]` with \
-                           `raster` (was `dem`), `crs`, `nodata`, `still_water_level`, \
-                           `connected_water`, `roi_polygon` and `[terrain.buildings]`; \
-                           `[site.water]` regions become `[[water]]` blocks (README, \
-                           \"Scene files\"; pipeline/sites/merewether/scene.toml is an example)"
-                    .into(),
-            });
-        }
-        let mut scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
-            path: PathBuf::from("<text>"),
-            message: e.to_string(),
-        })?;
+        let mut scene: Scene = match toml::from_str(text) {
+            Ok(s) => s,
+            // A file that is not a scene may be a site file of earlier versions: say how to
+            // convert it (only on this path, so a scene is parsed once).
+            Err(_)
+                if text
+                    .parse::<toml::Table>()
+                    .is_ok_and(|t| t.contains_key("site")) =>
+            {
+                return Err(old_site_file());
+            }
+            Err(e) => {
+                return Err(SceneError::Parse {
+                    path: PathBuf::from("<text>"),
+                    message: e.to_string(),
+                })
+            }
+        };
         scene.validate()?;
         scene.load_series(base)?;
         scene.validate()?;
