@@ -60,6 +60,11 @@ pub struct SolveArgs {
     /// sample and halve Δt (up to 4 times; one rank).
     #[arg(long, value_enum, default_value_t = crate::solve::monitor::OnInstability::Stop)]
     pub on_instability: crate::solve::monitor::OnInstability,
+    /// Keep every particle in the step's arrays: no active set (by default static solids with
+    /// no fluid near them are held out; the results are the same, ARCHITECTURE.md "Active
+    /// set").
+    #[arg(long)]
+    pub all_particles: bool,
     /// Checkpoint every N steps (0: not by steps).
     #[arg(long, default_value_t = 0)]
     pub checkpoint_steps: u64,
@@ -272,17 +277,34 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         },
         resume,
         on_instability: a.on_instability,
+        all_particles: a.all_particles,
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).
-    let (steps, wall, t, n, limits, sweeps) = if s.dim == 2 {
+    let (steps, wall, t, n, limits, sweeps, cost) = if s.dim == 2 {
         let r = run_scene::<2>(&s, &opts)?;
         let (l, w) = (r.sim.limit_counts.clone(), r.sim.sweep_counts.clone());
-        (r.sim.step, r.wall_s, r.sim.time, r.particles(), l, w)
+        (
+            r.sim.step,
+            r.wall_s,
+            r.sim.time,
+            r.particles(),
+            l,
+            w,
+            step_cost(&r),
+        )
     } else {
         let r = run_scene::<3>(&s, &opts)?;
         let (l, w) = (r.sim.limit_counts.clone(), r.sim.sweep_counts.clone());
-        (r.sim.step, r.wall_s, r.sim.time, r.particles(), l, w)
+        (
+            r.sim.step,
+            r.wall_s,
+            r.sim.time,
+            r.particles(),
+            l,
+            w,
+            step_cost(&r),
+        )
     };
     if root {
         let info = serde_json::json!({
@@ -296,6 +318,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             "threads": rayon::current_num_threads(),
             "dt_limits": limits,
             "steps_by_sweeps": sweeps,
+            "step_cost": cost,
         });
         let path = out.join("solve.json");
         std::fs::write(&path, serde_json::to_string_pretty(&info)?)
@@ -307,6 +330,36 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What the steps of this run cost (this process's steps: from the checkpoint on after a
+/// resume): the phases per step on rank 0's clock, the fluid and array particles per step over
+/// all ranks, and µs per fluid particle-step (wall time × ranks × threads / fluid
+/// particle-steps: the core time one fluid particle costs a step).
+fn step_cost<const D: usize>(r: &crate::solve::RunResult<D>) -> serde_json::Value {
+    let sim = &r.sim;
+    let v = [
+        sim.work.fluid_particle_steps as f64,
+        sim.work.array_particle_steps as f64,
+    ];
+    let steps: u64 = sim.sweep_counts.values().sum();
+    let per = |x: f64| x / steps.max(1) as f64;
+    let phases: serde_json::Map<String, serde_json::Value> = sim
+        .scheme
+        .core()
+        .phases
+        .breakdown()
+        .into_iter()
+        .map(|p| (p.phase.to_string(), per(p.seconds).into()))
+        .collect();
+    let cores = r.ranks as f64 * rayon::current_num_threads() as f64;
+    serde_json::json!({
+        "phases_s_per_step": phases,
+        "fluid_particles_per_step": per(v[0]),
+        "array_particles_per_step": per(v[1]),
+        "held_out_solids_at_end": sim.dormant(),
+        "us_per_fluid_particle_step": r.wall_s * cores * 1e6 / v[0].max(1.0),
+    })
 }
 
 /// Peak resident memory of this process (VmHWM), bytes; 0 where unknown.

@@ -26,6 +26,10 @@ pub struct CellGrid<const D: usize> {
     perm: Vec<u32>,
 }
 
+/// Candidates whose distances are taken together in [`CellGrid::for_each_near`] (a cell row
+/// holds 10–60 particles at the default reach).
+const CANDIDATE_BLOCK: usize = 64;
+
 /// Default cells per support in 2-D and 3-D (earlier machine, 2 threads, 100k fluid: 2-D reach
 /// 1 3.11 M particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M). Issue 10,
 /// this machine, 3-D, 2 threads: at 293k particles reach 2 0.415 M, 3 0.449 M, 4 0.362 M; at 1M
@@ -178,12 +182,26 @@ impl<const D: usize> CellGrid<D> {
         F: FnMut(usize, &Vector<D>, f64),
     {
         let r2max = self.radius * self.radius;
+        // Two stages per block of candidates: the distances in a loop without branches (the
+        // compiler puts it in vector lanes), the indices of the hits packed by a branch-free
+        // store; then the pair function over the hits only. The sum of a pass sees the same
+        // neighbours in the same order, with the same r and r², as a test per candidate.
+        let mut r2s = [0.0f64; CANDIDATE_BLOCK];
+        let mut hits = [0u8; CANDIDATE_BLOCK];
         self.for_each_row(xi, |start, end| {
-            for (j, xj) in pos[start..end].iter().enumerate() {
-                let r = sub(xi, xj);
-                let r2 = norm2(&r);
-                if r2 < r2max {
-                    f(start + j, &r, r2);
+            for base in (start..end).step_by(CANDIDATE_BLOCK) {
+                let block = &pos[base..end.min(base + CANDIDATE_BLOCK)];
+                for (r2, xj) in r2s.iter_mut().zip(block) {
+                    *r2 = norm2(&sub(xi, xj));
+                }
+                let mut n = 0;
+                for (t, &r2) in r2s[..block.len()].iter().enumerate() {
+                    hits[n] = t as u8;
+                    n += usize::from(r2 < r2max);
+                }
+                for &t in &hits[..n] {
+                    let t = t as usize;
+                    f(base + t, &sub(xi, &block[t]), r2s[t]);
                 }
             }
         });

@@ -118,6 +118,53 @@ impl<const D: usize> ParticleSet<D> {
         }
     }
 
+    /// Moves the particles for which `take(self, i)` holds into a new set (both keep their
+    /// relative order).
+    pub fn split_off_where(&mut self, take: impl Fn(&Self, usize) -> bool) -> Self {
+        let mut out = Self::default();
+        let mut keep = 0;
+        for i in 0..self.len() {
+            if take(self, i) {
+                out.pos.push(self.pos[i]);
+                out.vel.push(self.vel[i]);
+                out.p.push(self.p[i]);
+                out.rho.push(self.rho[i]);
+                out.kind.push(self.kind[i]);
+                out.id.push(self.id[i]);
+            } else {
+                self.pos[keep] = self.pos[i];
+                self.vel[keep] = self.vel[i];
+                self.p[keep] = self.p[i];
+                self.rho[keep] = self.rho[i];
+                self.kind[keep] = self.kind[i];
+                self.id[keep] = self.id[i];
+                keep += 1;
+            }
+        }
+        self.truncate(keep);
+        out
+    }
+
+    /// Keeps the first `n` particles.
+    pub fn truncate(&mut self, n: usize) {
+        self.pos.truncate(n);
+        self.vel.truncate(n);
+        self.p.truncate(n);
+        self.rho.truncate(n);
+        self.kind.truncate(n);
+        self.id.truncate(n);
+    }
+
+    /// Moves every particle of `other` to the end of this set, leaving `other` empty.
+    pub fn append(&mut self, other: &mut Self) {
+        self.pos.append(&mut other.pos);
+        self.vel.append(&mut other.vel);
+        self.p.append(&mut other.p);
+        self.rho.append(&mut other.rho);
+        self.kind.append(&mut other.kind);
+        self.id.append(&mut other.id);
+    }
+
     /// Indices of the particles in id order (row k of a snapshot is particle `order[k]`).
     pub fn id_order(&self) -> Vec<u32> {
         let mut order: Vec<u32> = (0..self.len() as u32).collect();

@@ -172,6 +172,10 @@ impl<const D: usize> Simulation<D> {
     /// the order of its step's sort, made before that step moved them; the next step's sort
     /// gives both the same order, so the run continues as it would have).
     pub fn restore(&mut self, s: SimState) {
+        // The state holds every particle: the active set starts again from it.
+        if let Some(a) = self.active.as_mut() {
+            a.reset();
+        }
         self.ps = ParticleSet {
             pos: unflat::<D>(&s.pos),
             vel: unflat::<D>(&s.vel),

@@ -128,12 +128,20 @@ impl<const D: usize> Simulation<D> {
         match &self.dist {
             Some(d) => d.gather_by_id(&self.ps, flags),
             None => {
-                let perm = self.ps.id_order();
-                let mut ps = self.ps.clone();
+                let mut ps = self.all_particles().into_owned();
+                let perm = ps.id_order();
                 ps.reorder(&perm, &mut Vec::new());
                 let f = perm
                     .iter()
-                    .map(|&i| flags.get(i as usize).copied().unwrap_or(0))
+                    .map(|&i| {
+                        // Held-out solids (after the active particles) carry no flag.
+                        let i = i as usize;
+                        if i < self.ps.len() {
+                            flags.get(i).copied().unwrap_or(0)
+                        } else {
+                            0
+                        }
+                    })
                     .collect();
                 Some((ps, f))
             }

@@ -57,12 +57,11 @@ impl<const D: usize> Simulation<D> {
         }
         let grid = grid_of(scene);
         let half = 0.5 * scene.spacing;
-        let solids = (0..self.ps.len())
-            .filter(|&i| self.ps.kind[i].is_solid())
-            .map(|i| {
-                let (x, y) = plan(&self.ps.pos[i]);
-                ([x, y, self.ps.pos[i][D - 1]], half)
-            });
+        let all = self.all_particles();
+        let solids = (0..all.len()).filter(|&i| all.kind[i].is_solid()).map(|i| {
+            let (x, y) = plan(&all.pos[i]);
+            ([x, y, all.pos[i][D - 1]], half)
+        });
         let top = ground_from_solids(&grid, solids);
         let field = scene.terrain.as_ref().and_then(|t| t.field.as_ref());
         let ground = (0..grid.len())

@@ -1,5 +1,6 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
+pub mod active;
 pub mod checkpoint;
 pub mod dist;
 mod forcing_step;
@@ -99,6 +100,28 @@ pub enum SolveError {
     NoFluid(#[from] crate::rasterize::NoFluid),
 }
 
+/// The particles a process's steps went over, summed over its steps.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepWork {
+    /// Owned fluid particles × steps.
+    pub fluid_particle_steps: u64,
+    /// Particles in the arrays (owned, ghosts and active solids) × steps.
+    pub array_particle_steps: u64,
+}
+
+impl StepWork {
+    fn add<const D: usize>(&mut self, ps: &ParticleSet<D>, ghost: &[bool]) {
+        let fluid = ps
+            .kind
+            .iter()
+            .enumerate()
+            .filter(|&(i, k)| !k.is_solid() && !ghost.get(i).copied().unwrap_or(false))
+            .count();
+        self.fluid_particle_steps += fluid as u64;
+        self.array_particle_steps += ps.len() as u64;
+    }
+}
+
 /// The simulation state of one scene.
 pub struct Simulation<const D: usize> {
     /// Particles.
@@ -132,6 +155,12 @@ pub struct Simulation<const D: usize> {
     pub dist: Option<crate::parallel::Decomposition<D>>,
     /// Multiplier of the limited Δt set by instability retries (1: none).
     pub dt_scale: f64,
+    /// Static solids held out of the arrays while no fluid is near them (`None`: every
+    /// particle stays; [`Simulation::enable_active_set`]).
+    pub active: Option<active::ActiveSet<D>>,
+    /// Sums over this process's steps of its owned fluid particles and of the particles in
+    /// its arrays (the work of a step; not kept in checkpoints).
+    pub work: StepWork,
     visited: Vec<u64>,
     report: StepReport,
     window: Option<(crate::math::Vector<D>, crate::math::Vector<D>)>,
@@ -165,6 +194,8 @@ impl<const D: usize> Simulation<D> {
             removed: 0,
             dist: None,
             dt_scale: 1.0,
+            active: None,
+            work: StepWork::default(),
             visited: Vec::new(),
             window: None,
             report: StepReport {
@@ -214,6 +245,7 @@ impl<const D: usize> Simulation<D> {
     /// decomposed run, migration and the ghost exchange come first.
     pub fn sort(&mut self) {
         let t = std::time::Instant::now();
+        self.update_active_set();
         if let Some(d) = self.dist.as_mut() {
             d.redistribute(&mut self.ps);
         }
@@ -247,6 +279,7 @@ impl<const D: usize> Simulation<D> {
             .scheme
             .step(&mut self.ps, &self.grid, &self.geom, dt.value, halo);
         self.forcing_after_step(dt.value, paddle_dx);
+        self.work.add(&self.ps, &self.scheme.core().ghost);
         self.step += 1;
         self.time += dt.value;
         if let Some((got, expected)) = self.reduce_report(&mut rep) {

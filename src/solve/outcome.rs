@@ -25,6 +25,9 @@ pub struct RunOptions {
     pub resume: Option<PathBuf>,
     /// Stop on a monitor violation, or go back and halve Δt.
     pub on_instability: super::monitor::OnInstability,
+    /// Keep every particle in the arrays (default false: static solids with no fluid near
+    /// them are held out, ARCHITECTURE.md "Active set"; the results are the same).
+    pub all_particles: bool,
 }
 
 /// A finished run.

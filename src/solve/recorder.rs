@@ -161,7 +161,8 @@ impl<'a> Recorder<'a> {
             if sim.dist.is_none() {
                 // Serial: rows in id order through a 4 B/particle order, no copy.
                 if let Some(sn) = self.snaps.as_mut() {
-                    sn.write(&sim.ps, Some(&sim.ps.id_order()), sim.time, sim.step)?;
+                    let all = sim.all_particles();
+                    sn.write(&all, Some(&all.id_order()), sim.time, sim.step)?;
                 }
             } else if let (Some(sn), Some((ps, _))) = (self.snaps.as_mut(), sim.gather_by_id()) {
                 sn.write(&ps, None, sim.time, sim.step)?;

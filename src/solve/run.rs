@@ -59,6 +59,9 @@ pub fn run_scene<const D: usize>(
             d.policy = opts.rebalance;
         }
     }
+    if !opts.all_particles {
+        sim.enable_active_set();
+    }
     let root = sim.is_root();
     tracing::info!(
         fluid = counts[0],
@@ -163,6 +166,16 @@ pub fn run_scene<const D: usize>(
     );
     let runup_line = rec.finish(&sim, &st, wall_s)?;
     let ranks = sim.dist.as_ref().map_or(1, |d| d.comm().size());
+    // Collective: the work of every rank's steps, before the decomposition ends.
+    let mut w = [
+        sim.work.fluid_particle_steps as f64,
+        sim.work.array_particle_steps as f64,
+    ];
+    sim.sum_all(&mut w);
+    sim.work = super::StepWork {
+        fluid_particle_steps: w[0] as u64,
+        array_particle_steps: w[1] as u64,
+    };
     sim.collect();
     tracing::info!(
         steps = sim.step,

@@ -28,7 +28,7 @@ pub(super) fn probe_grounds<const D: usize>(scene: &Scene, sim: &Simulation<D>) 
         .map(|p| match p {
             crate::scene::ProbeSpec::Level { at, .. } => {
                 let x = crate::math::from_xyz::<D>(*at);
-                let g = super::probes::ground_at(&sim.ps, &x, scene.spacing);
+                let g = super::probes::ground_at(&sim.all_particles(), &x, scene.spacing);
                 let g = sim.max_all(g);
                 if g.is_finite() {
                     g

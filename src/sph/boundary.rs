@@ -1,9 +1,7 @@
 //! Walls: pressure of wall/dummy particles by Neumann extrapolation (Adami, Hu & Adams 2012) and
 //! the geometric non-penetration guard (ARCHITECTURE.md "Free surface, walls, non-penetration").
 
-use super::kernel::Kernel;
 use crate::math::{add_scaled, dot, Vector};
-use crate::neighbour::CellGrid;
 use crate::particles::ParticleKind;
 use rayon::prelude::*;
 
@@ -179,96 +177,6 @@ pub fn enforce_nonpenetration<const D: usize>(
                 min_distance: a.min_distance.min(b.min_distance),
             },
         )
-}
-
-/// Writes into `out` the pressure of every particle: fluid values copied from `p`, solid values
-/// extrapolated from the fluid neighbours,
-/// P_w = [Σ_f P_f W_wf + ρ0 (g − a_w)·Σ_f (x_w − x_f) W_wf] / Σ_f W_wf (0 without neighbours).
-/// a_w is `acc[i]` (empty slice: fixed walls, a_w = 0). With `clamp`, negative results are set
-/// to 0. Solids with
-/// `active[i] == false` (no fluid in their neighbour cells) get 0 without a neighbour loop;
-/// `ghost` particles (empty slice: none) keep their value for the owning rank to refresh.
-#[allow(clippy::too_many_arguments)]
-pub fn wall_pressures<const D: usize>(
-    grid: &CellGrid<D>,
-    kernel: &Kernel,
-    pos: &[Vector<D>],
-    kind: &[ParticleKind],
-    p: &[f64],
-    rho0: f64,
-    g: &Vector<D>,
-    clamp: bool,
-    active: &[bool],
-    ghost: &[bool],
-    acc: &[Vector<D>],
-    out: &mut Vec<f64>,
-) {
-    out.resize(p.len(), 0.0);
-    out.par_iter_mut()
-        .enumerate()
-        .with_max_len(super::PASS_CHUNK)
-        .for_each(|(i, o)| {
-            if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
-                *o = p[i];
-                return;
-            }
-            if !active[i] {
-                *o = 0.0;
-                return;
-            }
-            let (mut sp, mut sw) = (0.0, 0.0);
-            let mut sx = [0.0; D];
-            grid.for_each_neighbour(pos, i, |j, r, r2| {
-                if kind[j] == ParticleKind::Fluid {
-                    let w = kernel.w(r2.sqrt());
-                    sp += p[j] * w;
-                    sw += w;
-                    add_scaled(&mut sx, w, r);
-                }
-            });
-            let ga = match acc.get(i) {
-                Some(a) => crate::math::sub(g, a),
-                None => *g,
-            };
-            let pw = if sw > 0.0 {
-                (sp + rho0 * dot(&ga, &sx)) / sw
-            } else {
-                0.0
-            };
-            *o = if clamp { pw.max(0.0) } else { pw };
-        });
-}
-
-/// Marks solid particles that have at least one fluid particle in their neighbour cells (all
-/// fluid particles are marked too). Costs one pass over the particles and 3^(D−1) range checks
-/// per solid, against a full neighbour loop per solid in [`wall_pressures`].
-pub fn active_solids<const D: usize>(
-    grid: &CellGrid<D>,
-    pos: &[Vector<D>],
-    kind: &[ParticleKind],
-    fluid_before: &mut Vec<u32>,
-    active: &mut Vec<bool>,
-) {
-    // fluid_before[n] = number of fluid particles among sorted indices < n.
-    fluid_before.clear();
-    fluid_before.reserve(kind.len() + 1);
-    let mut c = 0u32;
-    fluid_before.push(0);
-    for k in kind {
-        c += u32::from(*k == ParticleKind::Fluid);
-        fluid_before.push(c);
-    }
-    let fb = &*fluid_before;
-    active.resize(kind.len(), false);
-    active.par_iter_mut().enumerate().for_each(|(i, a)| {
-        if !kind[i].is_solid() {
-            *a = true;
-            return;
-        }
-        let mut any = false;
-        grid.for_each_row(&pos[i], |s, e| any |= fb[e] > fb[s]);
-        *a = any;
-    });
 }
 
 #[cfg(test)]

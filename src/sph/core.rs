@@ -3,12 +3,11 @@
 //! pressures, symmetric pressure gradient, position update, non-penetration and the non-finite
 //! check.
 
-use super::boundary::{
-    active_solids, enforce_nonpenetration, wall_pressures, Penetration, SolidGeometry,
-};
+use super::boundary::{enforce_nonpenetration, Penetration, SolidGeometry};
 use super::halo::HaloSync;
 use super::kernel::Kernel;
 use super::params::{EddyViscosity, SchemeParams};
+use super::wall_stencil::WallStencil;
 use crate::math::{add_scaled, gravity, sub, Vector};
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
@@ -78,8 +77,7 @@ pub struct SphCore<const D: usize> {
     /// Per-particle scratch: the new pressure of a sweep or of the wall pass, Pa (swapped
     /// with P), then P_j/ρ_j² in the corrector, Pa m⁶/kg².
     pub(crate) pressure_scratch: Vec<f64>,
-    active: Vec<bool>,
-    fluid_before: Vec<u32>,
+    walls: WallStencil,
     /// Flags of the last step ([`FLAG_SURFACE`], [`FLAG_THIN`]).
     pub flags: Vec<u8>,
     /// Neighbour count (all kinds, self included) of the last step.
@@ -116,8 +114,7 @@ impl<const D: usize> SphCore<D> {
             increment: Vec::new(),
             nu_t: Vec::new(),
             pressure_scratch: Vec::new(),
-            active: Vec::new(),
-            fluid_before: Vec::new(),
+            walls: WallStencil::default(),
             flags: Vec::new(),
             neighbours: Vec::new(),
             summation_density: true,
@@ -184,8 +181,7 @@ impl<const D: usize> SphCore<D> {
             + self.nu_t.capacity() * 4
             + self.pressure_scratch.capacity() * 8
             + self.flags.capacity()
-            + self.active.capacity()
-            + self.fluid_before.capacity() * 4
+            + self.walls.heap_bytes()
             + self.neighbours.capacity() * 2
     }
 
@@ -284,13 +280,8 @@ impl<const D: usize> SphCore<D> {
     /// Steps 0–1: density, surface flags, eddy viscosity and the solids next to fluid.
     pub fn prepare(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
         self.density(ps, grid);
-        active_solids(
-            grid,
-            &ps.pos,
-            &ps.kind,
-            &mut self.fluid_before,
-            &mut self.active,
-        );
+        self.walls
+            .build(grid, &self.kernel, &ps.pos, &ps.kind, &self.ghost);
     }
 
     /// Step 8 tail: non-penetration and the non-finite check, into a report.
@@ -329,7 +320,7 @@ impl<const D: usize> SphCore<D> {
 
     /// Wall/dummy pressures from the current fluid pressures (steps 4 and 6), in place.
     pub fn extrapolate_walls(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
-        wall_pressures(
+        self.walls.pressures(
             grid,
             &self.kernel,
             &ps.pos,
@@ -338,7 +329,6 @@ impl<const D: usize> SphCore<D> {
             self.params.rho0,
             &self.gvec,
             self.params.clamp_wall_pressure,
-            &self.active,
             &self.ghost,
             &self.solid_acc,
             &mut self.pressure_scratch,

@@ -56,11 +56,14 @@ impl Kernel {
         let q = r * self.inv_h;
         match self.kind {
             KernelKind::CubicSpline => {
-                if q < 1.0 {
-                    self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-                } else if q < 2.0 {
-                    let t = 2.0 - q;
-                    self.sigma * 0.25 * t * t * t
+                // Both branches, then a select: q < 1 is a coin toss over a support, and a
+                // mispredicted branch costs more than the few multiplications (same values).
+                let inner = self.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+                let t = 2.0 - q;
+                let outer = self.sigma * 0.25 * t * t * t;
+                let v = if q < 1.0 { inner } else { outer };
+                if q < 2.0 {
+                    v
                 } else {
                     0.0
                 }
@@ -132,11 +135,14 @@ impl Kernel {
                 -5.0 * s2 * t * t * t
             }
             KernelKind::CubicSpline => {
+                // Both branches and a select, as in [`Kernel::w`].
+                let inner = s2 * (-3.0 + 2.25 * q);
+                let t = 2.0 - q;
+                let outer = -0.75 * self.sigma * self.inv_h * t * t * inv_r();
                 if q < 1.0 {
-                    s2 * (-3.0 + 2.25 * q)
+                    inner
                 } else {
-                    let t = 2.0 - q;
-                    -0.75 * self.sigma * self.inv_h * t * t * inv_r()
+                    outer
                 }
             }
         }

@@ -13,6 +13,7 @@ pub mod params;
 pub mod phases;
 pub mod scheme;
 pub mod timestep;
+pub mod wall_stencil;
 pub mod wcsph;
 
 /// Most particles one rayon task of a neighbour pass takes. Solid particles (most of a 3-D

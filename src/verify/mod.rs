@@ -156,6 +156,7 @@ impl VerifyOptions {
             checkpoint: crate::solve::checkpoint::CheckpointPolicy::NEVER,
             resume: None,
             on_instability: Default::default(),
+            all_particles: false,
         }
     }
 }

@@ -1,0 +1,197 @@
+//! Neumann wall pressures (Adami, Hu & Adams 2012): the fluid neighbours of each solid, listed
+//! once per step or searched per pass, and the extrapolated pressure.
+
+use super::kernel::Kernel;
+use crate::math::{add_scaled, dot, Vector};
+use crate::neighbour::CellGrid;
+use crate::particles::ParticleKind;
+use rayon::prelude::*;
+
+/// How the wall passes of a step find each solid's fluid neighbours (ARCHITECTURE.md "Active
+/// set"). Where fluid particles are fewer than half the solids (water over terrain), the fluid
+/// neighbours of every solid with their kernel weights W_wf are listed once per step and each
+/// wall pass (2–5 a step with sweeps) is a gather over them instead of a neighbour search
+/// among the solid's solid neighbours; elsewhere (a tank full of water) the lists would cost
+/// more memory (12 B per pair) than the searches cost time, and each pass searches, skipping
+/// the solids with no fluid in their neighbour cells. Both visit the same neighbours in the
+/// same order, so the pressures are the same bit for bit.
+#[derive(Debug, Default)]
+pub struct WallStencil {
+    /// Whether this step's passes read the lists.
+    listed: bool,
+    /// Entries of particle i: `offset[i]..offset[i + 1]` (none for fluid and ghosts).
+    offset: Vec<u32>,
+    fluid: Vec<u32>,
+    weight: Vec<f64>,
+    /// fluid_before[n] = fluid particles among sorted indices < n (the test for fluid in a
+    /// solid's neighbour cells: 3^(D−1) range checks).
+    fluid_before: Vec<u32>,
+    /// Searching passes: whether a solid has fluid in its neighbour cells (fluid: true).
+    near: Vec<bool>,
+}
+
+impl WallStencil {
+    /// Prepares the step's wall passes on the sorted particles: lists the fluid neighbours of
+    /// every owned solid where fluid is scarce ([`WallStencil`]), from the fluid side: each fluid particle (ghosts too: a ghost fluid particle is an owned solid's
+    /// neighbour) lists its solid neighbours, and the lists are turned around per solid. The
+    /// fluid particles are taken in index order, so each solid's entries are in the order in
+    /// which a search around the solid would meet them (rows by cell index, particles by
+    /// index), and r² is the same both ways (x_w − x_f = −(x_f − x_w) exactly).
+    pub fn build<const D: usize>(
+        &mut self,
+        grid: &CellGrid<D>,
+        kernel: &Kernel,
+        pos: &[Vector<D>],
+        kind: &[ParticleKind],
+        ghost: &[bool],
+    ) {
+        let n = kind.len();
+        let fluid = kind.iter().filter(|k| !k.is_solid()).count();
+        self.listed = 2 * fluid < n - fluid;
+        if !self.listed {
+            self.offset = Vec::new();
+            self.fluid = Vec::new();
+            self.weight = Vec::new();
+            self.fluid_before.clear();
+            self.fluid_before.reserve(n + 1);
+            let mut c = 0u32;
+            self.fluid_before.push(0);
+            for k in kind {
+                c += u32::from(*k == ParticleKind::Fluid);
+                self.fluid_before.push(c);
+            }
+            let fb = &self.fluid_before;
+            self.near.resize(n, false);
+            self.near.par_iter_mut().enumerate().for_each(|(i, a)| {
+                let mut any = !kind[i].is_solid();
+                if !any {
+                    grid.for_each_row(&pos[i], |s, e| any |= fb[e] > fb[s]);
+                }
+                *a = any;
+            });
+            return;
+        }
+        self.fluid_before = Vec::new();
+        self.near = Vec::new();
+        let chunk = super::PASS_CHUNK;
+        let owned_solid = |j: usize| kind[j].is_solid() && !ghost.get(j).copied().unwrap_or(false);
+        let parts: Vec<Vec<(u32, u32, f64)>> = (0..n.div_ceil(chunk))
+            .into_par_iter()
+            .map(|c| {
+                let mut pairs = Vec::new();
+                for i in c * chunk..n.min((c + 1) * chunk) {
+                    if kind[i] != ParticleKind::Fluid {
+                        continue;
+                    }
+                    grid.for_each_neighbour(pos, i, |j, _, r2| {
+                        if owned_solid(j) {
+                            pairs.push((j as u32, i as u32, kernel.w(r2.sqrt())));
+                        }
+                    });
+                }
+                pairs
+            })
+            .collect();
+        // Counting sort by solid, stable in the fluid order; `offset` serves as the cursor and
+        // is shifted back by one particle afterwards.
+        self.offset.clear();
+        self.offset.resize(n + 1, 0);
+        for &(j, _, _) in parts.iter().flatten() {
+            self.offset[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.offset[k + 1] += self.offset[k];
+        }
+        let total = self.offset[n] as usize;
+        self.fluid.clear();
+        self.fluid.resize(total, 0);
+        self.weight.clear();
+        self.weight.resize(total, 0.0);
+        for &(j, i, w) in parts.iter().flatten() {
+            let slot = &mut self.offset[j as usize];
+            self.fluid[*slot as usize] = i;
+            self.weight[*slot as usize] = w;
+            *slot += 1;
+        }
+        self.offset.copy_within(0..n, 1);
+        self.offset[0] = 0;
+    }
+
+    /// Writes into `out` the pressure of every particle: fluid values copied from `p`, solid
+    /// values extrapolated from the fluid neighbours (Adami, Hu & Adams 2012, eq. 27),
+    /// P_w = [Σ_f P_f W_wf + ρ0 (g − a_w)·Σ_f (x_w − x_f) W_wf] / Σ_f W_wf (0 without
+    /// neighbours). a_w is `acc[i]` (empty slice: fixed walls, a_w = 0). With `clamp`,
+    /// negative results are set to 0. `ghost` particles (empty slice: none) keep their value
+    /// for the owning rank to refresh. `pos` must be the positions the stencil was built on.
+    #[allow(clippy::too_many_arguments)]
+    pub fn pressures<const D: usize>(
+        &self,
+        grid: &CellGrid<D>,
+        kernel: &Kernel,
+        pos: &[Vector<D>],
+        kind: &[ParticleKind],
+        p: &[f64],
+        rho0: f64,
+        g: &Vector<D>,
+        clamp: bool,
+        ghost: &[bool],
+        acc: &[Vector<D>],
+        out: &mut Vec<f64>,
+    ) {
+        out.resize(p.len(), 0.0);
+        out.par_iter_mut()
+            .enumerate()
+            .with_max_len(super::PASS_CHUNK)
+            .for_each(|(i, o)| {
+                if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
+                    *o = p[i];
+                    return;
+                }
+                let (mut sp, mut sw) = (0.0, 0.0);
+                let mut sx = [0.0; D];
+                if self.listed {
+                    let (a, b) = (self.offset[i] as usize, self.offset[i + 1] as usize);
+                    if a == b {
+                        *o = 0.0;
+                        return;
+                    }
+                    for (&j, &w) in self.fluid[a..b].iter().zip(&self.weight[a..b]) {
+                        let j = j as usize;
+                        sp += p[j] * w;
+                        sw += w;
+                        add_scaled(&mut sx, w, &crate::math::sub(&pos[i], &pos[j]));
+                    }
+                } else {
+                    if !self.near[i] {
+                        *o = 0.0;
+                        return;
+                    }
+                    grid.for_each_neighbour(pos, i, |j, r, r2| {
+                        if kind[j] == ParticleKind::Fluid {
+                            let w = kernel.w(r2.sqrt());
+                            sp += p[j] * w;
+                            sw += w;
+                            add_scaled(&mut sx, w, r);
+                        }
+                    });
+                }
+                let ga = match acc.get(i) {
+                    Some(a) => crate::math::sub(g, a),
+                    None => *g,
+                };
+                let pw = if sw > 0.0 {
+                    (sp + rho0 * dot(&ga, &sx)) / sw
+                } else {
+                    0.0
+                };
+                *o = if clamp { pw.max(0.0) } else { pw };
+            });
+    }
+
+    /// Bytes held (capacity).
+    pub fn heap_bytes(&self) -> usize {
+        (self.offset.capacity() + self.fluid.capacity() + self.fluid_before.capacity()) * 4
+            + self.near.capacity()
+            + self.weight.capacity() * 8
+    }
+}

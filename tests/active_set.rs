@@ -1,0 +1,128 @@
+//! The active set (issue 21, ARCHITECTURE.md "Active set"): static solids with no fluid near
+//! them leave the step's arrays and come back when water comes near. A run with it and one
+//! with every particle (`--all-particles`) give the same final state bit for bit, the same
+//! gauges and probes (to round-off of the array sums: 1e-12 relative), and the same hazard
+//! fields, while the held-out solids are most of a site's particles.
+
+use std::path::Path;
+use std::process::Command;
+
+mod common;
+
+use common::csv;
+
+fn last_snapshot(dir: &Path) -> std::path::PathBuf {
+    let mut snaps: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("snap_")
+        })
+        .collect();
+    snaps.sort();
+    snaps.pop().expect("a snapshot")
+}
+
+/// h5diff of two files (with `exclude`: objects whose attributes are left out), asserting
+/// that they agree.
+fn same_h5(a: &Path, b: &Path, exclude: &[&str]) {
+    let mut c = Command::new("h5diff");
+    for e in exclude {
+        c.args(["--exclude-attribute", e]);
+    }
+    let o = c.arg(a).arg(b).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{} and {} differ:\n{}{}",
+        a.display(),
+        b.display(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Every number of two CSV files within 1e-12 relative (the same rows and columns).
+fn same_csv(a: &Path, b: &Path) {
+    let ((ha, ra), (hb, rb)) = (csv(a), csv(b));
+    assert_eq!(ha, hb);
+    assert_eq!(ra.len(), rb.len(), "{}: rows", a.display());
+    for (x, y) in ra.iter().zip(&rb) {
+        for (u, v) in x.iter().zip(y) {
+            let same = u == v || (u - v).abs() <= 1e-12 * v.abs().max(1e-9);
+            assert!(same, "{}: {u} vs {v} in {x:?}", a.display());
+        }
+    }
+}
+
+fn step_cost(dir: &Path) -> serde_json::Value {
+    let t = std::fs::read_to_string(dir.join("solve.json")).unwrap();
+    serde_json::from_str::<serde_json::Value>(&t).unwrap()["step_cost"].clone()
+}
+
+/// Runs `scene` with and without the active set, asserts the same results and returns the
+/// step costs (with, without).
+fn with_and_without(scene: &Path, extra: &[&str]) -> (serde_json::Value, serde_json::Value) {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("active"), tmp.path().join("all"));
+    let mut args = vec!["--threads", "1"];
+    args.extend_from_slice(extra);
+    common::solve(scene, &a, &args);
+    args.push("--all-particles");
+    common::solve(scene, &b, &args);
+    same_h5(&last_snapshot(&a), &last_snapshot(&b), &[]);
+    same_csv(&a.join("probes.csv"), &b.join("probes.csv"));
+    if a.join("gauges.csv").exists() {
+        same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
+    }
+    if a.join("hazard.h5").exists() {
+        // The run's wall time (`cost_s`) is an attribute of the root.
+        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &["/"]);
+    }
+    (step_cost(&a), step_cost(&b))
+}
+
+/// The default site at 4 m for 3 s (the reservoir's surge into the first streets): the same
+/// results, and fewer than a third of the particles in the step's arrays.
+#[test]
+fn merewether_with_the_active_set_is_the_run_with_every_particle() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether/scene.toml");
+    let (with, without) = with_and_without(&scene, &["--res", "4", "--end-time", "3"]);
+    println!("with: {with}\nwithout: {without}");
+    let all = without["array_particles_per_step"].as_f64().unwrap();
+    let active = with["array_particles_per_step"].as_f64().unwrap();
+    assert!(active < all / 3.0, "{active} of {all} particles per step");
+    assert!(with["held_out_solids_at_end"].as_u64().unwrap() > 0);
+    assert_eq!(without["held_out_solids_at_end"].as_u64(), Some(0));
+    assert_eq!(
+        with["fluid_particles_per_step"],
+        without["fluid_particles_per_step"]
+    );
+}
+
+/// A surge over a long dry floor fed by an inflow buffer (moving solids that must never be
+/// held out) into an outlet: the floor ahead of the front joins as the front arrives.
+#[test]
+fn an_inflow_surge_over_a_dry_floor_with_the_active_set_is_the_same() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("surge.toml");
+    std::fs::write(
+        &scene,
+        "dim = 2\nspacing = 0.01\nend_time = 0.8\noutput_interval = 0.4\nprobe_interval = 0.02\n\
+         [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [2.0, 0.0, 0.3]\n\
+         [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [0.3, 0.0, 0.1]\n\
+         [inflow]\nx = 0.05\neta = 0.1\nu = 0.3\n\
+         [[outlet]]\nlo = [1.9, 0.0, 0.0]\nhi = [2.0, 0.0, 0.3]\n\
+         [[probe]]\nkind = \"front\"\nname = \"front\"\n",
+    )
+    .unwrap();
+    let (with, without) = with_and_without(&scene, &[]);
+    println!("with: {with}\nwithout: {without}");
+    let (a, b) = (
+        with["array_particles_per_step"].as_f64().unwrap(),
+        without["array_particles_per_step"].as_f64().unwrap(),
+    );
+    assert!(a < 0.9 * b, "{a} vs {b} particles per step");
+}
