@@ -70,6 +70,27 @@ fn quick_bench_writes_every_field_the_issue_names() {
             e["snapshot_write_s"].as_f64().unwrap() > 0.0,
             "the output phase"
         );
+        // ns per neighbour pair of each fluid pass: the pass's time over the fluid pairs
+        // (≈ 50 in 2-D, ≈ 110 in 3-D per fluid particle at the lattice spacing).
+        let pairs = e["fluid_pairs_per_step"].as_f64().unwrap();
+        let fluid = e["fluid_particles"].as_f64().unwrap();
+        assert!(
+            pairs > 10.0 * fluid && pairs < 200.0 * fluid,
+            "{pairs} pairs"
+        );
+        let ns = e["ns_per_pair"].as_array().unwrap();
+        assert_eq!(ns.len(), 4, "{ns:?}");
+        for p in ns {
+            let phase = e["phases_s_per_step"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|q| q[0] == p[0])
+                .map(|q| q[1].as_f64().unwrap())
+                .unwrap();
+            let v = p[1].as_f64().unwrap();
+            assert!((v * pairs / 1e9 / phase - 1.0).abs() < 1e-9, "{p:?}");
+        }
         // Every neighbour pass was timed, and no phase was counted twice (the remainder
         // "other" would go negative).
         for p in e["phases_s_per_step"].as_array().unwrap() {
@@ -105,6 +126,23 @@ fn quick_bench_writes_every_field_the_issue_names() {
     assert!(ko["front_rms_ko"].as_f64().unwrap().is_finite());
     assert!(j["rank_scaling"]["speedup_1_to_2"].as_f64().unwrap() > 0.0);
     assert_eq!(j["rasterize"].as_array().unwrap().len(), 2);
+    // The site row: 1 and 2 threads with the active set and with every particle, the same
+    // fluid, fewer particles in the arrays with the active set.
+    let sites = j["site"].as_array().unwrap();
+    assert_eq!(sites.len(), 4);
+    for s in sites {
+        let us = s["us_per_fluid_particle_step"].as_f64().unwrap();
+        assert!(us.is_finite() && us > 0.0, "{s}");
+        assert!(s["steps"].as_u64().unwrap() > 0);
+    }
+    for (a, b) in [(0, 2), (1, 3)] {
+        assert_eq!(sites[a]["fluid_particles"], sites[b]["fluid_particles"]);
+        let (x, y) = (
+            sites[a]["array_particles"].as_f64().unwrap(),
+            sites[b]["array_particles"].as_f64().unwrap(),
+        );
+        assert!(x < y, "active set {x} vs every particle {y}");
+    }
     assert!(
         j["machine"]["read_bandwidth_b_per_s_2_threads"]
             .as_f64()

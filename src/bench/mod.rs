@@ -6,6 +6,7 @@
 pub mod claims;
 pub mod ko;
 pub mod raster;
+pub mod site;
 mod table;
 
 use crate::scene::Scene;
@@ -56,6 +57,14 @@ pub struct BenchEntry {
     /// one every `output_interval`, not every step), after the timed steps.
     #[serde(default)]
     pub snapshot_write_s: f64,
+    /// Neighbour pairs (j ≠ i) of the owned fluid particles in the last step, over all ranks:
+    /// what each fluid pass (density, predictor, sweep, corrector) evaluates.
+    #[serde(default)]
+    pub fluid_pairs_per_step: f64,
+    /// Wall time per fluid neighbour pair in each fluid pass (the candidate search included),
+    /// ns; × threads × ranks for the time of one core.
+    #[serde(default)]
+    pub ns_per_pair: Vec<(String, f64)>,
 }
 
 fn one() -> usize {
@@ -156,11 +165,18 @@ fn measure<const D: usize>(
             .map_or(0, |d| d.traffic.bytes_sent - sent0) as f64,
         sim.dist.as_ref().map_or(0, |d| d.traffic.ghosts) as f64,
         (sim.ps.heap_bytes() + sim.scheme.heap_bytes()) as f64,
+        fluid_pairs(&sim),
     ];
     sim.sum_all(&mut v);
     // After the peak was read: HDF5's own buffers are not the step's.
     let snapshot_write_s = time_snapshot(&sim)?;
     let peak = v[0] + rss0;
+    let fluid_passes = ["density", "predictor", "sweep", "corrector"];
+    let ns_per_pair = phases
+        .iter()
+        .filter(|(name, _)| fluid_passes.contains(&name.as_str()))
+        .map(|(name, s)| (name.clone(), s * 1e9 / v[4].max(1.0)))
+        .collect();
     Ok(BenchEntry {
         scheme: sim.scheme.kind().name().into(),
         dimension: format!("{D}d"),
@@ -177,7 +193,22 @@ fn measure<const D: usize>(
         bytes_sent_per_step: v[1] / steps.max(1) as f64,
         phases_s_per_step: phases,
         snapshot_write_s,
+        fluid_pairs_per_step: v[4],
+        ns_per_pair,
     })
+}
+
+/// Neighbour pairs (j ≠ i) of the owned fluid particles, from the last step's counts.
+fn fluid_pairs<const D: usize>(sim: &Simulation<D>) -> f64 {
+    let core = sim.scheme.core();
+    (0..sim.ps.len())
+        .filter(|&i| !sim.ps.kind[i].is_solid() && !core.is_ghost(i))
+        .map(|i| {
+            core.neighbours
+                .get(i)
+                .map_or(0.0, |&n| n.saturating_sub(1) as f64)
+        })
+        .sum()
 }
 
 pub use table::run_all;

@@ -123,6 +123,20 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
                     ms.join(" "),
                     e.snapshot_write_s * 1e3
                 );
+                let ns: Vec<String> = e
+                    .ns_per_pair
+                    .iter()
+                    .map(|(p, ns)| format!("{p} {:.1}", ns * threads as f64))
+                    .collect();
+                println!(
+                    "{:>6} {:>4} {:>9} {:>7}   ns per fluid pair per core: {} ({:.0} pairs a pass)",
+                    "",
+                    "",
+                    "",
+                    "",
+                    ns.join(", "),
+                    e.fluid_pairs_per_step
+                );
                 pair.push(e.particle_steps_per_s);
                 if let Some(c) = super::claims::CLAIMS
                     .iter()
@@ -186,6 +200,36 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         ko.reference.steps,
         ko.reference.front_rms_ko
     );
+    let mut sites = Vec::new();
+    if Path::new(super::site::SCENE).exists() {
+        let end = if quick { 0.1 } else { 2.0 };
+        for (threads, active) in [(1, true), (2, true), (1, false), (2, false)] {
+            let r = super::site::run(&exe, 2.0, end, threads, active)?;
+            println!(
+                "site {} d = {} m, {} threads, {}: {} steps, {:.1} ms/step, {:.0} fluid of {:.0} \
+                 particles a step, {:.2} µs per fluid particle-step (core time)",
+                r.scene,
+                r.spacing_m,
+                r.threads,
+                if active {
+                    "active set"
+                } else {
+                    "every particle"
+                },
+                r.steps,
+                r.wall_s_per_step * 1e3,
+                r.fluid_particles,
+                r.array_particles,
+                r.us_per_fluid_particle_step
+            );
+            sites.push(r);
+        }
+    } else {
+        println!(
+            "site row skipped: {} not found (run from the repository root)",
+            super::site::SCENE
+        );
+    }
     let steps = if quick { 3 } else { 30 };
     let scaling = super::rank_scaling(&exe, steps)?;
     let mut rasters = Vec::new();
@@ -235,12 +279,14 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
             "thread_efficiency_1_to_2": 0.85,
             "ko_wall_s": 60.0,
             "rasterize_particles_per_s_2_threads": 5.0e6,
+            "site_us_per_fluid_particle_step": 2.0,
         },
         "entries": entries,
         "thread_efficiency": efficiency,
         "comparison_ko_dambreak": ko,
         "rank_scaling": scaling,
         "rasterize": rasters,
+        "site": sites,
         "readme_claims": {"machine": super::claims::MACHINE, "figures": readme},
     });
     if let Some(dir) = out.parent() {

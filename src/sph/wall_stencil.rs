@@ -8,7 +8,7 @@ use crate::particles::ParticleKind;
 use rayon::prelude::*;
 
 /// How the wall passes of a step find each solid's fluid neighbours (ARCHITECTURE.md "Active
-/// set"). Where fluid particles are fewer than half the solids (water over terrain), the fluid
+/// set"). Where fluid particles are under a quarter of the particles (water over terrain), the fluid
 /// neighbours of every solid with their kernel weights W_wf are listed once per step and each
 /// wall pass (2–5 a step with sweeps) is a gather over them instead of a neighbour search
 /// among the solid's solid neighbours; elsewhere (a tank full of water) the lists would cost
@@ -47,7 +47,7 @@ impl WallStencil {
     ) {
         let n = kind.len();
         let fluid = kind.iter().filter(|k| !k.is_solid()).count();
-        self.listed = 2 * fluid < n - fluid;
+        self.listed = 4 * fluid < n;
         if !self.listed {
             self.offset = Vec::new();
             self.fluid = Vec::new();
@@ -75,7 +75,7 @@ impl WallStencil {
         self.near = Vec::new();
         let chunk = super::PASS_CHUNK;
         let owned_solid = |j: usize| kind[j].is_solid() && !ghost.get(j).copied().unwrap_or(false);
-        let parts: Vec<Vec<(u32, u32, f64)>> = (0..n.div_ceil(chunk))
+        let parts: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
                 let mut pairs = Vec::new();
@@ -83,9 +83,9 @@ impl WallStencil {
                     if kind[i] != ParticleKind::Fluid {
                         continue;
                     }
-                    grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    grid.for_each_neighbour(pos, i, |j, _, _| {
                         if owned_solid(j) {
-                            pairs.push((j as u32, i as u32, kernel.w(r2.sqrt())));
+                            pairs.push((j as u32, i as u32));
                         }
                     });
                 }
@@ -96,7 +96,7 @@ impl WallStencil {
         // is shifted back by one particle afterwards.
         self.offset.clear();
         self.offset.resize(n + 1, 0);
-        for &(j, _, _) in parts.iter().flatten() {
+        for &(j, _) in parts.iter().flatten() {
             self.offset[j as usize + 1] += 1;
         }
         for k in 0..n {
@@ -107,10 +107,12 @@ impl WallStencil {
         self.fluid.resize(total, 0);
         self.weight.clear();
         self.weight.resize(total, 0.0);
-        for &(j, i, w) in parts.iter().flatten() {
+        for &(j, i) in parts.iter().flatten() {
             let slot = &mut self.offset[j as usize];
             self.fluid[*slot as usize] = i;
-            self.weight[*slot as usize] = w;
+            // r² as the search from the fluid particle computed it.
+            let r2 = crate::math::norm2(&crate::math::sub(&pos[i as usize], &pos[j as usize]));
+            self.weight[*slot as usize] = kernel.w(r2.sqrt());
             *slot += 1;
         }
         self.offset.copy_within(0..n, 1);
