@@ -2,6 +2,8 @@
 //! support), so that every cell is a contiguous index range and a row of 3 neighbouring cells
 //! is a single range. A brute-force oracle checks it in tests.
 
+pub mod pairs;
+
 use crate::math::{norm2, sub, Vector};
 use rayon::prelude::*;
 
@@ -24,6 +26,8 @@ pub struct CellGrid<const D: usize> {
     /// `cell_start[c]..cell_start[c + 1]` are the (sorted) particles of cell `c`.
     cell_start: Vec<u32>,
     perm: Vec<u32>,
+    /// Neighbour lists of this step ([`CellGrid::list_pairs`]); stale after a sort.
+    pairs: pairs::PairList,
 }
 
 /// Candidates whose distances are taken together in [`CellGrid::for_each_near`] (a cell row
@@ -58,6 +62,7 @@ impl<const D: usize> CellGrid<D> {
             dims: [1; D],
             cell_start: Vec::new(),
             perm: Vec::new(),
+            pairs: Default::default(),
         }
     }
 
@@ -103,6 +108,7 @@ impl<const D: usize> CellGrid<D> {
         ids: Option<&[u32]>,
         window: Option<(Vector<D>, Vector<D>)>,
     ) -> &[u32] {
+        self.pairs.invalidate();
         let n = pos.len();
         let (mut lo, mut hi) = bounds(pos);
         if let Some((wlo, whi)) = window {
@@ -167,12 +173,64 @@ impl<const D: usize> CellGrid<D> {
 
     /// Calls `f(j, r_ij, r²)` for every particle `j` (including `i` itself) with
     /// `|x_i − x_j| < radius`, where `r_ij = x_i − x_j`. `pos` must be the sorted positions.
+    /// A particle listed by [`CellGrid::list_pairs`] reads its list (the same neighbours in
+    /// the same order, with the same r and r²).
     #[inline(always)]
-    pub fn for_each_neighbour<F>(&self, pos: &[Vector<D>], i: usize, f: F)
+    pub fn for_each_neighbour<F>(&self, pos: &[Vector<D>], i: usize, mut f: F)
     where
         F: FnMut(usize, &Vector<D>, f64),
     {
-        self.for_each_near(pos, &pos[i], f)
+        let listed = self.pairs.of(i);
+        if listed.is_empty() {
+            return self.for_each_near(pos, &pos[i], f);
+        }
+        let xi = &pos[i];
+        for &j in listed {
+            let j = j as usize;
+            let r = sub(xi, &pos[j]);
+            f(j, &r, norm2(&r));
+        }
+    }
+
+    /// Lists the neighbours of the particles `i` with `want(i)` on the sorted positions `pos`
+    /// (until the next sort or [`CellGrid::forget_pairs`]: the positions must not move in
+    /// between), so that every later [`CellGrid::for_each_neighbour`] of theirs reads the list.
+    pub fn list_pairs(&mut self, pos: &[Vector<D>], want: impl Fn(usize) -> bool + Sync) {
+        self.pairs.invalidate();
+        let n = pos.len();
+        let chunk = 256;
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(chunk))
+            .into_par_iter()
+            .map(|c| {
+                let range = c * chunk..n.min((c + 1) * chunk);
+                let mut counts = Vec::with_capacity(range.len());
+                let mut js = Vec::new();
+                for i in range {
+                    let before = js.len();
+                    if want(i) {
+                        self.for_each_near(pos, &pos[i], |j, _, _| js.push(j as u32));
+                    }
+                    counts.push((js.len() - before) as u32);
+                }
+                (counts, js)
+            })
+            .collect();
+        self.pairs.fill(parts);
+    }
+
+    /// Drops the lists (the particles are about to move).
+    pub fn forget_pairs(&mut self) {
+        self.pairs.invalidate();
+    }
+
+    /// Listed neighbour pairs now (self pairs included; 0 without lists).
+    pub fn listed_pairs(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Bytes held by the grid (cells, permutation, lists).
+    pub fn heap_bytes(&self) -> usize {
+        (self.cell_start.capacity() + self.perm.capacity()) * 4 + self.pairs.heap_bytes()
     }
 
     /// Calls `f(j, x − x_j, r²)` for every particle `j` within `radius` of the point `x`.
@@ -310,102 +368,4 @@ pub fn brute_force<const D: usize>(pos: &[Vector<D>], i: usize, radius: f64) -> 
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn lcg(state: &mut u64) -> f64 {
-        *state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*state >> 11) as f64) / ((1u64 << 53) as f64)
-    }
-
-    fn check<const D: usize>(n: usize, radius: f64) {
-        let mut s = 42u64;
-        let pos: Vec<Vector<D>> = (0..n)
-            .map(|_| {
-                let mut p = [0.0; D];
-                for v in p.iter_mut() {
-                    *v = lcg(&mut s) * 1.0 - 0.3;
-                }
-                p
-            })
-            .collect();
-        for reach in [1, 2] {
-            check_reach::<D>(&pos, radius, reach);
-        }
-    }
-
-    fn check_reach<const D: usize>(pos: &[Vector<D>], radius: f64, reach: usize) {
-        let n = pos.len();
-        let mut grid = CellGrid::<D>::with_reach(radius, reach);
-        let perm = grid.sort(pos).to_vec();
-        let sorted: Vec<Vector<D>> = perm.iter().map(|&i| pos[i as usize]).collect();
-        for i in 0..n {
-            let mut got = Vec::new();
-            grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
-            got.sort_unstable();
-            assert_eq!(
-                got,
-                brute_force(pos, perm[i] as usize, radius),
-                "particle {i}"
-            );
-        }
-    }
-
-    #[test]
-    fn grid_matches_brute_force_2d() {
-        check::<2>(1500, 0.07);
-    }
-
-    #[test]
-    fn grid_matches_brute_force_3d() {
-        check::<3>(1500, 0.15);
-    }
-
-    #[test]
-    fn window_keeps_queries_exact_with_a_runaway_particle() {
-        let mut pos: Vec<Vector<2>> = (0..400)
-            .map(|i| [(i % 20) as f64 * 0.05, (i / 20) as f64 * 0.05])
-            .collect();
-        pos.push([1e9, -1e9]);
-        pos.push([1e9 + 0.01, -1e9]);
-        let mut grid = CellGrid::<2>::new(0.12);
-        let perm = grid
-            .sort_within(&pos, None, Some(([-0.5, -0.5], [1.5, 1.5])))
-            .to_vec();
-        assert!(grid.num_cells() < 400);
-        let sorted: Vec<Vector<2>> = perm.iter().map(|&i| pos[i as usize]).collect();
-        for i in 0..pos.len() {
-            let mut got = Vec::new();
-            grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
-            got.sort_unstable();
-            assert_eq!(got, brute_force(&pos, perm[i] as usize, 0.12));
-        }
-    }
-
-    #[test]
-    fn cells_are_in_id_order_whatever_the_input_order() {
-        let pos: Vec<Vector<2>> = (0..300)
-            .map(|i| [(i * 37 % 101) as f64 * 0.01, (i * 13 % 7) as f64 * 0.05])
-            .collect();
-        let ids: Vec<u32> = (0..300).map(|i| (i * 7919 % 300) as u32).collect();
-        let mut grid = CellGrid::<2>::new(0.1);
-        let perm = grid.sort_within(&pos, Some(&ids), None).to_vec();
-        for c in 0..grid.num_cells() {
-            let cell = &perm[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
-            assert!(cell
-                .windows(2)
-                .all(|w| ids[w[0] as usize] < ids[w[1] as usize]));
-        }
-    }
-
-    #[test]
-    fn sort_is_a_permutation() {
-        let pos: Vec<Vector<2>> = (0..100).map(|i| [(i * 37 % 100) as f64, 0.5]).collect();
-        let mut grid = CellGrid::<2>::new(3.0);
-        let mut perm = grid.sort(&pos).to_vec();
-        perm.sort_unstable();
-        assert_eq!(perm, (0..100).collect::<Vec<u32>>());
-    }
-}
+mod tests;

@@ -262,6 +262,28 @@ impl<const D: usize> Simulation<D> {
             .lap(crate::sph::phases::Phase::Sort, t);
     }
 
+    /// Lists the neighbours of the owned fluid once for the step's passes (EISPH, where fluid
+    /// is under a quarter of the arrays' particles: a site's water over its terrain; the lists
+    /// cost 4 B per pair, ~440 B per fluid particle in 3-D, which a tank full of water cannot
+    /// afford within its memory budget). ARCHITECTURE.md "Active set".
+    fn list_pairs(&mut self) {
+        let kind = &self.ps.kind;
+        let fluid = kind.iter().filter(|k| !k.is_solid()).count();
+        if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph || 4 * fluid >= kind.len() {
+            return;
+        }
+        let t = std::time::Instant::now();
+        let ghost = &self.scheme.core().ghost;
+        self.grid.list_pairs(&self.ps.pos, |i| {
+            !kind[i].is_solid() && !ghost.get(i).copied().unwrap_or(false)
+        });
+        // The lists are the grid's work: timed with the sort.
+        self.scheme
+            .core_mut()
+            .phases
+            .lap(crate::sph::phases::Phase::Sort, t);
+    }
+
     /// Takes one step no longer than `cap` (s).
     pub fn advance(&mut self, cap: f64) -> Result<StepReport, SolveError> {
         let (dt, sweeps) = self.next_step(cap);
@@ -270,6 +292,7 @@ impl<const D: usize> Simulation<D> {
         self.remove_outflow();
         self.sort();
         let paddle_dx = self.forcing_before_step(dt.value);
+        self.list_pairs();
         let mut serial = crate::sph::halo::NoHalo;
         let halo: &mut dyn crate::sph::halo::HaloSync<D> = match self.dist.as_mut() {
             Some(d) => d,
@@ -278,6 +301,7 @@ impl<const D: usize> Simulation<D> {
         let mut rep = self
             .scheme
             .step(&mut self.ps, &self.grid, &self.geom, dt.value, halo);
+        self.grid.forget_pairs();
         self.forcing_after_step(dt.value, paddle_dx);
         self.work.add(&self.ps, &self.scheme.core().ghost);
         self.step += 1;

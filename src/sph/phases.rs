@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 /// A phase of the time step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
-    /// Cell binning, counting sort and the reorder of every particle array.
+    /// Cell binning, counting sort and the reorder of every particle array (and the
+    /// neighbour lists of the step where they are kept).
     Sort,
     /// Summation density, surface flags and eddy viscosity (step 1, one neighbour pass).
     Density,

@@ -1,0 +1,98 @@
+//! The cell search against the brute-force oracle.
+use super::*;
+
+fn lcg(state: &mut u64) -> f64 {
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    ((*state >> 11) as f64) / ((1u64 << 53) as f64)
+}
+
+fn check<const D: usize>(n: usize, radius: f64) {
+    let mut s = 42u64;
+    let pos: Vec<Vector<D>> = (0..n)
+        .map(|_| {
+            let mut p = [0.0; D];
+            for v in p.iter_mut() {
+                *v = lcg(&mut s) * 1.0 - 0.3;
+            }
+            p
+        })
+        .collect();
+    for reach in [1, 2] {
+        check_reach::<D>(&pos, radius, reach);
+    }
+}
+
+fn check_reach<const D: usize>(pos: &[Vector<D>], radius: f64, reach: usize) {
+    let n = pos.len();
+    let mut grid = CellGrid::<D>::with_reach(radius, reach);
+    let perm = grid.sort(pos).to_vec();
+    let sorted: Vec<Vector<D>> = perm.iter().map(|&i| pos[i as usize]).collect();
+    for i in 0..n {
+        let mut got = Vec::new();
+        grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
+        got.sort_unstable();
+        assert_eq!(
+            got,
+            brute_force(pos, perm[i] as usize, radius),
+            "particle {i}"
+        );
+    }
+}
+
+#[test]
+fn grid_matches_brute_force_2d() {
+    check::<2>(1500, 0.07);
+}
+
+#[test]
+fn grid_matches_brute_force_3d() {
+    check::<3>(1500, 0.15);
+}
+
+#[test]
+fn window_keeps_queries_exact_with_a_runaway_particle() {
+    let mut pos: Vec<Vector<2>> = (0..400)
+        .map(|i| [(i % 20) as f64 * 0.05, (i / 20) as f64 * 0.05])
+        .collect();
+    pos.push([1e9, -1e9]);
+    pos.push([1e9 + 0.01, -1e9]);
+    let mut grid = CellGrid::<2>::new(0.12);
+    let perm = grid
+        .sort_within(&pos, None, Some(([-0.5, -0.5], [1.5, 1.5])))
+        .to_vec();
+    assert!(grid.num_cells() < 400);
+    let sorted: Vec<Vector<2>> = perm.iter().map(|&i| pos[i as usize]).collect();
+    for i in 0..pos.len() {
+        let mut got = Vec::new();
+        grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(perm[j] as usize));
+        got.sort_unstable();
+        assert_eq!(got, brute_force(&pos, perm[i] as usize, 0.12));
+    }
+}
+
+#[test]
+fn cells_are_in_id_order_whatever_the_input_order() {
+    let pos: Vec<Vector<2>> = (0..300)
+        .map(|i| [(i * 37 % 101) as f64 * 0.01, (i * 13 % 7) as f64 * 0.05])
+        .collect();
+    let ids: Vec<u32> = (0..300).map(|i| (i * 7919 % 300) as u32).collect();
+    let mut grid = CellGrid::<2>::new(0.1);
+    let perm = grid.sort_within(&pos, Some(&ids), None).to_vec();
+    for c in 0..grid.num_cells() {
+        let cell = &perm[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
+        assert!(cell
+            .windows(2)
+            .all(|w| ids[w[0] as usize] < ids[w[1] as usize]));
+    }
+}
+
+#[test]
+fn sort_is_a_permutation() {
+    let pos: Vec<Vector<2>> = (0..100).map(|i| [(i * 37 % 100) as f64, 0.5]).collect();
+    let mut grid = CellGrid::<2>::new(3.0);
+    let mut perm = grid.sort(&pos).to_vec();
+    perm.sort_unstable();
+    assert_eq!(perm, (0..100).collect::<Vec<u32>>());
+}
