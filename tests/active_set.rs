@@ -2,7 +2,9 @@
 //! them leave the step's arrays and come back when water comes near. A run with it and one
 //! with every particle (`--all-particles`) give the same final state bit for bit, the same
 //! gauges and probes (to round-off of the array sums: 1e-12 relative), and the same hazard
-//! fields, while the held-out solids are most of a site's particles.
+//! fields, while the held-out solids are most of a site's particles. A decomposed run (which
+//! keeps every particle) gives the serial state bit for bit, the site's neighbour lists
+//! included.
 
 use std::path::Path;
 use std::process::Command;
@@ -125,4 +127,37 @@ fn an_inflow_surge_over_a_dry_floor_with_the_active_set_is_the_same() {
         without["array_particles_per_step"].as_f64().unwrap(),
     );
     assert!(a < 0.9 * b, "{a} vs {b} particles per step");
+}
+
+/// The default site at 4 m for 2 s on 2 MPI ranks (every particle kept, lists of the fluid's
+/// neighbours on each rank) against the serial run (active set and lists): the same final
+/// state bit for bit.
+#[test]
+fn merewether_on_two_ranks_is_the_serial_run_with_the_active_set() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether/scene.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("serial"), tmp.path().join("np2"));
+    let args = ["--res", "4", "--end-time", "2"];
+    common::solve(&scene, &a, &[&["--threads", "1"], &args[..]].concat());
+    let o = Command::new("mpirun")
+        .args([
+            "--allow-run-as-root",
+            "--oversubscribe",
+            "--bind-to",
+            "none",
+        ])
+        .args(["-np", "2", "-x", "RAYON_NUM_THREADS=1"])
+        .arg(env!("CARGO_BIN_EXE_runup"))
+        .arg("solve")
+        .arg(&scene)
+        .args(args)
+        .arg("-o")
+        .arg(&b)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    same_h5(&last_snapshot(&a), &last_snapshot(&b), &[]);
+    same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
+    let c = step_cost(&b);
+    assert_eq!(c["held_out_solids_at_end"].as_u64(), Some(0), "{c}");
 }
