@@ -24,24 +24,7 @@ impl MassBudget {
 
 /// Keeps the particles with `keep[i]`, in order.
 pub fn retain<const D: usize>(ps: &mut ParticleSet<D>, keep: &[bool]) {
-    let mut n = 0;
-    for i in 0..ps.len() {
-        if keep[i] {
-            ps.pos[n] = ps.pos[i];
-            ps.vel[n] = ps.vel[i];
-            ps.p[n] = ps.p[i];
-            ps.rho[n] = ps.rho[i];
-            ps.kind[n] = ps.kind[i];
-            ps.id[n] = ps.id[i];
-            n += 1;
-        }
-    }
-    ps.pos.truncate(n);
-    ps.vel.truncate(n);
-    ps.p.truncate(n);
-    ps.rho.truncate(n);
-    ps.kind.truncate(n);
-    ps.id.truncate(n);
+    ps.split_off_where(|_, i| !keep[i]);
 }
 
 /// Keeps the entries of a per-particle array of the last step where `keep` is true, when it is

@@ -121,7 +121,7 @@ impl<const D: usize> Decomposition<D> {
         let mut ps = ParticleSet::default();
         for i in 0..all.len() {
             if self.map.owner_of(&self.clamp(&all.pos[i])) == me {
-                copy_one(all, i, &mut ps);
+                ps.push_from(all, i);
             }
         }
         self.owner = vec![me; ps.len()];
@@ -177,7 +177,7 @@ impl<const D: usize> Decomposition<D> {
             }
             let dest = self.map.owner_of(&self.clamp(&ps.pos[i]));
             if dest == me {
-                copy_one(ps, i, &mut kept);
+                kept.push_from(ps, i);
             } else {
                 pack(ps, i, &mut out[dest as usize]);
                 migrated += 1;
@@ -324,7 +324,7 @@ impl<const D: usize> Decomposition<D> {
         order.sort_unstable_by_key(|&i| all.id[i]);
         let mut sorted = ParticleSet::default();
         for &i in &order {
-            copy_one(&all, i, &mut sorted);
+            sorted.push_from(&all, i);
         }
         Some((sorted, order.iter().map(|&i| flags[i]).collect()))
     }
@@ -350,15 +350,6 @@ impl<const D: usize> HaloSync<D> for Decomposition<D> {
             |r| std::array::from_fn(|_| r.f32()),
         );
     }
-}
-
-fn copy_one<const D: usize>(from: &ParticleSet<D>, i: usize, to: &mut ParticleSet<D>) {
-    to.pos.push(from.pos[i]);
-    to.vel.push(from.vel[i]);
-    to.p.push(from.p[i]);
-    to.rho.push(from.rho[i]);
-    to.kind.push(from.kind[i]);
-    to.id.push(from.id[i]);
 }
 
 fn pack<const D: usize>(ps: &ParticleSet<D>, i: usize, w: &mut Writer) {

@@ -125,12 +125,7 @@ impl<const D: usize> ParticleSet<D> {
         let mut keep = 0;
         for i in 0..self.len() {
             if take(self, i) {
-                out.pos.push(self.pos[i]);
-                out.vel.push(self.vel[i]);
-                out.p.push(self.p[i]);
-                out.rho.push(self.rho[i]);
-                out.kind.push(self.kind[i]);
-                out.id.push(self.id[i]);
+                out.push_from(self, i);
             } else {
                 self.pos[keep] = self.pos[i];
                 self.vel[keep] = self.vel[i];
@@ -143,6 +138,16 @@ impl<const D: usize> ParticleSet<D> {
         }
         self.truncate(keep);
         out
+    }
+
+    /// Appends a copy of particle `i` of `from`.
+    pub fn push_from(&mut self, from: &Self, i: usize) {
+        self.pos.push(from.pos[i]);
+        self.vel.push(from.vel[i]);
+        self.p.push(from.p[i]);
+        self.rho.push(from.rho[i]);
+        self.kind.push(from.kind[i]);
+        self.id.push(from.id[i]);
     }
 
     /// Keeps the first `n` particles.

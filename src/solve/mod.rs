@@ -263,13 +263,16 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Lists the neighbours of the owned fluid once for the step's passes (EISPH, where fluid
-    /// is under a quarter of the arrays' particles: a site's water over its terrain; the lists
-    /// cost 4 B per pair, ~440 B per fluid particle in 3-D, which a tank full of water cannot
-    /// afford within its memory budget). ARCHITECTURE.md "Active set".
+    /// is at most an eighth of the scene's particles, held-out solids included: a site's water
+    /// over its terrain. The lists cost 4 B per pair, ~440 B per fluid particle in 3-D (twice
+    /// that while they are built), so at most ~55 B per particle of the scene; a tank full of
+    /// water could not afford them within its memory budget). ARCHITECTURE.md "Active set".
     fn list_pairs(&mut self) {
         let kind = &self.ps.kind;
         let fluid = kind.iter().filter(|k| !k.is_solid()).count();
-        if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph || 4 * fluid >= kind.len() {
+        let sparse = 8 * fluid <= kind.len() + self.dormant();
+        self.scheme.core_mut().sparse_fluid = sparse;
+        if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph || !sparse {
             return;
         }
         let t = std::time::Instant::now();

@@ -93,6 +93,10 @@ pub struct SphCore<const D: usize> {
     pub solid_acc: Vec<Vector<D>>,
     /// Wall-clock time per phase, summed over steps (EISPH fills it; the bench reads it).
     pub phases: super::phases::PhaseTimes,
+    /// The fluid is at most an eighth of the scene's particles (a site's water over its
+    /// terrain): the wall passes read per-step lists ([`WallStencil`]). Set before each step
+    /// by the time loop; default false.
+    pub sparse_fluid: bool,
 }
 
 impl<const D: usize> SphCore<D> {
@@ -121,6 +125,7 @@ impl<const D: usize> SphCore<D> {
             ghost: Vec::new(),
             solid_acc: Vec::new(),
             phases: Default::default(),
+            sparse_fluid: false,
         }
     }
 
@@ -280,8 +285,9 @@ impl<const D: usize> SphCore<D> {
     /// Steps 0–1: density, surface flags, eddy viscosity and the solids next to fluid.
     pub fn prepare(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
         self.density(ps, grid);
+        let listed = self.sparse_fluid;
         self.walls
-            .build(grid, &self.kernel, &ps.pos, &ps.kind, &self.ghost);
+            .build(grid, &self.kernel, &ps.pos, &ps.kind, &self.ghost, listed);
     }
 
     /// Step 8 tail: non-penetration and the non-finite check, into a report.

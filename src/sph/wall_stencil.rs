@@ -8,7 +8,7 @@ use crate::particles::ParticleKind;
 use rayon::prelude::*;
 
 /// How the wall passes of a step find each solid's fluid neighbours (ARCHITECTURE.md "Active
-/// set"). Where fluid particles are under a quarter of the particles (water over terrain), the fluid
+/// set"). Where fluid particles are at most an eighth of the scene's (water over terrain), the fluid
 /// neighbours of every solid with their kernel weights W_wf are listed once per step and each
 /// wall pass (2–5 a step with sweeps) is a gather over them instead of a neighbour search
 /// among the solid's solid neighbours; elsewhere (a tank full of water) the lists would cost
@@ -31,9 +31,10 @@ pub struct WallStencil {
 }
 
 impl WallStencil {
-    /// Prepares the step's wall passes on the sorted particles: lists the fluid neighbours of
-    /// every owned solid where fluid is scarce ([`WallStencil`]), from the fluid side: each fluid particle (ghosts too: a ghost fluid particle is an owned solid's
-    /// neighbour) lists its solid neighbours, and the lists are turned around per solid. The
+    /// Prepares the step's wall passes on the sorted particles. With `listed` (fluid scarce,
+    /// [`WallStencil`]) it lists the fluid neighbours of every owned solid from the fluid side:
+    /// each fluid particle (ghosts too: a ghost fluid particle is an owned solid's neighbour)
+    /// lists its solid neighbours, and the lists are turned around per solid. The
     /// fluid particles are taken in index order, so each solid's entries are in the order in
     /// which a search around the solid would meet them (rows by cell index, particles by
     /// index), and r² is the same both ways (x_w − x_f = −(x_f − x_w) exactly).
@@ -44,10 +45,10 @@ impl WallStencil {
         pos: &[Vector<D>],
         kind: &[ParticleKind],
         ghost: &[bool],
+        listed: bool,
     ) {
         let n = kind.len();
-        let fluid = kind.iter().filter(|k| !k.is_solid()).count();
-        self.listed = 4 * fluid < n;
+        self.listed = listed;
         if !self.listed {
             self.offset = Vec::new();
             self.fluid = Vec::new();
