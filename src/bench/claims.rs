@@ -3,8 +3,8 @@
 //! bench.json (`readme_claims`). A report, not a test: another machine gives other figures.
 
 /// The machine README's figures were measured on.
-pub const MACHINE: &str = "2 vCPU AMD EPYC, 24 GiB, streaming read 7.5 / 15.0 GB/s on 1 / 2 \
-                           threads, 2026-12-13";
+pub const MACHINE: &str = "2 vCPU AMD EPYC, 24 GiB, streaming read 7.3 / 14.2 GB/s on 1 / 2 \
+                           threads, 2026-12-18";
 
 /// One row of README's table: dimension, target particles, threads, particle-steps/s, peak
 /// bytes per particle.
@@ -33,22 +33,22 @@ const fn claim(dim: usize, total: usize, threads: usize, ps: f64, b: f64) -> Cla
 
 /// README's table, row by row.
 pub const CLAIMS: [Claim; 8] = [
-    claim(2, 100_000, 1, 0.710e6, 102.0),
-    claim(2, 100_000, 2, 1.357e6, 104.0),
-    claim(2, 1_000_000, 1, 0.692e6, 91.0),
-    claim(2, 1_000_000, 2, 1.345e6, 91.0),
-    claim(3, 100_000, 1, 0.276e6, 122.0),
-    claim(3, 100_000, 2, 0.540e6, 124.0),
-    claim(3, 1_000_000, 1, 0.153e6, 110.0),
-    claim(3, 1_000_000, 2, 0.303e6, 110.0),
+    claim(2, 100_000, 1, 0.691e6, 105.0),
+    claim(2, 100_000, 2, 1.365e6, 109.0),
+    claim(2, 1_000_000, 1, 0.646e6, 91.0),
+    claim(2, 1_000_000, 2, 1.273e6, 91.0),
+    claim(3, 100_000, 1, 0.326e6, 124.0),
+    claim(3, 100_000, 2, 0.630e6, 125.0),
+    claim(3, 1_000_000, 1, 0.180e6, 111.0),
+    claim(3, 1_000_000, 2, 0.359e6, 111.0),
 ];
 
 /// README's thread efficiency 1 → 2 per (dimension, target particles).
 pub const EFFICIENCY: [(usize, usize, f64); 4] = [
-    (2, 100_000, 0.96),
-    (2, 1_000_000, 0.97),
-    (3, 100_000, 0.98),
-    (3, 1_000_000, 0.99),
+    (2, 100_000, 0.99),
+    (2, 1_000_000, 0.99),
+    (3, 100_000, 0.97),
+    (3, 1_000_000, 1.00),
 ];
 
 /// A claimed figure against a measured one: (what, claimed, measured, difference in %).
