@@ -38,7 +38,8 @@ pub struct BenchEntry {
     pub particle_steps_per_s: f64,
     /// (peak RSS − RSS before the particles were built) / particles, B.
     pub bytes_per_particle: f64,
-    /// Bytes of the particle arrays and scheme scratch alone, per particle, B.
+    /// Bytes of the particle arrays, the scheme's scratch and the neighbour grid alone, per
+    /// particle, B.
     pub array_bytes_per_particle: f64,
     /// MPI ranks (1: no MPI).
     #[serde(default = "one")]
@@ -164,7 +165,7 @@ fn measure<const D: usize>(
             .as_ref()
             .map_or(0, |d| d.traffic.bytes_sent - sent0) as f64,
         sim.dist.as_ref().map_or(0, |d| d.traffic.ghosts) as f64,
-        (sim.ps.heap_bytes() + sim.scheme.heap_bytes()) as f64,
+        (sim.ps.heap_bytes() + sim.scheme.heap_bytes() + sim.grid.heap_bytes()) as f64,
         fluid_pairs(&sim),
     ];
     sim.sum_all(&mut v);

@@ -223,11 +223,6 @@ impl<const D: usize> CellGrid<D> {
         self.pairs.invalidate();
     }
 
-    /// Listed neighbour pairs now (self pairs included; 0 without lists).
-    pub fn listed_pairs(&self) -> usize {
-        self.pairs.len()
-    }
-
     /// Bytes held by the grid (cells, permutation, lists).
     pub fn heap_bytes(&self) -> usize {
         (self.cell_start.capacity() + self.perm.capacity()) * 4 + self.pairs.heap_bytes()

@@ -63,28 +63,22 @@ impl<const D: usize> ActiveSet<D> {
         self.dormant.len()
     }
 
-    /// Takes back every held-out solid into `ps` (before a checkpoint restore replaces the
-    /// arrays, or when the set is turned off) and forgets the blocks.
-    pub fn release_into(&mut self, ps: &mut ParticleSet<D>) {
-        ps.append(&mut self.dormant);
-        self.valid = false;
-    }
-
     /// Forgets the blocks and the held-out solids (the arrays were replaced by a full state).
     pub fn reset(&mut self) {
         self.dormant = ParticleSet::default();
         self.valid = false;
     }
 
-    /// Brings the arrays to the state's active set: solids of blocks next to fluid join `ps`,
-    /// solids (`movable(i)` false) of the other blocks leave it. Returns whether anything moved.
+    /// Brings the arrays to the state's active set: held-out solids of blocks next to fluid
+    /// join `ps`, solids of `ps` with `holdable` in the other blocks leave it, with P = 0 and
+    /// ρ = `rho0` (kg/m³). Returns whether anything moved.
     /// A pure function of the fluid positions: the arrays hold the same particles whatever the
     /// history (a resumed run holds what the uninterrupted one held).
     pub fn update(
         &mut self,
         ps: &mut ParticleSet<D>,
         holdable: impl Fn(&ParticleSet<D>, usize) -> bool,
-        rho0: Option<f64>,
+        rho0: f64,
     ) -> bool {
         self.wet.fill(0);
         self.wet_list.clear();
@@ -120,11 +114,9 @@ impl<const D: usize> ActiveSet<D> {
         ps.append(&mut back);
         let mut out = out;
         // What the step would have written into a solid with no fluid near: P = 0 (the wall
-        // pass) and ρ0 where the scheme sums the density.
+        // pass) and ρ0 (the summation density of EISPH and ISPH; WCSPH's ρ0 (1 + P/B)^(1/γ)).
         out.p.iter_mut().for_each(|p| *p = 0.0);
-        if let Some(r) = rho0 {
-            out.rho.iter_mut().for_each(|x| *x = r);
-        }
+        out.rho.iter_mut().for_each(|x| *x = rho0);
         self.dormant.append(&mut out);
         moved
     }
@@ -226,9 +218,7 @@ impl<const D: usize> super::Simulation<D> {
                         .is_some_and(|&k| k == crate::forcing::inflow::NONE)
                 })
         };
-        let core = self.scheme.core();
-        let rho0 = core.summation_density.then_some(core.params.rho0);
-        a.update(&mut self.ps, holdable, rho0);
+        a.update(&mut self.ps, holdable, self.scheme.core().params.rho0);
     }
 }
 
@@ -257,7 +247,7 @@ mod tests {
     fn solids_far_from_fluid_leave_and_come_back_when_it_nears() {
         let mut ps = floor_with_puddle();
         let mut set = ActiveSet::new(&ps, 0.35);
-        assert!(set.update(&mut ps, |_, _| true, Some(1000.0)));
+        assert!(set.update(&mut ps, |_, _| true, 1000.0));
         // Every solid within the block edge of a fluid particle along both axes stays.
         for i in 0..ps.len() {
             if ps.kind[i].is_solid() {
@@ -271,14 +261,14 @@ mod tests {
         assert!(set.dormant.p.iter().all(|&p| p == 0.0));
         assert_eq!(ps.len() + set.dormant(), 210);
         // Nothing moved: no change.
-        assert!(!set.update(&mut ps, |_, _| true, Some(1000.0)));
+        assert!(!set.update(&mut ps, |_, _| true, 1000.0));
         // The puddle flows to the far end: the solids there join, the ones it left go.
         for i in 0..ps.len() {
             if !ps.kind[i].is_solid() {
                 ps.pos[i][0] += 17.0;
             }
         }
-        assert!(set.update(&mut ps, |_, _| true, Some(1000.0)));
+        assert!(set.update(&mut ps, |_, _| true, 1000.0));
         assert!(ps
             .pos
             .iter()
@@ -293,10 +283,9 @@ mod tests {
     fn solids_that_may_not_be_held_stay() {
         let mut ps = floor_with_puddle();
         let mut set = ActiveSet::new(&ps, 0.35);
-        set.update(&mut ps, |s, i| s.id[i] >= 100, None);
+        set.update(&mut ps, |s, i| s.id[i] >= 100, 998.0);
         assert!(set.dormant.id.iter().all(|&id| id >= 100));
         assert!(ps.id.iter().filter(|&&id| id < 100).count() == 100);
-        // Without ρ0 the density is left as it was.
-        assert!(set.dormant.rho.iter().all(|&r| r == 1000.0));
+        assert!(set.dormant.rho.iter().all(|&r| r == 998.0));
     }
 }
