@@ -71,18 +71,23 @@ pub fn run(
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("solve.json"))?)?;
     std::fs::remove_dir_all(&dir)?;
+    // A field the solve did not write is a named error, not a NaN in bench.json.
+    let field = |v: &serde_json::Value, k: &str| {
+        v[k].as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("site bench: solve.json of {SCENE} has no number `{k}`"))
+    };
     let cost = &json["step_cost"];
-    let steps = json["steps"].as_u64().unwrap_or(0);
-    let f = |k: &str| cost[k].as_f64().unwrap_or(f64::NAN);
+    let steps = field(&json, "steps")? as u64;
     Ok(SiteBench {
         scene: SCENE.into(),
         spacing_m: spacing,
         threads,
         active_set,
         steps,
-        wall_s_per_step: json["wall_s"].as_f64().unwrap_or(f64::NAN) / steps.max(1) as f64,
-        fluid_particles: f("fluid_particles_per_step"),
-        array_particles: f("array_particles_per_step"),
-        us_per_fluid_particle_step: f("us_per_fluid_particle_step"),
+        wall_s_per_step: field(&json, "wall_s")? / steps.max(1) as f64,
+        fluid_particles: field(cost, "fluid_particles_per_step")?,
+        array_particles: field(cost, "array_particles_per_step")?,
+        us_per_fluid_particle_step: field(cost, "us_per_fluid_particle_step")?,
     })
 }

@@ -34,6 +34,9 @@ pub struct CellGrid<const D: usize> {
 /// holds 10–60 particles at the default reach).
 const CANDIDATE_BLOCK: usize = 64;
 
+/// Particles per parallel task of [`CellGrid::list_pairs`] (the passes' chunk, `PASS_CHUNK`).
+const LIST_CHUNK: usize = 256;
+
 /// Default cells per support in 2-D and 3-D (earlier machine, 2 threads, 100k fluid: 2-D reach
 /// 1 3.11 M particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M). Issue 10,
 /// this machine, 3-D, 2 threads: at 293k particles reach 2 0.415 M, 3 0.449 M, 4 0.362 M; at 1M
@@ -198,7 +201,7 @@ impl<const D: usize> CellGrid<D> {
     pub fn list_pairs(&mut self, pos: &[Vector<D>], want: impl Fn(usize) -> bool + Sync) {
         self.pairs.invalidate();
         let n = pos.len();
-        let chunk = 256;
+        let chunk = LIST_CHUNK;
         let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {

@@ -47,33 +47,56 @@ impl WallStencil {
         ghost: &[bool],
         listed: bool,
     ) {
-        let n = kind.len();
         self.listed = listed;
-        if !self.listed {
+        if listed {
+            self.fluid_before = Vec::new();
+            self.near = Vec::new();
+            self.list(grid, kernel, pos, kind, ghost);
+        } else {
             self.offset = Vec::new();
             self.fluid = Vec::new();
             self.weight = Vec::new();
-            self.fluid_before.clear();
-            self.fluid_before.reserve(n + 1);
-            let mut c = 0u32;
-            self.fluid_before.push(0);
-            for k in kind {
-                c += u32::from(*k == ParticleKind::Fluid);
-                self.fluid_before.push(c);
-            }
-            let fb = &self.fluid_before;
-            self.near.resize(n, false);
-            self.near.par_iter_mut().enumerate().for_each(|(i, a)| {
-                let mut any = !kind[i].is_solid();
-                if !any {
-                    grid.for_each_row(&pos[i], |s, e| any |= fb[e] > fb[s]);
-                }
-                *a = any;
-            });
-            return;
+            self.mark_near(grid, pos, kind);
         }
-        self.fluid_before = Vec::new();
-        self.near = Vec::new();
+    }
+
+    /// The searching passes' test: which solids have fluid in their neighbour cells.
+    fn mark_near<const D: usize>(
+        &mut self,
+        grid: &CellGrid<D>,
+        pos: &[Vector<D>],
+        kind: &[ParticleKind],
+    ) {
+        self.fluid_before.clear();
+        self.fluid_before.reserve(kind.len() + 1);
+        let mut c = 0u32;
+        self.fluid_before.push(0);
+        for k in kind {
+            c += u32::from(*k == ParticleKind::Fluid);
+            self.fluid_before.push(c);
+        }
+        let fb = &self.fluid_before;
+        self.near.resize(kind.len(), false);
+        self.near.par_iter_mut().enumerate().for_each(|(i, a)| {
+            let mut any = !kind[i].is_solid();
+            if !any {
+                grid.for_each_row(&pos[i], |s, e| any |= fb[e] > fb[s]);
+            }
+            *a = any;
+        });
+    }
+
+    /// The lists: (solid, fluid) pairs from the fluid side, turned around per solid by a
+    /// counting sort that keeps the fluid order, then the weights per solid in parallel.
+    fn list<const D: usize>(
+        &mut self,
+        grid: &CellGrid<D>,
+        kernel: &Kernel,
+        pos: &[Vector<D>],
+        kind: &[ParticleKind],
+        ghost: &[bool],
+    ) {
+        let n = kind.len();
         let chunk = super::PASS_CHUNK;
         let owned_solid = |j: usize| kind[j].is_solid() && !ghost.get(j).copied().unwrap_or(false);
         let parts: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(chunk))
@@ -93,8 +116,7 @@ impl WallStencil {
                 pairs
             })
             .collect();
-        // Counting sort by solid, stable in the fluid order; `offset` serves as the cursor and
-        // is shifted back by one particle afterwards.
+        // `offset` serves as the cursor and is shifted back by one particle afterwards.
         self.offset.clear();
         self.offset.resize(n + 1, 0);
         for &(j, _) in parts.iter().flatten() {
@@ -106,18 +128,37 @@ impl WallStencil {
         let total = self.offset[n] as usize;
         self.fluid.clear();
         self.fluid.resize(total, 0);
-        self.weight.clear();
-        self.weight.resize(total, 0.0);
         for &(j, i) in parts.iter().flatten() {
             let slot = &mut self.offset[j as usize];
             self.fluid[*slot as usize] = i;
-            // r² as the search from the fluid particle computed it.
-            let r2 = crate::math::norm2(&crate::math::sub(&pos[i as usize], &pos[j as usize]));
-            self.weight[*slot as usize] = kernel.w(r2.sqrt());
             *slot += 1;
         }
+        drop(parts);
         self.offset.copy_within(0..n, 1);
         self.offset[0] = 0;
+        // W_wf with r² as the search from the fluid particle computed it.
+        self.weight.clear();
+        self.weight.resize(total, 0.0);
+        let offset = &self.offset;
+        let mut rest: &mut [f64] = &mut self.weight;
+        let mut slices = Vec::with_capacity(n.div_ceil(chunk));
+        for lo in (0..n).step_by(chunk) {
+            let hi = n.min(lo + chunk);
+            let len = (offset[hi] - offset[lo]) as usize;
+            let (part, tail) = std::mem::take(&mut rest).split_at_mut(len);
+            rest = tail;
+            slices.push((lo, hi, part));
+        }
+        let fluid = &self.fluid;
+        slices.into_par_iter().for_each(|(lo, hi, part)| {
+            let base = offset[lo] as usize;
+            for j in lo..hi {
+                for k in offset[j] as usize..offset[j + 1] as usize {
+                    let r = crate::math::sub(&pos[fluid[k] as usize], &pos[j]);
+                    part[k - base] = kernel.w(crate::math::norm2(&r).sqrt());
+                }
+            }
+        });
     }
 
     /// Writes into `out` the pressure of every particle: fluid values copied from `p`, solid
