@@ -1,13 +1,15 @@
 //! The forcing of a scene: the piston wavemaker ([`paddle`], its motion in [`piston`]), the
-//! inflow buffer ([`inflow`]), the sponges ([`sponge`]) and the outlets with the mass budget
-//! ([`outlet`]), built with the scene's particles by [`build`], the one particle builder of
+//! inflow buffer ([`inflow`]), the volume sources ([`source`]), Manning bed friction
+//! ([`friction`]), the sponges ([`sponge`]) and the outlets with the mass budget ([`outlet`]), built with the scene's particles by [`build`], the one particle builder of
 //! `rasterize`, `partition` and `solve`. Their step on the simulation is
 //! `solve::forcing_step`.
 
+pub mod friction;
 pub mod inflow;
 pub mod outlet;
 pub mod paddle;
 pub mod piston;
+pub mod source;
 pub mod sponge;
 
 use crate::math::Vector;
@@ -24,6 +26,10 @@ pub struct Forcing<const D: usize> {
     pub sponges: Vec<sponge::Sponge<D>>,
     /// Outlet boxes (lo, hi), m.
     pub outlets: Vec<(Vector<D>, Vector<D>)>,
+    /// Manning bed friction, if the scene has it.
+    pub friction: Option<friction::Friction<D>>,
+    /// Volume sources, if the scene has any.
+    pub sources: Option<source::Sources<D>>,
 }
 
 /// The particles of a validated scene with its forcing: the wavemaker's paddle is built as one
@@ -36,7 +42,10 @@ pub fn build<const D: usize>(scene: &Scene) -> (BuiltScene<D>, Forcing<D>) {
     let mut built = build_particles::<D>(&with_paddle);
     let paddle = paddle::Paddle::from_scene(scene, &built.particles, scene.obstacle.len() + 1);
     let inflow = inflow::Inflow::build(scene, &mut built.particles);
+    let sources = source::Sources::build(scene, &built.particles);
     let forcing = Forcing {
+        friction: friction::Friction::build(scene),
+        sources,
         inflow,
         paddle,
         sponges: sponge::Sponge::from_scene(scene),

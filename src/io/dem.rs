@@ -79,8 +79,31 @@ fn grid(path: &Path, ds: &Dataset) -> Result<HeightField, InputError> {
 }
 
 /// Reads the terrain raster a lab scene names (if any) into the scene; node-registered
-/// values are shifted by half a cell, nodata holes filled.
+/// values are shifted by half a cell, nodata holes filled. Then the friction regions'
+/// polygons, in the raster's CRS, local coordinates.
 pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
+    load_terrain(scene)?;
+    let o = scene.origin;
+    let wkt = scene.terrain.as_ref().and_then(|t| t.crs_wkt.clone());
+    let srs = match &wkt {
+        Some(w) => Some(SpatialRef::from_wkt(w).map_err(|e| InputError::Unreadable {
+            what: "terrain CRS",
+            path: "<scene>".into(),
+            message: e.to_string(),
+        })?),
+        None => None,
+    };
+    for r in scene.friction.iter_mut().flat_map(|f| f.region.iter_mut()) {
+        use geo::Translate;
+        let mut p = super::footprints::read_polygons(&r.path, r.layer.as_deref(), srs.as_ref())?;
+        p.translate_mut(-o[0], -o[1]);
+        tracing::info!(path = %r.path.display(), polygons = p.0.len(), n = r.n, "friction region");
+        r.loaded = Some(std::sync::Arc::new(p));
+    }
+    Ok(())
+}
+
+fn load_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
     let (o, lo, hi) = (scene.origin, scene.tank.lo, scene.tank.hi);
     let Some(t) = scene.terrain.as_mut() else {
         return Ok(());

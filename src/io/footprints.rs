@@ -34,6 +34,91 @@ fn field_f64(f: &Feature, idx: Option<usize>) -> Option<f64> {
     f.field(idx?).ok().flatten().and_then(as_f64)
 }
 
+/// The polygons of an OGR geometry (a polygon, multipolygon or a collection holding them).
+fn polygons_of(g: &gdal::vector::Geometry) -> Option<MultiPolygon<f64>> {
+    match g.to_geo() {
+        Ok(geo::Geometry::Polygon(p)) => Some(MultiPolygon(vec![p])),
+        Ok(geo::Geometry::MultiPolygon(m)) => Some(m),
+        Ok(geo::Geometry::GeometryCollection(c)) => Some(MultiPolygon(
+            c.0.into_iter()
+                .flat_map(|x| match x {
+                    geo::Geometry::Polygon(p) => vec![p],
+                    geo::Geometry::MultiPolygon(m) => m.0,
+                    _ => vec![],
+                })
+                .collect(),
+        )),
+        _ => None,
+    }
+}
+
+/// Every polygon of a vector layer (a friction region), reprojected to `srs` when the layer
+/// has a CRS of its own. A feature that is no polygon is refused by name.
+pub fn read_polygons(
+    path: &std::path::Path,
+    layer: Option<&str>,
+    srs: Option<&SpatialRef>,
+) -> Result<MultiPolygon<f64>, InputError> {
+    let what = "friction region";
+    if !path.exists() {
+        return Err(InputError::Missing {
+            what,
+            path: path.into(),
+        });
+    }
+    let unreadable = |e: &dyn std::fmt::Display| InputError::Unreadable {
+        what,
+        path: path.into(),
+        message: e.to_string(),
+    };
+    let ds = Dataset::open(path).map_err(|e| unreadable(&e))?;
+    let mut layer = match layer {
+        Some(name) => ds.layer_by_name(name).map_err(|e| unreadable(&e))?,
+        None => ds.layer(0).map_err(|e| unreadable(&e))?,
+    };
+    let transform = match (layer.spatial_ref(), srs) {
+        (Some(mut src), Some(dst)) if src != *dst => {
+            src.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
+            Some(
+                CoordTransform::new(&src, dst).map_err(|e| InputError::Reproject {
+                    path: path.into(),
+                    message: e.to_string(),
+                })?,
+            )
+        }
+        _ => None,
+    };
+    let mut out = MultiPolygon(vec![]);
+    for f in layer.features() {
+        let fid = f.fid().unwrap_or(0);
+        let bad = |why: &str| InputError::Field {
+            path: path.into(),
+            field: format!("feature {fid}"),
+            value: why.into(),
+            expected: "a polygon or multipolygon".into(),
+        };
+        let mut g = f.geometry().ok_or_else(|| bad("no geometry"))?.clone();
+        if let Some(ct) = &transform {
+            g.transform_inplace(ct)
+                .map_err(|e| bad(&format!("reprojection failed ({e})")))?;
+        }
+        out.0.extend(polygons_of(&g).ok_or_else(|| bad("not a polygon"))?.0);
+    }
+    if out.0.is_empty() {
+        return Err(bad_layer(path));
+    }
+    Ok(out)
+}
+
+fn bad_layer(path: &std::path::Path) -> InputError {
+    InputError::Field {
+        path: path.into(),
+        field: "layer".into(),
+        value: "no features".into(),
+        expected: "at least one polygon".into(),
+    }
+}
+
 /// Reads the footprints that overlap `roi` (DEM CRS).
 pub fn read_buildings(
     b: &Buildings,
@@ -134,22 +219,9 @@ pub fn read_buildings(
                 continue;
             }
         }
-        let poly: MultiPolygon<f64> = match g.to_geo() {
-            Ok(geo::Geometry::Polygon(p)) => MultiPolygon(vec![p]),
-            Ok(geo::Geometry::MultiPolygon(m)) => m,
-            Ok(geo::Geometry::GeometryCollection(c)) => MultiPolygon(
-                c.0.into_iter()
-                    .flat_map(|x| match x {
-                        geo::Geometry::Polygon(p) => vec![p],
-                        geo::Geometry::MultiPolygon(m) => m.0,
-                        _ => vec![],
-                    })
-                    .collect(),
-            ),
-            _ => {
-                skip("not a polygon", &mut stats);
-                continue;
-            }
+        let Some(poly) = polygons_of(&g) else {
+            skip("not a polygon", &mut stats);
+            continue;
         };
         if poly.0.is_empty() {
             skip("empty polygon", &mut stats);

@@ -23,21 +23,21 @@ pub fn mem_available() -> f64 {
     crate::io::proc_kib("/proc/meminfo", "MemAvailable:").unwrap_or(f64::INFINITY)
 }
 
-/// A scene without fluid and without an inflow to bring any.
+/// A scene without fluid and without an inflow or a source to bring any.
 #[derive(Debug, thiserror::Error)]
 #[error(
     "the scene holds no fluid particle at d = {spacing} m: every [[water]] block lies under \
      the terrain or inside solids, and so does the terrain's still water (check the water \
-     heights against the ground), and no [inflow] brings water in"
+     heights against the ground), and no [inflow] or [[source]] brings water in"
 )]
 pub struct NoFluid {
     /// The spacing, m.
     pub spacing: f64,
 }
 
-/// Refuses a scene that holds no fluid and has no inflow to bring any.
+/// Refuses a scene that holds no fluid and has no inflow or source to bring any.
 pub fn no_fluid_check(scene: &Scene, fluid: usize) -> Result<(), NoFluid> {
-    if fluid == 0 && scene.inflow.is_none() {
+    if fluid == 0 && scene.inflow.is_none() && scene.source.is_empty() {
         return Err(NoFluid {
             spacing: scene.spacing,
         });

@@ -310,6 +310,7 @@ impl super::Scene {
         if let Some(g) = self.hazard.gauges.as_mut() {
             *g = base.join(&*g);
         }
+        self.resolve_bed_paths(base);
         Ok(())
     }
 }

@@ -1,6 +1,7 @@
 //! Lab-case scene files (TOML): tank, water blocks, obstacles, spacing, scheme parameters, end
 //! time, output interval and probes, validated with named errors before any compute starts.
 
+mod bed;
 mod build;
 mod checks;
 mod forcing;
@@ -9,6 +10,7 @@ mod series;
 mod shore;
 mod terrain;
 
+pub use bed::{FrictionRegion, FrictionSpec, SourceSpec, MAX_MANNING_N};
 pub use build::{build_particles, BuiltScene};
 pub use checks::ProbeSpec;
 pub use forcing::{
@@ -83,6 +85,12 @@ pub struct Scene {
     /// Damping zones. Default: none.
     #[serde(default)]
     pub sponge: Vec<SpongeSpec>,
+    /// Manning bed friction. Default: none (a frictionless bed).
+    #[serde(default)]
+    pub friction: Option<FrictionSpec>,
+    /// Volume sources. Default: none.
+    #[serde(default)]
+    pub source: Vec<SourceSpec>,
     /// Plane beaches. Default: none.
     #[serde(default)]
     pub slope: Vec<SlopeSpec>,
@@ -132,6 +140,8 @@ impl Default for Scene {
             outlet: vec![],
             inflow: None,
             sponge: vec![],
+            friction: None,
+            source: vec![],
             slope: vec![],
             initial_wave: None,
             terrain: None,
@@ -291,11 +301,13 @@ impl Scene {
             }
         }
         let sea = self.terrain.as_ref().and_then(|t| t.still_water_level);
-        if self.water.is_empty() && sea.is_none() {
+        if self.water.is_empty() && sea.is_none() && self.inflow.is_none() && self.source.is_empty()
+        {
             return Err(field(
                 "water",
                 "[]",
-                "at least one [[water]] block, or a [terrain] still_water_level",
+                "at least one [[water]] block, a [terrain] still_water_level, an [inflow] or a \
+                 [[source]]",
             ));
         }
         if let Some(t) = &self.terrain {
@@ -326,6 +338,7 @@ impl Scene {
             }
         }
         self.validate_forcing()?;
+        self.validate_bed()?;
         self.validate_hazard()?;
         if let Some(n) = self.wall_layers {
             if n == 0 {

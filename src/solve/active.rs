@@ -204,15 +204,17 @@ impl<const D: usize> super::Simulation<D> {
         }
     }
 
-    /// The active set's update before the sort: a solid may be held out when it stands still
-    /// and is not in the inflow buffer.
+    /// The active set's update before the sort: a solid may be held out when it stands still,
+    /// is not in the inflow buffer and does not carry a volume source.
     pub(super) fn update_active_set(&mut self) {
         let Some(a) = self.active.as_mut() else {
             return;
         };
         let col = self.forcing.inflow.as_ref().map(|f| &f.col);
+        let src = self.forcing.sources.as_ref();
         let holdable = |s: &ParticleSet<D>, i: usize| {
             s.vel[i].iter().all(|&v| v == 0.0)
+                && src.is_none_or(|c| !c.covers(&s.pos[i]))
                 && col.is_none_or(|c| {
                     c.get(s.id[i] as usize)
                         .is_some_and(|&k| k == crate::forcing::inflow::NONE)

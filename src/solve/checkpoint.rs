@@ -8,13 +8,14 @@
 //! loop's own state (next probe and output times, samples, snapshots, run-up line, hazard
 //! accumulators). Rank 0 gathers it and writes `checkpoint.bin` (a temporary file renamed over
 //! the last one, so a kill during the write keeps the previous checkpoint); every rank reads it
-//! on resume. Format: the magic `RUNUPCK3`, the SHA-256 of the body (32 bytes), then the body:
+//! on resume. Format: the magic `RUNUPCK4`, the SHA-256 of the body (32 bytes), then the body:
 //! the bincode encoding of [`Checkpoint`] (little-endian, f64 bits exact). A damaged file fails
 //! the checksum; a checkpoint of another scene, spacing or dimension fails its [`RunIdentity`].
 
 use super::sample::Sample;
 use super::Simulation;
 use crate::forcing::inflow::InflowState;
+use crate::forcing::source::SourcesState;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::sph::timestep::Dt;
 use bincode::Options;
@@ -25,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 pub use super::identity::{CheckpointError, RunIdentity};
 
-const MAGIC: &[u8; 8] = b"RUNUPCK3";
+const MAGIC: &[u8; 8] = b"RUNUPCK4";
 
 /// File name of the checkpoint inside a run directory.
 pub const FILE: &str = "checkpoint.bin";
@@ -74,6 +75,7 @@ pub struct SimState {
     a_max: f64,
     nu_t_max: f64,
     inflow: Option<InflowState>,
+    sources: Option<SourcesState>,
     /// Particles in id order; vectors flattened (D per particle).
     pos: Vec<f64>,
     vel: Vec<f64>,
@@ -154,6 +156,7 @@ impl<const D: usize> Simulation<D> {
             a_max: self.report.a_max,
             nu_t_max,
             inflow: self.forcing.inflow.as_ref().map(|i| i.state()),
+            sources: self.forcing.sources.as_ref().map(|s| s.state()),
             pos: flat(&ps.pos),
             vel: flat(&ps.vel),
             p: ps.p,
@@ -211,6 +214,9 @@ impl<const D: usize> Simulation<D> {
         core.nu_t.push(s.nu_t_max as f32);
         if let (Some(inf), Some(st)) = (self.forcing.inflow.as_mut(), s.inflow) {
             inf.set_state(st);
+        }
+        if let (Some(src), Some(st)) = (self.forcing.sources.as_mut(), s.sources) {
+            src.set_state(st);
         }
     }
 }
@@ -327,7 +333,7 @@ pub fn load(path: &Path, dim: usize) -> Result<Checkpoint, CheckpointError> {
     }
     let head = MAGIC.len() + 32;
     if buf.len() < head || &buf[..MAGIC.len()] != MAGIC {
-        return Err(fmt("not a runup checkpoint (no RUNUPCK3 header)".into()));
+        return Err(fmt("not a runup checkpoint (no RUNUPCK4 header)".into()));
     }
     let sum = {
         use sha2::Digest;

@@ -29,13 +29,16 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The forcing after a step of `dt` (s): the paddle's particles placed on it, the sponges'
-    /// damping, the inflow buffer's columns and rows.
+    /// damping, the bed friction, the inflow buffer's columns and rows, the sources' new
+    /// particles.
     pub(super) fn forcing_after_step(&mut self, dt: f64, paddle_dx: f64) {
         if let Some(p) = &self.forcing.paddle {
             p.after_step(&mut self.ps, paddle_dx);
         }
         self.damp(dt);
+        self.bed_friction(dt);
         self.inflow_after_step(dt);
+        self.source_after_step(dt);
     }
 
     /// After a step of `dt` (s) that ended at `self.time + dt`: moves the buffer, turns the
@@ -146,12 +149,16 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Net fluid particles that came in through the inflow so far (all ranks).
+    /// Net fluid particles that came in through the inflow and the sources so far (all
+    /// ranks).
     pub fn inflow_count(&self) -> i64 {
-        self.forcing
-            .inflow
-            .as_ref()
-            .map_or(0, |i| i.entered as i64 - i.returned as i64)
+        let sources = self.forcing.sources.as_ref().map_or(0, |s| s.added as i64);
+        sources
+            + self
+                .forcing
+                .inflow
+                .as_ref()
+                .map_or(0, |i| i.entered as i64 - i.returned as i64)
     }
 }
 

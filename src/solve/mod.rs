@@ -1,6 +1,7 @@
 //! The time loop: sort by cell → Δt → EISPH step → non-finite check → probes → snapshots.
 
 pub mod active;
+mod bed_step;
 pub mod checkpoint;
 pub mod dist;
 mod forcing_step;

@@ -110,7 +110,11 @@ impl<const D: usize> SphCore<D> {
             mirror_gain: params.mirror_gain.unwrap_or(lat.mirror_gain),
             min_neighbours: (params.isolated_fraction * lat.neighbours as f64).ceil() as usize,
             lat_neighbours: lat.neighbours,
-            gvec: gravity::<D>(params.gravity),
+            gvec: {
+                let mut g = gravity::<D>(params.gravity);
+                g[0] = params.gravity_x;
+                g
+            },
             kernel,
             alpha,
             spacing,

@@ -75,6 +75,10 @@ pub struct SchemeParams {
     pub smagorinsky_cs: f64,
     /// Gravity magnitude g, m/s², acting along −z. Default 9.81.
     pub gravity: f64,
+    /// Gravity's component along +x, m/s²: a flat floor then stands for a bed falling
+    /// towards +x at the slope S = gravity_x / gravity (the inclined channel's frame, S ≪ 1).
+    /// Default 0.
+    pub gravity_x: f64,
     /// Laplacian regulariser η/h, dimensionless. Default 0.1.
     pub eta_over_h: f64,
     /// Free-surface threshold β on ρ_i/ρ0: below it a particle is a surface particle with
@@ -139,6 +143,7 @@ impl Default for SchemeParams {
             eddy_viscosity: EddyViscosity::Smagorinsky,
             smagorinsky_cs: 0.12,
             gravity: 9.81,
+            gravity_x: 0.0,
             eta_over_h: 0.1,
             beta: None,
             free_surface: FreeSurface::Mirror,
@@ -197,7 +202,7 @@ impl SchemeParams {
     /// Checks ranges; returns the first violation by name.
     pub fn validate(&self) -> Result<(), ParamError> {
         let gain = self.mirror_gain.unwrap_or(2.0);
-        let checks: [(&'static str, f64, bool, &'static str); 10] = [
+        let checks: [(&'static str, f64, bool, &'static str); 11] = [
             (
                 "mirror_gain",
                 gain,
@@ -218,6 +223,12 @@ impl SchemeParams {
                 ">= 0 m²/s",
             ),
             ("gravity", self.gravity, self.gravity >= 0.0, ">= 0 m/s²"),
+            (
+                "gravity_x",
+                self.gravity_x,
+                self.gravity_x.abs() <= 0.2 * self.gravity,
+                "|gravity_x| <= 0.2 gravity (a slope of at most 1 : 5)",
+            ),
             (
                 "beta",
                 self.beta(),
