@@ -55,6 +55,7 @@ verify: build
 	./target/release/runup report --out target/report
 	# The field's depth over a terrain slope at the fine level (issue 22).
 	$(CARGO) test --release --test hazard_depth -- --ignored
+	# Manning's normal depth at 12 particles across it (issue 22).
 	$(CARGO) test --release --test friction -- --ignored
 	# Every shipped site at a coarse spacing (Monai's is too long for make test), then at its
 	# default spacing, four stages to its end time (issue 18).
@@ -62,6 +63,7 @@ verify: build
 	$(MAKE) --no-print-directory pipeline SITE=merewether
 	$(MAKE) --no-print-directory pipeline SITE=seaside
 	$(MAKE) --no-print-directory pipeline SITE=monai
+	$(MAKE) --no-print-directory pipeline SITE=merewether-study
 
 # The stability matrix (target/stability/stability.md).
 stability: build

@@ -134,10 +134,22 @@ fn an_inflow_surge_over_a_dry_floor_with_the_active_set_is_the_same() {
 /// state bit for bit.
 #[test]
 fn merewether_on_two_ranks_is_the_serial_run_with_the_active_set() {
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether/scene.toml");
+    two_ranks_against_serial("pipeline/sites/merewether/scene.toml", "2");
+}
+
+/// Issue 22: the study's Merewether at 4 m for 100 s (a volume source on one rank's ground,
+/// Manning friction by region, the column sums over ranks) on 2 ranks against serial: bit
+/// for bit, probes and the mass budget included.
+#[test]
+fn merewether_study_on_two_ranks_is_the_serial_run() {
+    two_ranks_against_serial("pipeline/sites/merewether-study/scene.toml", "100");
+}
+
+fn two_ranks_against_serial(scene: &str, end: &str) {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("serial"), tmp.path().join("np2"));
-    let args = ["--res", "4", "--end-time", "2"];
+    let args = ["--res", "4", "--end-time", end];
     common::solve(&scene, &a, &[&["--threads", "1"], &args[..]].concat());
     let o = Command::new("mpirun")
         .args([
@@ -158,6 +170,7 @@ fn merewether_on_two_ranks_is_the_serial_run_with_the_active_set() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     same_h5(&last_snapshot(&a), &last_snapshot(&b), &[]);
     same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
+    same_csv(&a.join("probes.csv"), &b.join("probes.csv"));
     let c = step_cost(&b);
     assert_eq!(c["held_out_solids_at_end"].as_u64(), Some(0), "{c}");
 }

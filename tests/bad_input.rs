@@ -323,3 +323,28 @@ fn scenes_with_nonsense_terrain_or_no_water_are_refused() {
         &["empty.geojson", "no features"],
     );
 }
+
+/// Issue 22: friction and sources with values no bed or inlet has, a region file that is not
+/// there, and a source beside an inflow are refused by name before compute.
+#[test]
+fn bad_friction_and_sources_are_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let base = "dim = 3\nspacing = 0.05\nend_time = 0.05\n[tank]\nlo = [0.0, 0.0, 0.0]\n\
+                hi = [1.0, 1.0, 0.4]\n[[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [0.5, 1.0, 0.1]\n";
+    let cases: [(&str, &[&str]); 6] = [
+        ("[friction]\nn = -0.01\n", &["friction.n", "-0.01", "0 ..= 0.2"]),
+        ("[friction]\nn = 0.03\n[[friction.region]]\npath = \"road.geojson\"\nn = 1.5\n", &["friction.region[0].n", "1.5"]),
+        ("[friction]\n[[friction.region]]\npath = \"road.geojson\"\nn = 0.02\n", &["road.geojson"]),
+        ("[[source]]\ncentre = [0.5, 0.5]\nradius = 0.2\nrate = 0.0\n", &["source[0].rate", "> 0 m³/s"]),
+        ("[[source]]\ncentre = [0.95, 0.5]\nradius = 0.2\nrate = 0.01\n", &["source[0].centre", "inside the tank"]),
+        ("[[source]]\ncentre = [0.5, 0.5]\nradius = 0.2\nrate = 0.01\n[inflow]\nx = 0.1\neta = 0.1\n", &["source", "inflow"]),
+    ];
+    for (k, (extra, names)) in cases.iter().enumerate() {
+        let scene = d.join(format!("s{k}.toml"));
+        std::fs::write(&scene, format!("{base}{extra}")).unwrap();
+        let out = d.join(format!("r{k}"));
+        refused(&runup(&["solve", &s(&scene), "-o", &s(&out)]), names);
+        assert!(!out.exists(), "a refused run made its folder");
+    }
+}

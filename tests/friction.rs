@@ -1,6 +1,6 @@
 //! Issue 22: Manning bed friction against the normal depth of a uniform channel,
-//! h_n = (q n / √S)^(3/5) (Chow 1959, eq. 5-7 with the wide channel's R = h). The channel is
-//! 2-D and 8 m long. Its floor is flat; gravity's x component g S stands for the slope
+//! h_n = (q n / √S)^(3/5) (the Manning formula with the wide channel's R = h; Chow 1959,
+//! "Open-Channel Hydraulics", ch. 5). The channel is 2-D and 8 m long. Its floor is flat; gravity's x component g S stands for the slope
 //! S = 0.02 (the inclined frame). An inflow buffer feeds q = 0.3 m²/s at h = 0.10 m, 3 m/s,
 //! and an outlet takes the water out at the far end. With n = 0.02 the flow is supercritical
 //! (h_n = 0.150 m, Fr = 1.65), so its depth is set from upstream: it thickens from the inflow

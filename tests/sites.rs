@@ -63,7 +63,8 @@ fn site_with(
     let (f, o, i) = (col("fluid_kg"), col("outflow_kg"), col("inflow_kg"));
     let m0 = rows[0][f];
     for r in &rows {
-        let err = (r[f] + r[o] - r[i] - m0).abs() / m0;
+        // A scene that starts dry (a source brings all its water) is measured by the inflow.
+        let err = (r[f] + r[o] - r[i] - m0).abs() / m0.max(r[i]).max(f64::MIN_POSITIVE);
         assert!(
             err < 1e-9,
             "{scene:?}: budget off by {err} at t = {} s",
@@ -143,4 +144,28 @@ fn monai_runs_to_its_end_and_the_offshore_gauge_sees_the_wave() {
     // The incident wave's crest is 16 mm over a 2.5 cm trough: the offshore level moves.
     let r = max_of(&m, "probe offshore", "range");
     assert!(r > 0.01, "offshore level range {r} m: {m:?}");
+}
+
+/// Issue 22: Merewether as its study runs it (a 19.7 m³/s source, Manning n per region,
+/// outflow edges), the first 100 s at 4 m: the budget closes at every sample, and the source
+/// has brought 19.7 m³/s to within one particle (64 m³).
+#[test]
+fn merewether_study_runs_and_its_source_brings_the_study_inflow() {
+    let (t, _) = site_with(
+        "pipeline/sites/merewether-study/scene.toml",
+        "4",
+        100.0,
+        &["--end-time", "100"],
+    );
+    let (head, rows) = csv(&t.path().join("lvl/run/probes.csv"));
+    let i = head.iter().position(|h| h == "inflow_kg").unwrap();
+    for r in &rows {
+        let expected = 1000.0 * 19.7 * r[0];
+        assert!(
+            (r[i] - expected).abs() <= 1000.0 * 64.0,
+            "inflow {} kg at t = {} s, expected {expected} kg",
+            r[i],
+            r[0]
+        );
+    }
 }

@@ -73,10 +73,7 @@ impl<const D: usize> Friction<D> {
         let mut gn2 = Vec::with_capacity(nx * ny);
         for j in 0..ny {
             for i in 0..nx {
-                let c = geo::Point::new(
-                    x0[0] + (i as f64 + 0.5) * d,
-                    x0[1] + (j as f64 + 0.5) * d,
-                );
+                let c = geo::Point::new(x0[0] + (i as f64 + 0.5) * d, x0[1] + (j as f64 + 0.5) * d);
                 let n = spec
                     .region
                     .iter()
@@ -114,13 +111,22 @@ impl<const D: usize> Friction<D> {
 
     /// The bin (ix, iy) of a point, clamped to the grid.
     fn bin(&self, x: &Vector<D>) -> [usize; 2] {
-        let b = |v: f64, o: f64, n: usize| (((v - o) / self.d).floor().max(0.0) as usize).min(n - 1);
-        let iy = if D == 3 { b(x[1], self.x0[1], self.ny) } else { 0 };
+        let b =
+            |v: f64, o: f64, n: usize| (((v - o) / self.d).floor().max(0.0) as usize).min(n - 1);
+        let iy = if D == 3 {
+            b(x[1], self.x0[1], self.ny)
+        } else {
+            0
+        };
         [b(x[0], self.x0[0], self.nx), iy]
     }
 
     /// The bins (lo, hi inclusive) of the owned fluid, or `None` without any.
-    pub fn fluid_window(&self, ps: &ParticleSet<D>, owns: impl Fn(usize) -> bool) -> Option<[f64; 4]> {
+    pub fn fluid_window(
+        &self,
+        ps: &ParticleSet<D>,
+        owns: impl Fn(usize) -> bool,
+    ) -> Option<[f64; 4]> {
         let mut w = [f64::NEG_INFINITY; 4];
         for i in (0..ps.len()).filter(|&i| ps.kind[i] == ParticleKind::Fluid && owns(i)) {
             let [ix, iy] = self.bin(&ps.pos[i]);
@@ -231,5 +237,123 @@ impl<const D: usize> Friction<D> {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{FrictionRegion, FrictionSpec};
+
+    /// A 2-D channel floor (x 0..4 m, d = 0.1) under `layers` of fluid over x ∈ [1, 3) moving
+    /// at `u`, with an optional blob of 4 particles 1 m above the floor at x ≈ 3.5.
+    fn sheet(layers: usize, u: f64, blob: bool) -> ParticleSet<2> {
+        let d = 0.1;
+        let mut ps = ParticleSet::default();
+        for i in 0..40 {
+            ps.push(
+                [(i as f64 + 0.5) * d, -0.5 * d],
+                ParticleKind::Wall,
+                1000.0,
+                0.0,
+            );
+        }
+        for k in 0..layers {
+            for i in 10..30 {
+                ps.push(
+                    [(i as f64 + 0.5) * d, (k as f64 + 0.5) * d],
+                    ParticleKind::Fluid,
+                    1000.0,
+                    0.0,
+                );
+                ps.vel.last_mut().unwrap()[0] = u;
+            }
+        }
+        if blob {
+            for i in 0..4 {
+                ps.push(
+                    [3.45 + 0.1 * (i % 2) as f64, 1.0 + 0.1 * (i / 2) as f64],
+                    ParticleKind::Fluid,
+                    1000.0,
+                    0.0,
+                );
+                ps.vel.last_mut().unwrap()[0] = u;
+            }
+        }
+        ps
+    }
+
+    fn friction(n: f64, region: Vec<FrictionRegion>) -> Friction<2> {
+        let mut scene = Scene::parse(
+            "dim = 2\nspacing = 0.1\nend_time = 1.0\n[tank]\nlo = [0.0, 0.0, 0.0]\n\
+             hi = [4.0, 0.0, 1.5]\n[[water]]\nlo = [1.0, 0.0, 0.0]\nhi = [3.0, 0.0, 0.3]\n",
+        )
+        .unwrap();
+        scene.friction = Some(FrictionSpec { n, region });
+        Friction::build(&scene).unwrap()
+    }
+
+    fn factors(f: &Friction<2>, ps: &ParticleSet<2>, dt: f64) -> (ColumnSums, Vec<f64>) {
+        let mut s = f.sums(f.fluid_window(ps, |_| true).unwrap());
+        f.add_fluid(&mut s, ps, |_| true);
+        f.add_bed(&mut s, ps);
+        let k = f.factors(&s, dt);
+        (s, k)
+    }
+
+    /// Inside a uniform sheet the column reads h = N d and U = u, and the factor is the
+    /// semi-implicit Manning law's 1 / (1 + Δt g n² |u| / h^(4/3)).
+    #[test]
+    fn a_uniform_sheet_takes_the_manning_factor_of_its_depth() {
+        let (n, u, dt) = (0.03, 1.5, 0.01);
+        let f = friction(n, vec![]);
+        let ps = sheet(3, u, false);
+        let (s, k) = factors(&f, &ps, dt);
+        let mid = f.slot(&s, &[2.0, 0.1]).unwrap();
+        let h: f64 = 0.3;
+        let expected = 1.0 / (1.0 + dt * 9.81 * n * n * u / h.powf(4.0 / 3.0));
+        assert!(
+            (k[mid] - expected).abs() < 1e-12,
+            "{} vs {expected}",
+            k[mid]
+        );
+        let mut moved = ps.clone();
+        f.apply(&s, &k, &mut moved);
+        let i = (0..ps.len())
+            .find(|&i| ps.kind[i] == ParticleKind::Fluid && (ps.pos[i][0] - 2.05).abs() < 1e-9)
+            .unwrap();
+        assert!((moved.vel[i][0] - u * expected).abs() < 1e-12);
+    }
+
+    /// Water in the air (a blob 1 m over the floor) feels no bed; without n nothing changes.
+    #[test]
+    fn fluid_off_the_bed_and_a_zero_n_are_left_alone() {
+        let f = friction(0.03, vec![]);
+        let ps = sheet(2, 1.0, true);
+        let (s, k) = factors(&f, &ps, 0.01);
+        assert_eq!(k[f.slot(&s, &[3.5, 1.0]).unwrap()], 1.0);
+        assert!(k[f.slot(&s, &[2.0, 0.1]).unwrap()] < 1.0);
+        let (_, k0) = factors(&friction(0.0, vec![]), &ps, 0.01);
+        assert!(k0.iter().all(|&x| x == 1.0));
+    }
+
+    /// A region's n holds inside its polygon, the default outside.
+    #[test]
+    fn a_region_sets_its_own_n() {
+        let poly = geo::MultiPolygon(vec![geo::Polygon::new(
+            vec![(0.0, -1.0), (2.0, -1.0), (2.0, 1.0), (0.0, 1.0)].into(),
+            vec![],
+        )]);
+        let region = FrictionRegion {
+            path: "road.geojson".into(),
+            layer: None,
+            n: 0.0,
+            loaded: Some(std::sync::Arc::new(poly)),
+        };
+        let f = friction(0.04, vec![region]);
+        let ps = sheet(2, 1.0, false);
+        let (s, k) = factors(&f, &ps, 0.01);
+        assert_eq!(k[f.slot(&s, &[1.55, 0.1]).unwrap()], 1.0);
+        assert!(k[f.slot(&s, &[2.55, 0.1]).unwrap()] < 1.0);
     }
 }

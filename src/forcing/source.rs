@@ -72,16 +72,22 @@ impl<const D: usize> Sources<D> {
             .source
             .iter()
             .map(|s| {
+                // The points of the scene's lattice (lo + (k + ½) d) within the circle.
                 let r = s.radius;
-                let reach = (r / d).floor() as i64;
-                let yr = if D == 3 { reach } else { 0 };
+                let lo = scene.tank.lo;
+                let axis = |k: usize| {
+                    let first = ((s.centre[k] - r - lo[k]) / d - 0.5).floor() as i64;
+                    let last = ((s.centre[k] + r - lo[k]) / d - 0.5).ceil() as i64;
+                    (first..=last).map(move |m| lo[k] + (m as f64 + 0.5) * d)
+                };
+                let ys: Vec<f64> = if D == 3 { axis(1).collect() } else { vec![0.0] };
                 let mut slots = Vec::new();
-                for j in -yr..=yr {
-                    for i in -reach..=reach {
-                        let (dx, dy) = (i as f64 * d, j as f64 * d);
-                        if dx * dx + dy * dy <= r * r {
-                            let y = if D == 3 { s.centre[1] + dy } else { 0.0 };
-                            slots.push([s.centre[0] + dx, y]);
+                for &y in &ys {
+                    for x in axis(0) {
+                        let (dx, dy) =
+                            (x - s.centre[0], if D == 3 { y - s.centre[1] } else { 0.0 });
+                        if dx * dx + dy * dy <= r * r * (1.0 + 1e-9) {
+                            slots.push([x, y]);
                         }
                     }
                 }
@@ -205,7 +211,11 @@ impl<const D: usize> Sources<D> {
                 let s = circle.slots[k];
                 let top = &mut tops[first + k];
                 // A slot over nothing (outside every solid's plan) starts at its first layer.
-                let z = if top.is_finite() { *top + self.d } else { 0.5 * self.d };
+                let z = if top.is_finite() {
+                    *top + self.d
+                } else {
+                    0.5 * self.d
+                };
                 *top = z;
                 let mut p = [0.0; D];
                 p[0] = s[0];
@@ -230,5 +240,56 @@ impl<const D: usize> Sources<D> {
         }
         self.added += created;
         (created, appended)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene() -> Scene {
+        Scene::parse(
+            "spacing = 0.1\nend_time = 10.0\n[tank]\nlo = [0.0, 0.0, 0.0]\nhi = [2.0, 2.0, 1.0]\n\
+             [[source]]\ncentre = [1.0, 1.0]\nradius = 0.3\nrate = 0.01\nstart = 0.5\n",
+        )
+        .unwrap()
+    }
+
+    /// The volume owed is paid in whole particles of d³ from the start time on, each on top
+    /// of the column over its slot, inside the circle, with fresh ids.
+    #[test]
+    fn a_source_pays_its_volume_in_particles_on_top_of_the_columns() {
+        let sc = scene();
+        let mut ps = ParticleSet::<3>::default();
+        for j in 0..20 {
+            for i in 0..20 {
+                let p = [(i as f64 + 0.5) * 0.1, (j as f64 + 0.5) * 0.1, -0.05];
+                ps.push(p, ParticleKind::Wall, 1000.0, 0.0);
+            }
+        }
+        let mut src = Sources::build(&sc, &ps).unwrap();
+        // The slots: the lattice points (0.05 + 0.1 k) within 0.3 m of (1, 1): 32 of them.
+        assert_eq!(src.slots().count(), 32);
+        let n0 = ps.len();
+        let (mut t, dt) = (0.0, 0.01);
+        while t < 2.0 - 1e-9 {
+            let tops = src.tops(&ps);
+            src.place(t + dt, dt, tops, &mut ps, |_| true);
+            t += dt;
+        }
+        // 1.5 s at 0.01 m³/s = 0.015 m³ = 15 particles of 1e-3 m³.
+        assert_eq!(src.added, 15);
+        assert_eq!(ps.len() - n0, 15);
+        let mut ids: Vec<u32> = ps.id[n0..].to_vec();
+        ids.dedup();
+        assert_eq!(ids.len(), 15);
+        for i in n0..ps.len() {
+            let p = ps.pos[i];
+            let r = ((p[0] - 1.0).powi(2) + (p[1] - 1.0).powi(2)).sqrt();
+            assert!(r <= 0.3 + 1e-9, "{p:?}");
+            // One layer above the floor's wall particles (15 < 32 slots: no slot twice).
+            assert!((p[2] - 0.05).abs() < 1e-12, "{p:?}");
+            assert_eq!(ps.kind[i], ParticleKind::Fluid);
+        }
     }
 }

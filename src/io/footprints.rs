@@ -102,7 +102,8 @@ pub fn read_polygons(
             g.transform_inplace(ct)
                 .map_err(|e| bad(&format!("reprojection failed ({e})")))?;
         }
-        out.0.extend(polygons_of(&g).ok_or_else(|| bad("not a polygon"))?.0);
+        out.0
+            .extend(polygons_of(&g).ok_or_else(|| bad("not a polygon"))?.0);
     }
     if out.0.is_empty() {
         return Err(bad_layer(path));

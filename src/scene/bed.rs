@@ -8,7 +8,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Largest Manning n accepted, s/m^(1/3): above the densest floodplain vegetation (Chow 1959,
-/// Table 5-6: 0.16 for heavy timber with flood stage reaching the branches).
+/// "Open-Channel Hydraulics", ch. 5, the table of n: at most 0.16, heavy timber with the flood
+/// stage in the branches).
 pub const MAX_MANNING_N: f64 = 0.2;
 
 /// Manning bed friction on the fluid that rests on a solid bed (ARCHITECTURE.md "Bed
@@ -90,7 +91,11 @@ impl super::Scene {
         }
         for (i, s) in self.source.iter().enumerate() {
             if !(s.rate > 0.0 && s.rate.is_finite()) {
-                return Err(field(format!("source[{i}].rate"), s.rate, "a rate > 0 m³/s"));
+                return Err(field(
+                    format!("source[{i}].rate"),
+                    s.rate,
+                    "a rate > 0 m³/s",
+                ));
             }
             if !(s.radius >= self.spacing && s.radius.is_finite()) {
                 return Err(field(

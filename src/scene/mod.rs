@@ -337,8 +337,8 @@ impl Scene {
                 return Err(field("wavemaker.paddle", w.paddle, "a box inside the tank"));
             }
         }
-        self.validate_forcing()?;
         self.validate_bed()?;
+        self.validate_forcing()?;
         self.validate_hazard()?;
         if let Some(n) = self.wall_layers {
             if n == 0 {

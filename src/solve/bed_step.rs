@@ -52,7 +52,10 @@ impl<const D: usize> Simulation<D> {
         }
         let t_end = self.time + dt;
         let appended = match &self.dist {
-            Some(dd) => src.place(t_end, dt, tops, &mut self.ps, |p| dd.owns_point(p)).1,
+            Some(dd) => {
+                src.place(t_end, dt, tops, &mut self.ps, |p| dd.owns_point(p))
+                    .1
+            }
             None => src.place(t_end, dt, tops, &mut self.ps, |_| true).1,
         };
         if let Some(dd) = self.dist.as_mut() {

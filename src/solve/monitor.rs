@@ -34,7 +34,7 @@ pub struct Monitor {
     pub density_tol: f64,
     /// Share of the fluid found inside solids in one step. 0.01.
     pub penetration_tol: f64,
-    /// The scene adds energy (inflow, wavemaker): no energy bound.
+    /// The scene adds energy (inflow, wavemaker, sources): no energy bound.
     forced: bool,
     /// (E0, M g H) at the first sample, J.
     reference: Option<(f64, f64)>,
@@ -49,7 +49,7 @@ impl Monitor {
             energy_tol: 0.05,
             density_tol: 0.05,
             penetration_tol: 0.01,
-            forced: scene.inflow.is_some() || scene.wavemaker.is_some(),
+            forced: scene.inflow.is_some() || scene.wavemaker.is_some() || !scene.source.is_empty(),
             reference: None,
             depth: scene.max_depth().max(scene.spacing),
             gravity: scene.scheme.gravity,
