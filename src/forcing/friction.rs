@@ -36,7 +36,7 @@ pub struct Friction<const D: usize> {
     /// Bins along x and y (1 in 2-D).
     nx: usize,
     ny: usize,
-    /// g n² per bin, m^(1/3)... (g in m/s², n in s/m^(1/3)): s^0 m^(1/3) / s² · s² / m^(2/3).
+    /// g n² per bin, m^(1/3) (g in m/s², n in s/m^(1/3)).
     gn2: Vec<f64>,
     /// Stencil: bin offsets and their normalised weights (Σ = 1).
     stencil: Vec<([i64; 2], f64)>,

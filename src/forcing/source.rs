@@ -26,7 +26,15 @@ struct Circle {
     /// Centre (x, y) and radius, m.
     centre: [f64; 2],
     radius: f64,
+    /// The plan cells of width d around the slots' lattice points: the corner (x, y) of cell
+    /// (0, 0), m, the cell counts, and each cell's slot (`NO_SLOT`: outside the circle).
+    cells_lo: [f64; 2],
+    cells_n: [usize; 2],
+    cell_slot: Vec<u32>,
 }
+
+/// A plan cell outside the circle.
+const NO_SLOT: u32 = u32::MAX;
 
 /// The sources of a scene, with their moving state.
 #[derive(Clone, Debug)]
@@ -41,6 +49,8 @@ pub struct Sources<const D: usize> {
     /// Fluid particles added so far (all ranks).
     pub added: u64,
     d: f64,
+    /// The tank's floor z, m.
+    floor: f64,
     rho0: f64,
 }
 
@@ -80,17 +90,24 @@ impl<const D: usize> Sources<D> {
                     let last = ((s.centre[k] + r - lo[k]) / d - 0.5).ceil() as i64;
                     (first..=last).map(move |m| lo[k] + (m as f64 + 0.5) * d)
                 };
+                let xs: Vec<f64> = axis(0).collect();
                 let ys: Vec<f64> = if D == 3 { axis(1).collect() } else { vec![0.0] };
                 let mut slots = Vec::new();
+                let mut cell_slot = Vec::with_capacity(xs.len() * ys.len());
                 for &y in &ys {
-                    for x in axis(0) {
+                    for &x in &xs {
                         let (dx, dy) =
                             (x - s.centre[0], if D == 3 { y - s.centre[1] } else { 0.0 });
                         if dx * dx + dy * dy <= r * r * (1.0 + 1e-9) {
+                            cell_slot.push(slots.len() as u32);
                             slots.push([x, y]);
+                        } else {
+                            cell_slot.push(NO_SLOT);
                         }
                     }
                 }
+                let cells_lo = [xs[0] - 0.5 * d, ys[0] - if D == 3 { 0.5 * d } else { 0.0 }];
+                let cells_n = [xs.len(), ys.len()];
                 // A golden-ratio stride, made coprime: consecutive slots lie far apart.
                 let n = slots.len().max(1);
                 let mut stride = ((n as f64 * 0.618_034) as usize).max(1);
@@ -104,6 +121,9 @@ impl<const D: usize> Sources<D> {
                     stride,
                     centre: s.centre,
                     radius: r,
+                    cells_lo,
+                    cells_n,
+                    cell_slot,
                 }
             })
             .collect::<Vec<_>>();
@@ -114,6 +134,7 @@ impl<const D: usize> Sources<D> {
             next_id: ps.id.iter().map(|&i| i + 1).max().unwrap_or(0),
             added: 0,
             d,
+            floor: scene.tank.lo[2],
             rho0: scene.scheme.rho0,
         })
     }
@@ -151,37 +172,30 @@ impl<const D: usize> Sources<D> {
         self.circles.iter().flat_map(|c| c.slots.iter().copied())
     }
 
-    /// Highest particle z over each slot (−∞: none) among the local particles: those within
-    /// half a spacing of the slot in the plan.
+    /// Highest particle z over each slot (−∞: none) among the local particles: those in the
+    /// slot's plan cell (width d around it).
     pub fn tops(&self, ps: &ParticleSet<D>) -> Vec<f64> {
-        let slots: Vec<[f64; 2]> = self.slots().collect();
-        let mut top = vec![f64::NEG_INFINITY; slots.len()];
-        let h = 0.5 * self.d;
-        for c in self.circles.iter().scan(0, |k, c| {
-            let first = *k;
-            *k += c.slots.len();
-            Some((first, c))
-        }) {
-            let (first, circle) = c;
-            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-            for s in &circle.slots {
-                for a in 0..2 {
-                    lo[a] = lo[a].min(s[a] - h);
-                    hi[a] = hi[a].max(s[a] + h);
-                }
-            }
+        let mut top = vec![f64::NEG_INFINITY; self.slots().count()];
+        let mut first = 0;
+        for c in &self.circles {
             for i in 0..ps.len() {
                 let p = &ps.pos[i];
-                let y = if D == 3 { p[1] } else { 0.0 };
-                if p[0] < lo[0] || p[0] > hi[0] || (D == 3 && (y < lo[1] || y > hi[1])) {
+                let cell = |a: usize| {
+                    let v = if a == 0 || D == 3 { p[a] } else { 0.0 };
+                    let k = ((v - c.cells_lo[a]) / self.d).floor();
+                    (k >= 0.0 && k < c.cells_n[a] as f64).then_some(k as usize)
+                };
+                let iy = if D == 3 { cell(1) } else { Some(0) };
+                let (Some(ix), Some(iy)) = (cell(0), iy) else {
                     continue;
-                }
-                for (k, s) in circle.slots.iter().enumerate() {
-                    if (p[0] - s[0]).abs() <= h && (D == 2 || (y - s[1]).abs() <= h) {
-                        top[first + k] = top[first + k].max(p[D - 1]);
-                    }
+                };
+                let k = c.cell_slot[iy * c.cells_n[0] + ix];
+                if k != NO_SLOT {
+                    let t = &mut top[first + k as usize];
+                    *t = t.max(p[D - 1]);
                 }
             }
+            first += c.slots.len();
         }
         top
     }
@@ -210,11 +224,11 @@ impl<const D: usize> Sources<D> {
                 self.next_slot[c] = (k + circle.stride) % n;
                 let s = circle.slots[k];
                 let top = &mut tops[first + k];
-                // A slot over nothing (outside every solid's plan) starts at its first layer.
+                // A slot over nothing (no solid in the arrays under it) starts on the floor.
                 let z = if top.is_finite() {
                     *top + self.d
                 } else {
-                    0.5 * self.d
+                    self.floor + 0.5 * self.d
                 };
                 *top = z;
                 let mut p = [0.0; D];
