@@ -19,7 +19,7 @@ pub use forcing::{
 pub use hazard::{GaugeSpec, HazardSpec};
 pub use series::{SeriesError, TimeSeries};
 pub use shore::scene_columns;
-pub use terrain::{Buildings, NodataPolicy, TerrainSpec};
+pub use terrain::{Buildings, NodataPolicy, TerrainSpec, TerrainSurface};
 
 use crate::sph::params::{ParamError, SchemeParams};
 use serde::{Deserialize, Serialize};

@@ -40,6 +40,8 @@ pub(super) struct Shore<const D: usize> {
     beaches: Vec<Beach>,
     wave: Option<InitialWave>,
     terrain: Option<Columns>,
+    /// The terrain's columns shifted onto its surface ([`super::TerrainSurface::Offset`]).
+    offset: bool,
 }
 
 impl<const D: usize> Shore<D> {
@@ -72,6 +74,10 @@ impl<const D: usize> Shore<D> {
             beaches,
             wave: scene.initial_wave,
             terrain,
+            offset: scene
+                .terrain
+                .as_ref()
+                .is_some_and(|t| t.surface == super::TerrainSurface::Offset),
         }
     }
 
@@ -182,11 +188,19 @@ impl<const D: usize> Shore<D> {
                 if i >= self.counts[0] || j >= self.counts[1] {
                     continue;
                 }
+                // The top level's centre lies within d below the surface; the offset surface
+                // moves the column by less than d/2 to put it exactly d/2 below.
+                let top_z = self.lo[2] + (t.top[c] as f64 + 0.5) * d;
+                let shift = if self.offset {
+                    t.surface(c) - 0.5 * d - top_z
+                } else {
+                    0.0
+                };
                 for k in t.low[c]..=t.top[c] {
                     let mut p = [0.0; D];
                     p[0] = self.lo[0] + (i as f64 + 0.5) * d;
                     p[1] = self.lo[1] + (j as f64 + 0.5) * d;
-                    p[D - 1] = self.lo[2] + (k as f64 + 0.5) * d;
+                    p[D - 1] = self.lo[2] + (k as f64 + 0.5) * d + shift;
                     let kind = if k >= t.wall_low[c] {
                         ParticleKind::Wall
                     } else {

@@ -200,3 +200,50 @@ fn forcing_fields_are_checked_by_name() {
     let err = Scene::parse(&text).unwrap_err().to_string();
     assert!(err.contains("/nonexistent/eta.csv"), "{err}");
 }
+
+/// Issue 22: `surface = "offset"` stands each terrain column's top wall particle d/2 under
+/// the ground (a plane rising 0.13 d per column here), where the lattice leaves it anywhere
+/// in (0, d] under it: the staircase of steps of d is gone.
+#[test]
+fn an_offset_terrain_puts_the_top_wall_half_a_spacing_under_the_ground() {
+    let text = "spacing = 0.1\nend_time = 1.0\n[tank]\nlo = [0.0, 0.0, 0.0]\nhi = [2.0, 0.5, 1.0]\n\
+                [[water]]\nlo = [0.0, 0.0, 0.8]\nhi = [0.2, 0.5, 0.9]\n\
+                [terrain]\nraster = \"plane.tif\"\nsurface = \"offset\"\n";
+    let ground = |x: f64| 0.3 + 0.13 * x;
+    let hf = crate::terrain::HeightField {
+        x0: -1.0,
+        y0: -1.0,
+        dx: 0.05,
+        dy: 0.05,
+        nx: 100,
+        ny: 60,
+        z: (0..6000)
+            .map(|k| ground(-1.0 + ((k % 100) as f64 + 0.5) * 0.05))
+            .collect(),
+    };
+    let tops = |surface: &str| {
+        let mut s = Scene::parse(&text.replace("\"offset\"", surface)).unwrap();
+        s.terrain.as_mut().unwrap().field = Some(std::sync::Arc::new(hf.clone()));
+        let ps = build_particles::<3>(&s).particles;
+        let mut top = std::collections::BTreeMap::new();
+        for i in (0..ps.len()).filter(|&i| ps.kind[i] == crate::particles::ParticleKind::Wall) {
+            let p = ps.pos[i];
+            if p[0] > 0.0 && p[0] < 2.0 && p[1] > 0.0 && p[1] < 0.5 && p[2] > 0.05 {
+                let key = ((p[0] * 1e6) as i64, (p[1] * 1e6) as i64);
+                let e = top.entry(key).or_insert(f64::MIN);
+                *e = p[2].max(*e);
+            }
+        }
+        top.into_iter()
+            .map(|((x, _), z)| ground(x as f64 * 1e-6) - z)
+            .collect::<Vec<f64>>()
+    };
+    let offset = tops("\"offset\"");
+    assert!(offset.len() > 50);
+    for gap in &offset {
+        assert!((gap - 0.05).abs() < 1e-9, "top wall {gap} m under the ground");
+    }
+    let lattice = tops("\"lattice\"");
+    let spread = lattice.iter().fold(0.0f64, |m, g| m.max((g - 0.05).abs()));
+    assert!(spread > 0.03, "the lattice's gaps vary by {spread} m");
+}

@@ -31,6 +31,14 @@ pub struct Columns {
 }
 
 impl Columns {
+    /// The solid surface of column c: its ground, or the roof of the building on it, m.
+    pub fn surface(&self, c: usize) -> f64 {
+        match self.building[c] {
+            0 => self.ground[c],
+            id => self.ground[c].max(self.roof[id as usize - 1]),
+        }
+    }
+
     /// Fluid levels of column c: top + 1 up to the highest level below the water surface.
     pub fn fluid_range(&self, c: usize, z_origin: f64, d: f64) -> std::ops::Range<i64> {
         let w = self.water[c];
