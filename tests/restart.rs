@@ -18,6 +18,17 @@ const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval =
     [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
     [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n";
 
+/// Issue 22: a volume source feeding a channel with Manning friction on a slope (the state
+/// carries the source's owed volume, slot order and ids).
+const SOURCE_CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval = 0.02\n\
+    output_interval = 0.3\n\
+    [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+    [[water]]\nlo = [0.0, 0.0, 0.0]\nhi = [0.3, 0.0, 0.03]\n\
+    [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+    [[source]]\ncentre = [0.15, 0.0]\nradius = 0.05\nrate = 0.004\n\
+    [friction]\nn = 0.02\n[scheme]\ngravity_x = 0.5\n\
+    [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n";
+
 /// Checkpoint interval, steps.
 const EVERY: u64 = 300;
 
@@ -68,9 +79,13 @@ fn strip_ansi(s: &str) -> String {
 }
 
 fn kill_and_resume(ranks: &str) {
+    kill_and_resume_scene(CHANNEL, ranks);
+}
+
+fn kill_and_resume_scene(text: &str, ranks: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("channel.toml");
-    std::fs::write(&scene, CHANNEL).unwrap();
+    std::fs::write(&scene, text).unwrap();
     let (full, cut) = (tmp.path().join("full"), tmp.path().join("cut"));
     let s = scene.to_str().unwrap();
     let o = solve(&[s, "-o", full.to_str().unwrap()], ranks)
@@ -138,6 +153,11 @@ fn kill_and_resume(ranks: &str) {
             "hazard.h5:/{name} differs after resume"
         );
     }
+}
+
+#[test]
+fn sigkill_and_resume_with_a_source_and_friction_gives_the_uninterrupted_run() {
+    kill_and_resume_scene(SOURCE_CHANNEL, "1");
 }
 
 #[test]

@@ -2,8 +2,9 @@
 //! circle, as a flood model's inlet adds its hydrograph's volume to the cells of a region
 //! (ANUGA's `Inlet_operator`). The circle holds the points of the spacing's lattice within
 //! it (slots). The volume owed, Q Δt summed, is paid in whole particles of d^D. Each new
-//! particle stands one spacing above the highest particle, fluid or solid, over its slot.
-//! It is thus one more lattice layer on the column, and starts at rest at P = 0. Slots are
+//! particle stands over its slot at the lowest height where it is at least one spacing from
+//! every particle, fluid or solid: on a still column that is one more lattice layer. It
+//! starts at rest at P = 0. Slots are
 //! taken in a fixed stride order that spreads consecutive particles over the circle. Every
 //! rank computes the same slots, tops (a max over ranks) and ids, and keeps the particles it
 //! owns.
@@ -172,27 +173,43 @@ impl<const D: usize> Sources<D> {
         self.circles.iter().flat_map(|c| c.slots.iter().copied())
     }
 
-    /// Highest particle z over each slot (−∞: none) among the local particles: those in the
-    /// slot's plan cell (width d around it).
+    /// The lowest height over each slot at which a new particle is at least one spacing
+    /// from every local particle (−∞: no particle within d of it in the plan): the max of
+    /// z_j + √(d² − r_j²) over the particles j within d of the slot point in the plan (r_j
+    /// their distance there). The plan cells of width d around the slots find them.
     pub fn tops(&self, ps: &ParticleSet<D>) -> Vec<f64> {
         let mut top = vec![f64::NEG_INFINITY; self.slots().count()];
+        let d = self.d;
         let mut first = 0;
         for c in &self.circles {
+            let (nx, ny) = (c.cells_n[0] as i64, c.cells_n[1] as i64);
             for i in 0..ps.len() {
                 let p = &ps.pos[i];
-                let cell = |a: usize| {
-                    let v = if a == 0 || D == 3 { p[a] } else { 0.0 };
-                    let k = ((v - c.cells_lo[a]) / self.d).floor();
-                    (k >= 0.0 && k < c.cells_n[a] as f64).then_some(k as usize)
+                let y = if D == 3 { p[1] } else { 0.0 };
+                let ix = ((p[0] - c.cells_lo[0]) / d).floor();
+                let iy = if D == 3 {
+                    ((y - c.cells_lo[1]) / d).floor()
+                } else {
+                    0.0
                 };
-                let iy = if D == 3 { cell(1) } else { Some(0) };
-                let (Some(ix), Some(iy)) = (cell(0), iy) else {
+                if ix < -1.0 || ix > nx as f64 || iy < -1.0 || iy > ny as f64 {
                     continue;
-                };
-                let k = c.cell_slot[iy * c.cells_n[0] + ix];
-                if k != NO_SLOT {
-                    let t = &mut top[first + k as usize];
-                    *t = t.max(p[D - 1]);
+                }
+                let (ix, iy) = (ix as i64, iy as i64);
+                let yr = if D == 3 { 1 } else { 0 };
+                for b in (iy - yr).max(0)..=(iy + yr).min(ny - 1) {
+                    for a in (ix - 1).max(0)..=(ix + 1).min(nx - 1) {
+                        let k = c.cell_slot[(b * nx + a) as usize];
+                        if k == NO_SLOT {
+                            continue;
+                        }
+                        let sl = c.slots[k as usize];
+                        let r2 = (p[0] - sl[0]).powi(2) + (y - sl[1]).powi(2);
+                        if r2 < d * d {
+                            let t = &mut top[first + k as usize];
+                            *t = t.max(p[D - 1] + (d * d - r2).sqrt());
+                        }
+                    }
                 }
             }
             first += c.slots.len();
@@ -224,13 +241,14 @@ impl<const D: usize> Sources<D> {
                 self.next_slot[c] = (k + circle.stride) % n;
                 let s = circle.slots[k];
                 let top = &mut tops[first + k];
-                // A slot over nothing (no solid in the arrays under it) starts on the floor.
+                // A slot over nothing (no solid in the arrays under it) starts on the floor; a
+                // second particle on the same slot in one step stands a spacing higher.
                 let z = if top.is_finite() {
-                    *top + self.d
+                    *top
                 } else {
                     self.floor + 0.5 * self.d
                 };
-                *top = z;
+                *top = z + self.d;
                 let mut p = [0.0; D];
                 p[0] = s[0];
                 if D == 3 {
@@ -302,7 +320,8 @@ mod tests {
             let r = ((p[0] - 1.0).powi(2) + (p[1] - 1.0).powi(2)).sqrt();
             assert!(r <= 0.3 + 1e-9, "{p:?}");
             // One layer above the floor's wall particles (15 < 32 slots: no slot twice).
-            assert!((p[2] - 0.05).abs() < 1e-12, "{p:?}");
+            // (a neighbour slot's particle one spacing away adds √(2 d ε) of round-off)
+            assert!((p[2] - 0.05).abs() < 1e-6, "{p:?}");
             assert_eq!(ps.kind[i], ParticleKind::Fluid);
         }
     }

@@ -206,7 +206,8 @@ fn forcing_fields_are_checked_by_name() {
 /// in (0, d] under it: the staircase of steps of d is gone.
 #[test]
 fn an_offset_terrain_puts_the_top_wall_half_a_spacing_under_the_ground() {
-    let text = "spacing = 0.1\nend_time = 1.0\n[tank]\nlo = [0.0, 0.0, 0.0]\nhi = [2.0, 0.5, 1.0]\n\
+    let text =
+        "spacing = 0.1\nend_time = 1.0\n[tank]\nlo = [0.0, 0.0, 0.0]\nhi = [2.0, 0.5, 1.0]\n\
                 [[water]]\nlo = [0.0, 0.0, 0.8]\nhi = [0.2, 0.5, 0.9]\n\
                 [terrain]\nraster = \"plane.tif\"\nsurface = \"offset\"\n";
     let ground = |x: f64| 0.3 + 0.13 * x;
@@ -241,7 +242,10 @@ fn an_offset_terrain_puts_the_top_wall_half_a_spacing_under_the_ground() {
     let offset = tops("\"offset\"");
     assert!(offset.len() > 50);
     for gap in &offset {
-        assert!((gap - 0.05).abs() < 1e-9, "top wall {gap} m under the ground");
+        assert!(
+            (gap - 0.05).abs() < 1e-9,
+            "top wall {gap} m under the ground"
+        );
     }
     let lattice = tops("\"lattice\"");
     let spread = lattice.iter().fold(0.0f64, |m, g| m.max((g - 0.05).abs()));
