@@ -70,6 +70,11 @@ impl<const D: usize> Friction<D> {
         let (nx, ny) = (count(0), if D == 3 { count(1) } else { 1 });
         let x0 = [lo[0] - d, if D == 3 { lo[1] - d } else { 0.0 }];
         let g = scene.scheme.gravity;
+        for r in spec.region.iter().filter(|r| r.loaded.is_none()) {
+            // The io layer reads the polygons with the terrain (`load_scene_terrain`); a scene
+            // built in code without them keeps the default n there.
+            tracing::warn!(path = %r.path.display(), "friction region not loaded: n = {} there", spec.n);
+        }
         let mut gn2 = Vec::with_capacity(nx * ny);
         for j in 0..ny {
             for i in 0..nx {
