@@ -217,13 +217,23 @@ impl<const D: usize> Sources<D> {
         top
     }
 
-    /// After a step that ended at `t_end` (s) and took `dt`: the particles owed, placed on
-    /// the `tops` (max over ranks); appends those that `keep` accepts and returns how many
-    /// were created (all ranks) and appended here.
+    /// After a step that ended at `t_end` (s) and took `dt`: adds the step's volume to what
+    /// each circle owes; true when some circle owes a whole particle (the same answer on
+    /// every rank), so that the tops are only taken for a step that places particles.
+    pub fn owe(&mut self, t_end: f64, dt: f64) -> bool {
+        let vol = self.d.powi(D as i32);
+        for (c, circle) in self.circles.iter().enumerate() {
+            let on = (t_end - circle.start).clamp(0.0, dt);
+            self.owed[c] += circle.rate * on;
+        }
+        self.owed.iter().any(|&v| v >= vol)
+    }
+
+    /// The particles owed ([`Self::owe`]), placed on the `tops` (max over ranks); appends
+    /// those that `keep` accepts and returns how many were created (all ranks) and appended
+    /// here.
     pub fn place(
         &mut self,
-        t_end: f64,
-        dt: f64,
         mut tops: Vec<f64>,
         ps: &mut ParticleSet<D>,
         keep: impl Fn(&Vector<D>) -> bool,
@@ -232,8 +242,6 @@ impl<const D: usize> Sources<D> {
         let (mut created, mut appended) = (0u64, 0usize);
         let mut first = 0;
         for (c, circle) in self.circles.iter().enumerate() {
-            let on = (t_end - circle.start).clamp(0.0, dt);
-            self.owed[c] += circle.rate * on;
             let n = circle.slots.len();
             while self.owed[c] >= vol && n > 0 {
                 self.owed[c] -= vol;
@@ -305,8 +313,10 @@ mod tests {
         let n0 = ps.len();
         let (mut t, dt) = (0.0, 0.01);
         while t < 2.0 - 1e-9 {
-            let tops = src.tops(&ps);
-            src.place(t + dt, dt, tops, &mut ps, |_| true);
+            if src.owe(t + dt, dt) {
+                let tops = src.tops(&ps);
+                src.place(tops, &mut ps, |_| true);
+            }
             t += dt;
         }
         // 1.5 s at 0.01 m³/s = 0.015 m³ = 15 particles of 1e-3 m³.

@@ -46,20 +46,20 @@ impl<const D: usize> Simulation<D> {
         let Some(mut src) = self.forcing.sources.take() else {
             return;
         };
-        let mut tops = src.tops(&self.ps);
-        if let Some(d) = &self.dist {
-            d.comm().max_f64(&mut tops);
-        }
-        let t_end = self.time + dt;
-        let appended = match &self.dist {
-            Some(dd) => {
-                src.place(t_end, dt, tops, &mut self.ps, |p| dd.owns_point(p))
-                    .1
+        // Most steps place nothing (at 2 m, 19.7 m³/s is a particle every ~90 steps): the
+        // tops and the reductions only for one that does.
+        if src.owe(self.time + dt, dt) {
+            let mut tops = src.tops(&self.ps);
+            if let Some(d) = &self.dist {
+                d.comm().max_f64(&mut tops);
             }
-            None => src.place(t_end, dt, tops, &mut self.ps, |_| true).1,
-        };
-        if let Some(dd) = self.dist.as_mut() {
-            dd.adopt(appended);
+            let appended = match &self.dist {
+                Some(dd) => src.place(tops, &mut self.ps, |p| dd.owns_point(p)).1,
+                None => src.place(tops, &mut self.ps, |_| true).1,
+            };
+            if let Some(dd) = self.dist.as_mut() {
+                dd.adopt(appended);
+            }
         }
         self.forcing.sources = Some(src);
     }
