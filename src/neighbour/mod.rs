@@ -2,6 +2,7 @@
 //! support), so that every cell is a contiguous index range and a row of 3 neighbouring cells
 //! is a single range. A brute-force oracle checks it in tests.
 
+mod gather;
 pub mod pairs;
 
 use crate::math::{norm2, sub, Vector};
@@ -29,10 +30,6 @@ pub struct CellGrid<const D: usize> {
     /// Neighbour lists of this step ([`CellGrid::list_pairs`]); stale after a sort.
     pairs: pairs::PairList,
 }
-
-/// Candidates whose distances are taken together in [`CellGrid::for_each_near`] (a cell row
-/// holds 10–60 particles at the default reach).
-const CANDIDATE_BLOCK: usize = 64;
 
 /// Particles per parallel task of [`CellGrid::list_pairs`] (the passes' chunk, `PASS_CHUNK`).
 const LIST_CHUNK: usize = 256;
@@ -178,23 +175,36 @@ impl<const D: usize> CellGrid<D> {
     /// `|x_i − x_j| < radius`, where `r_ij = x_i − x_j`. `pos` must be the sorted positions.
     /// A particle listed by [`CellGrid::list_pairs`] reads its list (the same neighbours in
     /// the same order, with the same r and r²).
+    ///
+    /// The neighbours are first gathered into a buffer on the stack ([`gather`]), then `f`
+    /// runs over it in one plain loop, the only place it is called: the pass's pair
+    /// arithmetic is inlined there and its sums stay in registers (ARCHITECTURE.md
+    /// "Performance": called from the search's own loops, `f` stayed a call per pair with
+    /// its sums in memory).
     #[inline(always)]
     pub fn for_each_neighbour<F>(&self, pos: &[Vector<D>], i: usize, mut f: F)
     where
         F: FnMut(usize, &Vector<D>, f64),
     {
-        let listed = self.pairs.of(i);
-        if listed.is_empty() {
-            return self.for_each_near(pos, &pos[i], f);
-        }
         let xi = &pos[i];
-        for &j in listed {
-            let j = j as usize;
-            let r = sub(xi, &pos[j]);
-            f(j, &r, norm2(&r));
+        let listed = self.pairs.of(i);
+        let mut buf = gather::Hits::new();
+        let mut cursor = gather::Cursor::default();
+        loop {
+            let done = if listed.is_empty() {
+                self.gather_near(pos, xi, &mut cursor, &mut buf)
+            } else {
+                gather::gather_listed(pos, xi, listed, &mut cursor, &mut buf)
+            };
+            for (&j, &r2) in buf.j[..buf.n].iter().zip(&buf.r2[..buf.n]) {
+                let j = j as usize;
+                f(j, &sub(xi, &pos[j]), r2);
+            }
+            if done {
+                return;
+            }
         }
     }
-
     /// Lists the neighbours of the particles `i` with `want(i)` on the sorted positions `pos`
     /// (until the next sort or [`CellGrid::forget_pairs`]: the positions must not move in
     /// between), so that every later [`CellGrid::for_each_neighbour`] of theirs reads the list.
@@ -237,30 +247,18 @@ impl<const D: usize> CellGrid<D> {
     where
         F: FnMut(usize, &Vector<D>, f64),
     {
-        let r2max = self.radius * self.radius;
-        // Two stages per block of candidates: the distances in a loop without branches (the
-        // compiler puts it in vector lanes), the indices of the hits packed by a branch-free
-        // store; then the pair function over the hits only. The sum of a pass sees the same
-        // neighbours in the same order, with the same r and r², as a test per candidate.
-        let mut r2s = [0.0f64; CANDIDATE_BLOCK];
-        let mut hits = [0u8; CANDIDATE_BLOCK];
-        self.for_each_row(xi, |start, end| {
-            for base in (start..end).step_by(CANDIDATE_BLOCK) {
-                let block = &pos[base..end.min(base + CANDIDATE_BLOCK)];
-                for (r2, xj) in r2s.iter_mut().zip(block) {
-                    *r2 = norm2(&sub(xi, xj));
-                }
-                let mut n = 0;
-                for (t, &r2) in r2s[..block.len()].iter().enumerate() {
-                    hits[n] = t as u8;
-                    n += usize::from(r2 < r2max);
-                }
-                for &t in &hits[..n] {
-                    let t = t as usize;
-                    f(base + t, &sub(xi, &block[t]), r2s[t]);
-                }
+        let mut buf = gather::Hits::new();
+        let mut cursor = gather::Cursor::default();
+        loop {
+            let done = self.gather_near(pos, xi, &mut cursor, &mut buf);
+            for (&j, &r2) in buf.j[..buf.n].iter().zip(&buf.r2[..buf.n]) {
+                let j = j as usize;
+                f(j, &sub(xi, &pos[j]), r2);
             }
-        });
+            if done {
+                return;
+            }
+        }
     }
 
     /// Calls `f(start, end)` for each row of up to 2·reach + 1 neighbouring cells around the

@@ -96,3 +96,68 @@ fn sort_is_a_permutation() {
     perm.sort_unstable();
     assert_eq!(perm, (0..100).collect::<Vec<u32>>());
 }
+
+/// The neighbours of `i` in the order of a plain scan of every candidate of every row.
+fn row_scan<const D: usize>(grid: &CellGrid<D>, pos: &[Vector<D>], i: usize) -> Vec<usize> {
+    let mut out = Vec::new();
+    grid.for_each_row(&pos[i], |s, e| {
+        for (j, p) in pos.iter().enumerate().take(e).skip(s) {
+            if norm2(&sub(&pos[i], p)) < grid.radius() * grid.radius() {
+                out.push(j);
+            }
+        }
+    });
+    out
+}
+
+/// Clustered particles outside the window on every side (clamped into the border cells),
+/// a ball of 700 within one support (more than one gather buffer) and a lattice: the
+/// gathered neighbours are the scan's, in the scan's order, at reach 1 to 3.
+#[test]
+fn gather_keeps_the_scan_order_with_clamped_particles_and_crowds() {
+    let mut s = 7u64;
+    let mut pos: Vec<Vector<3>> = Vec::new();
+    for i in 0..1000 {
+        pos.push([
+            (i % 10) as f64 * 0.05,
+            (i / 10 % 10) as f64 * 0.05,
+            (i / 100) as f64 * 0.05,
+        ]);
+    }
+    for _ in 0..700 {
+        pos.push([0.2 + 0.02 * lcg(&mut s), 0.2 + 0.02 * lcg(&mut s), 0.2]);
+    }
+    for c in [
+        [-3.0, 0.2, 0.2],
+        [3.0, 0.2, 0.2],
+        [0.2, -3.0, 0.2],
+        [0.2, 3.0, 3.0],
+    ] {
+        for _ in 0..40 {
+            pos.push([
+                c[0] + 0.1 * lcg(&mut s),
+                c[1] + 0.1 * lcg(&mut s),
+                c[2] + 0.1 * lcg(&mut s),
+            ]);
+        }
+    }
+    for reach in 1..=3 {
+        let mut grid = CellGrid::<3>::with_reach(0.12, reach);
+        let perm = grid
+            .sort_within(&pos, None, Some(([-0.1, -0.1, -0.1], [0.6, 0.6, 0.6])))
+            .to_vec();
+        let sorted: Vec<Vector<3>> = perm.iter().map(|&i| pos[i as usize]).collect();
+        for i in 0..sorted.len() {
+            let mut got = Vec::new();
+            grid.for_each_neighbour(&sorted, i, |j, _, _| got.push(j));
+            assert_eq!(
+                got,
+                row_scan(&grid, &sorted, i),
+                "reach {reach}, particle {i}"
+            );
+            let mut ids: Vec<usize> = got.iter().map(|&j| perm[j] as usize).collect();
+            ids.sort_unstable();
+            assert_eq!(ids, brute_force(&pos, perm[i] as usize, 0.12));
+        }
+    }
+}

@@ -1,0 +1,189 @@
+//! The neighbours of one particle gathered into a buffer on the stack, in the order the cell
+//! search meets them (or the order of its list), so that a pass runs its pair arithmetic over
+//! the buffer in a plain loop of its own (ARCHITECTURE.md "Performance").
+
+use super::{cell_coords, linear, CellGrid};
+use crate::math::{norm2, sub, Vector};
+
+/// Candidates whose distances are taken together (a cell row holds 10–60 particles at the
+/// default reach).
+pub(super) const CANDIDATE_BLOCK: usize = 64;
+
+/// Hits one gather holds: more neighbours than `GATHER_CAP − CANDIDATE_BLOCK` (256; an
+/// interior 3-D particle has ~110) are handed over in more than one buffer.
+const GATHER_CAP: usize = 256 + CANDIDATE_BLOCK;
+
+/// Neighbours of one particle: `j[..n]` and their squared distances `r2[..n]`, m², in
+/// visiting order.
+pub(super) struct Hits {
+    pub j: [u32; GATHER_CAP],
+    pub r2: [f64; GATHER_CAP],
+    pub n: usize,
+}
+
+impl Hits {
+    #[inline(always)]
+    pub fn new() -> Self {
+        Self {
+            j: [0; GATHER_CAP],
+            r2: [0.0; GATHER_CAP],
+            n: 0,
+        }
+    }
+}
+
+/// Where a gather stopped when its buffer filled: the row of cells and the next candidate
+/// (the next list entry for a listed particle).
+#[derive(Default)]
+pub(super) struct Cursor {
+    row: usize,
+    base: usize,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// Gathers the particles within `radius` of `x` into `buf` (from `cur` on), in cell-row
+    /// order. Two stages per block of candidates: the distances in a loop without branches
+    /// (the compiler puts it in vector lanes), then the hits packed by a branch-free store.
+    /// Returns true when every neighbour has been gathered; false when `buf` is full and
+    /// the next call goes on from `cur`.
+    #[inline(always)]
+    pub(super) fn gather_near(
+        &self,
+        pos: &[Vector<D>],
+        xi: &Vector<D>,
+        cur: &mut Cursor,
+        buf: &mut Hits,
+    ) -> bool {
+        buf.n = 0;
+        if self.cell_start.len() < 2 {
+            return true;
+        }
+        let r2max = self.radius * self.radius;
+        let c = cell_coords(xi, &self.origin, self.inv_cell, &self.dims);
+        let reach = self.reach;
+        let width = 2 * reach + 1;
+        let x0 = c[0].saturating_sub(reach);
+        let x1 = (c[0] + reach).min(self.dims[0] - 1);
+        let nrows = width.pow(D as u32 - 1);
+        let mut r2s = [0.0f64; CANDIDATE_BLOCK];
+        // The row's cell offsets along y (and z) as an odometer: decoded from the row number
+        // once per call, then stepped without a division per row.
+        let mut digit = [0usize; D];
+        let mut code = cur.row;
+        for d in digit.iter_mut().skip(1) {
+            *d = code % width;
+            code /= width;
+        }
+        while cur.row < nrows {
+            if let Some((start, end)) = self.row_range(xi, &c, (x0, x1), &digit) {
+                let mut base = start.max(cur.base);
+                while base < end {
+                    if buf.n + CANDIDATE_BLOCK > GATHER_CAP {
+                        cur.base = base;
+                        return false;
+                    }
+                    let block = &pos[base..end.min(base + CANDIDATE_BLOCK)];
+                    for (r2, xj) in r2s.iter_mut().zip(block) {
+                        *r2 = norm2(&sub(xi, xj));
+                    }
+                    let n0 = buf.n;
+                    let (js, out) = (
+                        &mut buf.j[n0..n0 + CANDIDATE_BLOCK],
+                        &mut buf.r2[n0..n0 + CANDIDATE_BLOCK],
+                    );
+                    let mut n = 0;
+                    for (t, &r2) in r2s[..block.len()].iter().enumerate() {
+                        js[n] = (base + t) as u32;
+                        out[n] = r2;
+                        n += usize::from(r2 < r2max);
+                    }
+                    buf.n = n0 + n;
+                    base += block.len();
+                }
+            }
+            cur.row += 1;
+            cur.base = 0;
+            for d in digit.iter_mut().skip(1) {
+                *d += 1;
+                if *d < width {
+                    break;
+                }
+                *d = 0;
+            }
+        }
+        true
+    }
+
+    /// The sorted particles of the row of cells `x0..=x1` at the offsets `digit[k] − reach`
+    /// (k ≥ 1) from cell `c`, or None where the row lies outside the grid or its y–z gap
+    /// from `x` is at least the radius (a corner row, for a particle near the far side of
+    /// its cell): only candidates that cannot be hits are dropped, so the hits and their
+    /// order are those of every row. The border cells hold the particles clamped into them
+    /// ([`CellGrid::sort_within`]), so they reach to ±∞ here, and a margin of 10⁻⁶ cell
+    /// covers the rounding of the cell index. (Clipping each row's x-range to the sphere as
+    /// well dropped a third of the candidates but cost more than it saved: a square root and
+    /// two cell indices per row, 3-D bench 0.31 → 0.25 M particle-steps/s.)
+    #[inline(always)]
+    fn row_range(
+        &self,
+        xi: &Vector<D>,
+        c: &[usize; D],
+        (x0, x1): (usize, usize),
+        digit: &[usize; D],
+    ) -> Option<(usize, usize)> {
+        let reach = self.reach as isize;
+        let (cs, margin) = (self.cell_size, 1e-6 * self.cell_size);
+        let mut rest = [0usize; D];
+        let mut rho2 = 0.0;
+        for k in 1..D {
+            let ck = c[k] as isize + digit[k] as isize - reach;
+            if ck < 0 || ck >= self.dims[k] as isize {
+                return None;
+            }
+            rest[k] = ck as usize;
+            let g = (ck as i64 + self.origin[k]) as f64;
+            let lo = if ck == 0 {
+                f64::NEG_INFINITY
+            } else {
+                g * cs - margin
+            };
+            let hi = if rest[k] + 1 == self.dims[k] {
+                f64::INFINITY
+            } else {
+                (g + 1.0) * cs + margin
+            };
+            let gap = (lo - xi[k]).max(xi[k] - hi).max(0.0);
+            rho2 += gap * gap;
+        }
+        if rho2 >= self.radius * self.radius {
+            return None;
+        }
+        rest[0] = x0;
+        let first = linear(&rest, &self.dims);
+        Some((
+            self.cell_start[first] as usize,
+            self.cell_start[first + (x1 - x0) + 1] as usize,
+        ))
+    }
+}
+
+/// Gathers the listed neighbours of `x` into `buf` from `cur` on (r² taken again from the
+/// positions, as the cell search takes it); true when the list is done.
+#[inline(always)]
+pub(super) fn gather_listed<const D: usize>(
+    pos: &[Vector<D>],
+    xi: &Vector<D>,
+    listed: &[u32],
+    cur: &mut Cursor,
+    buf: &mut Hits,
+) -> bool {
+    let rest = &listed[cur.base..];
+    let take = rest.len().min(GATHER_CAP);
+    for ((h, r2), &j) in buf.j.iter_mut().zip(buf.r2.iter_mut()).zip(&rest[..take]) {
+        *h = j;
+        *r2 = norm2(&sub(xi, &pos[j as usize]));
+    }
+    buf.n = take;
+    cur.base += take;
+    cur.base == listed.len()
+}
