@@ -368,17 +368,13 @@ impl<const D: usize> SphCore<D> {
                 if nu > 0.0 || turbulent {
                     grid.for_each_neighbour(pos, i, |j, _, r2| {
                         if r2 > 0.0 {
-                            let r = r2.sqrt();
                             // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
                             let nt = if kind[j].is_solid() {
                                 nu_t[i] as f64
                             } else {
                                 0.5 * (nu_t[i] as f64 + nu_t[j] as f64)
                             };
-                            let l = r2 + eta2;
-                            let inv = 1.0 / (r * l);
-                            let f = k.dw_over_r_inside_with_inv(r, l * inv);
-                            let a = -2.0 * vol * r2 * f * (r * inv) * (nu + nt);
+                            let a = k.pair(-2.0 * vol, r2, eta2).lap * (nu + nt);
                             let du = sub(&vel[j], &vel[i]);
                             add_scaled(&mut lap, a, &du);
                         }

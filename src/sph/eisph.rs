@@ -78,17 +78,12 @@ impl<const D: usize> Eisph<D> {
             let (mut q, mut dsum, mut div) = (0.0, 0.0, 0.0);
             grid.for_each_neighbour(pos, i, |j, r, r2| {
                 if r2 > 0.0 {
-                    // One division per pair: 1/(r (r² + η²)) gives both 1/r and 1/(r² + η²).
-                    let rr = r2.sqrt();
-                    let l = r2 + eta2;
-                    let inv = 1.0 / (rr * l);
-                    let f = k.dw_over_r_inside_with_inv(rr, l * inv);
-                    let a = -2.0 * vol * r2 * f * (rr * inv);
-                    q += a * p[j];
+                    let t = k.pair(-2.0 * vol, r2, eta2);
+                    q += t.lap * p[j];
                     if first {
-                        dsum += a;
+                        dsum += t.lap;
                         let du = c.du_star(vel, j, i);
-                        div += vol * f * dot(&du, r);
+                        div += vol * t.f * dot(&du, r);
                     }
                 }
             });

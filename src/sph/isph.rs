@@ -95,10 +95,9 @@ impl<const D: usize> Isph<D> {
                 let (mut dsum, mut div) = (0.0, 0.0);
                 grid.for_each_neighbour(pos, i, |j, r, r2| {
                     if r2 > 0.0 {
-                        let rr = r2.sqrt();
-                        let dw = k.dw(rr);
-                        dsum += -2.0 * vol * rr * dw / (r2 + eta2);
-                        div += vol * dw / rr * dot(&c.du_star(vel, j, i), r);
+                        let t = k.pair(-2.0 * vol, r2, eta2);
+                        dsum += t.lap;
+                        div += vol * t.f * dot(&c.du_star(vel, j, i), r);
                     }
                 });
                 *b = c.source(div, rho[i], dt);
@@ -129,8 +128,7 @@ impl<const D: usize> Isph<D> {
             let mut s = 0.0;
             grid.for_each_neighbour(pos, i, |j, _, r2| {
                 if r2 > 0.0 && unknown[j] == want {
-                    let rr = r2.sqrt();
-                    s += -2.0 * vol * rr * k.dw(rr) / (r2 + eta2) * x[j];
+                    s += k.pair(-2.0 * vol, r2, eta2).lap * x[j];
                 }
             });
             *o = s;

@@ -14,6 +14,17 @@ pub enum KernelKind {
     WendlandC2,
 }
 
+/// What [`Kernel::pair`] gives for one neighbour.
+#[derive(Clone, Copy, Debug)]
+pub struct PairTerms {
+    /// Distance r, m.
+    pub r: f64,
+    /// F = W'(r)/r, 1/m^(dim+2): ∇_i W_ij = F r_ij.
+    pub f: f64,
+    /// Laplacian weight −2 V_j r² F / (r² + η²) (1/m², times V_j's m³ per m³).
+    pub lap: f64,
+}
+
 /// A kernel of a given kind, smoothing length and dimension.
 #[derive(Clone, Copy, Debug)]
 pub struct Kernel {
@@ -145,6 +156,25 @@ impl Kernel {
                     outer
                 }
             }
+        }
+    }
+
+    /// The pair terms of a neighbour at squared distance `r2` (0 < r < 2h, m²), written once
+    /// for every scheme (ARCHITECTURE.md "Kernels and operators"): r, F = W'(r)/r and the
+    /// Laplacian weight A_ij = −2 V_j r² F / (r² + η²) (Morris, Fox & Zhu 1997, eq. 30;
+    /// Cummins & Rudman 1999) with `minus_2v` = −2 V_j (m³; −2 for the weight per unit
+    /// volume) and `eta2` = η² (m²). One division per pair: 1/(r (r² + η²)) gives both 1/r
+    /// (for the cubic spline's outer F) and 1/(r² + η²).
+    #[inline(always)]
+    pub fn pair(&self, minus_2v: f64, r2: f64, eta2: f64) -> PairTerms {
+        let rr = r2.sqrt();
+        let l = r2 + eta2;
+        let inv = 1.0 / (rr * l);
+        let f = self.dw_over_r_inside_with_inv(rr, l * inv);
+        PairTerms {
+            r: rr,
+            f,
+            lap: minus_2v * r2 * f * (rr * inv),
         }
     }
 

@@ -54,6 +54,9 @@ pub fn lattice_stats(kernel: &Kernel, d: f64, eta: f64, dim: usize) -> LatticeSt
                 if r2 == 0.0 {
                     continue;
                 }
+                // The weight of `Kernel::pair`, rounded as it was before the schemes shared
+                // that function: its own rounding moves D_lattice (and so every EISPH run)
+                // in the last bit, so it changes with the next numerics change, not alone.
                 let f = rr * kernel.dw(rr) / (r2 + eta * eta);
                 let a_ij = -2.0 * vol * f;
                 s.diag_h2 += a_ij;

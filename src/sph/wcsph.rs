@@ -99,8 +99,7 @@ impl<const D: usize> Wcsph<D> {
                 if r2 == 0.0 {
                     return;
                 }
-                let rr = r2.sqrt();
-                let fw = k.dw(rr) / rr;
+                let fw = k.pair(-2.0, r2, eta2).f;
                 let ur = dot(&sub(&vel[i], &vel[j]), r);
                 let mut coef = m * (pi + p[j] / (rho[j] * rho[j]));
                 if ur < 0.0 {
@@ -132,15 +131,14 @@ impl<const D: usize> Wcsph<D> {
                 if r2 == 0.0 {
                     return;
                 }
-                let rr = r2.sqrt();
-                let dw = k.dw(rr);
+                let t = k.pair(-2.0, r2, eta2);
                 let vj = m / rho[j];
-                cont += vj * dot(&sub(&vel[i], &vel[j]), r) * dw / rr;
+                cont += vj * dot(&sub(&vel[i], &vel[j]), r) * t.f;
                 if kind[j] == ParticleKind::Fluid {
                     // ρ_j^H − ρ_i^H for P_j^H − P_i^H = ρ0 g (z_i − z_j) = ρ0 g r_z.
                     let dh =
                         rho0 * ((1.0 + rho0 * g * r[D - 1] / b).max(1e-6).powf(inv_gamma) - 1.0);
-                    diff += 2.0 * (rho[j] - rho[i] - dh) * (-rr * dw) / (r2 + eta2) * vj;
+                    diff += (rho[j] - rho[i] - dh) * t.lap * vj;
                 }
             });
             *dr = rho[i] * cont + delta_term * diff;
