@@ -11,7 +11,7 @@ pub(super) const CANDIDATE_BLOCK: usize = 64;
 
 /// Hits one gather holds: more neighbours than `GATHER_CAP − CANDIDATE_BLOCK` (256; an
 /// interior 3-D particle has ~110) are handed over in more than one buffer.
-const GATHER_CAP: usize = 256 + CANDIDATE_BLOCK;
+const GATHER_CAP: usize = 128 + CANDIDATE_BLOCK;
 
 /// Neighbours of one particle: `j[..n]` and their squared distances `r2[..n]`, m², in
 /// visiting order.

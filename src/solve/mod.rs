@@ -32,6 +32,16 @@ use crate::sph::scheme::PressureScheme;
 use crate::sph::timestep::{Dt, DtLimit};
 use std::collections::BTreeMap;
 
+/// Bytes the step's lists may take in all where the fluid is more than an eighth of the
+/// particles (64 MiB): a lab tank or a town's flooded streets list their pairs, a tank of a
+/// million particles full of water (~1 GB of lists) searches (ARCHITECTURE.md "Active set").
+const PAIR_LIST_BUDGET: usize = 64 << 20;
+
+/// Bytes of lists per fluid particle and lattice neighbour, as [`PAIR_LIST_BUDGET`] counts
+/// them: 8 for the pair list at its build peak, 12 for a wall list entry (an upper bound: not
+/// every neighbour is a solid).
+const PAIR_LIST_BYTES: usize = 20;
+
 /// A run that had to stop.
 #[derive(Debug, thiserror::Error)]
 pub enum SolveError {
@@ -165,6 +175,9 @@ pub struct Simulation<const D: usize> {
     visited: Vec<u64>,
     report: StepReport,
     window: Option<(crate::math::Vector<D>, crate::math::Vector<D>)>,
+    /// Bytes the step's lists may take where the fluid is more than an eighth of the
+    /// particles; default [`PAIR_LIST_BUDGET`] (64 MiB).
+    pair_list_budget: usize,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -199,6 +212,7 @@ impl<const D: usize> Simulation<D> {
             work: StepWork::default(),
             visited: Vec::new(),
             window: None,
+            pair_list_budget: PAIR_LIST_BUDGET,
             report: StepReport {
                 a_max: 0.0,
                 ..Default::default()
@@ -263,17 +277,35 @@ impl<const D: usize> Simulation<D> {
             .lap(crate::sph::phases::Phase::Sort, t);
     }
 
-    /// Lists the neighbours of the owned fluid once for the step's passes (EISPH, where fluid
-    /// is at most an eighth of the scene's particles, held-out solids included: a site's water
-    /// over its terrain. The lists cost 4 B per pair, ~440 B per fluid particle in 3-D (twice
-    /// that while they are built), so at most ~55 B per particle of the scene; a tank full of
-    /// water could not afford them within its memory budget). ARCHITECTURE.md "Active set".
+    /// Sets the bytes the step's lists may take where the fluid is more than an eighth of the
+    /// particles (default 64 MiB; 0: only the eighth rule lists). The lists change the time of
+    /// a step, never its results.
+    pub fn set_pair_list_budget(&mut self, bytes: usize) {
+        self.pair_list_budget = bytes;
+    }
+
+    /// Whether the last step listed its pairs.
+    pub fn pair_lists(&self) -> bool {
+        self.scheme.core().pair_lists
+    }
+
+    /// Lists the neighbours of the owned fluid once for the step's passes (EISPH), where fluid
+    /// is at most an eighth of the scene's particles, held-out solids included (a site's
+    /// water over its terrain), or where the lists fit in the budget (default
+    /// [`PAIR_LIST_BUDGET`]). The lists
+    /// cost 4 B per pair, ~440 B per fluid particle in 3-D (twice that while they are built),
+    /// and the wall lists 12 B per solid–fluid pair: at most ~55 B per particle of the scene
+    /// under the first rule, and a bounded sum under the second (a tank full of water at a
+    /// million particles could not afford them within its 120 B budget). ARCHITECTURE.md
+    /// "Active set".
     fn list_pairs(&mut self) {
         let kind = &self.ps.kind;
         let fluid = kind.iter().filter(|k| !k.is_solid()).count();
         let sparse = 8 * fluid <= kind.len() + self.dormant();
-        self.scheme.core_mut().sparse_fluid = sparse;
-        if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph || !sparse {
+        let bytes = fluid * self.scheme.core().lattice_neighbours() * PAIR_LIST_BYTES;
+        let lists = sparse || bytes <= self.pair_list_budget;
+        self.scheme.core_mut().pair_lists = lists;
+        if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph || !lists {
             return;
         }
         let t = std::time::Instant::now();
@@ -352,3 +384,6 @@ impl<const D: usize> Simulation<D> {
         Ok(rep)
     }
 }
+
+#[cfg(test)]
+mod list_tests;

@@ -93,10 +93,10 @@ pub struct SphCore<const D: usize> {
     pub solid_acc: Vec<Vector<D>>,
     /// Wall-clock time per phase, summed over steps (EISPH fills it; the bench reads it).
     pub phases: super::phases::PhaseTimes,
-    /// The fluid is at most an eighth of the scene's particles (a site's water over its
-    /// terrain): the wall passes read per-step lists ([`WallStencil`]). Set before each step
-    /// by the time loop; default false.
-    pub sparse_fluid: bool,
+    /// This step lists the pairs (the fluid is at most an eighth of the scene's particles, or
+    /// the lists fit in their memory budget: `Simulation::list_pairs`): the wall passes read
+    /// per-step lists ([`WallStencil`]). Set before each step by the time loop; default false.
+    pub pair_lists: bool,
 }
 
 impl<const D: usize> SphCore<D> {
@@ -129,7 +129,7 @@ impl<const D: usize> SphCore<D> {
             ghost: Vec::new(),
             solid_acc: Vec::new(),
             phases: Default::default(),
-            sparse_fluid: false,
+            pair_lists: false,
         }
     }
 
@@ -289,7 +289,7 @@ impl<const D: usize> SphCore<D> {
     /// Steps 0–1: density, surface flags, eddy viscosity and the solids next to fluid.
     pub fn prepare(&mut self, ps: &mut ParticleSet<D>, grid: &CellGrid<D>) {
         self.density(ps, grid);
-        let listed = self.sparse_fluid;
+        let listed = self.pair_lists;
         self.walls
             .build(grid, &self.kernel, &ps.pos, &ps.kind, &self.ghost, listed);
     }

@@ -1,0 +1,51 @@
+//! The pair lists change the time of a step, never its result (ARCHITECTURE.md "Performance",
+//! "pair lists by size"): a dam-break tank full of water, listed by the budget rule, against
+//! the same tank searched every pass.
+
+use super::Simulation;
+use crate::bench::bench_scene;
+
+/// Steps `steps` times and returns the state (positions, velocities, pressures, ids) and
+/// whether every step listed its pairs.
+fn run<const D: usize>(fluid: usize, budget: usize, steps: usize) -> (Vec<f64>, Vec<u32>, bool) {
+    let scene = bench_scene(D, fluid);
+    let (mut sim, _) = Simulation::<D>::from_scene(&scene).expect("the bench scene is valid");
+    sim.set_pair_list_budget(budget);
+    let mut listed = true;
+    for _ in 0..steps {
+        sim.advance(f64::INFINITY).expect("the dam break runs");
+        listed &= sim.pair_lists();
+    }
+    let mut state = Vec::new();
+    for i in 0..sim.ps.len() {
+        state.extend_from_slice(&sim.ps.pos[i]);
+        state.extend_from_slice(&sim.ps.vel[i]);
+        state.push(sim.ps.p[i]);
+    }
+    (state, sim.ps.id.clone(), listed)
+}
+
+fn lists_match_the_search<const D: usize>(fluid: usize) {
+    let (a, ids_a, listed) = run::<D>(fluid, super::PAIR_LIST_BUDGET, 80);
+    let (b, ids_b, searched) = run::<D>(fluid, 0, 80);
+    // The tank is mostly water, so only the budget rule lists it.
+    assert!(listed, "{D}-D: the budget rule listed every step");
+    assert!(!searched, "{D}-D: budget 0 searched");
+    assert_eq!(ids_a, ids_b, "{D}-D: the same order");
+    let differ = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| x.to_bits() != y.to_bits())
+        .count();
+    assert_eq!(differ, 0, "{D}-D: {differ} of {} values differ", a.len());
+}
+
+#[test]
+fn listed_tank_is_the_searched_tank_bit_for_bit_2d() {
+    lists_match_the_search::<2>(3000);
+}
+
+#[test]
+fn listed_tank_is_the_searched_tank_bit_for_bit_3d() {
+    lists_match_the_search::<3>(8000);
+}
