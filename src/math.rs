@@ -90,3 +90,55 @@ pub fn to_xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
         [v[0], v[1], v[2]]
     }
 }
+
+/// ⌊t⌋ without a libm call (the baseline x86-64 target has no rounding instruction, so
+/// `f64::floor` is a function call): the same value as `f64::floor` for every finite t below
+/// 2⁶³ in magnitude and for NaN; beyond ±2⁶³ it gives ±2⁶³ (a cell index clamps either way).
+#[inline(always)]
+pub fn floor_fast(t: f64) -> f64 {
+    if t.is_nan() {
+        return t;
+    }
+    let f = t as i64 as f64;
+    if f > t {
+        f - 1.0
+    } else {
+        f
+    }
+}
+
+#[cfg(test)]
+mod floor_tests {
+    use super::floor_fast;
+
+    /// The same as `f64::floor` on fractions, integers, halves, signed zeros, values beyond
+    /// 2⁵³ and NaN.
+    #[test]
+    fn floor_fast_is_floor() {
+        let mut v = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1e-300,
+            -1e-300,
+            2.0f64.powi(53) + 2.0,
+        ];
+        v.extend([
+            -(2.0f64.powi(60)),
+            123456.789,
+            -123456.789,
+            0.999999999999,
+            -7.0000001,
+        ]);
+        for i in -2000..2000 {
+            v.push(i as f64 * 0.37);
+        }
+        for t in v {
+            assert_eq!(floor_fast(t), t.floor(), "{t}");
+        }
+        assert!(floor_fast(f64::NAN).is_nan());
+    }
+}

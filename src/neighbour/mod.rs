@@ -309,7 +309,7 @@ fn cell_coords<const D: usize>(
 ) -> [usize; D] {
     let mut c = [0usize; D];
     for k in 0..D {
-        let v = (p[k] * inv).floor() - origin[k] as f64;
+        let v = crate::math::floor_fast(p[k] * inv) - origin[k] as f64;
         c[k] = if v <= 0.0 {
             0
         } else {

@@ -3,12 +3,28 @@
 //! the same tank searched every pass.
 
 use super::Simulation;
-use crate::bench::bench_scene;
+use crate::scene::Scene;
+
+/// A dam-break column (2 m × 2 m, 0.5 m wide in 3-D) in a 4 m × 3 m tank with about `fluid`
+/// fluid particles.
+fn tank(dim: usize, fluid: usize) -> Scene {
+    let d = if dim == 2 {
+        (2.0 / fluid as f64).sqrt()
+    } else {
+        (1.0 / fluid as f64).cbrt()
+    };
+    let wy = if dim == 2 { 0.0 } else { 0.5 };
+    let text = format!(
+        "dim = {dim}\nspacing = {d}\nend_time = 1.0\n[tank]\nlo = [0, 0, 0]\nhi = [4.0, {wy}, 3.0]\n\
+         [[water]]\nlo = [0, 0, 0]\nhi = [1.0, {wy}, 2.0]\n"
+    );
+    toml::from_str(&text).expect("the tank's text is fixed and valid")
+}
 
 /// Steps `steps` times and returns the state (positions, velocities, pressures, ids) and
 /// whether every step listed its pairs.
 fn run<const D: usize>(fluid: usize, budget: usize, steps: usize) -> (Vec<f64>, Vec<u32>, bool) {
-    let scene = bench_scene(D, fluid);
+    let scene = tank(D, fluid);
     let (mut sim, _) = Simulation::<D>::from_scene(&scene).expect("the bench scene is valid");
     sim.set_pair_list_budget(budget);
     let mut listed = true;
