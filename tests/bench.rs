@@ -40,7 +40,9 @@ fn quick_bench_writes_every_field_the_issue_names() {
         assert!(t == 1 || t == 2);
         assert!(e["particle_steps_per_s"].as_f64().unwrap() > 0.0);
         let b = e["bytes_per_particle"].as_f64().unwrap();
-        assert!(b > 20.0 && b < 200.0, "{b} B/particle");
+        // A plausible reading: 90–125 B/particle where the passes search, 275–400 where the
+        // 100k tanks list their pairs within the 64 MiB budget (README "Performance").
+        assert!(b > 20.0 && b < 600.0, "{b} B/particle");
         // The timed steps fit in the process's wall time (an outside clock), and the named
         // phases fit in the timed steps: `other` (the remainder) is under 10 % (measured
         // 0.6–2.6 %): the named phases account for the step.

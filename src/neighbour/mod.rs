@@ -218,10 +218,20 @@ impl<const D: usize> CellGrid<D> {
                 let range = c * chunk..n.min((c + 1) * chunk);
                 let mut counts = Vec::with_capacity(range.len());
                 let mut js = Vec::new();
+                // One gather buffer per chunk, its hits appended whole: the list holds what
+                // `for_each_near` meets, in its order.
+                let mut buf = gather::Hits::new();
                 for i in range {
                     let before = js.len();
                     if want(i) {
-                        self.for_each_near(pos, &pos[i], |j, _, _| js.push(j as u32));
+                        let mut cursor = gather::Cursor::default();
+                        loop {
+                            let done = self.gather_near(pos, &pos[i], &mut cursor, &mut buf);
+                            js.extend_from_slice(&buf.j[..buf.n]);
+                            if done {
+                                break;
+                            }
+                        }
                     }
                     counts.push((js.len() - before) as u32);
                 }
