@@ -8,6 +8,23 @@ pub mod pairs;
 use crate::math::{norm2, sub, Vector};
 use rayon::prelude::*;
 
+/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (3 KB on the stack).
+pub struct Scratch(gather::Hits);
+
+impl Scratch {
+    /// An empty buffer.
+    #[inline(always)]
+    pub fn new() -> Self {
+        Self(gather::Hits::new())
+    }
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// Uniform cell grid over the bounding box of the particles, rebuilt every step.
 #[derive(Debug, Clone)]
 pub struct CellGrid<const D: usize> {
@@ -182,19 +199,35 @@ impl<const D: usize> CellGrid<D> {
     /// "Performance": called from the search's own loops, `f` stayed a call per pair with
     /// its sums in memory).
     #[inline(always)]
-    pub fn for_each_neighbour<F>(&self, pos: &[Vector<D>], i: usize, mut f: F)
+    pub fn for_each_neighbour<F>(&self, pos: &[Vector<D>], i: usize, f: F)
     where
+        F: FnMut(usize, &Vector<D>, f64),
+    {
+        self.for_each_neighbour_in(&mut Scratch::new(), pos, i, f);
+    }
+
+    /// [`CellGrid::for_each_neighbour`] with the gather buffer `scratch` of the caller: a pass
+    /// makes one per task (rayon's `for_each_init`) instead of zeroing one per particle
+    /// (12 % of the KO case's profile on 1 thread).
+    #[inline(always)]
+    pub fn for_each_neighbour_in<F>(
+        &self,
+        scratch: &mut Scratch,
+        pos: &[Vector<D>],
+        i: usize,
+        mut f: F,
+    ) where
         F: FnMut(usize, &Vector<D>, f64),
     {
         let xi = &pos[i];
         let listed = self.pairs.of(i);
-        let mut buf = gather::Hits::new();
+        let buf = &mut scratch.0;
         let mut cursor = gather::Cursor::default();
         loop {
             let done = if listed.is_empty() {
-                self.gather_near(pos, xi, &mut cursor, &mut buf)
+                self.gather_near(pos, xi, &mut cursor, buf)
             } else {
-                gather::gather_listed(pos, xi, listed, &mut cursor, &mut buf)
+                gather::gather_listed(pos, xi, listed, &mut cursor, buf)
             };
             for (&j, &r2) in buf.j[..buf.n].iter().zip(&buf.r2[..buf.n]) {
                 let j = j as usize;

@@ -9,7 +9,7 @@ use super::kernel::Kernel;
 use super::params::{EddyViscosity, SchemeParams};
 use super::wall_stencil::WallStencil;
 use crate::math::{add_scaled, gravity, sub, Vector};
-use crate::neighbour::CellGrid;
+use crate::neighbour::{CellGrid, Scratch};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
@@ -216,7 +216,7 @@ impl<const D: usize> SphCore<D> {
             .zip(self.nu_t.par_iter_mut())
             .enumerate()
             .with_max_len(PASS_CHUNK)
-            .for_each(|(i, (((rho, flag), nb), nut))| {
+            .for_each_init(Scratch::new, |buf, (i, (((rho, flag), nb), nut))| {
                 if kind[i].is_solid() {
                     if write_rho {
                         *rho = rho0;
@@ -230,7 +230,7 @@ impl<const D: usize> SphCore<D> {
                 }
                 let (mut s, mut c) = (0.0, 0u32);
                 let mut grad = [[0.0; D]; D];
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
+                grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
                     let rr = r2.sqrt();
                     s += k.w(rr);
                     c += 1;
@@ -359,14 +359,14 @@ impl<const D: usize> SphCore<D> {
             .par_iter_mut()
             .enumerate()
             .with_max_len(PASS_CHUNK)
-            .for_each(|(i, us)| {
+            .for_each_init(Scratch::new, |buf, (i, us)| {
                 if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     *us = [0.0; D];
                     return;
                 }
                 let mut lap = [0.0; D];
                 if nu > 0.0 || turbulent {
-                    grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    grid.for_each_neighbour_in(buf, pos, i, |j, _, r2| {
                         if r2 > 0.0 {
                             // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
                             let nt = if kind[j].is_solid() {

@@ -11,7 +11,7 @@
 
 use super::core::{SphCore, FLAG_SURFACE, PASS_CHUNK};
 use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
-use crate::neighbour::CellGrid;
+use crate::neighbour::{CellGrid, Scratch};
 use crate::particles::{ParticleKind, ParticleSet};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -167,14 +167,14 @@ impl<const D: usize> SphCore<D> {
             .zip(du.par_iter_mut())
             .enumerate()
             .with_max_len(PASS_CHUNK)
-            .map(|(i, (u, dui))| {
+            .map_init(Scratch::new, |buf, (i, (u, dui))| {
                 if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     *dui = [0.0; D];
                     return (0.0, 0.0);
                 }
                 let pi = pr2[i];
                 let (mut grad, mut gc, mut gn) = ([0.0; D], [0.0; D], [0.0; D]);
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
+                grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
                     if r2 > 0.0 {
                         let rr = r2.sqrt();
                         let f = k.dw_over_r_inside(rr);

@@ -9,7 +9,7 @@ use super::params::FreeSurface;
 use super::scheme::{core_access, PressureScheme, SchemeKind};
 use super::timestep::{compute_dt, Dt, DtInputs};
 use crate::math::dot;
-use crate::neighbour::CellGrid;
+use crate::neighbour::{CellGrid, Scratch};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
@@ -68,7 +68,7 @@ impl<const D: usize> Eisph<D> {
         // volume drift from 0.33 % to 1.34 %).
         let thin = MIRROR_BELOW * c.params.rho0;
         // New P_i from the stored (b, dg) or, on the first sweep, from the pass's own sums.
-        let solve = |i: usize, b: &mut f64, dg: &mut f64| -> f64 {
+        let solve = |buf: &mut Scratch, i: usize, b: &mut f64, dg: &mut f64| -> f64 {
             if kind[i].is_solid() || c.is_ghost(i) {
                 return p[i];
             }
@@ -76,7 +76,7 @@ impl<const D: usize> Eisph<D> {
                 return 0.0;
             }
             let (mut q, mut dsum, mut div) = (0.0, 0.0, 0.0);
-            grid.for_each_neighbour(pos, i, |j, r, r2| {
+            grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
                 if r2 > 0.0 {
                     let t = k.pair(-2.0 * vol, r2, eta2);
                     q += t.lap * p[j];
@@ -106,8 +106,8 @@ impl<const D: usize> Eisph<D> {
                 .par_iter_mut()
                 .enumerate()
                 .with_max_len(PASS_CHUNK)
-                .for_each(|(i, pn)| {
-                    *pn = solve(i, &mut 0.0, &mut 0.0);
+                .for_each_init(Scratch::new, |buf, (i, pn)| {
+                    *pn = solve(buf, i, &mut 0.0, &mut 0.0);
                 });
         } else {
             p_new
@@ -116,7 +116,9 @@ impl<const D: usize> Eisph<D> {
                 .zip(self.diag.par_iter_mut())
                 .enumerate()
                 .with_max_len(PASS_CHUNK)
-                .for_each(|(i, ((pn, b), dg))| *pn = solve(i, b, dg));
+                .for_each_init(Scratch::new, |buf, (i, ((pn, b), dg))| {
+                    *pn = solve(buf, i, b, dg)
+                });
         }
         std::mem::swap(&mut ps.p, &mut p_new);
         self.core.pressure_scratch = p_new;

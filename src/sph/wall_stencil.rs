@@ -3,7 +3,7 @@
 
 use super::kernel::Kernel;
 use crate::math::{add_scaled, dot, Vector};
-use crate::neighbour::CellGrid;
+use crate::neighbour::{CellGrid, Scratch};
 use crate::particles::ParticleKind;
 use rayon::prelude::*;
 
@@ -103,11 +103,12 @@ impl WallStencil {
             .into_par_iter()
             .map(|c| {
                 let mut pairs = Vec::new();
+                let mut buf = Scratch::new();
                 for i in c * chunk..n.min((c + 1) * chunk) {
                     if kind[i] != ParticleKind::Fluid {
                         continue;
                     }
-                    grid.for_each_neighbour(pos, i, |j, _, _| {
+                    grid.for_each_neighbour_in(&mut buf, pos, i, |j, _, _| {
                         if owned_solid(j) {
                             pairs.push((j as u32, i as u32));
                         }
@@ -186,7 +187,7 @@ impl WallStencil {
         out.par_iter_mut()
             .enumerate()
             .with_max_len(super::PASS_CHUNK)
-            .for_each(|(i, o)| {
+            .for_each_init(Scratch::new, |buf, (i, o)| {
                 if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     *o = p[i];
                     return;
@@ -210,7 +211,7 @@ impl WallStencil {
                         *o = 0.0;
                         return;
                     }
-                    grid.for_each_neighbour(pos, i, |j, r, r2| {
+                    grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
                         if kind[j] == ParticleKind::Fluid {
                             let w = kernel.w(r2.sqrt());
                             sp += p[j] * w;
