@@ -32,6 +32,23 @@ impl Hits {
     }
 }
 
+/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (3 KB on the stack).
+pub struct Scratch(pub(super) Hits);
+
+impl Scratch {
+    /// An empty buffer.
+    #[inline(always)]
+    pub fn new() -> Self {
+        Self(Hits::new())
+    }
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// Where a gather stopped when its buffer filled: the row of cells and the next candidate
 /// (the next list entry for a listed particle).
 #[derive(Default)]

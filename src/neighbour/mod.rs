@@ -5,25 +5,10 @@
 mod gather;
 pub mod pairs;
 
+pub use gather::Scratch;
+
 use crate::math::{norm2, sub, Vector};
 use rayon::prelude::*;
-
-/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (3 KB on the stack).
-pub struct Scratch(gather::Hits);
-
-impl Scratch {
-    /// An empty buffer.
-    #[inline(always)]
-    pub fn new() -> Self {
-        Self(gather::Hits::new())
-    }
-}
-
-impl Default for Scratch {
-    fn default() -> Self {
-        Self::new()
-    }
-}
 
 /// Uniform cell grid over the bounding box of the particles, rebuilt every step.
 #[derive(Debug, Clone)]
