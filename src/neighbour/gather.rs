@@ -32,7 +32,8 @@ impl Hits {
     }
 }
 
-/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (3 KB on the stack).
+/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (2.3 KB on the stack: 192 indices
+/// and r²).
 pub struct Scratch(pub(super) Hits);
 
 impl Scratch {
