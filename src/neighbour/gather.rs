@@ -9,8 +9,9 @@ use crate::math::{norm2, sub, Vector};
 /// default reach).
 pub(super) const CANDIDATE_BLOCK: usize = 64;
 
-/// Hits one gather holds: more neighbours than `GATHER_CAP − CANDIDATE_BLOCK` (256; an
-/// interior 3-D particle has ~110) are handed over in more than one buffer.
+/// Hits one gather holds: more neighbours than `GATHER_CAP − CANDIDATE_BLOCK` (128; an
+/// interior 3-D particle has ~110) are handed over in more than one buffer (192 and 320
+/// entries timed the same within noise).
 const GATHER_CAP: usize = 128 + CANDIDATE_BLOCK;
 
 /// Neighbours of one particle: `j[..n]` and their squared distances `r2[..n]`, m², in
