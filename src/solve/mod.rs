@@ -292,12 +292,11 @@ impl<const D: usize> Simulation<D> {
     /// Lists the neighbours of the owned fluid once for the step's passes (EISPH), where fluid
     /// is at most an eighth of the scene's particles, held-out solids included (a site's
     /// water over its terrain), or where the lists fit in the budget (default
-    /// [`PAIR_LIST_BUDGET`]). The lists
-    /// cost 4 B per pair, ~440 B per fluid particle in 3-D (twice that while they are built),
-    /// and the wall lists 12 B per solid–fluid pair: at most ~55 B per particle of the scene
-    /// under the first rule, and a bounded sum under the second (a tank full of water at a
-    /// million particles could not afford them within its 120 B budget). ARCHITECTURE.md
-    /// "Active set".
+    /// [`PAIR_LIST_BUDGET`]). The lists cost 4 B per pair, ~440 B per fluid particle in 3-D
+    /// (twice that while they are built), and the wall lists 12 B per solid–fluid pair: at
+    /// most ~55 B per particle of the scene under the first rule, a bounded sum under the
+    /// second (a tank full of water at a million particles could not afford them within its
+    /// 120 B budget). ARCHITECTURE.md "Active set" and "Performance".
     fn list_pairs(&mut self) {
         let kind = &self.ps.kind;
         let fluid = kind.iter().filter(|k| !k.is_solid()).count();
