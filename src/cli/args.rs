@@ -55,6 +55,10 @@ pub(crate) enum Command {
         /// Output directory.
         #[arg(short, long)]
         out: PathBuf,
+        /// Depth at which a gauge counts as reached, m, the same at every level (default:
+        /// half the finest spacing).
+        #[arg(long)]
+        arrival_depth: Option<f64>,
     },
     /// Stage 4: the hazard maps of a finished run (hazard.h5) as GeoTIFFs in the DEM's CRS
     /// (h, s, hss, arrival_time, tmax_h, eta), PNG quicklooks and summary.json.

@@ -91,7 +91,8 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             site_runs,
             res,
             out,
-        } => crate::extract::sweep::sweep(&site_runs, &res, &out),
+            arrival_depth,
+        } => crate::extract::sweep::sweep(&site_runs, &res, &out, arrival_depth),
         Command::Extract { run, out, settings } => {
             crate::extract::extract(&run, &out, settings.as_deref())
         }

@@ -58,13 +58,19 @@ fn json(path: &Path) -> Result<serde_json::Value, Error> {
 /// A gauge's name and its (t, h) series.
 type Series = (String, Vec<(f64, f64)>);
 
-/// Gauge name → (t, h) series from a run's gauges.csv (an unreadable value reads NaN).
+/// Gauge name → (t, h) series from a run's gauges.csv (an unreadable value reads NaN), in the
+/// run's own clock (`t_run`; files before it have `t` only).
 pub(super) fn gauge_depths(path: &Path) -> Result<Vec<Series>, Error> {
+    gauge_series(path, "t_run")
+}
+
+/// [`gauge_depths`] with the time of column `clock` (`t`: the benchmark's clock; the first
+/// column where `clock` is not in the file).
+pub(super) fn gauge_series(path: &Path, clock: &str) -> Result<Vec<Series>, Error> {
     let text = read(path)?;
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().ok_or("empty gauges.csv")?.split(',').collect();
-    // Arrival in the run's own clock (`t_run`; files before it have `t` only).
-    let tc = head.iter().position(|h| *h == "t_run").unwrap_or(0);
+    let tc = head.iter().position(|h| *h == clock).unwrap_or(0);
     let rows: Vec<Vec<f64>> = lines
         .map(|l| {
             l.split(',')

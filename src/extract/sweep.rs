@@ -52,6 +52,20 @@ fn gauge_maxima(p: &Path) -> Vec<(String, f64)> {
         .collect()
 }
 
+/// Arrival of each gauge: the first time (s, gauges.csv's `t`, the benchmark's clock) its depth
+/// reaches `level` m, interpolated between samples (NaN: never). One depth for every level,
+/// so that the arrivals of the levels measure the same thing.
+fn gauge_arrivals(p: &Path, level: f64) -> Vec<(String, f64)> {
+    super::compare::gauge_series(p, "t")
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(g, series)| {
+            let name = format!("gauge {g} arrival (s, h ≥ {level} m)");
+            (name, super::compare::crossing(&series, level))
+        })
+        .collect()
+}
+
 /// Observed order p from three levels with ratios r21 = d2/d1, r32 = d3/d2 (fixed-point
 /// iteration of Celik et al. 2008, eq. 3), extrapolated value and GCI of the finest level.
 fn gci(d: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, Option<f64>, String) {
@@ -90,8 +104,14 @@ fn gci(d: [f64; 3], f: [f64; 3]) -> (Option<f64>, Option<f64>, Option<f64>, Stri
     (Some(p), Some(ext), Some(g), "monotone".into())
 }
 
-/// Runs `runup sweep`.
-pub fn sweep(site_runs: &Path, res: &str, out: &Path) -> Result<ExitCode, Error> {
+/// Runs `runup sweep`; `arrival_depth` (m) is the depth at which a gauge counts as reached
+/// (default: half the finest spacing).
+pub fn sweep(
+    site_runs: &Path,
+    res: &str,
+    out: &Path,
+    arrival_depth: Option<f64>,
+) -> Result<ExitCode, Error> {
     let mut spacings: Vec<f64> = res
         .split_whitespace()
         .map(|s| {
@@ -100,6 +120,11 @@ pub fn sweep(site_runs: &Path, res: &str, out: &Path) -> Result<ExitCode, Error>
         })
         .collect::<Result<_, _>>()?;
     spacings.sort_by(|a, b| b.total_cmp(a));
+    let finest = spacings.last().copied().ok_or("--res: no spacing given")?;
+    let level = arrival_depth.unwrap_or(0.5 * finest);
+    if !(level.is_finite() && level > 0.0) {
+        return Err(format!("--arrival-depth: {level} m; expected a depth > 0 m").into());
+    }
     let mut levels = Vec::new();
     let mut missing = Vec::new();
     for &d in &spacings {
@@ -126,6 +151,7 @@ pub fn sweep(site_runs: &Path, res: &str, out: &Path) -> Result<ExitCode, Error>
             ),
         ];
         metrics.extend(gauge_maxima(&dir.join("run/gauges.csv")));
+        metrics.extend(gauge_arrivals(&dir.join("run/gauges.csv"), level));
         levels.push(Level {
             spacing: d,
             particles: num(&r["particles"]),
@@ -276,7 +302,28 @@ fn plot(path: &Path, levels: &[Level]) -> Result<(), Error> {
 
 #[cfg(test)]
 mod tests {
-    use super::gci;
+    use super::{gauge_arrivals, gci};
+
+    /// A gauge whose depth rises linearly 0 → 0.1 m over t = 20 … 21 s (benchmark clock; the
+    /// run's clock starts at 0) reaches 0.025 m at t = 20.25 s; one that stays dry, never.
+    #[test]
+    fn arrival_is_read_in_the_benchmark_clock_at_the_given_depth() {
+        let dir = std::env::temp_dir().join(format!("runup-sweep-arrival-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("gauges.csv");
+        let mut csv = String::from("t,t_run,A_h,A_eta,B_h\n");
+        for k in 0..=10 {
+            let t = 20.0 + 0.1 * k as f64;
+            csv += &format!("{t},{},{},0,0\n", t - 20.0, 0.01 * k as f64);
+        }
+        std::fs::write(&p, csv).unwrap();
+        let a = gauge_arrivals(&p, 0.025);
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(a.len(), 2);
+        assert!(a[0].0.starts_with("gauge A arrival"), "{}", a[0].0);
+        assert!((a[0].1 - 20.25).abs() < 1e-9, "{}", a[0].1);
+        assert!(a[1].1.is_nan());
+    }
 
     /// f = 1 + d²: order 2, extrapolated 1, from d = 1, 2, 4.
     #[test]
