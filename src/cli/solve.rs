@@ -65,6 +65,11 @@ pub struct SolveArgs {
     /// set").
     #[arg(long)]
     pub all_particles: bool,
+    /// Memory the step's neighbour lists may take, MiB (default 64; 0: only where fluid is at
+    /// most an eighth of the particles). More lists make a large scene's step faster, never
+    /// its results different (ARCHITECTURE.md "Active set").
+    #[arg(long)]
+    pub pair_list_mib: Option<usize>,
     /// Checkpoint every N steps (0: not by steps).
     #[arg(long, default_value_t = 0)]
     pub checkpoint_steps: u64,
@@ -278,6 +283,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         resume,
         on_instability: a.on_instability,
         all_particles: a.all_particles,
+        pair_list_mib: a.pair_list_mib,
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).

@@ -28,6 +28,10 @@ pub struct RunOptions {
     /// Keep every particle in the arrays (default false: static solids with no fluid near
     /// them are held out, ARCHITECTURE.md "Active set"; the results are the same).
     pub all_particles: bool,
+    /// Memory the step's neighbour lists may take where fluid is more than an eighth of the
+    /// particles, MiB (default: none given, 64 MiB; 0: list only under the eighth rule). The
+    /// lists change the time of a step, never its results (ARCHITECTURE.md "Active set").
+    pub pair_list_mib: Option<usize>,
 }
 
 /// A finished run.

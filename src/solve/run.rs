@@ -62,6 +62,9 @@ pub fn run_scene<const D: usize>(
     if !opts.all_particles {
         sim.enable_active_set();
     }
+    if let Some(mib) = opts.pair_list_mib {
+        sim.set_pair_list_budget(mib.saturating_mul(1 << 20));
+    }
     let root = sim.is_root();
     tracing::info!(
         fluid = counts[0],

@@ -157,6 +157,7 @@ impl VerifyOptions {
             resume: None,
             on_instability: Default::default(),
             all_particles: false,
+            pair_list_mib: None,
         }
     }
 }
