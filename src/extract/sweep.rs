@@ -16,6 +16,9 @@ struct Level {
     particles: f64,
     wall_s: f64,
     peak_rss_bytes: f64,
+    /// Median particles across the flow depth over the wet cells (summary.json
+    /// `depth_in_particles.p50`): below 3 the level does not resolve its flow (issue 22).
+    depth_in_particles: f64,
     /// Map metric name → value.
     metrics: Vec<(String, f64)>,
 }
@@ -157,6 +160,7 @@ pub fn sweep(
             particles: num(&r["particles"]),
             wall_s: num(&s["wall_s"]),
             peak_rss_bytes: num(&s["peak_rss_bytes"]),
+            depth_in_particles: num(&m["depth_in_particles"]["p50"]),
             metrics,
         });
     }
@@ -182,20 +186,23 @@ pub fn sweep(
         }
     }
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut md = String::from("| d (m) | particles | wall (s) | peak RSS (MB) |");
+    let mut md = String::from(
+        "| d (m) | particles | wall (s) | peak RSS (MB) | particles across depth (median) |",
+    );
     for (n, _) in &levels[0].metrics {
         md += &format!(" {n} |");
     }
-    md += "\n|---|---|---|---|";
+    md += "\n|---|---|---|---|---|";
     md += &"---|".repeat(levels[0].metrics.len());
     md.push('\n');
     for l in &levels {
         md += &format!(
-            "| {} | {:.0} | {:.1} | {:.0} |",
+            "| {} | {:.0} | {:.1} | {:.0} | {:.2} |",
             l.spacing,
             l.particles,
             l.wall_s,
-            l.peak_rss_bytes / 1e6
+            l.peak_rss_bytes / 1e6,
+            l.depth_in_particles
         );
         for (_, v) in &l.metrics {
             md += &format!(" {v:.4} |");
