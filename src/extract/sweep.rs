@@ -205,7 +205,12 @@ pub fn sweep(
             l.depth_in_particles
         );
         for (_, v) in &l.metrics {
-            md += &format!(" {v:.4} |");
+            // A gauge the water never reached to the arrival depth has no arrival time.
+            md += &if v.is_finite() {
+                format!(" {v:.4} |")
+            } else {
+                " not reached |".to_string()
+            };
         }
         md.push('\n');
     }
