@@ -203,14 +203,10 @@ pub fn sweep(
             l.wall_s,
             l.peak_rss_bytes / 1e6,
             l.depth_in_particles
-        );
-        for (_, v) in &l.metrics {
-            // A gauge the water never reached to the arrival depth has no arrival time.
-            md += &if v.is_finite() {
-                format!(" {v:.4} |")
-            } else {
-                " not reached |".to_string()
-            };
+        )
+        .replace("NaN", "–");
+        for (n, v) in &l.metrics {
+            md += &cell(n, *v);
         }
         md.push('\n');
     }
@@ -242,6 +238,18 @@ pub fn sweep(
     print!("{md}");
     println!("\n{}", out.join("sweep.png").display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// One metric's table cell: an arrival that never came reads "not reached", any other
+/// missing value "–" (never `NaN`).
+fn cell(name: &str, v: f64) -> String {
+    if v.is_finite() {
+        format!(" {v:.4} |")
+    } else if name.contains(" arrival ") {
+        " not reached |".into()
+    } else {
+        " – |".into()
+    }
 }
 
 fn e<E: std::fmt::Display>(x: E) -> Error {
@@ -314,7 +322,7 @@ fn plot(path: &Path, levels: &[Level]) -> Result<(), Error> {
 
 #[cfg(test)]
 mod tests {
-    use super::{gauge_arrivals, gci};
+    use super::{cell, gauge_arrivals, gci};
 
     /// A gauge whose depth rises linearly 0 → 0.1 m over t = 20 … 21 s (benchmark clock; the
     /// run's clock starts at 0) reaches 0.025 m at t = 20.25 s; one that stays dry, never.
@@ -335,6 +343,9 @@ mod tests {
         assert!(a[0].0.starts_with("gauge A arrival"), "{}", a[0].0);
         assert!((a[0].1 - 20.25).abs() < 1e-9, "{}", a[0].1);
         assert!(a[1].1.is_nan());
+        assert_eq!(cell(&a[1].0, a[1].1), " not reached |");
+        assert_eq!(cell("max speed (m/s)", f64::NAN), " – |");
+        assert_eq!(cell(&a[0].0, a[0].1), " 20.2500 |");
     }
 
     /// f = 1 + d²: order 2, extrapolated 1, from d = 1, 2, 4.
