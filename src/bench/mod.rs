@@ -6,6 +6,7 @@
 pub mod claims;
 pub mod ko;
 pub mod raster;
+mod search;
 pub mod site;
 mod table;
 
@@ -66,6 +67,13 @@ pub struct BenchEntry {
     /// ns; × threads × ranks for the time of one core.
     #[serde(default)]
     pub ns_per_pair: Vec<(String, f64)>,
+    /// Instruction set of the run's candidate test (`neighbour::Lanes`).
+    #[serde(default)]
+    pub lanes: String,
+    /// The candidate search alone (a fluid pass that counts its neighbours), ns per pair, on
+    /// each instruction set this CPU runs (serial runs only; empty under MPI).
+    #[serde(default)]
+    pub search_ns_per_pair: Vec<(String, f64)>,
 }
 
 fn one() -> usize {
@@ -171,6 +179,12 @@ fn measure<const D: usize>(
     sim.sum_all(&mut v);
     // After the peak was read: HDF5's own buffers are not the step's.
     let snapshot_write_s = time_snapshot(&sim)?;
+    let lanes = sim.grid.lanes().name().to_string();
+    let search_ns_per_pair = if sim.dist.is_none() {
+        search::search_ns_per_pair(&mut sim)
+    } else {
+        Vec::new()
+    };
     let peak = v[0] + rss0;
     let fluid_passes = ["density", "predictor", "sweep", "corrector"];
     let ns_per_pair = phases
@@ -196,6 +210,8 @@ fn measure<const D: usize>(
         snapshot_write_s,
         fluid_pairs_per_step: v[4],
         ns_per_pair,
+        lanes,
+        search_ns_per_pair,
     })
 }
 

@@ -2,6 +2,7 @@
 //! search meets them (or the order of its list), so that a pass runs its pair arithmetic over
 //! the buffer in a plain loop of its own (ARCHITECTURE.md "Performance").
 
+use super::simd::{Lanes, StagedQuery};
 use super::{cell_coords, linear, CellGrid};
 use crate::math::{norm2, sub, Vector};
 
@@ -14,11 +15,10 @@ pub(super) const CANDIDATE_BLOCK: usize = 64;
 /// entries timed the same within noise).
 const GATHER_CAP: usize = 128 + CANDIDATE_BLOCK;
 
-/// Neighbours of one particle: `j[..n]` and their squared distances `r2[..n]`, m², in
-/// visiting order.
+/// Neighbours of one particle: `j[..n]`, in visiting order (their r² is taken from the
+/// positions by the pass's loop: the same expression as the search's test, so the same bits).
 pub(super) struct Hits {
     pub j: [u32; GATHER_CAP],
-    pub r2: [f64; GATHER_CAP],
     pub n: usize,
 }
 
@@ -27,14 +27,13 @@ impl Hits {
     pub fn new() -> Self {
         Self {
             j: [0; GATHER_CAP],
-            r2: [0.0; GATHER_CAP],
             n: 0,
         }
     }
 }
 
-/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (2.3 KB on the stack: 192 indices
-/// and r²).
+/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (768 B on the stack: 192
+/// indices).
 pub struct Scratch(pub(super) Hits);
 
 impl Scratch {
@@ -61,15 +60,68 @@ pub(super) struct Cursor {
 
 impl<const D: usize> CellGrid<D> {
     /// Gathers the particles within `radius` of `x` into `buf` (from `cur` on), in cell-row
-    /// order. Two stages per block of candidates: the distances in a loop without branches
-    /// (the compiler puts it in vector lanes), then the hits packed by a branch-free store.
-    /// Returns true when every neighbour has been gathered; false when `buf` is full and
-    /// the next call goes on from `cur`.
+    /// order. Returns true when every neighbour has been gathered; false when `buf` is full
+    /// and the next call goes on from `cur`. Where `pos` is the staged slice
+    /// ([`CellGrid::stage`]) the candidates are tested in the lanes of the grid's instruction
+    /// set first; the hits are the same either way.
     #[inline(always)]
     pub(super) fn gather_near(
         &self,
         pos: &[Vector<D>],
         xi: &Vector<D>,
+        cur: &mut Cursor,
+        buf: &mut Hits,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(q) = self.staged_for(pos, xi) {
+            // SAFETY: `staged_for` holds only for the staged slice (its columns as long as
+            // `pos`), and `lanes` was detected on this CPU (`Lanes::or_supported`).
+            match self.lanes {
+                Lanes::Avx512 => return unsafe { self.gather_avx512(pos, xi, &q, cur, buf) },
+                Lanes::Avx2 => return unsafe { self.gather_avx2(pos, xi, &q, cur, buf) },
+                Lanes::Portable => {}
+            }
+        }
+        self.gather_rows(pos, xi, None, Lanes::Portable, cur, buf)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,popcnt,bmi1")]
+    unsafe fn gather_avx512(
+        &self,
+        pos: &[Vector<D>],
+        xi: &Vector<D>,
+        q: &StagedQuery<'_, D>,
+        cur: &mut Cursor,
+        buf: &mut Hits,
+    ) -> bool {
+        self.gather_rows(pos, xi, Some(q), Lanes::Avx512, cur, buf)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,popcnt,bmi1")]
+    unsafe fn gather_avx2(
+        &self,
+        pos: &[Vector<D>],
+        xi: &Vector<D>,
+        q: &StagedQuery<'_, D>,
+        cur: &mut Cursor,
+        buf: &mut Hits,
+    ) -> bool {
+        self.gather_rows(pos, xi, Some(q), Lanes::Avx2, cur, buf)
+    }
+
+    /// The gather over the rows around `x`. Per block of candidates, without `q`: the f64
+    /// distances in a loop without branches, then the hits packed by a branch-free store.
+    /// With `q`: the f32 test in `lanes` gives a bit mask, and only its candidates get the
+    /// f64 distance and the exact test `r² < radius²`, in index order.
+    #[inline(always)]
+    fn gather_rows(
+        &self,
+        pos: &[Vector<D>],
+        xi: &Vector<D>,
+        q: Option<&StagedQuery<'_, D>>,
+        lanes: Lanes,
         cur: &mut Cursor,
         buf: &mut Hits,
     ) -> bool {
@@ -101,23 +153,33 @@ impl<const D: usize> CellGrid<D> {
                         cur.base = base;
                         return false;
                     }
-                    let block = &pos[base..end.min(base + CANDIDATE_BLOCK)];
-                    for (r2, xj) in r2s.iter_mut().zip(block) {
-                        *r2 = norm2(&sub(xi, xj));
-                    }
+                    let len = (end - base).min(CANDIDATE_BLOCK);
                     let n0 = buf.n;
-                    let (js, out) = (
-                        &mut buf.j[n0..n0 + CANDIDATE_BLOCK],
-                        &mut buf.r2[n0..n0 + CANDIDATE_BLOCK],
-                    );
-                    let mut n = 0;
-                    for (t, &r2) in r2s[..block.len()].iter().enumerate() {
-                        js[n] = (base + t) as u32;
-                        out[n] = r2;
-                        n += usize::from(r2 < r2max);
-                    }
+                    let js = &mut buf.j[n0..n0 + CANDIDATE_BLOCK];
+                    let n = if let Some(q) = q {
+                        // SAFETY: the caller runs on a CPU with `lanes`; `base + len ≤ end`
+                        // ≤ the staged length, and `js` holds `CANDIDATE_BLOCK ≥ len`.
+                        let (mut inside, mut band) = unsafe { q.masks(lanes, base, len) };
+                        while band != 0 {
+                            let t = band.trailing_zeros() as usize;
+                            band &= band - 1;
+                            let r2 = norm2(&sub(xi, &pos[base + t]));
+                            inside |= u64::from(r2 < r2max) << t;
+                        }
+                        unsafe { StagedQuery::<D>::pack(lanes, inside, base, len, js) }
+                    } else {
+                        for (r2, xj) in r2s.iter_mut().zip(&pos[base..base + len]) {
+                            *r2 = norm2(&sub(xi, xj));
+                        }
+                        let mut n = 0;
+                        for (t, &r2) in r2s[..len].iter().enumerate() {
+                            js[n] = (base + t) as u32;
+                            n += usize::from(r2 < r2max);
+                        }
+                        n
+                    };
                     buf.n = n0 + n;
-                    base += block.len();
+                    base += len;
                 }
             }
             cur.row += 1;
@@ -186,22 +248,12 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
-/// Gathers the listed neighbours of `x` into `buf` from `cur` on (r² taken again from the
-/// positions, as the cell search takes it); true when the list is done.
+/// Gathers the listed neighbours into `buf` from `cur` on; true when the list is done.
 #[inline(always)]
-pub(super) fn gather_listed<const D: usize>(
-    pos: &[Vector<D>],
-    xi: &Vector<D>,
-    listed: &[u32],
-    cur: &mut Cursor,
-    buf: &mut Hits,
-) -> bool {
+pub(super) fn gather_listed(listed: &[u32], cur: &mut Cursor, buf: &mut Hits) -> bool {
     let rest = &listed[cur.base..];
     let take = rest.len().min(GATHER_CAP);
-    for ((h, r2), &j) in buf.j.iter_mut().zip(buf.r2.iter_mut()).zip(&rest[..take]) {
-        *h = j;
-        *r2 = norm2(&sub(xi, &pos[j as usize]));
-    }
+    buf.j[..take].copy_from_slice(&rest[..take]);
     buf.n = take;
     cur.base += take;
     cur.base == listed.len()

@@ -2,10 +2,14 @@
 //! support), so that every cell is a contiguous index range and a row of 3 neighbouring cells
 //! is a single range. A brute-force oracle checks it in tests.
 
+mod extent;
 mod gather;
 pub mod pairs;
+mod simd;
 
+pub use extent::{bounds, brute_force};
 pub use gather::Scratch;
+pub use simd::Lanes;
 
 use crate::math::{norm2, sub, Vector};
 use rayon::prelude::*;
@@ -31,6 +35,9 @@ pub struct CellGrid<const D: usize> {
     perm: Vec<u32>,
     /// Neighbour lists of this step ([`CellGrid::list_pairs`]); stale after a sort.
     pairs: pairs::PairList,
+    /// Instruction set of the candidate test, and this step's f32 positions for it.
+    lanes: Lanes,
+    staged: simd::Staged<D>,
 }
 
 /// Particles per parallel task of [`CellGrid::list_pairs`] (the passes' chunk, `PASS_CHUNK`).
@@ -65,6 +72,8 @@ impl<const D: usize> CellGrid<D> {
             cell_start: Vec::new(),
             perm: Vec::new(),
             pairs: Default::default(),
+            lanes: Lanes::detect(),
+            staged: Default::default(),
         }
     }
 
@@ -111,6 +120,7 @@ impl<const D: usize> CellGrid<D> {
         window: Option<(Vector<D>, Vector<D>)>,
     ) -> &[u32] {
         self.pairs.invalidate();
+        self.staged.invalidate();
         let n = pos.len();
         let (mut lo, mut hi) = bounds(pos);
         if let Some((wlo, whi)) = window {
@@ -212,11 +222,12 @@ impl<const D: usize> CellGrid<D> {
             let done = if listed.is_empty() {
                 self.gather_near(pos, xi, &mut cursor, buf)
             } else {
-                gather::gather_listed(pos, xi, listed, &mut cursor, buf)
+                gather::gather_listed(listed, &mut cursor, buf)
             };
-            for (&j, &r2) in buf.j[..buf.n].iter().zip(&buf.r2[..buf.n]) {
+            for &j in &buf.j[..buf.n] {
                 let j = j as usize;
-                f(j, &sub(xi, &pos[j]), r2);
+                let r = sub(xi, &pos[j]);
+                f(j, &r, norm2(&r));
             }
             if done {
                 return;
@@ -259,14 +270,23 @@ impl<const D: usize> CellGrid<D> {
         self.pairs.fill(parts);
     }
 
+    /// Frees the sort's permutation once the caller has applied it (4 B per particle that the
+    /// step's staged copy, [`CellGrid::stage`], can use instead).
+    pub fn release_order(&mut self) {
+        self.perm = Vec::new();
+    }
+
     /// Drops the lists (the particles are about to move).
     pub fn forget_pairs(&mut self) {
         self.pairs.invalidate();
+        self.staged.invalidate();
     }
 
     /// Bytes held by the grid (cells, permutation, lists).
     pub fn heap_bytes(&self) -> usize {
-        (self.cell_start.capacity() + self.perm.capacity()) * 4 + self.pairs.heap_bytes()
+        (self.cell_start.capacity() + self.perm.capacity()) * 4
+            + self.pairs.heap_bytes()
+            + self.staged.heap_bytes()
     }
 
     /// Calls `f(j, x − x_j, r²)` for every particle `j` within `radius` of the point `x`.
@@ -279,9 +299,10 @@ impl<const D: usize> CellGrid<D> {
         let mut cursor = gather::Cursor::default();
         loop {
             let done = self.gather_near(pos, xi, &mut cursor, &mut buf);
-            for (&j, &r2) in buf.j[..buf.n].iter().zip(&buf.r2[..buf.n]) {
+            for &j in &buf.j[..buf.n] {
                 let j = j as usize;
-                f(j, &sub(xi, &pos[j]), r2);
+                let r = sub(xi, &pos[j]);
+                f(j, &r, norm2(&r));
             }
             if done {
                 return;
@@ -356,40 +377,7 @@ fn linear<const D: usize>(c: &[usize; D], dims: &[usize; D]) -> usize {
     idx
 }
 
-/// Axis-aligned bounds (min, max) of a point set; (0, 0) for an empty set.
-pub fn bounds<const D: usize>(pos: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
-    if pos.is_empty() {
-        return ([0.0; D], [0.0; D]);
-    }
-    pos.par_iter()
-        .fold(
-            || ([f64::INFINITY; D], [f64::NEG_INFINITY; D]),
-            |(mut lo, mut hi), p| {
-                for k in 0..D {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-                (lo, hi)
-            },
-        )
-        .reduce(
-            || ([f64::INFINITY; D], [f64::NEG_INFINITY; D]),
-            |(mut lo, mut hi), (a, b)| {
-                for k in 0..D {
-                    lo[k] = lo[k].min(a[k]);
-                    hi[k] = hi[k].max(b[k]);
-                }
-                (lo, hi)
-            },
-        )
-}
-
-/// O(N²) oracle: indices `j` with `|x_i − x_j| < radius`, sorted.
-pub fn brute_force<const D: usize>(pos: &[Vector<D>], i: usize, radius: f64) -> Vec<usize> {
-    (0..pos.len())
-        .filter(|&j| norm2(&sub(&pos[i], &pos[j])) < radius * radius)
-        .collect()
-}
-
+#[cfg(test)]
+mod simd_tests;
 #[cfg(test)]
 mod tests;

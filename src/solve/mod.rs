@@ -271,6 +271,7 @@ impl<const D: usize> Simulation<D> {
         if let Some(d) = self.dist.as_mut() {
             d.after_sort(perm, &self.ps, &mut self.scheme.core_mut().ghost);
         }
+        self.grid.release_order();
         self.scheme
             .core_mut()
             .phases
@@ -282,6 +283,12 @@ impl<const D: usize> Simulation<D> {
     /// a step, never its results.
     pub fn set_pair_list_budget(&mut self, bytes: usize) {
         self.pair_list_budget = bytes;
+    }
+
+    /// Runs the candidate test on `lanes` (default: the widest set of this CPU). The
+    /// results are the same bits on every set (`neighbour/simd.rs`).
+    pub fn set_lanes(&mut self, lanes: crate::neighbour::Lanes) {
+        self.grid.set_lanes(lanes);
     }
 
     /// Whether the last step listed its pairs.
@@ -304,19 +311,22 @@ impl<const D: usize> Simulation<D> {
         let bytes = fluid * self.scheme.core().lattice_neighbours() * PAIR_LIST_BYTES;
         let lists = sparse || bytes <= self.pair_list_budget;
         self.scheme.core_mut().pair_lists = lists;
-        if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph || !lists {
+        if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph {
             return;
         }
         let t = std::time::Instant::now();
-        let ghost = &self.scheme.core().ghost;
-        self.grid.list_pairs(&self.ps.pos, |i| {
-            !kind[i].is_solid() && !ghost.get(i).copied().unwrap_or(false)
-        });
-        // The lists are the grid's work: timed with the sort.
-        self.scheme
-            .core_mut()
-            .phases
-            .lap(crate::sph::phases::Phase::Sort, t);
+        // The f32 copy for the candidate test in lanes: the positions stand still until
+        // `forget_pairs` after the step (ARCHITECTURE.md "Performance").
+        self.grid.stage(&self.ps.pos);
+        if lists {
+            let ghost = &self.scheme.core().ghost;
+            self.grid.list_pairs(&self.ps.pos, |i| {
+                !kind[i].is_solid() && !ghost.get(i).copied().unwrap_or(false)
+            });
+        }
+        // The copy and the lists are the grid's work: timed with the sort.
+        let phases = &mut self.scheme.core_mut().phases;
+        phases.lap(crate::sph::phases::Phase::Sort, t);
     }
 
     /// Takes one step no longer than `cap` (s).
