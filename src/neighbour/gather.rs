@@ -247,14 +247,3 @@ impl<const D: usize> CellGrid<D> {
         ))
     }
 }
-
-/// Gathers the listed neighbours into `buf` from `cur` on; true when the list is done.
-#[inline(always)]
-pub(super) fn gather_listed(listed: &[u32], cur: &mut Cursor, buf: &mut Hits) -> bool {
-    let rest = &listed[cur.base..];
-    let take = rest.len().min(GATHER_CAP);
-    buf.j[..take].copy_from_slice(&rest[..take]);
-    buf.n = take;
-    cur.base += take;
-    cur.base == listed.len()
-}

@@ -219,12 +219,15 @@ impl<const D: usize> CellGrid<D> {
         let buf = &mut scratch.0;
         let mut cursor = gather::Cursor::default();
         loop {
-            let done = if listed.is_empty() {
-                self.gather_near(pos, xi, &mut cursor, buf)
+            // A list is read in place (copying it into the buffer was 6 % of the default
+            // site's profile); the one loop below stays the closure's only call site.
+            let (js, done) = if listed.is_empty() {
+                let done = self.gather_near(pos, xi, &mut cursor, buf);
+                (&buf.j[..buf.n], done)
             } else {
-                gather::gather_listed(listed, &mut cursor, buf)
+                (listed, true)
             };
-            for &j in &buf.j[..buf.n] {
+            for &j in js {
                 let j = j as usize;
                 let r = sub(xi, &pos[j]);
                 f(j, &r, norm2(&r));
