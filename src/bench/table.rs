@@ -137,6 +137,17 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
                     ns.join(", "),
                     e.fluid_pairs_per_step
                 );
+                let search: Vec<String> = e
+                    .search_ns_per_pair
+                    .iter()
+                    .map(|(l, ns)| format!("{l} {:.1}", ns * threads as f64))
+                    .collect();
+                println!(
+                    "{:>30}   candidate search alone, ns per pair per core: {} (run: {})",
+                    "",
+                    search.join(", "),
+                    e.lanes
+                );
                 pair.push(e.particle_steps_per_s);
                 if let Some(c) = super::claims::CLAIMS
                     .iter()

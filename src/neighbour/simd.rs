@@ -210,6 +210,8 @@ impl<const D: usize> StagedQuery<'_, D> {
             Lanes::Avx2 => return unsafe { self.masks_avx2(start, len) },
             Lanes::Portable => {}
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = lanes;
         self.masks_scalar(start, len)
     }
 
@@ -224,7 +226,7 @@ impl<const D: usize> StagedQuery<'_, D> {
         if lanes == Lanes::Avx512 {
             return unsafe { pack_avx512(m, base, len, js) };
         }
-        let _ = len;
+        let _ = (lanes, len);
         let mut n = 0;
         while m != 0 {
             js[n] = (base + m.trailing_zeros() as usize) as u32;
