@@ -4,7 +4,8 @@
 //! gauges and probes (to round-off of the array sums: 1e-12 relative), and the same hazard
 //! fields, while the held-out solids are most of a site's particles. A decomposed run (which
 //! keeps every particle) gives the serial state bit for bit, the site's neighbour lists
-//! included.
+//! included. The runs with every particle test their candidates in f64, the others in the
+//! vector lanes of this CPU (`--lanes`, ARCHITECTURE.md "Performance").
 
 use std::path::Path;
 use std::process::Command;
@@ -72,7 +73,9 @@ fn with_and_without(scene: &Path, extra: &[&str]) -> (serde_json::Value, serde_j
     let mut args = vec!["--threads", "1"];
     args.extend_from_slice(extra);
     common::solve(scene, &a, &args);
-    args.push("--all-particles");
+    // The reference also runs the candidate test in f64 (`--lanes portable`; the other in
+    // the widest lanes of this CPU): neither changes a bit.
+    args.extend_from_slice(&["--all-particles", "--lanes", "portable"]);
     common::solve(scene, &b, &args);
     same_h5(&last_snapshot(&a), &last_snapshot(&b), &[]);
     same_csv(&a.join("probes.csv"), &b.join("probes.csv"));

@@ -70,6 +70,11 @@ pub struct SolveArgs {
     /// its results different (ARCHITECTURE.md "Active set").
     #[arg(long)]
     pub pair_list_mib: Option<usize>,
+    /// Instruction set of the neighbour search's candidate test: the widest this CPU runs
+    /// (auto), or a narrower one. Every set gives the same results to the bit; only the time
+    /// differs (ARCHITECTURE.md "Performance").
+    #[arg(long, value_enum, default_value_t = super::args::LanesArg::Auto)]
+    pub lanes: super::args::LanesArg,
     /// Checkpoint every N steps (0: not by steps).
     #[arg(long, default_value_t = 0)]
     pub checkpoint_steps: u64,
@@ -284,6 +289,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         on_instability: a.on_instability,
         all_particles: a.all_particles,
         pair_list_mib: a.pair_list_mib,
+        lanes: a.lanes.lanes(),
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).
@@ -364,6 +370,7 @@ fn step_cost<const D: usize>(r: &crate::solve::RunResult<D>) -> serde_json::Valu
         "fluid_particles_per_step": per(v[0]),
         "array_particles_per_step": per(v[1]),
         "held_out_solids_at_end": sim.dormant(),
+        "lanes": sim.grid.lanes().name(),
         "us_per_fluid_particle_step": r.wall_s * cores * 1e6 / v[0].max(1.0),
     })
 }

@@ -32,6 +32,9 @@ pub struct RunOptions {
     /// particles, MiB (default: none given, 64 MiB; 0: list only under the eighth rule). The
     /// lists change the time of a step, never its results (ARCHITECTURE.md "Active set").
     pub pair_list_mib: Option<usize>,
+    /// Instruction set of the candidate test (default: none given, the widest this CPU runs).
+    /// The results are the same bits on every set (ARCHITECTURE.md "Performance").
+    pub lanes: Option<crate::neighbour::Lanes>,
 }
 
 /// A finished run.

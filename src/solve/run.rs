@@ -65,6 +65,9 @@ pub fn run_scene<const D: usize>(
     if let Some(mib) = opts.pair_list_mib {
         sim.set_pair_list_budget(mib.saturating_mul(1 << 20));
     }
+    if let Some(lanes) = opts.lanes {
+        sim.set_lanes(lanes);
+    }
     let root = sim.is_root();
     tracing::info!(
         fluid = counts[0],
@@ -73,6 +76,7 @@ pub fn run_scene<const D: usize>(
         alpha = sim.scheme.core().alpha,
         scheme = sim.scheme.kind().name(),
         dim = D,
+        lanes = sim.grid.lanes().name(),
         "scene built"
     );
     let mut rec = Recorder::open(scene, opts.out_dir.as_deref(), &sim, &mut st)?;

@@ -158,6 +158,7 @@ impl VerifyOptions {
             on_instability: Default::default(),
             all_particles: false,
             pair_list_mib: None,
+            lanes: None,
         }
     }
 }
