@@ -15,11 +15,28 @@ pub(super) const CANDIDATE_BLOCK: usize = 64;
 /// entries timed the same within noise).
 const GATHER_CAP: usize = 128 + CANDIDATE_BLOCK;
 
+/// Rows of cells a gather keeps per cell (3-D up to reach 3: 49 rows).
+const ROW_CACHE: usize = 49;
+
+/// One row of cells around a cell: its sorted particles `start..end` and, per axis k ≥ 1,
+/// the row's extent `lo[k − 1]..hi[k − 1]` (m; ±∞ at the grid's border cells).
+#[derive(Clone, Copy, Default)]
+pub(super) struct RowSpan {
+    start: u32,
+    end: u32,
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
 /// Neighbours of one particle: `j[..n]`, in visiting order (their r² is taken from the
-/// positions by the pass's loop: the same expression as the search's test, so the same bits).
+/// positions by the pass's loop: the same expression as the search's test, so the same bits),
+/// and the rows around the cell of the last query (`rows_of`: its cell, the grid's sort count
+/// and cell array), which the next query from the same cell reuses.
 pub(super) struct Hits {
     pub j: [u32; GATHER_CAP],
     pub n: usize,
+    rows: [RowSpan; ROW_CACHE],
+    rows_of: (usize, u64, usize),
 }
 
 impl Hits {
@@ -28,12 +45,14 @@ impl Hits {
         Self {
             j: [0; GATHER_CAP],
             n: 0,
+            rows: [RowSpan::default(); ROW_CACHE],
+            rows_of: (usize::MAX, u64::MAX, 0),
         }
     }
 }
 
-/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (768 B on the stack: 192
-/// indices).
+/// The gather buffer of [`CellGrid::for_each_neighbour_in`] (2.7 KB: 192 indices and the
+/// rows of the last query's cell).
 pub struct Scratch(pub(super) Hits);
 
 impl Scratch {
@@ -137,6 +156,22 @@ impl<const D: usize> CellGrid<D> {
         let x1 = (c[0] + reach).min(self.dims[0] - 1);
         let nrows = width.pow(D as u32 - 1);
         let mut r2s = [0.0f64; CANDIDATE_BLOCK];
+        // The particles of one cell share their rows: they are found once per cell (the
+        // passes visit the particles in cell order) and kept in `buf`.
+        let cached = nrows <= ROW_CACHE;
+        let key = (
+            linear(&c, &self.dims),
+            self.sorts,
+            self.cell_start.as_ptr() as usize,
+        );
+        if cached && buf.rows_of != key {
+            let mut digit = [0usize; D];
+            for row in 0..nrows {
+                buf.rows[row] = self.row_span(&c, (x0, x1), &digit);
+                step_odometer(&mut digit, width);
+            }
+            buf.rows_of = key;
+        }
         // The row's cell offsets along y (and z) as an odometer: decoded from the row number
         // once per call, then stepped without a division per row.
         let mut digit = [0usize; D];
@@ -146,7 +181,12 @@ impl<const D: usize> CellGrid<D> {
             code /= width;
         }
         while cur.row < nrows {
-            if let Some((start, end)) = self.row_range(xi, &c, (x0, x1), &digit) {
+            let span = if cached {
+                buf.rows[cur.row]
+            } else {
+                self.row_span(&c, (x0, x1), &digit)
+            };
+            if let Some((start, end)) = span.near(xi, r2max) {
                 let mut base = start.max(cur.base);
                 while base < end {
                     if buf.n + CANDIDATE_BLOCK > GATHER_CAP {
@@ -184,66 +224,79 @@ impl<const D: usize> CellGrid<D> {
             }
             cur.row += 1;
             cur.base = 0;
-            for d in digit.iter_mut().skip(1) {
-                *d += 1;
-                if *d < width {
-                    break;
-                }
-                *d = 0;
-            }
+            step_odometer(&mut digit, width);
         }
         true
     }
 
-    /// The sorted particles of the row of cells `x0..=x1` at the offsets `digit[k] − reach`
-    /// (k ≥ 1) from cell `c`, or None where the row lies outside the grid or its y–z gap
-    /// from `x` is at least the radius (a corner row, for a particle near the far side of
-    /// its cell): only candidates that cannot be hits are dropped, so the hits and their
-    /// order are those of every row. The border cells hold the particles clamped into them
+    /// The row of cells `x0..=x1` at the offsets `digit[k] − reach` (k ≥ 1) from cell `c`:
+    /// its sorted particles and its extent across the row (empty where the row lies outside
+    /// the grid). The border cells hold the particles clamped into them
     /// ([`CellGrid::sort_within`]), so they reach to ±∞ here, and a margin of 10⁻⁶ cell
     /// covers the rounding of the cell index. (Clipping each row's x-range to the sphere as
     /// well dropped a third of the candidates but cost more than it saved: a square root and
     /// two cell indices per row, 3-D bench 0.31 → 0.25 M particle-steps/s.)
     #[inline(always)]
-    fn row_range(
-        &self,
-        xi: &Vector<D>,
-        c: &[usize; D],
-        (x0, x1): (usize, usize),
-        digit: &[usize; D],
-    ) -> Option<(usize, usize)> {
+    fn row_span(&self, c: &[usize; D], (x0, x1): (usize, usize), digit: &[usize; D]) -> RowSpan {
         let reach = self.reach as isize;
         let (cs, margin) = (self.cell_size, 1e-6 * self.cell_size);
         let mut rest = [0usize; D];
-        let mut rho2 = 0.0;
+        let mut span = RowSpan::default();
         for k in 1..D {
             let ck = c[k] as isize + digit[k] as isize - reach;
             if ck < 0 || ck >= self.dims[k] as isize {
-                return None;
+                return RowSpan::default();
             }
             rest[k] = ck as usize;
             let g = (ck as i64 + self.origin[k]) as f64;
-            let lo = if ck == 0 {
+            span.lo[k - 1] = if ck == 0 {
                 f64::NEG_INFINITY
             } else {
                 g * cs - margin
             };
-            let hi = if rest[k] + 1 == self.dims[k] {
+            span.hi[k - 1] = if rest[k] + 1 == self.dims[k] {
                 f64::INFINITY
             } else {
                 (g + 1.0) * cs + margin
             };
-            let gap = (lo - xi[k]).max(xi[k] - hi).max(0.0);
-            rho2 += gap * gap;
-        }
-        if rho2 >= self.radius * self.radius {
-            return None;
         }
         rest[0] = x0;
         let first = linear(&rest, &self.dims);
-        Some((
-            self.cell_start[first] as usize,
-            self.cell_start[first + (x1 - x0) + 1] as usize,
-        ))
+        span.start = self.cell_start[first];
+        span.end = self.cell_start[first + (x1 - x0) + 1];
+        span
+    }
+}
+
+impl RowSpan {
+    /// The row's particles, or None where it holds none or its gap across the row from `x`
+    /// (y–z in 3-D) is at least the radius (`r2max` = radius², m²): a corner row, for a
+    /// particle near the far side of its cell. Only candidates that cannot be hits are
+    /// dropped, so the hits and their order are those of every row.
+    #[inline(always)]
+    fn near<const D: usize>(&self, xi: &Vector<D>, r2max: f64) -> Option<(usize, usize)> {
+        if self.start >= self.end {
+            return None;
+        }
+        let mut rho2 = 0.0;
+        for k in 1..D {
+            let gap = (self.lo[k - 1] - xi[k])
+                .max(xi[k] - self.hi[k - 1])
+                .max(0.0);
+            rho2 += gap * gap;
+        }
+        (rho2 < r2max).then_some((self.start as usize, self.end as usize))
+    }
+}
+
+/// The next row's offsets: `digit[1..]` counted up in base `width`.
+#[inline(always)]
+fn step_odometer<const D: usize>(digit: &mut [usize; D], width: usize) {
+    for d in digit.iter_mut().skip(1) {
+        *d += 1;
+        if *d < width {
+            break;
+        }
+        *d = 0;
     }
 }

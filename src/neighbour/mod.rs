@@ -35,6 +35,8 @@ pub struct CellGrid<const D: usize> {
     perm: Vec<u32>,
     /// Neighbour lists of this step ([`CellGrid::list_pairs`]); stale after a sort.
     pairs: pairs::PairList,
+    /// Sorts so far: a gather's cached rows ([`Scratch`]) belong to one sort.
+    sorts: u64,
     /// Instruction set of the candidate test, and this step's f32 positions for it.
     lanes: Lanes,
     staged: simd::Staged<D>,
@@ -72,6 +74,7 @@ impl<const D: usize> CellGrid<D> {
             cell_start: Vec::new(),
             perm: Vec::new(),
             pairs: Default::default(),
+            sorts: 0,
             lanes: Lanes::detect(),
             staged: Default::default(),
         }
@@ -121,6 +124,7 @@ impl<const D: usize> CellGrid<D> {
     ) -> &[u32] {
         self.pairs.invalidate();
         self.staged.invalidate();
+        self.sorts += 1;
         let n = pos.len();
         let (mut lo, mut hi) = bounds(pos);
         if let Some((wlo, whi)) = window {
@@ -203,7 +207,9 @@ impl<const D: usize> CellGrid<D> {
 
     /// [`CellGrid::for_each_neighbour`] with the gather buffer `scratch` of the caller: a pass
     /// makes one per task (rayon's `for_each_init`) instead of zeroing one per particle
-    /// (12 % of the KO case's profile on 1 thread).
+    /// (12 % of the KO case's profile on 1 thread). The buffer also keeps the rows of cells
+    /// around the last query's cell for the next query from it; they are keyed by the cell,
+    /// the sort and the grid's cell array, so a buffer serves one grid at a time.
     #[inline(always)]
     pub fn for_each_neighbour_in<F>(
         &self,

@@ -140,3 +140,45 @@ fn a_stale_copy_is_never_read() {
     assert!(grid.staged_for(&copy, &copy[0]).is_none());
     assert!(grid.lanes() == Lanes::Portable || grid.staged_for(&sorted, &sorted[0]).is_some());
 }
+
+#[test]
+fn a_buffer_kept_across_sorts_and_cells_finds_the_brute_force_neighbours() {
+    // One gather buffer for every query of two sorts: its cached rows must follow the cell and
+    // the sort, never answer for another.
+    let mut s = 5u64;
+    let mut pos: Vec<Vector<3>> = (0..1200)
+        .map(|_| std::array::from_fn(|_| lcg(&mut s)))
+        .collect();
+    // Two fixed corners keep the grid's origin and size from one sort to the next, so the
+    // probe's cell has the same index in both.
+    pos.push([0.0; 3]);
+    pos.push([1.0; 3]);
+    let probe = [0.5, 0.5, 0.5];
+    pos.push(probe);
+    let mut grid = CellGrid::<3>::with_reach(0.15, 2);
+    let mut scratch = Scratch::new();
+    for round in 0..3 {
+        let perm = grid.sort(&pos).to_vec();
+        let sorted: Vec<Vector<3>> = perm.iter().map(|&i| pos[i as usize]).collect();
+        grid.stage(&sorted);
+        let at = sorted.iter().position(|p| *p == probe).unwrap();
+        // The probe first (its cell's rows may still be in the buffer from the last round),
+        // then every other particle, then the rest: queries hop between cells.
+        let order = std::iter::once(at)
+            .chain((0..sorted.len()).step_by(2))
+            .chain((1..sorted.len()).step_by(2))
+            .chain(std::iter::once(at));
+        for i in order {
+            let mut got = Vec::new();
+            grid.for_each_neighbour_in(&mut scratch, &sorted, i, |j, _, _| got.push(j));
+            got.sort_unstable();
+            assert_eq!(got, brute_force(&sorted, i, 0.15), "round {round}, {i}");
+        }
+        grid.forget_pairs();
+        // Move the others by a fraction of a cell (inside the corners): the probe's cell and
+        // its rows hold other particles at other indices.
+        for p in pos.iter_mut().take(1200) {
+            p[1] = (p[1] + 0.037).min(0.999);
+        }
+    }
+}
