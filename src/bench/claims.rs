@@ -3,8 +3,9 @@
 //! bench.json (`readme_claims`). A report, not a test: another machine gives other figures.
 
 /// The machine README's figures were measured on.
-pub const MACHINE: &str = "2 vCPU AMD EPYC (AVX-512), 24 GiB, streaming read 12.8 / 19.9 GB/s \
-                           on 1 / 2 threads, contended host (2-thread figures low), 2026-12-19";
+pub const MACHINE: &str = "2 vCPU AMD EPYC (AVX-512), 24 GiB, streaming read 12.9 / 25.0 GB/s \
+                           on 1 / 2 threads, 2026-12-19 23:33 UTC (a shared host: its speed \
+                           moves by up to 2x within an hour)";
 
 /// One row of README's table: dimension, target particles, threads, particle-steps/s, peak
 /// bytes per particle.
@@ -33,22 +34,22 @@ const fn claim(dim: usize, total: usize, threads: usize, ps: f64, b: f64) -> Cla
 
 /// README's table, row by row.
 pub const CLAIMS: [Claim; 8] = [
-    claim(2, 100_000, 1, 0.990e6, 280.0),
-    claim(2, 100_000, 2, 1.141e6, 302.0),
-    claim(2, 1_000_000, 1, 0.907e6, 95.0),
-    claim(2, 1_000_000, 2, 1.501e6, 95.0),
-    claim(3, 100_000, 1, 0.766e6, 420.0),
-    claim(3, 100_000, 2, 0.928e6, 437.0),
-    claim(3, 1_000_000, 1, 0.271e6, 119.0),
-    claim(3, 1_000_000, 2, 0.497e6, 119.0),
+    claim(2, 100_000, 1, 1.807e6, 281.0),
+    claim(2, 100_000, 2, 2.998e6, 281.0),
+    claim(2, 1_000_000, 1, 1.460e6, 95.0),
+    claim(2, 1_000_000, 2, 2.881e6, 95.0),
+    claim(3, 100_000, 1, 1.176e6, 421.0),
+    claim(3, 100_000, 2, 2.121e6, 481.0),
+    claim(3, 1_000_000, 1, 0.452e6, 119.0),
+    claim(3, 1_000_000, 2, 0.805e6, 119.0),
 ];
 
 /// README's thread efficiency 1 → 2 per (dimension, target particles).
 pub const EFFICIENCY: [(usize, usize, f64); 4] = [
-    (2, 100_000, 0.58),
-    (2, 1_000_000, 0.83),
-    (3, 100_000, 0.61),
-    (3, 1_000_000, 0.92),
+    (2, 100_000, 0.83),
+    (2, 1_000_000, 0.99),
+    (3, 100_000, 0.90),
+    (3, 1_000_000, 0.89),
 ];
 
 /// A claimed figure against a measured one: (what, claimed, measured, difference in %).
