@@ -1,6 +1,6 @@
-//! The neighbours of one particle gathered into a buffer on the stack, in the order the cell
-//! search meets them (or the order of its list), so that a pass runs its pair arithmetic over
-//! the buffer in a plain loop of its own (ARCHITECTURE.md "Performance").
+//! The neighbours of one particle gathered into a buffer, in the order the cell search meets
+//! them, so that a pass runs its pair arithmetic over the buffer (or over the particle's list,
+//! read in place) in a plain loop of its own (ARCHITECTURE.md "Performance").
 
 use super::simd::{Lanes, StagedQuery};
 use super::{cell_coords, linear, CellGrid};
@@ -69,8 +69,7 @@ impl Default for Scratch {
     }
 }
 
-/// Where a gather stopped when its buffer filled: the row of cells and the next candidate
-/// (the next list entry for a listed particle).
+/// Where a gather stopped when its buffer filled: the row of cells and the next candidate.
 #[derive(Default)]
 pub(super) struct Cursor {
     row: usize,

@@ -208,8 +208,8 @@ impl<const D: usize> CellGrid<D> {
     /// [`CellGrid::for_each_neighbour`] with the gather buffer `scratch` of the caller: a pass
     /// makes one per task (rayon's `for_each_init`) instead of zeroing one per particle
     /// (12 % of the KO case's profile on 1 thread). The buffer also keeps the rows of cells
-    /// around the last query's cell for the next query from it; they are keyed by the cell,
-    /// the sort and the grid's cell array, so a buffer serves one grid at a time.
+    /// around the last query's cell for the next query from it, keyed by the cell, the grid's
+    /// sort count and its cell array.
     #[inline(always)]
     pub fn for_each_neighbour_in<F>(
         &self,

@@ -81,6 +81,8 @@ pub(super) struct Staged<const D: usize> {
     /// is no hit; below `thr_in` it is one; in between the f64 test decides.
     thr: f32,
     thr_in: f32,
+    /// The largest |x − corner| staged, m: the error bound holds for queries within it.
+    span: f64,
     /// Address and length of the staged position slice; 0 when nothing is staged.
     of: (usize, usize),
 }
@@ -92,6 +94,7 @@ impl<const D: usize> Default for Staged<D> {
             corner: [0.0; D],
             thr: 0.0,
             thr_in: 0.0,
+            span: 0.0,
             of: (0, 0),
         }
     }
@@ -164,10 +167,13 @@ impl<const D: usize> CellGrid<D> {
         st.thr = (out * out * (1.0 + 2f64.powi(-18))) as f32;
         st.thr_in = (inner * inner * (1.0 - 2f64.powi(-18))) as f32;
         st.corner = corner;
+        st.span = m;
         st.of = (pos.as_ptr() as usize, pos.len());
     }
 
-    /// The staged columns and the query point in f32, if `pos` is the staged slice.
+    /// The staged columns and the query point in f32, if `pos` is the staged slice and `x`
+    /// lies within the staged positions' reach from the corner (a particle's own position
+    /// does; a probe point far off runs the f64 test).
     #[inline(always)]
     pub(super) fn staged_for(
         &self,
@@ -176,6 +182,10 @@ impl<const D: usize> CellGrid<D> {
     ) -> Option<StagedQuery<'_, D>> {
         let st = &self.staged;
         if st.of != (pos.as_ptr() as usize, pos.len()) {
+            return None;
+        }
+        // NaN compares false: a non-finite query runs the f64 test.
+        if !(0..D).all(|k| (xi[k] - st.corner[k]).abs() <= st.span) {
             return None;
         }
         let q = std::array::from_fn(|k| (xi[k] - st.corner[k]) as f32);

@@ -182,3 +182,35 @@ fn a_buffer_kept_across_sorts_and_cells_finds_the_brute_force_neighbours() {
         }
     }
 }
+
+#[test]
+fn points_off_the_particles_find_the_f64_neighbours() {
+    // Probe points inside, at the edge of and far outside the staged particles, on the
+    // staged slice: the same neighbours as the f64 search (outside the staged reach the query
+    // runs in f64).
+    let mut s = 9u64;
+    let pos: Vec<Vector<2>> = (0..800)
+        .map(|_| std::array::from_fn(|_| 1000.0 + lcg(&mut s)))
+        .collect();
+    let (radius, mut grid) = (0.08, CellGrid::<2>::with_reach(0.08, 1));
+    grid.set_lanes(Lanes::detect());
+    let perm = grid.sort(&pos).to_vec();
+    let sorted: Vec<Vector<2>> = perm.iter().map(|&i| pos[i as usize]).collect();
+    grid.stage(&sorted);
+    let points = [
+        [1000.5, 1000.5],
+        [1000.0 - 0.05, 1000.3],
+        [1001.03, 1001.03],
+        [-5e6, 1000.5],
+        [3e9, -3e9],
+    ];
+    for x in points {
+        let mut got = Vec::new();
+        grid.for_each_near(&sorted, &x, |j, _, _| got.push(j));
+        got.sort_unstable();
+        let want: Vec<usize> = (0..sorted.len())
+            .filter(|&j| norm2(&sub(&x, &sorted[j])) < radius * radius)
+            .collect();
+        assert_eq!(got, want, "{x:?}");
+    }
+}
