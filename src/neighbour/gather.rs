@@ -171,13 +171,15 @@ impl<const D: usize> CellGrid<D> {
             }
             buf.rows_of = key;
         }
-        // The row's cell offsets along y (and z) as an odometer: decoded from the row number
-        // once per call, then stepped without a division per row.
+        // Without the cache, the row's cell offsets along y (and z) as an odometer: decoded
+        // from the row number once per call, then stepped without a division per row.
         let mut digit = [0usize; D];
-        let mut code = cur.row;
-        for d in digit.iter_mut().skip(1) {
-            *d = code % width;
-            code /= width;
+        if !cached {
+            let mut code = cur.row;
+            for d in digit.iter_mut().skip(1) {
+                *d = code % width;
+                code /= width;
+            }
         }
         while cur.row < nrows {
             let span = if cached {
@@ -223,7 +225,9 @@ impl<const D: usize> CellGrid<D> {
             }
             cur.row += 1;
             cur.base = 0;
-            step_odometer(&mut digit, width);
+            if !cached {
+                step_odometer(&mut digit, width);
+            }
         }
         true
     }

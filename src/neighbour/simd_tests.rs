@@ -42,7 +42,8 @@ fn same_on_every_lane_set<const D: usize>(
     radius: f64,
     window: Option<(Vector<D>, Vector<D>)>,
 ) {
-    for reach in [1, 2] {
+    // Reach 4 has more rows than a buffer keeps (81 in 3-D): found per query.
+    for reach in [1, 2, 4] {
         let (want, sorted) = neighbours(pos, radius, reach, Lanes::Portable, window);
         // The oracle: the f64 search is the brute force's set.
         for (i, w) in want.iter().enumerate() {

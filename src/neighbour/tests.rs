@@ -19,7 +19,7 @@ fn check<const D: usize>(n: usize, radius: f64) {
             p
         })
         .collect();
-    for reach in [1, 2] {
+    for reach in [1, 2, 4] {
         check_reach::<D>(&pos, radius, reach);
     }
 }
@@ -141,7 +141,8 @@ fn gather_keeps_the_scan_order_with_clamped_particles_and_crowds() {
             ]);
         }
     }
-    for reach in 1..=3 {
+    // Reach 4: more rows than a gather buffer keeps (81), found per query and resumed.
+    for reach in 1..=4 {
         let mut grid = CellGrid::<3>::with_reach(0.12, reach);
         let perm = grid
             .sort_within(&pos, None, Some(([-0.1, -0.1, -0.1], [0.6, 0.6, 0.6])))
