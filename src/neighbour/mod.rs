@@ -8,7 +8,7 @@ pub mod pairs;
 mod simd;
 
 pub use extent::{bounds, brute_force};
-pub use gather::Scratch;
+pub use gather::{Cursor, Scratch};
 pub use simd::Lanes;
 
 use crate::math::{norm2, sub, Vector};
@@ -221,28 +221,15 @@ impl<const D: usize> CellGrid<D> {
         F: FnMut(usize, &Vector<D>, f64),
     {
         let xi = &pos[i];
-        let listed = self.pairs.of(i);
-        let buf = &mut scratch.0;
-        let mut cursor = gather::Cursor::default();
-        loop {
-            // A list is read in place (copying it into the buffer was 6 % of the default
-            // site's profile); the one loop below stays the closure's only call site.
-            let (js, done) = if listed.is_empty() {
-                let done = self.gather_near(pos, xi, &mut cursor, buf);
-                (&buf.j[..buf.n], done)
-            } else {
-                (listed, true)
-            };
+        self.for_each_neighbour_slice(scratch, pos, i, |js| {
             for &j in js {
                 let j = j as usize;
                 let r = sub(xi, &pos[j]);
                 f(j, &r, norm2(&r));
             }
-            if done {
-                return;
-            }
-        }
+        });
     }
+
     /// Lists the neighbours of the particles `i` with `want(i)` on the sorted positions `pos`
     /// (until the next sort or [`CellGrid::forget_pairs`]: the positions must not move in
     /// between), so that every later [`CellGrid::for_each_neighbour`] of theirs reads the list.

@@ -6,10 +6,11 @@
 use super::boundary::{enforce_nonpenetration, Penetration, SolidGeometry};
 use super::halo::HaloSync;
 use super::kernel::Kernel;
+use super::pair_block::{PairKernel, Pairs, TermSet};
 use super::params::{EddyViscosity, SchemeParams};
 use super::wall_stencil::WallStencil;
 use crate::math::{add_scaled, gravity, sub, Vector};
-use crate::neighbour::{CellGrid, Scratch};
+use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
@@ -209,6 +210,12 @@ impl<const D: usize> SphCore<D> {
             self.min_neighbours,
         );
         let ghost = &self.ghost;
+        let terms = if smag {
+            TermSet::WeightGradient
+        } else {
+            TermSet::Weight
+        };
+        let pk = PairKernel::new(k, terms);
         ps.rho
             .par_iter_mut()
             .zip(self.flags.par_iter_mut())
@@ -216,7 +223,7 @@ impl<const D: usize> SphCore<D> {
             .zip(self.nu_t.par_iter_mut())
             .enumerate()
             .with_max_len(PASS_CHUNK)
-            .for_each_init(Scratch::new, |buf, (i, (((rho, flag), nb), nut))| {
+            .for_each_init(Pairs::new, |buf, (i, (((rho, flag), nb), nut))| {
                 if kind[i].is_solid() {
                     if write_rho {
                         *rho = rho0;
@@ -230,21 +237,23 @@ impl<const D: usize> SphCore<D> {
                 }
                 let (mut s, mut c) = (0.0, 0u32);
                 let mut grad = [[0.0; D]; D];
-                grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
-                    let rr = r2.sqrt();
-                    s += k.w(rr);
-                    c += 1;
-                    if smag && r2 > 0.0 {
-                        // ∇u_i = Σ V_j (u_j − u_i) ⊗ ∇_i W_ij.
-                        let f = k.dw_over_r_inside(rr) * m / rho0;
-                        let du = sub(&vel[j], &vel[i]);
-                        for a in 0..D {
-                            for b in 0..D {
-                                grad[a][b] += f * du[a] * r[b];
+                let mut blocks = buf.of(grid, pos, i, &pk);
+                while let Some(blk) = blocks.next_block() {
+                    for t in 0..blk.len() {
+                        s += blk.w[t];
+                        c += 1;
+                        if smag && blk.r2[t] > 0.0 {
+                            // ∇u_i = Σ V_j (u_j − u_i) ⊗ ∇_i W_ij.
+                            let f = blk.f[t] * m / rho0;
+                            let du = sub(&vel[blk.j[t] as usize], &vel[i]);
+                            for a in 0..D {
+                                for b in 0..D {
+                                    grad[a][b] += f * du[a] * blk.r[b][t];
+                                }
                             }
                         }
                     }
-                });
+                }
                 *nut = if smag {
                     let mut ss = 0.0;
                     for a in 0..D {
@@ -354,31 +363,36 @@ impl<const D: usize> SphCore<D> {
         let turbulent = self.params.eddy_viscosity != EddyViscosity::None;
         let vol = self.mass / self.params.rho0;
         let eta2 = (self.params.eta_over_h * k.h).powi(2);
+        let pk = PairKernel::laplacian(k, -2.0 * vol, eta2);
         let ghost = &self.ghost;
         self.increment
             .par_iter_mut()
             .enumerate()
             .with_max_len(PASS_CHUNK)
-            .for_each_init(Scratch::new, |buf, (i, us)| {
+            .for_each_init(Pairs::new, |buf, (i, us)| {
                 if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     *us = [0.0; D];
                     return;
                 }
                 let mut lap = [0.0; D];
                 if nu > 0.0 || turbulent {
-                    grid.for_each_neighbour_in(buf, pos, i, |j, _, r2| {
-                        if r2 > 0.0 {
-                            // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
-                            let nt = if kind[j].is_solid() {
-                                nu_t[i] as f64
-                            } else {
-                                0.5 * (nu_t[i] as f64 + nu_t[j] as f64)
-                            };
-                            let a = k.pair(-2.0 * vol, r2, eta2).lap * (nu + nt);
-                            let du = sub(&vel[j], &vel[i]);
-                            add_scaled(&mut lap, a, &du);
+                    let mut blocks = buf.of(grid, pos, i, &pk);
+                    while let Some(b) = blocks.next_block() {
+                        for s in 0..b.len() {
+                            if b.r2[s] > 0.0 {
+                                let j = b.j[s] as usize;
+                                // Pair viscosity: ν + mean ν_t (the fluid's own ν_t at walls).
+                                let nt = if kind[j].is_solid() {
+                                    nu_t[i] as f64
+                                } else {
+                                    0.5 * (nu_t[i] as f64 + nu_t[j] as f64)
+                                };
+                                let a = b.lap[s] * (nu + nt);
+                                let du = sub(&vel[j], &vel[i]);
+                                add_scaled(&mut lap, a, &du);
+                            }
                         }
-                    });
+                    }
                 }
                 let mut f = g;
                 add_scaled(&mut f, 1.0, &lap);

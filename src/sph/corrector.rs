@@ -10,8 +10,9 @@
 //! shift.
 
 use super::core::{SphCore, FLAG_SURFACE, PASS_CHUNK};
+use super::pair_block::{PairKernel, Pairs, TermSet};
 use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
-use crate::neighbour::{CellGrid, Scratch};
+use crate::neighbour::CellGrid;
 use crate::particles::{ParticleKind, ParticleSet};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -162,31 +163,39 @@ impl<const D: usize> SphCore<D> {
         let (k, m) = (self.kernel, self.mass);
         let vol = m / self.params.rho0;
         let (ghost, flags, pr2) = (&self.ghost, &self.flags, &self.pressure_scratch);
+        let terms = if SHIFT {
+            TermSet::WeightGradient
+        } else {
+            TermSet::Gradient
+        };
+        let pk = PairKernel::new(k, terms);
         let (u2, a2) = vel
             .par_iter_mut()
             .zip(du.par_iter_mut())
             .enumerate()
             .with_max_len(PASS_CHUNK)
-            .map_init(Scratch::new, |buf, (i, (u, dui))| {
+            .map_init(Pairs::new, |buf, (i, (u, dui))| {
                 if kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     *dui = [0.0; D];
                     return (0.0, 0.0);
                 }
                 let pi = pr2[i];
                 let (mut grad, mut gc, mut gn) = ([0.0; D], [0.0; D], [0.0; D]);
-                grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
-                    if r2 > 0.0 {
-                        let rr = r2.sqrt();
-                        let f = k.dw_over_r_inside(rr);
-                        add_scaled(&mut grad, m * (pi + pr2[j]) * f, r);
-                        if SHIFT {
-                            let q = k.w(rr) * sh.inv_wd;
-                            let q2 = q * q;
-                            add_scaled(&mut gc, vol * f * (1.0 + sh.tensile * q2 * q2), r);
-                            add_scaled(&mut gn, vol * f, r);
+                let mut blocks = buf.of(grid, pos, i, &pk);
+                while let Some(b) = blocks.next_block() {
+                    for s in 0..b.len() {
+                        if b.r2[s] > 0.0 {
+                            let (j, f, r) = (b.j[s] as usize, b.f[s], b.r_of(s));
+                            add_scaled(&mut grad, m * (pi + pr2[j]) * f, &r);
+                            if SHIFT {
+                                let q = b.w[s] * sh.inv_wd;
+                                let q2 = q * q;
+                                add_scaled(&mut gc, vol * f * (1.0 + sh.tensile * q2 * q2), &r);
+                                add_scaled(&mut gn, vol * f, &r);
+                            }
                         }
                     }
-                });
+                }
                 let mut us = *u;
                 for (a, d) in us.iter_mut().zip(dui.iter()) {
                     *a += *d as f64;

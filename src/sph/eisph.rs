@@ -5,11 +5,12 @@
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport, FLAG_SURFACE, FULL_SUPPORT, PASS_CHUNK};
 use super::halo::HaloSync;
+use super::pair_block::{PairKernel, Pairs};
 use super::params::FreeSurface;
 use super::scheme::{core_access, PressureScheme, SchemeKind};
 use super::timestep::{compute_dt, Dt, DtInputs};
 use crate::math::dot;
-use crate::neighbour::{CellGrid, Scratch};
+use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
@@ -53,6 +54,7 @@ impl<const D: usize> Eisph<D> {
         let k = c.kernel;
         let vol = c.mass / c.params.rho0;
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
+        let pk = PairKernel::laplacian(k, -2.0 * vol, eta2);
         let clamp = c.params.clamp_negative;
         let diag_min = c.diag_min();
         let (vel, flags) = (&ps.vel, &c.flags);
@@ -68,7 +70,7 @@ impl<const D: usize> Eisph<D> {
         // volume drift from 0.33 % to 1.34 %).
         let thin = MIRROR_BELOW * c.params.rho0;
         // New P_i from the stored (b, dg) or, on the first sweep, from the pass's own sums.
-        let solve = |buf: &mut Scratch, i: usize, b: &mut f64, dg: &mut f64| -> f64 {
+        let solve = |buf: &mut Pairs<D>, i: usize, b: &mut f64, dg: &mut f64| -> f64 {
             if kind[i].is_solid() || c.is_ghost(i) {
                 return p[i];
             }
@@ -76,17 +78,20 @@ impl<const D: usize> Eisph<D> {
                 return 0.0;
             }
             let (mut q, mut dsum, mut div) = (0.0, 0.0, 0.0);
-            grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
-                if r2 > 0.0 {
-                    let t = k.pair(-2.0 * vol, r2, eta2);
-                    q += t.lap * p[j];
-                    if first {
-                        dsum += t.lap;
-                        let du = c.du_star(vel, j, i);
-                        div += vol * t.f * dot(&du, r);
+            let mut blocks = buf.of(grid, pos, i, &pk);
+            while let Some(b) = blocks.next_block() {
+                for s in 0..b.len() {
+                    if b.r2[s] > 0.0 {
+                        let j = b.j[s] as usize;
+                        q += b.lap[s] * p[j];
+                        if first {
+                            dsum += b.lap[s];
+                            let du = c.du_star(vel, j, i);
+                            div += vol * b.f[s] * dot(&du, &b.r_of(s));
+                        }
                     }
                 }
-            });
+            }
             if first {
                 *b = c.source(div, rho[i], dt);
                 *dg = if mirror && rho[i] < thin && dsum > diag_min {
@@ -106,7 +111,7 @@ impl<const D: usize> Eisph<D> {
                 .par_iter_mut()
                 .enumerate()
                 .with_max_len(PASS_CHUNK)
-                .for_each_init(Scratch::new, |buf, (i, pn)| {
+                .for_each_init(Pairs::new, |buf, (i, pn)| {
                     *pn = solve(buf, i, &mut 0.0, &mut 0.0);
                 });
         } else {
@@ -116,7 +121,7 @@ impl<const D: usize> Eisph<D> {
                 .zip(self.diag.par_iter_mut())
                 .enumerate()
                 .with_max_len(PASS_CHUNK)
-                .for_each_init(Scratch::new, |buf, (i, ((pn, b), dg))| {
+                .for_each_init(Pairs::new, |buf, (i, ((pn, b), dg))| {
                     *pn = solve(buf, i, b, dg)
                 });
         }

@@ -9,6 +9,7 @@ pub mod halo;
 pub mod isph;
 pub mod kernel;
 pub mod lattice;
+pub mod pair_block;
 pub mod params;
 pub mod phases;
 pub mod scheme;

@@ -2,6 +2,7 @@
 //! once per step or searched per pass, and the extrapolated pressure.
 
 use super::kernel::Kernel;
+use super::pair_block::{PairKernel, Pairs, TermSet};
 use crate::math::{add_scaled, dot, Vector};
 use crate::neighbour::{CellGrid, Scratch};
 use crate::particles::ParticleKind;
@@ -184,10 +185,11 @@ impl WallStencil {
         out: &mut Vec<f64>,
     ) {
         out.resize(p.len(), 0.0);
+        let pk = PairKernel::new(*kernel, TermSet::Weight);
         out.par_iter_mut()
             .enumerate()
             .with_max_len(super::PASS_CHUNK)
-            .for_each_init(Scratch::new, |buf, (i, o)| {
+            .for_each_init(Pairs::new, |buf, (i, o)| {
                 if !kind[i].is_solid() || ghost.get(i).copied().unwrap_or(false) {
                     *o = p[i];
                     return;
@@ -211,14 +213,18 @@ impl WallStencil {
                         *o = 0.0;
                         return;
                     }
-                    grid.for_each_neighbour_in(buf, pos, i, |j, r, r2| {
-                        if kind[j] == ParticleKind::Fluid {
-                            let w = kernel.w(r2.sqrt());
-                            sp += p[j] * w;
-                            sw += w;
-                            add_scaled(&mut sx, w, r);
+                    let mut blocks = buf.of(grid, pos, i, &pk);
+                    while let Some(b) = blocks.next_block() {
+                        for s in 0..b.len() {
+                            let j = b.j[s] as usize;
+                            if kind[j] == ParticleKind::Fluid {
+                                let w = b.w[s];
+                                sp += p[j] * w;
+                                sw += w;
+                                add_scaled(&mut sx, w, &b.r_of(s));
+                            }
                         }
-                    });
+                    }
                 }
                 let ga = match acc.get(i) {
                     Some(a) => crate::math::sub(g, a),
