@@ -12,6 +12,7 @@ pub mod lattice;
 pub mod pair_block;
 pub mod params;
 pub mod phases;
+pub mod predictor;
 pub mod scheme;
 pub mod timestep;
 pub mod wall_stencil;
