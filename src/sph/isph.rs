@@ -7,6 +7,7 @@
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
 use super::halo::HaloSync;
+use super::pair_block::{PairKernel, Pairs};
 use super::scheme::{core_access, PressureScheme, SchemeKind, SolveStats};
 use super::timestep::{compute_dt, Dt, DtInputs};
 use crate::math::dot;
@@ -78,6 +79,7 @@ impl<const D: usize> Isph<D> {
         let k = c.kernel;
         let vol = c.mass / c.params.rho0;
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
+        let pk = PairKernel::laplacian(k, -2.0 * vol, eta2);
         let diag_min = c.diag_min();
         let (vel, flags) = (&ps.vel, &c.flags);
         self.src
@@ -85,7 +87,7 @@ impl<const D: usize> Isph<D> {
             .zip(self.diag.par_iter_mut())
             .zip(self.unknown.par_iter_mut())
             .enumerate()
-            .for_each(|(i, ((b, dg), unk))| {
+            .for_each_init(Pairs::new, |buf, (i, ((b, dg), unk))| {
                 *unk = false;
                 if kind[i].is_solid() || flags[i] & crate::sph::core::FLAG_SURFACE != 0 {
                     *b = 0.0;
@@ -93,13 +95,16 @@ impl<const D: usize> Isph<D> {
                     return;
                 }
                 let (mut dsum, mut div) = (0.0, 0.0);
-                grid.for_each_neighbour(pos, i, |j, r, r2| {
-                    if r2 > 0.0 {
-                        let t = k.pair(-2.0 * vol, r2, eta2);
-                        dsum += t.lap;
-                        div += vol * t.f * dot(&c.du_star(vel, j, i), r);
+                let mut blocks = buf.of(grid, pos, i, &pk);
+                while let Some(b) = blocks.next_block() {
+                    for s in 0..b.len() {
+                        if b.r2[s] > 0.0 {
+                            let j = b.j[s] as usize;
+                            dsum += b.lap[s];
+                            div += vol * b.f[s] * dot(&c.du_star(vel, j, i), &b.r_of(s));
+                        }
                     }
-                });
+                }
                 *b = c.source(div, rho[i], dt);
                 *dg = dsum;
                 *unk = dsum > diag_min;
@@ -120,19 +125,26 @@ impl<const D: usize> Isph<D> {
         let vol = c.mass / c.params.rho0;
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
         let unknown = &self.unknown;
-        out.par_iter_mut().enumerate().for_each(|(i, o)| {
-            *o = 0.0;
-            if !unknown[i] {
-                return;
-            }
-            let mut s = 0.0;
-            grid.for_each_neighbour(pos, i, |j, _, r2| {
-                if r2 > 0.0 && unknown[j] == want {
-                    s += k.pair(-2.0 * vol, r2, eta2).lap * x[j];
+        let pk = PairKernel::laplacian(k, -2.0 * vol, eta2);
+        out.par_iter_mut()
+            .enumerate()
+            .for_each_init(Pairs::new, |buf, (i, o)| {
+                *o = 0.0;
+                if !unknown[i] {
+                    return;
                 }
+                let mut sum = 0.0;
+                let mut blocks = buf.of(grid, pos, i, &pk);
+                while let Some(b) = blocks.next_block() {
+                    for s in 0..b.len() {
+                        let j = b.j[s] as usize;
+                        if b.r2[s] > 0.0 && unknown[j] == want {
+                            sum += b.lap[s] * x[j];
+                        }
+                    }
+                }
+                *o = sum;
             });
-            *o = s;
-        });
     }
 
     /// Solves M P = rhs for the unknowns by Jacobi-preconditioned CG, warm-started from `ps.p`.
@@ -145,7 +157,7 @@ impl<const D: usize> Isph<D> {
         rhs.resize(n, 0.0);
         self.neighbour_sum(ps, grid, &ps.p, false, &mut rhs);
         rhs.par_iter_mut().zip(&self.src).for_each(|(r, b)| *r += b);
-        let bnorm = rhs.par_iter().map(|v| v * v).sum::<f64>().sqrt();
+        let bnorm = dot_fixed(&rhs, &rhs).sqrt();
         // r = rhs − M x.
         let mut x = std::mem::take(&mut self.x);
         x.clear();
@@ -169,10 +181,10 @@ impl<const D: usize> Isph<D> {
         self.dir.resize(n, 0.0);
         jacobi(unknown, diag, &self.r, &mut self.z);
         self.dir.copy_from_slice(&self.z);
-        let mut rz: f64 = self.r.par_iter().zip(&self.z).map(|(a, b)| a * b).sum();
+        let mut rz: f64 = dot_fixed(&self.r, &self.z);
         let tol = self.core.params.isph.tolerance;
         let mut res = if bnorm > 0.0 {
-            self.r.par_iter().map(|v| v * v).sum::<f64>().sqrt() / bnorm
+            dot_fixed(&self.r, &self.r).sqrt() / bnorm
         } else {
             0.0
         };
@@ -187,7 +199,7 @@ impl<const D: usize> Isph<D> {
                     0.0
                 };
             });
-            let pq: f64 = dir.par_iter().zip(&q).map(|(a, b)| a * b).sum();
+            let pq: f64 = dot_fixed(&dir, &q);
             if pq <= 0.0 {
                 self.dir = dir;
                 break;
@@ -195,9 +207,9 @@ impl<const D: usize> Isph<D> {
             let a = rz / pq;
             x.par_iter_mut().zip(&dir).for_each(|(x, d)| *x += a * d);
             self.r.par_iter_mut().zip(&q).for_each(|(r, q)| *r -= a * q);
-            res = self.r.par_iter().map(|v| v * v).sum::<f64>().sqrt() / bnorm;
+            res = dot_fixed(&self.r, &self.r).sqrt() / bnorm;
             jacobi(&self.unknown, &self.diag, &self.r, &mut self.z);
-            let rz_new: f64 = self.r.par_iter().zip(&self.z).map(|(a, b)| a * b).sum();
+            let rz_new: f64 = dot_fixed(&self.r, &self.z);
             let beta = rz_new / rz;
             rz = rz_new;
             let mut dir = dir;
@@ -294,5 +306,49 @@ impl<const D: usize> PressureScheme<D> for Isph<D> {
     }
     fn stats(&self) -> SolveStats {
         self.stats
+    }
+}
+
+/// Σ a_i b_i in chunks of a fixed length, summed in order: the same bits for any thread
+/// count (rayon's `sum` splits where work is stolen, so its rounding varied from run to run).
+fn dot_fixed(a: &[f64], b: &[f64]) -> f64 {
+    const CHUNK: usize = 4096;
+    let parts: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>())
+        .collect();
+    parts.iter().sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dot_fixed;
+
+    /// The CG's dot products give the same bits on 1 and 3 threads (and the exact sum of
+    /// exactly representable products).
+    #[test]
+    fn dot_products_do_not_depend_on_the_thread_count() {
+        let n = 100_003;
+        let a: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 1000) as f64 * 0.37 - 91.0)
+            .collect();
+        let b: Vec<f64> = (0..n).map(|i| 1.0 / (1.0 + (i % 13) as f64)).collect();
+        let on = |t: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap();
+            pool.install(|| (0..5).map(|_| dot_fixed(&a, &b)).collect::<Vec<_>>())
+        };
+        let (one, three) = (on(1), on(3));
+        assert!(one
+            .iter()
+            .chain(&three)
+            .all(|v| v.to_bits() == one[0].to_bits()));
+        let ones = vec![1.0; n];
+        let ints: Vec<f64> = (0..n).map(|i| (i % 100) as f64).collect();
+        let exact: f64 = (0..n).map(|i| (i % 100) as f64).sum();
+        assert_eq!(dot_fixed(&ones, &ints), exact);
     }
 }

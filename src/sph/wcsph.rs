@@ -9,6 +9,7 @@
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
 use super::halo::HaloSync;
+use super::pair_block::{PairKernel, Pairs};
 use super::scheme::{core_access, PressureScheme, SchemeKind};
 use super::timestep::{compute_dt, Dt, DtInputs, DtLimit};
 use crate::math::{add_scaled, axpy, dot, norm2, sub, Vector};
@@ -89,25 +90,32 @@ impl<const D: usize> Wcsph<D> {
         let (k, m) = (c.kernel, c.mass);
         let av = c.params.wcsph.artificial_viscosity * k.h * self.sound_speed();
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
-        self.acc.par_iter_mut().enumerate().for_each(|(i, a)| {
-            *a = [0.0; D];
-            if kind[i].is_solid() || c.is_ghost(i) {
-                return;
-            }
-            let pi = p[i] / (rho[i] * rho[i]);
-            grid.for_each_neighbour(pos, i, |j, r, r2| {
-                if r2 == 0.0 {
+        let pk = PairKernel::laplacian(k, -2.0, eta2);
+        self.acc
+            .par_iter_mut()
+            .enumerate()
+            .for_each_init(Pairs::new, |buf, (i, a)| {
+                *a = [0.0; D];
+                if kind[i].is_solid() || c.is_ghost(i) {
                     return;
                 }
-                let fw = k.pair(-2.0, r2, eta2).f;
-                let ur = dot(&sub(&vel[i], &vel[j]), r);
-                let mut coef = m * (pi + p[j] / (rho[j] * rho[j]));
-                if ur < 0.0 {
-                    coef += -m * av * ur / (0.5 * (rho[i] + rho[j]) * (r2 + eta2));
+                let pi = p[i] / (rho[i] * rho[i]);
+                let mut blocks = buf.of(grid, pos, i, &pk);
+                while let Some(b) = blocks.next_block() {
+                    for s in 0..b.len() {
+                        let (j, r2, r) = (b.j[s] as usize, b.r2[s], b.r_of(s));
+                        if r2 == 0.0 {
+                            continue;
+                        }
+                        let ur = dot(&sub(&vel[i], &vel[j]), &r);
+                        let mut coef = m * (pi + p[j] / (rho[j] * rho[j]));
+                        if ur < 0.0 {
+                            coef += -m * av * ur / (0.5 * (rho[i] + rho[j]) * (r2 + eta2));
+                        }
+                        add_scaled(a, -coef * b.f[s], &r);
+                    }
                 }
-                add_scaled(a, -coef * fw, r);
             });
-        });
     }
 
     /// dρ/dt from the continuity equation with the new velocities (so that the velocity and
@@ -121,28 +129,35 @@ impl<const D: usize> Wcsph<D> {
         let delta_term = w.delta * k.h * self.sound_speed();
         let (b, inv_gamma, g) = (self.tait_b(), 1.0 / w.gamma, c.params.gravity);
         let eta2 = (c.params.eta_over_h * k.h).powi(2);
-        self.drho.par_iter_mut().enumerate().for_each(|(i, dr)| {
-            *dr = 0.0;
-            if kind[i].is_solid() || c.is_ghost(i) {
-                return;
-            }
-            let (mut cont, mut diff) = (0.0, 0.0);
-            grid.for_each_neighbour(pos, i, |j, r, r2| {
-                if r2 == 0.0 {
+        let pk = PairKernel::laplacian(k, -2.0, eta2);
+        self.drho
+            .par_iter_mut()
+            .enumerate()
+            .for_each_init(Pairs::new, |buf, (i, dr)| {
+                *dr = 0.0;
+                if kind[i].is_solid() || c.is_ghost(i) {
                     return;
                 }
-                let t = k.pair(-2.0, r2, eta2);
-                let vj = m / rho[j];
-                cont += vj * dot(&sub(&vel[i], &vel[j]), r) * t.f;
-                if kind[j] == ParticleKind::Fluid {
-                    // ρ_j^H − ρ_i^H for P_j^H − P_i^H = ρ0 g (z_i − z_j) = ρ0 g r_z.
-                    let dh =
-                        rho0 * ((1.0 + rho0 * g * r[D - 1] / b).max(1e-6).powf(inv_gamma) - 1.0);
-                    diff += (rho[j] - rho[i] - dh) * t.lap * vj;
+                let (mut cont, mut diff) = (0.0, 0.0);
+                let mut blocks = buf.of(grid, pos, i, &pk);
+                while let Some(bk) = blocks.next_block() {
+                    for s in 0..bk.len() {
+                        if bk.r2[s] == 0.0 {
+                            continue;
+                        }
+                        let (j, r) = (bk.j[s] as usize, bk.r_of(s));
+                        let vj = m / rho[j];
+                        cont += vj * dot(&sub(&vel[i], &vel[j]), &r) * bk.f[s];
+                        if kind[j] == ParticleKind::Fluid {
+                            // ρ_j^H − ρ_i^H for P_j^H − P_i^H = ρ0 g (z_i − z_j) = ρ0 g r_z.
+                            let dh = rho0
+                                * ((1.0 + rho0 * g * r[D - 1] / b).max(1e-6).powf(inv_gamma) - 1.0);
+                            diff += (rho[j] - rho[i] - dh) * bk.lap[s] * vj;
+                        }
+                    }
                 }
+                *dr = rho[i] * cont + delta_term * diff;
             });
-            *dr = rho[i] * cont + delta_term * diff;
-        });
     }
 }
 
