@@ -307,3 +307,7 @@ impl<const D: usize> Block<D> {
         }
     }
 }
+
+#[cfg(test)]
+#[path = "pair_block_tests.rs"]
+mod tests;
