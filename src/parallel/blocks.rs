@@ -49,7 +49,7 @@ impl<const D: usize> BlockMap<D> {
     pub fn coords(&self, x: &Vector<D>) -> [usize; D] {
         let mut c = [0; D];
         for k in 0..D {
-            let v = ((x[k] - self.origin[k]) / self.edge).floor();
+            let v = crate::math::floor_fast((x[k] - self.origin[k]) / self.edge);
             c[k] = if v.is_nan() || v <= 0.0 {
                 0
             } else {

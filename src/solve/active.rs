@@ -97,6 +97,10 @@ impl<const D: usize> ActiveSet<D> {
             self.blocks.mark_around(&mut near, b);
         }
         let changed = !self.valid || near != self.near;
+        // A held-out solid's block was not near at the update that held it out, nor at any
+        // since (it would have come back): only a block that is near now and was not before
+        // can hold one (the scan of every held-out solid is skipped otherwise).
+        let newly_near = !self.valid || near.iter().zip(&self.near).any(|(n, o)| *n > *o);
         self.wet = std::mem::replace(&mut self.near, near);
         if !changed {
             return false;
@@ -106,9 +110,12 @@ impl<const D: usize> ActiveSet<D> {
         let out = ps.split_off_where(|s, i| {
             s.kind[i].is_solid() && holdable(s, i) && near[blocks.of(&s.pos[i])] == 0
         });
-        let back = self
-            .dormant
-            .split_off_where(|s, i| near[blocks.of(&s.pos[i])] != 0);
+        let back = if newly_near {
+            self.dormant
+                .split_off_where(|s, i| near[blocks.of(&s.pos[i])] != 0)
+        } else {
+            ParticleSet::default()
+        };
         let moved = !out.is_empty() || !back.is_empty();
         let mut back = back;
         ps.append(&mut back);
@@ -138,7 +145,7 @@ impl<const D: usize> Blocks<D> {
     fn of(&self, x: &Vector<D>) -> usize {
         let mut idx = 0usize;
         for k in (0..D).rev() {
-            let b = (x[k] / self.block).floor() as i64 - self.origin[k];
+            let b = crate::math::floor_fast(x[k] / self.block) as i64 - self.origin[k];
             let b = b.clamp(0, self.dims[k] as i64 - 1) as usize;
             idx = idx * self.dims[k] + b;
         }
