@@ -1,9 +1,10 @@
 //! The kernel terms of a particle's neighbours in vector lanes (issue 21; ARCHITECTURE.md
 //! "Performance", pair terms in lanes). A pass takes its neighbours [`BLOCK`] at a time: the
 //! separations r_ij are copied into structure-of-arrays columns, then r², r and the kernel
-//! terms the pass asks for ([`TermSet`]) are computed for the whole block in one loop without
-//! branches (vector square roots and divisions: 8 f64 lanes with AVX-512, 4 with AVX2, 2
-//! otherwise), and the pass then sums them one pair at a time in the order of the search.
+//! terms the pass asks for ([`TermSet`]) are computed for the whole block (32 neighbours) in
+//! one loop without branches (vector square roots and divisions: 8 f64 lanes with AVX-512, 4
+//! with AVX2, 2 otherwise), and the pass then sums them one pair at a time in the order of the
+//! search.
 //!
 //! Every term comes from the one formula in [`Kernel`] ([`Kernel::w`], [`Kernel::pair`],
 //! [`Kernel::dw_over_r_inside`]), evaluated lane by lane with the same operations in the same
@@ -15,8 +16,10 @@ use super::kernel::{Kernel, KernelKind};
 use crate::math::Vector;
 use crate::neighbour::{CellGrid, Cursor, Lanes, Scratch};
 
-/// Neighbours per block (16 f64 lanes are two AVX-512 vectors).
-pub const BLOCK: usize = 16;
+/// Neighbours per block: four AVX-512 vectors of f64. A 2-D particle's ~20 neighbours fit in
+/// one; 16 a block were 0–28 % slower in 3-D and 8–29 % in 2-D, 8 a block slower still
+/// (interleaved `bench-one` runs, 2026-12-20).
+pub const BLOCK: usize = 32;
 
 /// The kernel terms a pass needs per pair.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,7 +109,7 @@ impl<const D: usize> Block<D> {
     }
 }
 
-/// A pass's per-task buffers: the gather's ([`Scratch`]) and one [`Block`] (3.7 KB in 3-D).
+/// A pass's per-task buffers: the gather's ([`Scratch`]) and one [`Block`] (4.6 KB in 3-D).
 pub struct Pairs<const D: usize> {
     gather: Scratch,
     block: Block<D>,

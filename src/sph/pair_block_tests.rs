@@ -145,8 +145,10 @@ fn same_terms<const D: usize>(n: usize, ratio: f64, off: f64) {
 
 #[test]
 fn lane_terms_are_the_one_pair_formulas_bit_for_bit_2d() {
-    // ~30 neighbours (two blocks, the second part-full), 5·10⁵ m off the origin.
+    // ~21 neighbours (one part-full block) and ~55 (two, the second part-full), 5·10⁵ m off
+    // the origin.
     same_terms::<2>(40, 1.3, 5e5);
+    same_terms::<2>(40, 2.1, 5e5);
 }
 
 #[test]
