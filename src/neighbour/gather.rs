@@ -106,38 +106,6 @@ impl<const D: usize> CellGrid<D> {
         self.gather_near(pos, xi, cur, &mut scratch.0)
     }
 
-    /// Calls `f` with the neighbours `j` of particle `i` (`|x_i − x_j| < radius`, `i` itself
-    /// included), in the order of [`CellGrid::for_each_neighbour`], in one or more slices: the
-    /// particle's list read in place where [`CellGrid::list_pairs`] made one, else the
-    /// gather buffer `scratch` filled as often as needed. `pos` must be the sorted positions.
-    #[inline(always)]
-    pub fn for_each_neighbour_slice<F>(
-        &self,
-        scratch: &mut Scratch,
-        pos: &[Vector<D>],
-        i: usize,
-        mut f: F,
-    ) where
-        F: FnMut(&[u32]),
-    {
-        let listed = self.pairs.of(i);
-        if !listed.is_empty() {
-            // A list is read in place (copying it into the buffer was 6 % of the default
-            // site's profile).
-            f(listed);
-            return;
-        }
-        let (xi, buf) = (&pos[i], &mut scratch.0);
-        let mut cursor = Cursor::default();
-        loop {
-            let done = self.gather_near(pos, xi, &mut cursor, buf);
-            f(&buf.j[..buf.n]);
-            if done {
-                return;
-            }
-        }
-    }
-
     /// Gathers the particles within `radius` of `x` into `buf` (from `cur` on), in cell-row
     /// order. Returns true when every neighbour has been gathered; false when `buf` is full
     /// and the next call goes on from `cur`. Where `pos` is the staged slice

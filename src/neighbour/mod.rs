@@ -221,13 +221,26 @@ impl<const D: usize> CellGrid<D> {
         F: FnMut(usize, &Vector<D>, f64),
     {
         let xi = &pos[i];
-        self.for_each_neighbour_slice(scratch, pos, i, |js| {
+        let listed = self.listed(i);
+        let mut cursor = gather::Cursor::default();
+        loop {
+            // A list is read in place (copying it into the buffer was 6 % of the default
+            // site's profile); the one loop below stays the closure's only call site.
+            let (js, done) = if listed.is_empty() {
+                let done = self.gather_more(scratch, pos, xi, &mut cursor);
+                (scratch.hits(), done)
+            } else {
+                (listed, true)
+            };
             for &j in js {
                 let j = j as usize;
                 let r = sub(xi, &pos[j]);
                 f(j, &r, norm2(&r));
             }
-        });
+            if done {
+                return;
+            }
+        }
     }
 
     /// Lists the neighbours of the particles `i` with `want(i)` on the sorted positions `pos`
