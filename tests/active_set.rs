@@ -132,12 +132,25 @@ fn an_inflow_surge_over_a_dry_floor_with_the_active_set_is_the_same() {
     assert!(a < 0.9 * b, "{a} vs {b} particles per step");
 }
 
-/// The default site at 4 m for 2 s on 2 MPI ranks (every particle kept, lists of the fluid's
-/// neighbours on each rank) against the serial run (active set and lists): the same final
-/// state bit for bit.
+/// The default site at 4 m for 2 s on 2 MPI ranks, each with its active set (the wet blocks
+/// of both ranks mark what stays) and the lists of its fluid's neighbours, against the serial
+/// run: the same final state, gauges, probes and hazard fields bit for bit, and the same
+/// solids held out.
 #[test]
 fn merewether_on_two_ranks_is_the_serial_run_with_the_active_set() {
-    two_ranks_against_serial("pipeline/sites/merewether/scene.toml", "2");
+    two_ranks_against_serial("pipeline/sites/merewether/scene.toml", "2", &[]);
+}
+
+/// As above with the blocks split again every 5 steps (a threshold every load passes): the
+/// held-out solids rejoin before each repartition, migrate to their new owners and are held
+/// out there again, without a bit of difference.
+#[test]
+fn merewether_on_two_ranks_repartitioning_is_the_serial_run() {
+    two_ranks_against_serial(
+        "pipeline/sites/merewether/scene.toml",
+        "1",
+        &["--rebalance-every", "5", "--rebalance-threshold", "1.0"],
+    );
 }
 
 /// Issue 22: the study's Merewether at 4 m for 100 s (a volume source on one rank's ground,
@@ -145,10 +158,10 @@ fn merewether_on_two_ranks_is_the_serial_run_with_the_active_set() {
 /// for bit, probes and the mass budget included.
 #[test]
 fn merewether_study_on_two_ranks_is_the_serial_run() {
-    two_ranks_against_serial("pipeline/sites/merewether-study/scene.toml", "100");
+    two_ranks_against_serial("pipeline/sites/merewether-study/scene.toml", "100", &[]);
 }
 
-fn two_ranks_against_serial(scene: &str, end: &str) {
+fn two_ranks_against_serial(scene: &str, end: &str, mpi_extra: &[&str]) {
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("serial"), tmp.path().join("np2"));
@@ -166,6 +179,7 @@ fn two_ranks_against_serial(scene: &str, end: &str) {
         .arg("solve")
         .arg(&scene)
         .args(args)
+        .args(mpi_extra)
         .arg("-o")
         .arg(&b)
         .output()
@@ -174,6 +188,23 @@ fn two_ranks_against_serial(scene: &str, end: &str) {
     same_h5(&last_snapshot(&a), &last_snapshot(&b), &[]);
     same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
     same_csv(&a.join("probes.csv"), &b.join("probes.csv"));
-    let c = step_cost(&b);
-    assert_eq!(c["held_out_solids_at_end"].as_u64(), Some(0), "{c}");
+    if a.join("hazard.h5").exists() {
+        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &["/"]);
+    }
+    let (serial, ranks) = (step_cost(&a), step_cost(&b));
+    println!("serial: {serial}\n2 ranks: {ranks}");
+    let held = serial["held_out_solids_at_end"].as_u64().unwrap();
+    assert!(held > 0, "{serial}");
+    assert_eq!(
+        ranks["held_out_solids_at_end"].as_u64(),
+        Some(held),
+        "{ranks}"
+    );
+    let all = serial["array_particles_per_step"].as_f64().unwrap();
+    let np2 = ranks["array_particles_per_step"].as_f64().unwrap();
+    // Both ranks' arrays together: the serial run's plus the ghosts, far below every particle.
+    assert!(
+        np2 < 2.0 * all,
+        "{np2} particles per step on 2 ranks, serial {all}"
+    );
 }

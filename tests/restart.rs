@@ -133,6 +133,12 @@ fn kill_and_resume_scene(text: &str, ranks: &str) {
         "resumed from another step: {resumed}"
     );
 
+    let held = |dir: &Path| {
+        let t = std::fs::read_to_string(dir.join("solve.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+        v["step_cost"]["held_out_solids_at_end"].as_u64()
+    };
+    assert_eq!(held(&full), held(&cut), "solids held out at the end");
     for f in ["probes.csv", "gauges.csv", "snapshots.xmf"] {
         let (a, b) = (
             std::fs::read(full.join(f)).unwrap(),
@@ -158,6 +164,13 @@ fn kill_and_resume_scene(text: &str, ranks: &str) {
 #[test]
 fn sigkill_and_resume_with_a_source_and_friction_gives_the_uninterrupted_run() {
     kill_and_resume_scene(SOURCE_CHANNEL, "1");
+}
+
+/// The same on two ranks: each rank holds its dry floor out of the arrays (the active set);
+/// the checkpoint gathers those solids too, and the resumed ranks hold the same ones out.
+#[test]
+fn sigkill_and_resume_with_a_source_and_friction_on_two_ranks() {
+    kill_and_resume_scene(SOURCE_CHANNEL, "2");
 }
 
 #[test]

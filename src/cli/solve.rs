@@ -369,7 +369,7 @@ fn step_cost<const D: usize>(r: &crate::solve::RunResult<D>) -> serde_json::Valu
         "phases_s_per_step": phases,
         "fluid_particles_per_step": per(v[0]),
         "array_particles_per_step": per(v[1]),
-        "held_out_solids_at_end": sim.dormant(),
+        "held_out_solids_at_end": r.held_out,
         "lanes": sim.grid.lanes().name(),
         "us_per_fluid_particle_step": r.wall_s * cores * 1e6 / v[0].max(1.0),
     })

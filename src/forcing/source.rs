@@ -176,14 +176,16 @@ impl<const D: usize> Sources<D> {
     /// The lowest height over each slot at which a new particle is at least one spacing
     /// from every local particle (−∞: no particle within d of it in the plan): the max of
     /// z_j + √(d² − r_j²) over the particles j within d of the slot point in the plan (r_j
-    /// their distance there). The plan cells of width d around the slots find them.
-    pub fn tops(&self, ps: &ParticleSet<D>) -> Vec<f64> {
+    /// their distance there). The plan cells of width d around the slots find them. Only
+    /// the particles with `counted(i)` take part: a decomposed run counts its owned ones
+    /// (a ghost's position is that of the step's start; the max over ranks covers all).
+    pub fn tops(&self, ps: &ParticleSet<D>, counted: impl Fn(usize) -> bool) -> Vec<f64> {
         let mut top = vec![f64::NEG_INFINITY; self.slots().count()];
         let d = self.d;
         let mut first = 0;
         for c in &self.circles {
             let (nx, ny) = (c.cells_n[0] as i64, c.cells_n[1] as i64);
-            for i in 0..ps.len() {
+            for i in (0..ps.len()).filter(|&i| counted(i)) {
                 let p = &ps.pos[i];
                 let y = if D == 3 { p[1] } else { 0.0 };
                 let ix = ((p[0] - c.cells_lo[0]) / d).floor();
@@ -314,7 +316,7 @@ mod tests {
         let (mut t, dt) = (0.0, 0.01);
         while t < 2.0 - 1e-9 {
             if src.owe(t + dt, dt) {
-                let tops = src.tops(&ps);
+                let tops = src.tops(&ps, |_| true);
                 src.place(tops, &mut ps, |_| true);
             }
             t += dt;

@@ -8,10 +8,11 @@
 //! and ordered by id inside a cell), and each ghost carries its owner's value, so a
 //! decomposed run reproduces the serial particle state bit for bit.
 
+use super::gather::{pack, unpack_all};
 use super::wire::{Reader, Writer};
 use super::{BlockMap, Comm};
 use crate::math::Vector;
-use crate::particles::{ParticleKind, ParticleSet};
+use crate::particles::ParticleSet;
 use crate::sph::halo::HaloSync;
 use std::rc::Rc;
 
@@ -167,6 +168,13 @@ impl<const D: usize> Decomposition<D> {
     /// ghosts. Leaves the owned particles first, then the ghosts (the cell sort reorders).
     pub fn redistribute(&mut self, ps: &mut ParticleSet<D>) {
         self.maybe_rebalance(ps);
+        self.migrate(ps);
+        self.fetch_ghosts(ps);
+    }
+
+    /// Drops the ghosts and migrates the owned particles to the owners of their blocks: `ps`
+    /// holds this rank's owned particles only, until [`Decomposition::fetch_ghosts`].
+    pub fn migrate(&mut self, ps: &mut ParticleSet<D>) {
         let (me, n) = (self.me(), self.comm.size());
         let mut kept = ParticleSet::default();
         let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
@@ -188,26 +196,41 @@ impl<const D: usize> Decomposition<D> {
                 unpack_all(buf, &mut kept);
             }
         }
-        let owned = kept.len();
+        self.owner.clear();
+        self.owner.resize(kept.len(), me);
+        self.traffic.migrated += migrated;
+        *ps = kept;
+    }
+
+    /// Appends the ghosts of the particles `ps` (every one of them owned here: after
+    /// [`Decomposition::migrate`], and after the active set held solids out or let them back).
+    pub fn fetch_ghosts(&mut self, ps: &mut ParticleSet<D>) {
+        let (me, n) = (self.me(), self.comm.size());
+        let owned = ps.len();
         let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
         for i in 0..owned {
-            self.find_near(&kept.pos[i]);
+            self.find_near(&ps.pos[i]);
             for &r in &self.near {
-                pack(&kept, i, &mut out[r as usize]);
+                pack(ps, i, &mut out[r as usize]);
             }
         }
         self.owner.clear();
         self.owner.resize(owned, me);
         for (r, buf) in self.exchange(out).iter().enumerate() {
-            let before = kept.len();
-            unpack_all(buf, &mut kept);
+            let before = ps.len();
+            unpack_all(buf, ps);
             self.owner
-                .resize(self.owner.len() + kept.len() - before, r as u32);
+                .resize(self.owner.len() + ps.len() - before, r as u32);
         }
-        self.traffic.ghosts = (kept.len() - owned) as u64;
-        self.traffic.migrated += migrated;
+        self.traffic.ghosts = (ps.len() - owned) as u64;
         self.traffic.rounds += 1;
-        *ps = kept;
+    }
+
+    /// Registers `n` particles appended to the local set as owned here that were counted in
+    /// the total already (held-out solids let back before a repartition).
+    pub fn reclaim(&mut self, n: usize) {
+        let me = self.me();
+        self.owner.extend(std::iter::repeat_n(me, n));
     }
 
     /// After the cell sort applied `perm` (new index n ← old perm[n]): carries the owners along,
@@ -295,39 +318,6 @@ impl<const D: usize> Decomposition<D> {
             }
         }
     }
-
-    /// Owned particles of every rank on rank 0, in id order (ids are 0..N), with a per-particle
-    /// byte field alongside (surface flags); `None` on the other ranks.
-    pub fn gather_by_id(
-        &self,
-        ps: &ParticleSet<D>,
-        extra: &[u8],
-    ) -> Option<(ParticleSet<D>, Vec<u8>)> {
-        let mut w = Writer::default();
-        for i in 0..ps.len() {
-            if self.owns(i) {
-                pack(ps, i, &mut w);
-                w.u8(extra.get(i).copied().unwrap_or(0));
-            }
-        }
-        let parts = self.comm.gather(&w.0)?;
-        let mut all = ParticleSet::default();
-        let mut flags = Vec::new();
-        for buf in &parts {
-            let mut rd = Reader::new(buf);
-            while !rd.done() {
-                unpack(&mut rd, &mut all);
-                flags.push(rd.u8());
-            }
-        }
-        let mut order: Vec<usize> = (0..all.len()).collect();
-        order.sort_unstable_by_key(|&i| all.id[i]);
-        let mut sorted = ParticleSet::default();
-        for &i in &order {
-            sorted.push_from(&all, i);
-        }
-        Some((sorted, order.iter().map(|&i| flags[i]).collect()))
-    }
 }
 
 impl<const D: usize> HaloSync<D> for Decomposition<D> {
@@ -349,34 +339,5 @@ impl<const D: usize> HaloSync<D> for Decomposition<D> {
             |w, x| x.iter().for_each(|c| w.f32(*c)),
             |r| std::array::from_fn(|_| r.f32()),
         );
-    }
-}
-
-fn pack<const D: usize>(ps: &ParticleSet<D>, i: usize, w: &mut Writer) {
-    w.vec(&ps.pos[i]);
-    w.vec(&ps.vel[i]);
-    w.f64(ps.p[i]);
-    w.f64(ps.rho[i]);
-    w.u8(ps.kind[i] as u8);
-    w.u32(ps.id[i]);
-}
-
-fn unpack<const D: usize>(r: &mut Reader, ps: &mut ParticleSet<D>) {
-    ps.pos.push(r.vec());
-    ps.vel.push(r.vec());
-    ps.p.push(r.f64());
-    ps.rho.push(r.f64());
-    ps.kind.push(match r.u8() {
-        0 => ParticleKind::Fluid,
-        1 => ParticleKind::Wall,
-        _ => ParticleKind::Dummy,
-    });
-    ps.id.push(r.u32());
-}
-
-fn unpack_all<const D: usize>(buf: &[u8], ps: &mut ParticleSet<D>) {
-    let mut r = Reader::new(buf);
-    while !r.done() {
-        unpack(&mut r, ps);
     }
 }

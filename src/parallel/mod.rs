@@ -7,6 +7,7 @@
 
 pub mod blocks;
 pub mod domain;
+mod gather;
 pub mod graph;
 #[cfg(feature = "mpi")]
 pub mod mpi_comm;

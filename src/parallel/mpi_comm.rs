@@ -82,8 +82,8 @@ impl Comm for MpiComm {
         let scount: Vec<Count> = send.iter().map(|s| s.len() as Count).collect();
         let mut rcount = vec![0 as Count; n];
         self.world.all_to_all_into(&scount[..], &mut rcount[..]);
-        // Never empty: two empty Vecs share one dangling pointer, which OpenMPI takes for
-        // an aliased send/receive buffer (MPI_ERR_ARG).
+        // Never empty: an empty Vec's dangling pointer is 0x1, which OpenMPI takes for
+        // MPI_IN_PLACE (MPI_ERR_ARG).
         let mut flat: Vec<u8> = send.concat();
         flat.push(0);
         let total: usize = rcount.iter().map(|&c| c as usize).sum();
@@ -100,6 +100,10 @@ impl Comm for MpiComm {
     fn gather(&self, data: &[u8]) -> Option<Vec<Vec<u8>>> {
         let root = self.world.process_at_rank(0);
         let c = data.len() as Count;
+        // An empty slice's dangling pointer is 0x1, OpenMPI's MPI_IN_PLACE (MPI_ERR_ARG on a
+        // rank with nothing to send): send 0 bytes from a real buffer instead.
+        let pad = [0u8; 1];
+        let data = if data.is_empty() { &pad[..0] } else { data };
         if self.rank() == 0 {
             let mut counts = vec![0 as Count; self.size()];
             root.gather_into_root(&c, &mut counts[..]);
@@ -122,6 +126,9 @@ impl Comm for MpiComm {
         let mut n = data.len() as u64;
         root.broadcast_into(&mut n);
         data.resize(n as usize, 0);
-        root.broadcast_into(&mut data[..]);
+        // Nothing to send (and no dangling pointer to pass: see `gather`).
+        if n > 0 {
+            root.broadcast_into(&mut data[..]);
+        }
     }
 }

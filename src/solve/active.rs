@@ -35,6 +35,12 @@ impl<const D: usize> ActiveSet<D> {
     /// of `block` metres (at least the halo width of the neighbour grid).
     pub fn new(ps: &ParticleSet<D>, block: f64) -> Self {
         let (lo, hi) = crate::neighbour::bounds(&ps.pos);
+        Self::over(lo, hi, block)
+    }
+
+    /// An active set whose blocks of `block` metres cover the box `lo`..`hi` (m): every
+    /// particle's, on every rank alike (a position outside falls in the border block).
+    pub fn over(lo: Vector<D>, hi: Vector<D>, block: f64) -> Self {
         let mut origin = [0i64; D];
         let mut dims = [1usize; D];
         for k in 0..D {
@@ -71,14 +77,17 @@ impl<const D: usize> ActiveSet<D> {
 
     /// Brings the arrays to the state's active set: held-out solids of blocks next to fluid
     /// join `ps`, solids of `ps` with `holdable` in the other blocks leave it, with P = 0 and
-    /// ρ = `rho0` (kg/m³). Returns whether anything moved.
+    /// ρ = `rho0` (kg/m³). `share` adds the wet blocks of the other ranks to the list of
+    /// this rank's (a decomposed run: `ps` then holds the owned particles only; serial: a
+    /// no-op). Returns whether anything moved.
     /// A pure function of the fluid positions: the arrays hold the same particles whatever the
-    /// history (a resumed run holds what the uninterrupted one held).
+    /// history (a resumed run holds what the uninterrupted one held) and the rank count.
     pub fn update(
         &mut self,
         ps: &mut ParticleSet<D>,
         holdable: impl Fn(&ParticleSet<D>, usize) -> bool,
         rho0: f64,
+        share: impl FnOnce(&mut Vec<usize>),
     ) -> bool {
         self.wet.fill(0);
         self.wet_list.clear();
@@ -91,6 +100,7 @@ impl<const D: usize> ActiveSet<D> {
                 }
             }
         }
+        share(&mut self.wet_list);
         let mut near = std::mem::take(&mut self.wet);
         near.fill(0);
         for &b in &self.wet_list {
@@ -184,14 +194,23 @@ impl<const D: usize> Blocks<D> {
 
 impl<const D: usize> super::Simulation<D> {
     /// Holds the static solids with no fluid near them out of the arrays from the next step on
-    /// (ARCHITECTURE.md "Active set"). A serial run without a wavemaker paddle only: a
-    /// decomposed run and a moving paddle keep every particle. The arrays must hold every
-    /// particle (call it before the first step or after a restore).
+    /// (ARCHITECTURE.md "Active set"). A run with a wavemaker paddle keeps every particle.
+    /// The arrays must hold every particle (every rank's share of them in a decomposed run:
+    /// call it before the first step, after a restore or the decomposition; collective).
     pub fn enable_active_set(&mut self) {
-        if self.dist.is_some() || self.forcing.paddle.is_some() || self.active.is_some() {
+        if self.forcing.paddle.is_some() || self.active.is_some() {
             return;
         }
-        self.active = Some(ActiveSet::new(&self.ps, self.grid.halo_width()));
+        let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
+        if !self.ps.is_empty() {
+            (lo, hi) = crate::neighbour::bounds(&self.ps.pos);
+        }
+        // The same blocks on every rank: the box of all particles.
+        let mut v: Vec<f64> = lo.iter().map(|x| -x).chain(hi).collect();
+        self.max_all_in(&mut v);
+        let lo = std::array::from_fn(|k| -v[k]);
+        let hi = std::array::from_fn(|k| v[D + k]);
+        self.active = Some(ActiveSet::over(lo, hi, self.grid.halo_width()));
     }
 
     /// Solids held out of the arrays now (0 without an active set).
@@ -211,12 +230,34 @@ impl<const D: usize> super::Simulation<D> {
         }
     }
 
-    /// The active set's update before the sort: a solid may be held out when it stands still,
-    /// is not in the inflow buffer and does not carry a volume source.
-    pub(super) fn update_active_set(&mut self) {
+    /// Before the sort: in a decomposed run the repartition (held-out solids rejoin first,
+    /// their owners having changed) and migration, then the active set's update, then the
+    /// ghosts of what the arrays now hold.
+    pub(super) fn redistribute(&mut self) {
+        if let Some(d) = self.dist.as_mut() {
+            if d.maybe_rebalance(&self.ps).is_some() {
+                if let Some(a) = self.active.as_mut() {
+                    let mut back = std::mem::take(&mut a.dormant);
+                    d.reclaim(back.len());
+                    self.ps.append(&mut back);
+                    a.reset();
+                }
+            }
+            d.migrate(&mut self.ps);
+        }
+        self.update_active_set();
+        if let Some(d) = self.dist.as_mut() {
+            d.fetch_ghosts(&mut self.ps);
+        }
+    }
+
+    /// The active set's update: a solid may be held out when it stands still, is not in the
+    /// inflow buffer and does not carry a volume source.
+    fn update_active_set(&mut self) {
         let Some(a) = self.active.as_mut() else {
             return;
         };
+        let dist = self.dist.as_ref();
         let col = self.forcing.inflow.as_ref().map(|f| &f.col);
         let src = self.forcing.sources.as_ref();
         let holdable = |s: &ParticleSet<D>, i: usize| {
@@ -227,7 +268,17 @@ impl<const D: usize> super::Simulation<D> {
                         .is_some_and(|&k| k == crate::forcing::inflow::NONE)
                 })
         };
-        a.update(&mut self.ps, holdable, self.scheme.core().params.rho0);
+        let share = |wet: &mut Vec<usize>| {
+            if let Some(d) = dist {
+                *wet = d.union_of(wet);
+            }
+        };
+        a.update(
+            &mut self.ps,
+            holdable,
+            self.scheme.core().params.rho0,
+            share,
+        );
     }
 }
 
@@ -256,7 +307,7 @@ mod tests {
     fn solids_far_from_fluid_leave_and_come_back_when_it_nears() {
         let mut ps = floor_with_puddle();
         let mut set = ActiveSet::new(&ps, 0.35);
-        assert!(set.update(&mut ps, |_, _| true, 1000.0));
+        assert!(set.update(&mut ps, |_, _| true, 1000.0, |_| {}));
         // Every solid within the block edge of a fluid particle along both axes stays.
         for i in 0..ps.len() {
             if ps.kind[i].is_solid() {
@@ -270,14 +321,14 @@ mod tests {
         assert!(set.dormant.p.iter().all(|&p| p == 0.0));
         assert_eq!(ps.len() + set.dormant(), 210);
         // Nothing moved: no change.
-        assert!(!set.update(&mut ps, |_, _| true, 1000.0));
+        assert!(!set.update(&mut ps, |_, _| true, 1000.0, |_| {}));
         // The puddle flows to the far end: the solids there join, the ones it left go.
         for i in 0..ps.len() {
             if !ps.kind[i].is_solid() {
                 ps.pos[i][0] += 17.0;
             }
         }
-        assert!(set.update(&mut ps, |_, _| true, 1000.0));
+        assert!(set.update(&mut ps, |_, _| true, 1000.0, |_| {}));
         assert!(ps
             .pos
             .iter()
@@ -292,7 +343,7 @@ mod tests {
     fn solids_that_may_not_be_held_stay() {
         let mut ps = floor_with_puddle();
         let mut set = ActiveSet::new(&ps, 0.35);
-        set.update(&mut ps, |s, i| s.id[i] >= 100, 998.0);
+        set.update(&mut ps, |s, i| s.id[i] >= 100, 998.0, |_| {});
         assert!(set.dormant.id.iter().all(|&id| id >= 100));
         assert!(ps.id.iter().filter(|&&id| id < 100).count() == 100);
         assert!(set.dormant.rho.iter().all(|&r| r == 998.0));

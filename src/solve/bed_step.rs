@@ -49,7 +49,7 @@ impl<const D: usize> Simulation<D> {
         // Most steps place nothing (at 2 m, 19.7 m³/s is a particle every ~90 steps): the
         // tops and the reductions only for one that does.
         if src.owe(self.time + dt, dt) {
-            let mut tops = src.tops(&self.ps);
+            let mut tops = src.tops(&self.ps, |i| self.owns(i));
             if let Some(d) = &self.dist {
                 d.comm().max_f64(&mut tops);
             }

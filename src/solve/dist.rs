@@ -50,6 +50,13 @@ impl<const D: usize> Simulation<D> {
         v[0]
     }
 
+    /// Element-wise maximum over ranks, in place.
+    pub fn max_all_in(&self, v: &mut [f64]) {
+        if let Some(d) = &self.dist {
+            d.comm().max_f64(v);
+        }
+    }
+
     /// Element-wise sum over ranks, in place.
     pub fn sum_all(&self, v: &mut [f64]) {
         if let Some(d) = &self.dist {
@@ -99,7 +106,7 @@ impl<const D: usize> Simulation<D> {
         let mut s = [
             rep.penetration.corrected as u64,
             rep.surface as u64,
-            d.owned() as u64,
+            (d.owned() + self.dormant()) as u64,
         ];
         d.comm().sum_u64(&mut s);
         rep.u_max = m[0];
@@ -126,7 +133,7 @@ impl<const D: usize> Simulation<D> {
     pub fn gather_by_id(&self) -> Option<(ParticleSet<D>, Vec<u8>)> {
         let flags = &self.scheme.core().flags;
         match &self.dist {
-            Some(d) => d.gather_by_id(&self.ps, flags),
+            Some(d) => d.gather_by_id(&self.ps, flags, self.active.as_ref().map(|a| &a.dormant)),
             None => {
                 let mut ps = self.all_particles().into_owned();
                 let perm = ps.id_order();
@@ -159,6 +166,10 @@ impl<const D: usize> Simulation<D> {
             return;
         };
         self.dist = None;
+        // The gathered state holds the solids every rank held out.
+        if let Some(a) = self.active.as_mut() {
+            a.reset();
+        }
         self.ps = ps;
         let perm = self
             .grid

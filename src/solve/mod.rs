@@ -256,14 +256,12 @@ impl<const D: usize> Simulation<D> {
         Ok((sim, counts))
     }
 
-    /// Sorts the particles by cell (by id inside a cell) and rebuilds the grid. In a
-    /// decomposed run, migration and the ghost exchange come first.
+    /// Sorts the particles by cell (by id inside a cell) and rebuilds the grid. The active
+    /// set's update comes first, and in a decomposed run migration before it and the ghost
+    /// exchange after it.
     pub fn sort(&mut self) {
         let t = std::time::Instant::now();
-        self.update_active_set();
-        if let Some(d) = self.dist.as_mut() {
-            d.redistribute(&mut self.ps);
-        }
+        self.redistribute();
         let perm = self
             .grid
             .sort_within(&self.ps.pos, Some(&self.ps.id), self.window);

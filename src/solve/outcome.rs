@@ -49,6 +49,8 @@ pub struct RunResult<const D: usize> {
     pub counts: [usize; 3],
     /// MPI ranks the run was decomposed over (1: serial).
     pub ranks: usize,
+    /// Solids the active set held out of the arrays at the end, over all ranks.
+    pub held_out: u64,
     /// The maximum run-up line (y, x, z), m, when the scene asks for it; else empty.
     pub runup_line: Vec<(f64, f64, f64)>,
     /// Hazard fields (on rank 0), unless the scene turns them off.

@@ -177,6 +177,7 @@ pub fn run_scene<const D: usize>(
     let mut w = [
         sim.work.fluid_particle_steps as f64,
         sim.work.array_particle_steps as f64,
+        sim.dormant() as f64,
     ];
     sim.sum_all(&mut w);
     sim.work = super::StepWork {
@@ -196,6 +197,7 @@ pub fn run_scene<const D: usize>(
         wall_s,
         counts,
         ranks,
+        held_out: w[2] as u64,
         runup_line,
         hazard: st.hazard.filter(|_| root),
         gauges: st.gauges,
