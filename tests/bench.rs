@@ -128,16 +128,17 @@ fn quick_bench_writes_every_field_the_issue_names() {
     assert!(ko["front_rms_ko"].as_f64().unwrap().is_finite());
     assert!(j["rank_scaling"]["speedup_1_to_2"].as_f64().unwrap() > 0.0);
     assert_eq!(j["rasterize"].as_array().unwrap().len(), 2);
-    // The site row: 1 and 2 threads with the active set and with every particle, the same
-    // fluid, fewer particles in the arrays with the active set.
+    // The site row: 1 and 2 threads and 2 ranks of 1 thread, with the active set and with
+    // every particle, the same fluid, fewer particles in the arrays with the active set.
     let sites = j["site"].as_array().unwrap();
-    assert_eq!(sites.len(), 4);
+    assert_eq!(sites.len(), 6);
+    assert_eq!(sites[2]["ranks"], 2);
     for s in sites {
         let us = s["us_per_fluid_particle_step"].as_f64().unwrap();
         assert!(us.is_finite() && us > 0.0, "{s}");
         assert!(s["steps"].as_u64().unwrap() > 0);
     }
-    for (a, b) in [(0, 2), (1, 3)] {
+    for (a, b) in [(0, 3), (1, 4), (2, 5)] {
         assert_eq!(sites[a]["fluid_particles"], sites[b]["fluid_particles"]);
         let (x, y) = (
             sites[a]["array_particles"].as_f64().unwrap(),

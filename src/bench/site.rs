@@ -1,7 +1,7 @@
 //! The site row of `make bench`: the default site (Merewether, 2 m) through `runup solve` in a
-//! child process, 1 and 2 threads, with the active set and with every particle
-//! (`--all-particles`): wall ms per step and µs of core time per fluid particle-step, from
-//! the run's solve.json (ARCHITECTURE.md "Active set").
+//! child process, 1 and 2 threads and 2 MPI ranks of 1 thread, with the active set and with
+//! every particle (`--all-particles`): wall ms per step and µs of core time per fluid
+//! particle-step, from the run's solve.json (ARCHITECTURE.md "Active set").
 
 use super::Error;
 use serde::{Deserialize, Serialize};
@@ -18,8 +18,11 @@ pub struct SiteBench {
     pub scene: String,
     /// Particle spacing, m.
     pub spacing_m: f64,
-    /// Rayon threads.
+    /// Rayon threads (per rank).
     pub threads: usize,
+    /// MPI ranks (1: serial).
+    #[serde(default = "one")]
+    pub ranks: usize,
     /// Whether static solids with no fluid near them were held out.
     pub active_set: bool,
     /// Steps taken.
@@ -30,20 +33,25 @@ pub struct SiteBench {
     pub fluid_particles: f64,
     /// Particles in the step's arrays per step.
     pub array_particles: f64,
-    /// Core time per fluid particle-step (wall × threads / fluid particle-steps), µs.
+    /// Core time per fluid particle-step (wall × ranks × threads / fluid particle-steps), µs.
     pub us_per_fluid_particle_step: f64,
 }
 
-/// Runs the site at `spacing` (m) to `end` (s) on `threads` threads into a temporary folder.
+fn one() -> usize {
+    1
+}
+
+/// Runs the site at `spacing` (m) to `end` (s) on `ranks` MPI ranks (1: serial) of
+/// `threads` threads into a temporary folder.
 pub fn run(
     exe: &Path,
     spacing: f64,
     end: f64,
-    threads: usize,
+    (ranks, threads): (usize, usize),
     active_set: bool,
 ) -> Result<SiteBench, Error> {
     let dir = std::env::temp_dir().join(format!(
-        "runup-bench-site-{}-{threads}-{active_set}",
+        "runup-bench-site-{}-{ranks}-{threads}-{active_set}",
         std::process::id()
     ));
     let mut c = std::process::Command::new(exe);
@@ -59,6 +67,9 @@ pub fn run(
         .arg("--overwrite");
     if !active_set {
         c.arg("--all-particles");
+    }
+    if ranks > 1 {
+        c.args(["--ranks", &ranks.to_string()]);
     }
     let o = c.output()?;
     if !o.status.success() {
@@ -83,6 +94,7 @@ pub fn run(
         scene: SCENE.into(),
         spacing_m: spacing,
         threads,
+        ranks,
         active_set,
         steps,
         wall_s_per_step: field(&json, "wall_s")? / steps.max(1) as f64,

@@ -214,13 +214,17 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
     let mut sites = Vec::new();
     if Path::new(super::site::SCENE).exists() {
         let end = if quick { 0.1 } else { 2.0 };
-        for (threads, active) in [(1, true), (2, true), (1, false), (2, false)] {
-            let r = super::site::run(&exe, 2.0, end, threads, active)?;
+        let runs = [(1, 1), (1, 2), (2, 1)];
+        for (active, (ranks, threads)) in
+            [true, false].into_iter().flat_map(|a| runs.map(|r| (a, r)))
+        {
+            let r = super::site::run(&exe, 2.0, end, (ranks, threads), active)?;
             println!(
-                "site {} d = {} m, {} threads, {}: {} steps, {:.1} ms/step, {:.0} fluid of {:.0} \
-                 particles a step, {:.2} µs per fluid particle-step (core time)",
+                "site {} d = {} m, {} rank(s) × {} threads, {}: {} steps, {:.1} ms/step, {:.0} \
+                 fluid of {:.0} particles a step, {:.2} µs per fluid particle-step (core time)",
                 r.scene,
                 r.spacing_m,
+                r.ranks,
                 r.threads,
                 if active {
                     "active set"
