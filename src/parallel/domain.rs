@@ -164,16 +164,10 @@ impl<const D: usize> Decomposition<D> {
         self.owner.iter().filter(|&&o| o == me).count()
     }
 
-    /// Drops the ghosts, migrates particles to the owners of their blocks and fetches fresh
-    /// ghosts. Leaves the owned particles first, then the ghosts (the cell sort reorders).
-    pub fn redistribute(&mut self, ps: &mut ParticleSet<D>) {
-        self.maybe_rebalance(ps);
-        self.migrate(ps);
-        self.fetch_ghosts(ps);
-    }
-
     /// Drops the ghosts and migrates the owned particles to the owners of their blocks: `ps`
-    /// holds this rank's owned particles only, until [`Decomposition::fetch_ghosts`].
+    /// holds this rank's owned particles only, until [`Decomposition::fetch_ghosts`] appends
+    /// fresh ghosts (the step's order, `Simulation::redistribute`: the repartition check,
+    /// this, the active set's update, the ghosts; the cell sort reorders).
     pub fn migrate(&mut self, ps: &mut ParticleSet<D>) {
         let (me, n) = (self.me(), self.comm.size());
         let mut kept = ParticleSet::default();

@@ -208,8 +208,10 @@ impl<const D: usize> super::Simulation<D> {
         // The same blocks on every rank: the box of all particles.
         let mut v: Vec<f64> = lo.iter().map(|x| -x).chain(hi).collect();
         self.max_all_in(&mut v);
-        let lo = std::array::from_fn(|k| -v[k]);
-        let hi = std::array::from_fn(|k| v[D + k]);
+        // No particle on any rank: an empty box at the origin (as `bounds` gives).
+        let empty = (0..D).any(|k| -v[k] > v[D + k]);
+        let lo = std::array::from_fn(|k| if empty { 0.0 } else { -v[k] });
+        let hi = std::array::from_fn(|k| if empty { 0.0 } else { v[D + k] });
         self.active = Some(ActiveSet::over(lo, hi, self.grid.halo_width()));
     }
 
