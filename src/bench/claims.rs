@@ -3,8 +3,8 @@
 //! bench.json (`readme_claims`). A report, not a test: another machine gives other figures.
 
 /// The machine README's figures were measured on.
-pub const MACHINE: &str = "2 vCPU AMD EPYC (AVX-512), 24 GiB, streaming read 13.7 / 26.0 GB/s \
-                           on 1 / 2 threads, 2026-12-20 02:01 UTC (a shared host: its speed \
+pub const MACHINE: &str = "2 vCPU AMD EPYC (AVX-512), 24 GiB, streaming read 14.4 / 28.7 GB/s \
+                           on 1 / 2 threads, 2026-12-20 05:27 UTC (a shared host: its speed \
                            moves by up to 2x within an hour)";
 
 /// One row of README's table: dimension, target particles, threads, particle-steps/s, peak
@@ -34,22 +34,22 @@ const fn claim(dim: usize, total: usize, threads: usize, ps: f64, b: f64) -> Cla
 
 /// README's table, row by row.
 pub const CLAIMS: [Claim; 8] = [
-    claim(2, 100_000, 1, 1.935e6, 281.0),
-    claim(2, 100_000, 2, 3.131e6, 285.0),
-    claim(2, 1_000_000, 1, 1.467e6, 95.0),
-    claim(2, 1_000_000, 2, 2.914e6, 95.0),
-    claim(3, 100_000, 1, 1.277e6, 422.0),
-    claim(3, 100_000, 2, 2.315e6, 447.0),
-    claim(3, 1_000_000, 1, 0.562e6, 119.0),
-    claim(3, 1_000_000, 2, 1.062e6, 119.0),
+    claim(2, 100_000, 1, 2.093e6, 282.0),
+    claim(2, 100_000, 2, 3.640e6, 279.0),
+    claim(2, 1_000_000, 1, 1.804e6, 95.0),
+    claim(2, 1_000_000, 2, 3.450e6, 95.0),
+    claim(3, 100_000, 1, 1.813e6, 420.0),
+    claim(3, 100_000, 2, 3.282e6, 473.0),
+    claim(3, 1_000_000, 1, 0.710e6, 119.0),
+    claim(3, 1_000_000, 2, 1.380e6, 119.0),
 ];
 
 /// README's thread efficiency 1 → 2 per (dimension, target particles).
 pub const EFFICIENCY: [(usize, usize, f64); 4] = [
-    (2, 100_000, 0.81),
-    (2, 1_000_000, 0.99),
+    (2, 100_000, 0.87),
+    (2, 1_000_000, 0.96),
     (3, 100_000, 0.91),
-    (3, 1_000_000, 0.95),
+    (3, 1_000_000, 0.97),
 ];
 
 /// A claimed figure against a measured one: (what, claimed, measured, difference in %).
