@@ -4,7 +4,7 @@
 
 /// The machine README's figures were measured on.
 pub const MACHINE: &str = "2 vCPU AMD EPYC (AVX-512), 24 GiB, streaming read 14.4 / 28.7 GB/s \
-                           on 1 / 2 threads, 2026-12-20 05:27 UTC (a shared host: its speed \
+                           on 1 / 2 threads, 2026-12-20 05:20 UTC (a shared host: its speed \
                            moves by up to 2x within an hour)";
 
 /// One row of README's table: dimension, target particles, threads, particle-steps/s, peak
