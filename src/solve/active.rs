@@ -69,6 +69,14 @@ impl<const D: usize> ActiveSet<D> {
         self.dormant.len()
     }
 
+    /// Lets the held-out solids at positions with `leave` go (returned, to join the arrays)
+    /// and makes the next update take every block afresh (the others stay held out; those
+    /// that left are held out again wherever they land).
+    pub fn release_where(&mut self, leave: impl Fn(&Vector<D>) -> bool) -> ParticleSet<D> {
+        self.valid = false;
+        self.dormant.split_off_where(|s, i| leave(&s.pos[i]))
+    }
+
     /// Forgets the blocks and the held-out solids (the arrays were replaced by a full state).
     pub fn reset(&mut self) {
         self.dormant = ParticleSet::default();
@@ -232,17 +240,16 @@ impl<const D: usize> super::Simulation<D> {
         }
     }
 
-    /// Before the sort: in a decomposed run the repartition (held-out solids rejoin first,
-    /// their owners having changed) and migration, then the active set's update, then the
-    /// ghosts of what the arrays now hold.
+    /// Before the sort: in a decomposed run the repartition (the held-out solids of blocks
+    /// that changed owner rejoin first) and migration, then the active set's update, then
+    /// the ghosts of what the arrays now hold.
     pub(super) fn redistribute(&mut self) {
         if let Some(d) = self.dist.as_mut() {
             if d.maybe_rebalance(&self.ps).is_some() {
                 if let Some(a) = self.active.as_mut() {
-                    let mut back = std::mem::take(&mut a.dormant);
+                    let mut back = a.release_where(|x| !d.owns_point(x));
                     d.reclaim(back.len());
                     self.ps.append(&mut back);
-                    a.reset();
                 }
             }
             d.migrate(&mut self.ps);
