@@ -151,8 +151,7 @@ impl<const D: usize> Decomposition<D> {
     /// Registers `n` particles appended to the local set as owned here (new inflow particles);
     /// the count checked every step grows by the same over all ranks.
     pub fn adopt(&mut self, n: usize) {
-        let me = self.me();
-        self.owner.extend(std::iter::repeat_n(me, n));
+        self.reclaim(n);
         let mut t = [n as u64];
         self.comm().sum_u64(&mut t);
         self.total += t[0];
@@ -221,7 +220,8 @@ impl<const D: usize> Decomposition<D> {
     }
 
     /// Registers `n` particles appended to the local set as owned here that were counted in
-    /// the total already (held-out solids let back before a repartition).
+    /// the total already (held-out solids let back after a repartition; [`Decomposition::adopt`]
+    /// counts new ones).
     pub fn reclaim(&mut self, n: usize) {
         let me = self.me();
         self.owner.extend(std::iter::repeat_n(me, n));

@@ -44,9 +44,7 @@ impl<const D: usize> Simulation<D> {
     /// Maximum over ranks.
     pub fn max_all(&self, x: f64) -> f64 {
         let mut v = [x];
-        if let Some(d) = &self.dist {
-            d.comm().max_f64(&mut v);
-        }
+        self.max_all_in(&mut v);
         v[0]
     }
 
