@@ -21,6 +21,9 @@ use crate::neighbour::{CellGrid, Cursor, Lanes, Scratch};
 /// (interleaved `bench-one` runs, 2026-12-20).
 pub const BLOCK: usize = 32;
 
+/// Entries computed together: one AVX-512 vector of f64 (two AVX2 vectors); `BLOCK` is 4 of them.
+const CHUNK: usize = 8;
+
 /// The kernel terms a pass needs per pair.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TermSet {
@@ -258,7 +261,8 @@ impl<const D: usize> Block<D> {
         self.terms(pk)
     }
 
-    /// The terms of every entry (the stale ones too: fixed-length loops vectorise whole).
+    /// The terms of the entries in whole chunks of [`CHUNK`] (the stale ones of the last
+    /// chunk too: fixed-length loops vectorise whole).
     #[inline(always)]
     fn terms(&mut self, pk: &PairKernel) {
         match pk.kernel.kind {
@@ -281,13 +285,30 @@ impl<const D: usize> Block<D> {
         }
     }
 
+    /// The terms in whole chunks of [`CHUNK`] up to the block's length: a 2-D particle's ~20
+    /// neighbours take 3 chunks of the 4 (the stale entries past the last chunk are not
+    /// computed). Each length is its own loop of fixed length, which vectorises whole.
     #[inline(always)]
     fn lanes<const W: bool, const F: bool, const LAP: bool>(
         &mut self,
         k: &Kernel,
         pk: &PairKernel,
     ) {
-        for s in 0..BLOCK {
+        if self.len() <= 3 * CHUNK {
+            self.lanes_to::<W, F, LAP, { 3 * CHUNK }>(k, pk)
+        } else {
+            self.lanes_to::<W, F, LAP, BLOCK>(k, pk)
+        }
+    }
+
+    /// [`Block::lanes`] for entries `0..N` (N ≤ [`BLOCK`]).
+    #[inline(always)]
+    fn lanes_to<const W: bool, const F: bool, const LAP: bool, const N: usize>(
+        &mut self,
+        k: &Kernel,
+        pk: &PairKernel,
+    ) {
+        for s in 0..N {
             // `norm2`'s sum, in its order.
             let mut r2 = 0.0;
             for a in 0..D {
