@@ -261,8 +261,8 @@ impl<const D: usize> Block<D> {
         self.terms(pk)
     }
 
-    /// The terms of the entries in whole chunks of [`CHUNK`] (the stale ones of the last
-    /// chunk too: fixed-length loops vectorise whole).
+    /// The terms of the entries, in 24 or 32 lanes ([`Block::lanes`]; the stale entries in
+    /// them too: fixed-length loops vectorise whole).
     #[inline(always)]
     fn terms(&mut self, pk: &PairKernel) {
         match pk.kernel.kind {
@@ -285,9 +285,10 @@ impl<const D: usize> Block<D> {
         }
     }
 
-    /// The terms in whole chunks of [`CHUNK`] up to the block's length: a 2-D particle's ~20
-    /// neighbours take 3 chunks of the 4 (the stale entries past the last chunk are not
-    /// computed). Each length is its own loop of fixed length, which vectorises whole.
+    /// The terms of the first 3 chunks of [`CHUNK`] (24 entries: a 2-D particle's ~20
+    /// neighbours) where the block holds no more, else of all [`BLOCK`]: each a loop of fixed
+    /// length, which vectorises whole. (A loop for each of the 4 chunk counts was slower: the
+    /// passes' closures were no longer inlined, ARCHITECTURE.md "Performance".)
     #[inline(always)]
     fn lanes<const W: bool, const F: bool, const LAP: bool>(
         &mut self,
