@@ -233,8 +233,13 @@ impl Accumulators {
             self.h0 = vec![0.0; n];
         }
         let beds = self.beds();
+        let near = st.near_fluid(&self.grid, sums);
         for k in 0..n {
-            let r = surface::read(&self.grid, st, k, sums, &self.top, &beds, self.unit);
+            let r = if near[k] {
+                surface::read(&self.grid, st, k, sums, &self.top, &beds, self.unit)
+            } else {
+                None
+            };
             let h = r.map_or(0.0, |r| r.h);
             if first {
                 self.h0[k] = h;

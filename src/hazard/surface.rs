@@ -75,6 +75,59 @@ impl Stencil {
     }
 }
 
+impl Stencil {
+    /// Per cell of `grid`, whether any cell within the stencil's reach (the box of its taps)
+    /// holds fluid in `sums`. Where none does, [`read`] finds no fluid under any tap and
+    /// gives `None`, so a caller may skip it there: the same result without the taps (most of
+    /// a town's cells are dry). Two passes of a running count along x, then along y.
+    pub fn near_fluid(&self, grid: &HazardGrid, sums: &ColumnSums) -> Vec<bool> {
+        let reach = |f: fn(&(i64, i64, f64)) -> i64| {
+            self.taps
+                .iter()
+                .map(|t| f(t).unsigned_abs())
+                .max()
+                .unwrap_or(0) as usize
+        };
+        let (mi, mj) = (reach(|t| t.0), reach(|t| t.1));
+        let (nx, ny) = (grid.nx, grid.ny);
+        let wet = |k: usize| sums.v[3 * k] > 0.0;
+        // Along x: the row's wet cells within mi of each cell.
+        let mut row = vec![false; nx * ny];
+        for j in 0..ny {
+            let mut count = 0usize;
+            // The window of cell i is i − mi ..= i + mi; it slides by one cell each step.
+            for i in 0..nx + mi {
+                if i < nx && wet(j * nx + i) {
+                    count += 1;
+                }
+                if i > 2 * mi && wet(j * nx + i - 2 * mi - 1) {
+                    count -= 1;
+                }
+                if i >= mi {
+                    row[j * nx + i - mi] = count > 0;
+                }
+            }
+        }
+        // Along y, over the rows' flags.
+        let mut near = vec![false; nx * ny];
+        for i in 0..nx {
+            let mut count = 0usize;
+            for j in 0..ny + mj {
+                if j < ny && row[j * nx + i] {
+                    count += 1;
+                }
+                if j > 2 * mj && row[(j - 2 * mj - 1) * nx + i] {
+                    count -= 1;
+                }
+                if j >= mj {
+                    near[(j - mj) * nx + i] = count > 0;
+                }
+            }
+        }
+        near
+    }
+}
+
 /// What the field says over one cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reading {
@@ -228,5 +281,46 @@ mod tests {
         let flat = vec![0.0; 64];
         assert!(read(&g, &st, 8 * 4 + 2, &sheet, &flat, &flat, 1.0).is_some());
         assert_eq!(read(&g, &st, 8 * 4 + 3, &sheet, &flat, &flat, 1.0), None);
+    }
+
+    /// `near_fluid` flags exactly the cells with a wet cell in their taps' box (checked one
+    /// cell at a time), and `read` finds no fluid wherever it is false: two puddles, one at a
+    /// corner, on a 12 × 9 grid whose cells are a third of the support.
+    #[test]
+    fn cells_beyond_the_stencil_of_all_fluid_read_dry() {
+        let g = HazardGrid {
+            x0: 0.0,
+            y0: 0.0,
+            cell: 1.0,
+            nx: 12,
+            ny: 9,
+        };
+        let k = Kernel::new(KernelKind::WendlandC2, 1.5, 3);
+        let st = Stencil::new(&k, 1.0, 3);
+        let mut sums = ColumnSums::zeros(g.len());
+        for c in [0, 5 * 12 + 7] {
+            sums.add(c, 1.0, 0.0);
+        }
+        let flat = vec![0.0; g.len()];
+        let near = st.near_fluid(&g, &sums);
+        let m = st
+            .taps
+            .iter()
+            .map(|t| t.0.abs().max(t.1.abs()))
+            .max()
+            .unwrap();
+        assert_eq!(m, 2, "taps reach 2 cells at a support of 3");
+        for c in 0..g.len() {
+            let (i, j) = ((c % 12) as i64, (c / 12) as i64);
+            let any = (0..g.len()).any(|w| {
+                let (a, b) = ((w % 12) as i64, (w / 12) as i64);
+                sums.v[3 * w] > 0.0 && (a - i).abs() <= m && (b - j).abs() <= m
+            });
+            assert_eq!(near[c], any, "cell ({i}, {j})");
+            if !near[c] {
+                assert_eq!(read(&g, &st, c, &sums, &flat, &flat, 1.0), None);
+            }
+        }
+        assert_eq!(near.iter().filter(|&&x| x).count(), 9 + 25);
     }
 }
