@@ -73,9 +73,7 @@ impl Stencil {
         }
         Self { taps }
     }
-}
 
-impl Stencil {
     /// Per cell of `grid`, whether any cell within the stencil's reach (the box of its taps)
     /// holds fluid in `sums`. Where none does, [`read`] finds no fluid under any tap and
     /// gives `None`, so a caller may skip it there: the same result without the taps (most of
@@ -234,20 +232,26 @@ mod tests {
         assert!((c - 0.5).abs() < 0.01, "one layer's colour {c}");
     }
 
+    /// An `nx` × `ny` grid of 1 m cells from the origin and the stencil of Wendland C2 at
+    /// h = 1.5 m on it (support 3 cells).
+    fn unit_grid(nx: usize, ny: usize) -> (HazardGrid, Stencil) {
+        let g = HazardGrid {
+            x0: 0.0,
+            y0: 0.0,
+            cell: 1.0,
+            nx,
+            ny,
+        };
+        let k = Kernel::new(KernelKind::WendlandC2, 1.5, 3);
+        (g, Stencil::new(&k, 1.0, 3))
+    }
+
     /// A flat pond 3 particles deep against a wall (cells to the right are solid up to 10 m):
     /// every wet cell reads the pond's surface exactly, the wall does not drain it; a pond
     /// with a half-filled edge reads a surface between its neighbours'.
     #[test]
     fn surface_is_exact_in_still_water_and_walls_do_not_drain_it() {
-        let g = HazardGrid {
-            x0: 0.0,
-            y0: 0.0,
-            cell: 1.0,
-            nx: 8,
-            ny: 8,
-        };
-        let k = Kernel::new(KernelKind::WendlandC2, 1.5, 3);
-        let st = Stencil::new(&k, 1.0, 3);
+        let (g, st) = unit_grid(8, 8);
         let mut top = vec![0.0; 64];
         let mut sums = ColumnSums::zeros(64);
         for c in 0..64 {
@@ -288,15 +292,7 @@ mod tests {
     /// corner, on a 12 × 9 grid whose cells are a third of the support.
     #[test]
     fn cells_beyond_the_stencil_of_all_fluid_read_dry() {
-        let g = HazardGrid {
-            x0: 0.0,
-            y0: 0.0,
-            cell: 1.0,
-            nx: 12,
-            ny: 9,
-        };
-        let k = Kernel::new(KernelKind::WendlandC2, 1.5, 3);
-        let st = Stencil::new(&k, 1.0, 3);
+        let (g, st) = unit_grid(12, 9);
         let mut sums = ColumnSums::zeros(g.len());
         for c in [0, 5 * 12 + 7] {
             sums.add(c, 1.0, 0.0);
