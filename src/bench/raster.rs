@@ -62,6 +62,7 @@ pub fn run(quick: bool) -> RasterBench {
         connected: true,
         water: vec![],
         layers: 3,
+        surface: terrain::TerrainSurface::Ground,
     };
     let mut best = f64::INFINITY;
     let mut n = 0;

@@ -58,6 +58,9 @@ pub struct RasterizeSummary {
     pub counts: [usize; 3],
     /// Fluid particles × d^dim: m³ in 3-D, m² in 2-D.
     pub fluid_volume: f64,
+    /// The water the scene asks for over its terrain, from the raster's own cells
+    /// ([`bathymetry_volume`]), m³ (2-D: m²); none without a terrain.
+    pub bathymetry_volume: Option<f64>,
     /// Footprints standing on the terrain.
     pub buildings: usize,
     /// What reading the footprints did (features, kept, repaired, skipped, reprojected).
@@ -163,6 +166,7 @@ fn write<const D: usize>(
         particles: ps.len(),
         counts: c,
         fluid_volume: c[0] as f64 * d.powi(D as i32),
+        bathymetry_volume: bathymetry_volume(scene, D),
         buildings: labels.len(),
         footprints: terrain.and_then(|t| t.footprint_stats.clone()),
         solve_memory_bytes: ps.len() as f64 * SOLVE_BYTES_PER_PARTICLE,
@@ -254,7 +258,8 @@ fn building_ids(
                 return 0;
             }
             let c = j * cols.nx + i;
-            let level = ((p[2] - lo[2]) / d).floor() as i64;
+            // Solids stand `shift` off the lattice levels (less than half a spacing).
+            let level = ((p[2] - lo[2] - cols.shift[c]) / d - 0.5).round() as i64;
             if (cols.low[c]..=cols.top[c]).contains(&level) {
                 cols.building[c]
             } else {
@@ -262,4 +267,54 @@ fn building_ids(
             }
         })
         .collect()
+}
+
+/// The still water of a scene over its terrain at the raster's own resolution, m³ (2-D: m²,
+/// along the tank's first row of columns): over every raster cell whose centre lies in a
+/// lattice column of the tank, the depth under the highest water that covers that column's
+/// centre (the still-water level, the `[[water]]` blocks, as the particles are placed) above
+/// the cell's height, times the cell's area (2-D: width). Buildings count as ground. The fluid
+/// particles' volume is held against it (ARCHITECTURE.md "Terrain at its true height").
+pub fn bathymetry_volume(scene: &Scene, dim: usize) -> Option<f64> {
+    let t = scene.terrain.as_ref()?;
+    let hf = t.field.as_ref()?;
+    let (lo, hi, d) = (scene.tank.lo, scene.tank.hi, scene.spacing);
+    let n_of = |k: usize| ((hi[k] - lo[k]) / d + 1e-6).floor();
+    let (nx, ny) = (n_of(0), if dim == 3 { n_of(1) } else { 1.0 });
+    // The centre of the column holding a coordinate on axis k, or None outside the columns.
+    let centre = |v: f64, k: usize, n: f64| {
+        let f = ((v - lo[k]) / d).floor();
+        (f >= 0.0 && f < n).then(|| lo[k] + (f + 0.5) * d)
+    };
+    let mut v = 0.0;
+    for j in 0..if dim == 3 { hf.ny } else { 1 } {
+        let y = hf.y0 + (j as f64 + 0.5) * hf.dy;
+        let cy = if dim == 3 {
+            centre(y, 1, ny)
+        } else {
+            Some(0.0)
+        };
+        let Some(cy) = cy else { continue };
+        for i in 0..hf.nx {
+            let x = hf.x0 + (i as f64 + 0.5) * hf.dx;
+            let Some(cx) = centre(x, 0, nx) else { continue };
+            let level = scene
+                .water
+                .iter()
+                .filter(|w| {
+                    cx > w.lo[0] && cx < w.hi[0] && (dim == 2 || cy > w.lo[1] && cy < w.hi[1])
+                })
+                .map(|w| w.hi[2])
+                .fold(t.still_water_level.unwrap_or(f64::NEG_INFINITY), f64::max);
+            let z = if dim == 3 {
+                hf.z[j * hf.nx + i]
+            } else {
+                hf.sample(x, lo[1] + 0.5 * d)
+            };
+            if level > z {
+                v += (level - z) * hf.dx * if dim == 3 { hf.dy } else { 1.0 };
+            }
+        }
+    }
+    Some(v)
 }

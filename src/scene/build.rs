@@ -63,8 +63,10 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
             x[k] = tlo[k] + (idx[k] as f64 + 0.5) * d;
         }
         let inside_tank = (0..D).all(|k| idx[k] >= 0 && idx[k] < counts[k] as i64);
-        if shore.replaces_floor() && idx[D - 1] < 0 || shore.is_solid(&idx, &x) {
-            // The terrain's own solid columns (below) take the place of the floor.
+        let inside_plan = (0..D - 1).all(|k| idx[k] >= 0 && idx[k] < counts[k] as i64);
+        if shore.replaces_floor() && idx[D - 1] < 0 && inside_plan || shore.is_solid(&idx, &x) {
+            // The terrain's own solid columns (below) take the place of the floor; the side
+            // walls go on down beside them (the corners stay filled).
         } else if !inside_tank {
             let kind = if layers_outside(&tlo, &thi, &x, d) == 0 {
                 ParticleKind::Wall
@@ -84,6 +86,19 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
                     ParticleKind::Dummy
                 };
                 ps.push(x, kind, rho0, 0.0);
+            }
+        } else if let Some(fluid) = shore.ground_fluid(&idx, &x, &waters) {
+            // A terrain column on the ground: its water stands on the column's true height.
+            if let Some((x, top)) = fluid {
+                let p = if scene.scheme.hydrostatic_init {
+                    (rho0 * g * (top - x[D - 1])).max(0.0)
+                } else {
+                    0.0
+                };
+                ps.push(x, ParticleKind::Fluid, rho0, p);
+                if let Some(v) = ps.vel.last_mut() {
+                    *v = shore.velocity(&x, top - shore.rise(&x), g);
+                }
             }
         } else if let Some(top) = waters
             .iter()

@@ -6,7 +6,7 @@ use super::{InitialWave, Scene};
 use crate::math::Vector;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::sph::boundary::Solid;
-use crate::terrain::{columns, Columns, RasterParams};
+use crate::terrain::{columns, fill_layers, Columns, RasterParams, TerrainSurface};
 
 /// Fluid lattice points closer than this (× d) to a slope's surface are left out: the guard's
 /// gap, so that no particle is moved on the first step. (0.4 d, which keeps more of the thin
@@ -40,8 +40,10 @@ pub(super) struct Shore<const D: usize> {
     beaches: Vec<Beach>,
     wave: Option<InitialWave>,
     terrain: Option<Columns>,
-    /// The terrain's columns shifted onto its surface ([`super::TerrainSurface::Offset`]).
-    offset: bool,
+    /// On [`TerrainSurface::Ground`]: per terrain column, the water's level over it (m; the
+    /// still water, the `[[water]]` blocks over its centre and the initial wave's rise;
+    /// NEG_INFINITY: dry) and the fluid layers it holds ([`fill_layers`]).
+    ground_water: Option<(Vec<f64>, Vec<u32>)>,
 }
 
 impl<const D: usize> Shore<D> {
@@ -65,7 +67,7 @@ impl<const D: usize> Shore<D> {
             })
             .collect();
         let terrain = scene_columns(scene, D);
-        Self {
+        let mut me = Self {
             d,
             layers: scene.wall_layers(),
             lo,
@@ -74,11 +76,70 @@ impl<const D: usize> Shore<D> {
             beaches,
             wave: scene.initial_wave,
             terrain,
-            offset: scene
-                .terrain
-                .as_ref()
-                .is_some_and(|t| t.surface == super::TerrainSurface::Offset),
+            ground_water: None,
+        };
+        me.ground_water = me.water_over_ground(scene);
+        me
+    }
+
+    /// The water over each terrain column standing on the ground: its level and its layers.
+    fn water_over_ground(&self, scene: &Scene) -> Option<(Vec<f64>, Vec<u32>)> {
+        let t = self
+            .terrain
+            .as_ref()
+            .filter(|t| t.mode == TerrainSurface::Ground)?;
+        let d = self.d;
+        let level: Vec<f64> = (0..t.nx * t.ny)
+            .map(|c| {
+                let mut x = [0.0; D];
+                x[0] = self.lo[0] + ((c % t.nx) as f64 + 0.5) * d;
+                if D == 3 {
+                    x[1] = self.lo[1] + ((c / t.nx) as f64 + 0.5) * d;
+                }
+                let in_plan = |w: &super::BoxSpec| {
+                    (0..D - 1).all(|k| x[k] > w.lo[k] && x[k] < w.hi[k]) && t.building[c] == 0
+                };
+                scene
+                    .water
+                    .iter()
+                    .filter(|w| in_plan(w))
+                    .map(|w| w.hi[2])
+                    .fold(t.water[c], f64::max)
+                    + self.rise(&x)
+            })
+            .collect();
+        let depth: Vec<f64> = (0..t.nx * t.ny)
+            .map(|c| (level[c] - t.surface(c)) / d)
+            .collect();
+        let fill = fill_layers(&depth, t.nx, t.ny);
+        Some((level, fill))
+    }
+
+    /// On [`TerrainSurface::Ground`], for a tank lattice point in a terrain column: `None`
+    /// (the caller's lattice rules apply) off the terrain or on the lattice surface, else
+    /// `Some` of the fluid particle that the point stands for, if any — shifted with its
+    /// column, within the column's layers, inside the still water or a water block (`waters`,
+    /// (lo, hi)) — and the water's level over it (m).
+    pub(super) fn ground_fluid(
+        &self,
+        idx: &[i64; D],
+        x: &Vector<D>,
+        waters: &[(Vector<D>, Vector<D>)],
+    ) -> Option<Option<(Vector<D>, f64)>> {
+        let (level, fill) = self.ground_water.as_ref()?;
+        let (t, c) = (self.terrain.as_ref()?, self.column(idx)?);
+        let m = idx[D - 1] - t.top[c];
+        if m < 1 || m > fill[c] as i64 {
+            return Some(None);
         }
+        let mut p = *x;
+        p[D - 1] += t.shift[c];
+        let z = p[D - 1];
+        let wet = t.water[c].is_finite()
+            || waters
+                .iter()
+                .any(|(a, b)| (0..D - 1).all(|k| p[k] > a[k] && p[k] < b[k]) && z > a[D - 1]);
+        Some(wet.then_some((p, level[c])))
     }
 
     /// The terrain's columns take the place of the tank floor.
@@ -188,14 +249,9 @@ impl<const D: usize> Shore<D> {
                 if i >= self.counts[0] || j >= self.counts[1] {
                     continue;
                 }
-                // The top level's centre lies within d below the surface; the offset surface
-                // moves the column by less than d/2 to put it exactly d/2 below.
-                let top_z = self.lo[2] + (t.top[c] as f64 + 0.5) * d;
-                let shift = if self.offset {
-                    t.surface(c) - 0.5 * d - top_z
-                } else {
-                    0.0
-                };
+                // The top level's centre lies within d below the surface; on the ground the
+                // column moves by less than d/2 to put it exactly d/2 below.
+                let shift = t.shift[c];
                 for k in t.low[c]..=t.top[c] {
                     let mut p = [0.0; D];
                     p[0] = self.lo[0] + (i as f64 + 0.5) * d;
@@ -265,6 +321,7 @@ pub fn scene_columns(scene: &Scene, dim: usize) -> Option<Columns> {
                 connected: spec.is_none_or(|t| t.connected_water),
                 water: vec![],
                 layers: scene.wall_layers(),
+                surface: spec.map(|t| t.surface).unwrap_or_default(),
             };
             let buildings = spec
                 .and_then(|t| t.footprints.as_deref())

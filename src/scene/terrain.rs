@@ -39,11 +39,11 @@ pub struct TerrainSpec {
     /// still stands, so the tank stays closed. Default: none (the whole tank).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roi_polygon: Option<Vec<[f64; 2]>>,
-    /// Where the solid columns stand: `"lattice"` (default: the top wall particle on the
-    /// tank's lattice level below the surface, a staircase of steps of d) or `"offset"`
-    /// (each column shifted up or down by less than d/2 so that its top wall particle lies d/2
-    /// under the ground or roof: a bed without the staircase; ARCHITECTURE.md "Bed friction").
-    #[serde(default, skip_serializing_if = "TerrainSurface::is_lattice")]
+    /// Where the solid columns and their water stand: `"ground"` (default: at the ground's
+    /// true height, the water filling down to it; `"offset"` reads as this) or `"lattice"`
+    /// (on the tank's lattice levels, a staircase of steps of d; for comparison).
+    /// ARCHITECTURE.md "Terrain at its true height".
+    #[serde(default, skip_serializing_if = "is_ground")]
     pub surface: TerrainSurface,
     /// The height field, read by the io layer before the run.
     #[serde(skip)]
@@ -63,21 +63,10 @@ pub struct TerrainSpec {
     pub footprint_stats: Option<crate::terrain::FootprintStats>,
 }
 
-/// Where a terrain's solid columns stand ([`TerrainSpec::surface`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TerrainSurface {
-    /// On the tank's lattice levels (a staircase of steps of d).
-    #[default]
-    Lattice,
-    /// Shifted per column so that the top wall particle lies d/2 under the surface.
-    Offset,
-}
+pub use crate::terrain::TerrainSurface;
 
-impl TerrainSurface {
-    fn is_lattice(&self) -> bool {
-        *self == TerrainSurface::Lattice
-    }
+fn is_ground(s: &TerrainSurface) -> bool {
+    *s == TerrainSurface::Ground
 }
 
 impl PartialEq for TerrainSpec {

@@ -46,7 +46,7 @@ pub fn partial<const D: usize>(
             Combine::Sum,
         ),
         ProbeSpec::Front { .. } => ([surge_front(ps, core), 0.0], Combine::Max),
-        ProbeSpec::Runup { .. } => ([runup(ps, core, geom), 0.0], Combine::Max),
+        ProbeSpec::Runup { .. } => ([runup(ps, grid, core, geom), 0.0], Combine::Max),
         ProbeSpec::HydrostaticError { depth, .. } => {
             let (rho0, g) = (core.params.rho0, core.params.gravity);
             let (mut e2, mut n) = (0.0, 0.0);
@@ -96,21 +96,32 @@ pub fn sample<const D: usize>(
 pub fn ground_at<const D: usize>(ps: &ParticleSet<D>, x: &Vector<D>, d: f64) -> f64 {
     let mut g = f64::NEG_INFINITY;
     for (p, k) in ps.pos.iter().zip(&ps.kind) {
-        if k.is_solid() && (0..D - 1).all(|a| (p[a] - x[a]).abs() <= 0.5 * d) {
+        // A point on a column's edge takes the columns on both sides (round-off aside).
+        if k.is_solid() && (0..D - 1).all(|a| (p[a] - x[a]).abs() <= 0.5 * d * (1.0 + 1e-9)) {
             g = g.max(p[D - 1] + 0.5 * d);
         }
     }
     g
 }
 
-/// The run-up reading (see [`ProbeSpec::Runup`]) over the fluid this rank owns, m.
+/// The run-up reading (see [`ProbeSpec::Runup`]) over the fluid this rank owns, m. Where the
+/// solid geometry has no upward surface within reach of a particle and the scene has no plane
+/// beach (a terrain's columns are particles, not geometry), the surface under the particle is
+/// the top (z + d/2) of the highest solid particle below it in its column (within d/2 in
+/// plan), and it counts when the particle lies within the same reach over it.
 pub fn runup<const D: usize>(
     ps: &ParticleSet<D>,
+    grid: &CellGrid<D>,
     core: &SphCore<D>,
     geom: &SolidGeometry<D>,
 ) -> f64 {
     let nmin = (0.3 * core.lattice_neighbours() as f64) as u16;
-    let reach = 1.5 * core.spacing;
+    let d = core.spacing;
+    let reach = 1.5 * d;
+    let planes = geom
+        .solids
+        .iter()
+        .any(|s| matches!(s, crate::sph::boundary::Solid::Plane { .. }));
     let mut best = f64::NEG_INFINITY;
     for i in 0..ps.len() {
         if ps.kind[i] != ParticleKind::Fluid
@@ -119,9 +130,24 @@ pub fn runup<const D: usize>(
         {
             continue;
         }
-        let (phi, n) = geom.distance(&ps.pos[i]);
+        let x = &ps.pos[i];
+        let (phi, n) = geom.distance(x);
         if phi < reach && n[D - 1] >= 0.5 {
-            best = best.max(ps.pos[i][D - 1] - phi * n[D - 1]);
+            best = best.max(x[D - 1] - phi * n[D - 1]);
+        } else if !planes {
+            let mut ground = f64::NEG_INFINITY;
+            grid.for_each_near(&ps.pos, x, |j, _, _| {
+                let p = &ps.pos[j];
+                if ps.kind[j].is_solid()
+                    && p[D - 1] < x[D - 1]
+                    && (0..D - 1).all(|a| (p[a] - x[a]).abs() <= 0.5 * d)
+                {
+                    ground = ground.max(p[D - 1] + 0.5 * d);
+                }
+            });
+            if x[D - 1] - ground < reach {
+                best = best.max(ground);
+            }
         }
     }
     best

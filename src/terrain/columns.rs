@@ -1,7 +1,7 @@
 //! The column pass of the rasterizer: ground and roof surface per lattice column, which
 //! columns hold buildings and water, and the vertical range of wall, dummy and fluid levels.
 
-use super::{Building, RasterParams};
+use super::{fill_layers, Building, RasterParams, TerrainSurface};
 use crate::terrain::HeightField;
 use geo::{Contains, Point};
 
@@ -28,6 +28,14 @@ pub struct Columns {
     pub water: Vec<f64>,
     /// Roof height of each building, m (index id − 1).
     pub roof: Vec<f64>,
+    /// Vertical shift of the column's particles off the lattice levels, m, in (−d/2, d/2]:
+    /// the top wall particle's centre then lies d/2 under the surface (0 everywhere on
+    /// [`TerrainSurface::Lattice`]).
+    pub shift: Vec<f64>,
+    /// Fluid layers of the column's water on [`TerrainSurface::Ground`] ([`fill_layers`]).
+    pub fill: Vec<u32>,
+    /// Where the columns stand.
+    pub mode: TerrainSurface,
 }
 
 impl Columns {
@@ -39,11 +47,15 @@ impl Columns {
         }
     }
 
-    /// Fluid levels of column c: top + 1 up to the highest level below the water surface.
+    /// Fluid levels of column c: top + 1 up to the highest level below the water surface
+    /// (on the ground: its `fill` layers; their centres lie `shift` off the levels).
     pub fn fluid_range(&self, c: usize, z_origin: f64, d: f64) -> std::ops::Range<i64> {
         let w = self.water[c];
         if !w.is_finite() {
             return 0..0;
+        }
+        if self.mode == TerrainSurface::Ground {
+            return (self.top[c] + 1)..(self.top[c] + 1 + self.fill[c] as i64);
         }
         let hi = ((w - z_origin) / d - 0.5).ceil() as i64; // first level at or above w
         (self.top[c] + 1)..hi.max(self.top[c] + 1)
@@ -165,6 +177,16 @@ pub fn columns(
             *w = f64::NEG_INFINITY;
         }
     }
+    let (shift, fill) = match p.surface {
+        TerrainSurface::Lattice => (vec![0.0; nx * ny], vec![0; nx * ny]),
+        TerrainSurface::Ground => {
+            let shift = (0..nx * ny)
+                .map(|c| surface(c) - 0.5 * d - (z_origin + (top[c] as f64 + 0.5) * d))
+                .collect();
+            let depth: Vec<f64> = (0..nx * ny).map(|c| (water[c] - surface(c)) / d).collect();
+            (shift, fill_layers(&depth, nx, ny))
+        }
+    };
     Columns {
         nx,
         ny,
@@ -176,6 +198,9 @@ pub fn columns(
         low,
         water,
         roof,
+        shift,
+        fill,
+        mode: p.surface,
     }
 }
 

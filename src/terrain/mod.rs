@@ -3,9 +3,11 @@
 //! Free of GDAL: readers in [`crate::io`] fill these types.
 
 mod columns;
+mod fill;
 mod heightfield;
 
 pub use columns::{columns, Columns};
+pub use fill::fill_layers;
 pub use heightfield::{HeightField, NodataPolicy};
 
 use crate::particles::ParticleKind;
@@ -70,6 +72,26 @@ pub struct RasterParams {
     /// Solid layers (wall + dummies) that fill the kernel support, e.g. 3 for the Wendland
     /// kernel with h = 1.5 d.
     pub layers: usize,
+    /// Where the columns stand: on the ground itself (default) or on the lattice's levels.
+    pub surface: TerrainSurface,
+}
+
+/// Where a terrain's solid columns, and the water over them, stand.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TerrainSurface {
+    /// At the ground's true height (default): each column is shifted by less than d/2 so that
+    /// its top wall particle lies d/2 under the ground or roof, its water starts d/2 above
+    /// it, and each column holds the whole number of layers that the depth rounds to, the
+    /// remainders diffused to the neighbours ([`fill_layers`]) so that the water's volume is
+    /// the bathymetry's (ARCHITECTURE.md "Terrain at its true height"). `"offset"`, the name
+    /// of the walls-only version before, reads as this.
+    #[default]
+    #[serde(alias = "offset")]
+    Ground,
+    /// On the tank's lattice levels: a staircase of steps of d, the water on the same levels
+    /// (the depth off by up to half a particle at each end); for comparison runs.
+    Lattice,
 }
 
 /// Particles of a site in local coordinates.
@@ -127,19 +149,20 @@ pub fn emit(
                 }
                 let (x, y) = ((i as f64 + 0.5) * d, (j as f64 + 0.5) * d);
                 let bid = cols.building[c];
+                let s = cols.shift[c];
                 for k in cols.low[c]..=cols.top[c] {
                     let kind = if k >= cols.wall_low[c] {
                         ParticleKind::Wall
                     } else {
                         ParticleKind::Dummy
                     };
-                    r.pos.push([x, y, (k as f64 + 0.5) * d]);
+                    r.pos.push([x, y, (k as f64 + 0.5) * d + s]);
                     r.kind.push(kind);
                     r.building.push(bid);
                     r.counts[kind as usize] += 1;
                 }
                 for k in cols.fluid_range(c, z0, d) {
-                    r.pos.push([x, y, (k as f64 + 0.5) * d]);
+                    r.pos.push([x, y, (k as f64 + 0.5) * d + s]);
                     r.kind.push(ParticleKind::Fluid);
                     r.building.push(0);
                     r.counts[0] += 1;

@@ -29,6 +29,7 @@ fn params(d: f64, roi: [f64; 4], eta: Option<f64>) -> RasterParams {
         connected: true,
         water: vec![],
         layers: 3,
+        surface: TerrainSurface::Lattice,
     }
 }
 

@@ -20,6 +20,7 @@ pub mod stability;
 pub mod stability_map;
 mod stability_map_cell;
 pub mod stability_map_md;
+pub mod terrain;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
 pub use reference::{load_series, RefSeries};
@@ -68,6 +69,20 @@ pub enum Case {
     #[value(name = "runup-synolakis-2d")]
     #[serde(rename = "runup-synolakis-2d")]
     RunupSynolakis2d,
+    /// Still water over level DEMs at and off the lattice's levels: volume against the
+    /// bathymetry's, and at rest.
+    #[value(name = "terrain-still-3d")]
+    #[serde(rename = "terrain-still-3d")]
+    TerrainStill3d,
+    /// A solitary wave A/H = 0.2 over a level DEM, 2, 3 and 5 particles deep: crest speed
+    /// against √(g (H + A)).
+    #[value(name = "terrain-solitary-2d")]
+    #[serde(rename = "terrain-solitary-2d")]
+    TerrainSolitary2d,
+    /// Synolakis' beach as a DEM: run-up against the law, gauges against the `[[slope]]`'s.
+    #[value(name = "runup-synolakis-dem-2d")]
+    #[serde(rename = "runup-synolakis-dem-2d")]
+    RunupSynolakisDem2d,
 }
 
 impl Case {
@@ -82,6 +97,9 @@ impl Case {
             Case::Spheric2_3d => "spheric2-3d",
             Case::SolitaryWave2d => "solitary-wave-2d",
             Case::RunupSynolakis2d => "runup-synolakis-2d",
+            Case::TerrainStill3d => "terrain-still-3d",
+            Case::TerrainSolitary2d => "terrain-solitary-2d",
+            Case::RunupSynolakisDem2d => "runup-synolakis-dem-2d",
         }
     }
 
@@ -94,7 +112,9 @@ impl Case {
             Case::DambreakBuchner2d => 0.6 / 40.0,
             Case::Spheric2_3d => 0.02,
             Case::SolitaryWave2d => solitary::DEPTH / 10.0,
-            Case::RunupSynolakis2d => runup::DEPTH / 10.0,
+            Case::RunupSynolakis2d | Case::RunupSynolakisDem2d => runup::DEPTH / 10.0,
+            Case::TerrainStill3d => 0.02,
+            Case::TerrainSolitary2d => terrain::SOLITARY.0 / terrain::SOLITARY_LAYERS[2] as f64,
         }
     }
 }
@@ -249,6 +269,9 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         Case::Spheric2_3d => spheric::run(d, opts)?,
         Case::SolitaryWave2d => solitary::run(d, opts)?,
         Case::RunupSynolakis2d => runup::run(d, opts)?,
+        Case::TerrainStill3d => terrain::still(d, opts)?,
+        Case::TerrainSolitary2d => terrain::solitary(opts)?,
+        Case::RunupSynolakisDem2d => terrain::synolakis_dem(d, opts)?,
     };
     if let Some(dir) = &opts.out_dir {
         let path = dir.join(format!("{}.json", case.name()));

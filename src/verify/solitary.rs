@@ -175,7 +175,7 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
 }
 
 /// Centred moving average of a sampled series over a window of `width` (s).
-fn smooth(s: &[(f64, f64)], width: f64) -> Vec<(f64, f64)> {
+pub(super) fn smooth(s: &[(f64, f64)], width: f64) -> Vec<(f64, f64)> {
     s.iter()
         .map(|&(t, _)| {
             let (mut sum, mut n) = (0.0, 0usize);

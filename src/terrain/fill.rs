@@ -1,0 +1,92 @@
+//! Whole layers of water per column from depths that are not whole numbers of spacings.
+
+/// Floyd & Steinberg's (1976) weights of the remainder handed on: east, then the row to the
+/// north (j + 1): west, same column, east.
+const WEIGHTS: [f64; 4] = [7.0 / 16.0, 3.0 / 16.0, 5.0 / 16.0, 1.0 / 16.0];
+
+/// Fluid layers per column of an `nx` × `ny` plan (row-major, j from the south) holding
+/// `depth` spacings of water (≤ 0 or NaN: dry). Each wet column takes its depth plus the
+/// remainders handed to it, rounded to whole layers; its own remainder goes on to the wet
+/// neighbours not yet visited with Floyd & Steinberg's weights (renormalised over the wet
+/// ones). So over level ground the layers sum to the depth's volume, where rounding alone is
+/// off by the same fraction in every column (ground 0.04 m under still water at 0.30 m,
+/// d = 0.1 m: 3 layers for 2.6, +15 %), and over any ground a region holds its depth within
+/// half a layer at its edge. A column that rounds below zero keeps at most half a layer of
+/// debt, so no remainder grows without bound.
+pub fn fill_layers(depth: &[f64], nx: usize, ny: usize) -> Vec<u32> {
+    assert_eq!(depth.len(), nx * ny, "depth per column");
+    let wet = |c: usize| depth[c] > 0.0;
+    let mut carry = vec![0.0; nx * ny];
+    let mut layers = vec![0u32; nx * ny];
+    for j in 0..ny {
+        for i in 0..nx {
+            let c = j * nx + i;
+            if !wet(c) {
+                continue;
+            }
+            let t = depth[c] + carry[c];
+            let k = t.round().max(0.0);
+            layers[c] = k as u32;
+            let rest = (t - k).max(-0.5);
+            let north = j + 1 < ny;
+            let targets = [
+                (i + 1 < nx).then(|| c + 1),
+                (north && i > 0).then(|| c + nx - 1),
+                north.then(|| c + nx),
+                (north && i + 1 < nx).then(|| c + nx + 1),
+            ];
+            let total: f64 = targets
+                .iter()
+                .zip(WEIGHTS)
+                .filter(|(t, _)| t.is_some_and(wet))
+                .map(|(_, w)| w)
+                .sum();
+            if total > 0.0 {
+                for (t, w) in targets.iter().zip(WEIGHTS) {
+                    if let Some(n) = t.filter(|&n| wet(n)) {
+                        carry[n] += rest * w / total;
+                    }
+                }
+            }
+        }
+    }
+    layers
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Level ground 2.6 spacings under the water: 60 % of the columns hold 3 layers, the rest
+    /// 2, and the whole holds the depth's volume within half a layer.
+    #[test]
+    fn level_ground_holds_its_fractional_depth() {
+        let (nx, ny) = (40, 30);
+        let n = fill_layers(&vec![2.6; nx * ny], nx, ny);
+        let sum: u32 = n.iter().sum();
+        assert!((sum as f64 - 2.6 * (nx * ny) as f64).abs() <= 0.5, "{sum}");
+        assert!(n.iter().all(|&k| k == 2 || k == 3));
+        // 2-D: one row.
+        let n = fill_layers(&[0.3; 100], 100, 1);
+        let sum: u32 = n.iter().sum();
+        assert!((sum as f64 - 30.0).abs() <= 0.5, "{sum}");
+    }
+
+    /// A whole number of spacings is kept in every column; dry columns stay empty and take
+    /// no remainder; a ramp of depths keeps its volume.
+    #[test]
+    fn whole_depths_dry_columns_and_a_ramp() {
+        assert!(fill_layers(&[3.0; 12], 4, 3).iter().all(|&k| k == 3));
+        let d = [1.4, f64::NAN, -2.0, 0.0, 1.4, 1.4];
+        let n = fill_layers(&d, 3, 2);
+        assert_eq!((n[1], n[2], n[3]), (0, 0, 0));
+        let (nx, ny) = (50, 20);
+        let ramp: Vec<f64> = (0..nx * ny).map(|c| 0.037 * (c % nx) as f64).collect();
+        let want: f64 = ramp.iter().filter(|&&v| v > 0.0).sum();
+        let got: u32 = fill_layers(&ramp, nx, ny).iter().sum();
+        assert!(
+            (got as f64 - want).abs() <= 0.5 * ny as f64,
+            "{got} vs {want}"
+        );
+    }
+}
