@@ -52,6 +52,11 @@ verify: build
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
 	# Expected failure: the run-up at depth/6 overshoots (+48 % against ± 15 %, ARCHITECTURE.md).
 	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d6 --res 0.05
+	./target/release/runup verify terrain-still-3d --out $(OUT)
+	./target/release/runup verify terrain-solitary-2d --out $(OUT)
+	# Expected failure: Synolakis' beach as a DEM runs up a fifth of the law (ARCHITECTURE.md
+	# "Terrain at its true height"); make goes on and prints the case's error.
+	-./target/release/runup verify runup-synolakis-dem-2d --out $(OUT)
 	./target/release/runup report --out target/report
 	# The field's depth over a terrain slope at the fine level (issue 22).
 	$(CARGO) test --release --test hazard_depth -- --ignored

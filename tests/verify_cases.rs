@@ -130,3 +130,35 @@ fn solitary_wave_runs_up_the_plane_beach() {
     assert!((35.0..=60.0).contains(&t), "maximum at {t} τ");
     assert!(dir.path().join("runup-synolakis-2d.png").exists());
 }
+
+/// Terrain at its true height, still water over level DEMs (ARCHITECTURE.md "Terrain at its
+/// true height"): the fluid's volume within 1 % of the bathymetry's at d = 0.1 m over grounds
+/// at 0, 0.04 and 0.07 m (the lattice: 0, +15 %, −13 %) and at d = 0.02 m over 0, 0.065 and
+/// 0.07 m, each at rest over the second half of 1 s (largest speed ≤ 0.05 √(gH); measured
+/// 0.029 / 0.041 / 0.043).
+#[test]
+fn still_water_over_level_dems_holds_its_volume_at_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::TerrainStill3d, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    assert_tolerances(&r, &[]);
+    let m = &r.metrics;
+    assert!(
+        m["lattice_volume_error_coarse_g0.040"] > 0.1,
+        "the lattice's error is the reason"
+    );
+}
+
+/// A solitary wave A/H = 0.2 over a level DEM at 0.037 m keeps its crest speed within 2 % of
+/// √(g (H + A)) (A measured) at 2, 3 and 5 particles deep, as over the tank's floor (measured
+/// +1.8 / −0.7 / −0.3 % against +0.2 / −0.6 / −0.1 %).
+#[test]
+fn a_solitary_wave_over_a_level_dem_keeps_its_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(Case::TerrainSolitary2d, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    assert_tolerances(&r, &[]);
+    for n in [2, 3, 5] {
+        assert!(r.metrics[&format!("crest_speed_error_floor_{n}")].abs() < 0.02);
+    }
+}

@@ -281,8 +281,14 @@ impl super::Scene {
                 }
             }
         }
-        if self.terrain.is_some() && self.dim != 3 {
-            return Err(field("terrain", self.dim, "a 3-D scene (dim = 3)"));
+        // A 2-D scene's terrain is the raster's profile along its one row of columns; a
+        // footprint has no meaning there.
+        if self.dim != 3 && self.terrain.as_ref().is_some_and(|t| t.buildings.is_some()) {
+            return Err(field(
+                "terrain.buildings",
+                self.dim,
+                "a 3-D scene (dim = 3) for building footprints",
+            ));
         }
         Ok(())
     }

@@ -97,7 +97,8 @@ pub struct Scene {
     /// An initial solitary wave on the water. Default: none.
     #[serde(default)]
     pub initial_wave: Option<InitialWave>,
-    /// A terrain raster as the tank floor (3-D). Default: none.
+    /// A terrain raster as the tank floor (in 2-D its profile along the row y = lo_y + d/2).
+    /// Default: none.
     #[serde(default)]
     pub terrain: Option<TerrainSpec>,
     /// Write the maximum run-up line (`runup_line.csv`: per y row of width d, the farthest x

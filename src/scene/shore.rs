@@ -83,19 +83,27 @@ impl<const D: usize> Shore<D> {
     }
 
     /// The water over each terrain column standing on the ground: its level and its layers.
+    /// The still water's layers are diffused ([`fill_layers`]); an initial wave's rise adds
+    /// the layers whose centres lie under it, as on the tank's floor (the wave over a DEM is
+    /// then the same wave as over the floor; at 2 particles deep the diffused rise ran 3 %
+    /// faster than the floor's, ARCHITECTURE.md "Terrain at its true height").
     fn water_over_ground(&self, scene: &Scene) -> Option<(Vec<f64>, Vec<u32>)> {
         let t = self
             .terrain
             .as_ref()
             .filter(|t| t.mode == TerrainSurface::Ground)?;
         let d = self.d;
-        let level: Vec<f64> = (0..t.nx * t.ny)
+        let centre = |c: usize| {
+            let mut x = [0.0; D];
+            x[0] = self.lo[0] + ((c % t.nx) as f64 + 0.5) * d;
+            if D == 3 {
+                x[1] = self.lo[1] + ((c / t.nx) as f64 + 0.5) * d;
+            }
+            x
+        };
+        let still: Vec<f64> = (0..t.nx * t.ny)
             .map(|c| {
-                let mut x = [0.0; D];
-                x[0] = self.lo[0] + ((c % t.nx) as f64 + 0.5) * d;
-                if D == 3 {
-                    x[1] = self.lo[1] + ((c / t.nx) as f64 + 0.5) * d;
-                }
+                let x = centre(c);
                 let in_plan = |w: &super::BoxSpec| {
                     (0..D - 1).all(|k| x[k] > w.lo[k] && x[k] < w.hi[k]) && t.building[c] == 0
                 };
@@ -105,13 +113,20 @@ impl<const D: usize> Shore<D> {
                     .filter(|w| in_plan(w))
                     .map(|w| w.hi[2])
                     .fold(t.water[c], f64::max)
-                    + self.rise(&x)
             })
             .collect();
         let depth: Vec<f64> = (0..t.nx * t.ny)
-            .map(|c| (level[c] - t.surface(c)) / d)
+            .map(|c| (still[c] - t.surface(c)) / d)
             .collect();
-        let fill = fill_layers(&depth, t.nx, t.ny);
+        let mut fill = fill_layers(&depth, t.nx, t.ny);
+        let mut level = still;
+        for c in 0..t.nx * t.ny {
+            let rise = self.rise(&centre(c));
+            if fill[c] > 0 && rise > 0.0 {
+                fill[c] += (rise / d).round() as u32;
+            }
+            level[c] += rise;
+        }
         Some((level, fill))
     }
 

@@ -11,13 +11,27 @@ const WEIGHTS: [f64; 4] = [7.0 / 16.0, 3.0 / 16.0, 5.0 / 16.0, 1.0 / 16.0];
 /// ones). So over level ground the layers sum to the depth's volume, where rounding alone is
 /// off by the same fraction in every column (ground 0.04 m under still water at 0.30 m,
 /// d = 0.1 m: 3 layers for 2.6, +15 %), and over any ground a region holds its depth within
-/// half a layer at its edge. A column that rounds below zero keeps at most half a layer of
-/// debt, so no remainder grows without bound.
+/// half a layer at its edge. A column less than one layer deep rounds alone (none under half
+/// a layer, one above), taking and handing on no remainder: otherwise a shoal of 0.2 layers
+/// would hold one whole particle in every fifth column, a particle a spacing high standing
+/// where the water is a fifth of it (Monai's gauges, in 0.06–0.24 d of still water, read
+/// 5 cm of water from the first second on). Rounding alone is unbiased where a shore slopes
+/// through the band; over a level shoal under one layer it is not (Monai at 5 cm: −2.9 %).
 pub fn fill_layers(depth: &[f64], nx: usize, ny: usize) -> Vec<u32> {
     assert_eq!(depth.len(), nx * ny, "depth per column");
-    let wet = |c: usize| depth[c] > 0.0;
+    // Columns that take and hand on remainders; NaN is neither.
+    let wet = |c: usize| depth[c] >= 1.0;
+    let mut layers: Vec<u32> = depth
+        .iter()
+        .map(|&v| {
+            if v > 0.0 && v < 1.0 {
+                v.round() as u32
+            } else {
+                0
+            }
+        })
+        .collect();
     let mut carry = vec![0.0; nx * ny];
-    let mut layers = vec![0u32; nx * ny];
     for j in 0..ny {
         for i in 0..nx {
             let c = j * nx + i;
@@ -27,7 +41,7 @@ pub fn fill_layers(depth: &[f64], nx: usize, ny: usize) -> Vec<u32> {
             let t = depth[c] + carry[c];
             let k = t.round().max(0.0);
             layers[c] = k as u32;
-            let rest = (t - k).max(-0.5);
+            let rest = t - k;
             let north = j + 1 < ny;
             let targets = [
                 (i + 1 < nx).then(|| c + 1),
@@ -67,9 +81,9 @@ mod tests {
         assert!((sum as f64 - 2.6 * (nx * ny) as f64).abs() <= 0.5, "{sum}");
         assert!(n.iter().all(|&k| k == 2 || k == 3));
         // 2-D: one row.
-        let n = fill_layers(&[0.3; 100], 100, 1);
+        let n = fill_layers(&[1.3; 100], 100, 1);
         let sum: u32 = n.iter().sum();
-        assert!((sum as f64 - 30.0).abs() <= 0.5, "{sum}");
+        assert!((sum as f64 - 130.0).abs() <= 0.5, "{sum}");
     }
 
     /// A whole number of spacings is kept in every column; dry columns stay empty and take
@@ -80,9 +94,14 @@ mod tests {
         let d = [1.4, f64::NAN, -2.0, 0.0, 1.4, 1.4];
         let n = fill_layers(&d, 3, 2);
         assert_eq!((n[1], n[2], n[3]), (0, 0, 0));
+        // A shoal under one layer rounds alone, whatever its neighbours hand on.
+        let n = fill_layers(&[1.45, 0.3, 1.45, 0.7, 1.45, 0.3], 6, 1);
+        assert_eq!((n[1], n[3], n[5]), (0, 1, 0));
         let (nx, ny) = (50, 20);
-        let ramp: Vec<f64> = (0..nx * ny).map(|c| 0.037 * (c % nx) as f64).collect();
-        let want: f64 = ramp.iter().filter(|&&v| v > 0.0).sum();
+        let ramp: Vec<f64> = (0..nx * ny)
+            .map(|c| 1.0 + 0.037 * (c % nx) as f64)
+            .collect();
+        let want: f64 = ramp.iter().sum();
         let got: u32 = fill_layers(&ramp, nx, ny).iter().sum();
         assert!(
             (got as f64 - want).abs() <= 0.5 * ny as f64,

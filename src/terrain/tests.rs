@@ -171,3 +171,59 @@ fn a_polygon_region_keeps_only_the_columns_inside_it() {
     );
     assert!(r.pos.iter().all(|q| q[0] + q[1] < 20.0));
 }
+
+/// On the ground's true height, level ground at 1.3 m (not a lattice level at d = 0.5 m)
+/// under still water at 3.0 m: every top wall particle lies d/2 under the ground, the first
+/// fluid particle d/2 over it, and the 1.7 m (3.4 layers) of water hold the bathymetry's
+/// volume within half a layer over the 400 columns (the lattice: 3 layers, −12 %).
+#[test]
+fn ground_columns_stand_on_the_true_height_and_hold_the_depth() {
+    let hf = field(10, 10, |_, _| 1.3);
+    let mut p = params(0.5, [0.0, 0.0, 10.0, 10.0], Some(3.0));
+    p.surface = TerrainSurface::Ground;
+    let z0 = z_origin(&hf, p.spacing);
+    let cols = columns(&hf, &[], &p, z0);
+    let r = emit(&cols, &p, z0, &|_| {});
+    let (mut wall_top, mut fluid_low) = (f64::MIN, f64::MAX);
+    for (x, k) in r.pos.iter().zip(&r.kind) {
+        let z = x[2] + r.origin[2];
+        match k {
+            ParticleKind::Wall => wall_top = wall_top.max(z),
+            ParticleKind::Fluid => fluid_low = fluid_low.min(z),
+            ParticleKind::Dummy => {}
+        }
+    }
+    assert!((wall_top - 1.05).abs() < 1e-12, "top wall at {wall_top}");
+    assert!(
+        (fluid_low - 1.55).abs() < 1e-12,
+        "lowest fluid at {fluid_low}"
+    );
+    let v = r.counts[0] as f64 * 0.125;
+    assert!((v - 100.0 * 1.7).abs() <= 0.5 * 0.125, "V = {v} m³");
+    p.surface = TerrainSurface::Lattice;
+    let lattice = emit(&columns(&hf, &[], &p, z0), &p, z0, &|_| {});
+    assert_eq!(lattice.counts[0], 400 * 3);
+}
+
+/// On a slope and under a roof, each column's top solid lies d/2 under its own surface.
+#[test]
+fn ground_columns_follow_a_slope_and_a_roof() {
+    let hf = field(10, 6, |x, _| 0.37 * x);
+    let mut p = params(0.5, [0.0, 0.0, 10.0, 6.0], None);
+    p.surface = TerrainSurface::Ground;
+    let b = Building {
+        id: 1,
+        label: "b".into(),
+        polygon: MultiPolygon(vec![polygon![
+            (x: 4.0, y: 2.0), (x: 6.0, y: 2.0), (x: 6.0, y: 4.0), (x: 4.0, y: 4.0)
+        ]]),
+        height: 2.2,
+    };
+    let z0 = z_origin(&hf, p.spacing);
+    let cols = columns(&hf, std::slice::from_ref(&b), &p, z0);
+    for c in 0..cols.nx * cols.ny {
+        let top = z0 + (cols.top[c] as f64 + 0.5) * 0.5 + cols.shift[c];
+        assert!((cols.surface(c) - 0.25 - top).abs() < 1e-12, "column {c}");
+        assert!(cols.shift[c].abs() <= 0.25 + 1e-12);
+    }
+}

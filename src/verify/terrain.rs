@@ -170,11 +170,11 @@ pub fn still(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
 }
 
 /// The channel of `terrain-solitary-2d` with `layers` particles across the depth, over a
-/// level DEM at [`SOLITARY_GROUND`] (`dem`) or on the tank's floor.
-pub fn solitary_scene(layers: usize, dem_floor: bool) -> Scene {
+/// level DEM at `ground` (m) or on the tank's floor (`None`).
+pub fn solitary_scene(layers: usize, ground: Option<f64>) -> Scene {
     let (h, a) = SOLITARY;
     let d = h / layers as f64;
-    let base = if dem_floor { SOLITARY_GROUND } else { 0.0 };
+    let base = ground.unwrap_or(0.0);
     let mut s = Scene {
         dim: 2,
         spacing: d,
@@ -204,8 +204,8 @@ pub fn solitary_scene(layers: usize, dem_floor: bool) -> Scene {
             .collect(),
         ..Scene::default()
     };
-    if dem_floor {
-        let hf = dem([-1.0, -1.0, 5.0, 1.0], 0.01, |_, _| SOLITARY_GROUND);
+    if let Some(z) = ground {
+        let hf = dem([-1.0, -1.0, 5.0, 1.0], 0.01, |_, _| z);
         on_dem(&mut s, hf, TerrainSurface::Ground, None);
     }
     s
@@ -236,9 +236,9 @@ fn crest(s: &[(f64, f64)], still: f64, window: [f64; 2]) -> (f64, f64) {
     (if m > 0.0 { mt / m } else { f64::NAN }, top)
 }
 
-/// The crest speed between the two gauges of a run (m/s) and the crest's mean height over
-/// the still level `still` (m) there.
-fn crest_speed(r: &RunResult<2>, still: f64, g: f64) -> (f64, f64) {
+/// The crest speed between the two gauges of a run of [`solitary_scene`] (m/s) and the
+/// crest's mean height over the still level `still` (m) there.
+pub fn crest_speed(r: &RunResult<2>, still: f64, g: f64) -> (f64, f64) {
     let series =
         |k: usize| -> Vec<(f64, f64)> { r.samples.iter().map(|s| (s.t, s.probes[k])).collect() };
     // Within ± 0.4 s of the nominal passage (the crest starts at x = 1 m), so that the
@@ -263,10 +263,11 @@ pub fn solitary(opts: &VerifyOptions) -> Result<CaseReport, Error> {
     let mut last = None;
     for n in SOLITARY_LAYERS {
         for dem_floor in [false, true] {
-            let mut scene = solitary_scene(n, dem_floor);
+            let ground = dem_floor.then_some(SOLITARY_GROUND);
+            let mut scene = solitary_scene(n, ground);
             scene.scheme.method = opts.scheme;
             let r = run_scene::<2>(&scene, &opts.run_options())?;
-            let base = if dem_floor { SOLITARY_GROUND } else { 0.0 };
+            let base = ground.unwrap_or(0.0);
             let (speed, a) = crest_speed(&r, base + h, g);
             let e = speed / (g * (h + a)).sqrt() - 1.0;
             let what = if dem_floor { "dem" } else { "floor" };
