@@ -12,8 +12,8 @@
 //!   crest's measured height there (within 2 %; the first-order initial wave steepens, so the
 //!   nominal A would not do), beside the same wave over the tank's floor.
 //! - `runup-synolakis-dem-2d`: Synolakis' beach as a DEM instead of a `[[slope]]`: the run-up
-//!   against the law (± 15 %, as the slope version) and the two gauges against the slope
-//!   version's.
+//!   against the law (± 15 %, as the slope version), the two gauges against the slope
+//!   version's, and each version's reading and gauges in still water (no wave).
 
 use super::{record, Case, CaseReport, Error, VerifyOptions};
 use crate::scene::{BoxSpec, NodataPolicy, ProbeSpec, Scene, TerrainSpec, TerrainSurface};
@@ -307,13 +307,21 @@ pub fn synolakis_dem_scene(d: f64) -> Result<Scene, Error> {
 }
 
 /// `runup-synolakis-dem-2d` at spacing `d` (m; default depth/10): the DEM beach's run-up
-/// against the law, and its gauges against the `[[slope]]` version's (RMS over the run,
-/// over H).
+/// against the law, its gauges against the `[[slope]]` version's (RMS over the run, over H),
+/// and both readings' rise in still water (the same scenes without the wave): a rise the
+/// shore makes by itself is no run-up.
 pub fn synolakis_dem(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     use super::runup::{law, DEPTH, H_OVER_D};
     let mut runs = Vec::new();
-    for scene in [synolakis_dem_scene(d)?, super::runup::scene(d)?] {
-        let mut scene = scene;
+    for (dem, wave) in [(true, true), (false, true), (true, false), (false, false)] {
+        let mut scene = if dem {
+            synolakis_dem_scene(d)?
+        } else {
+            super::runup::scene(d)?
+        };
+        if !wave {
+            scene.initial_wave = None;
+        }
         scene.scheme.method = opts.scheme;
         let r = run_scene::<2>(&scene, &opts.run_options())?;
         runs.push((scene, r));
@@ -345,28 +353,40 @@ pub fn synolakis_dem(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> 
         (s.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max) - base) / DEPTH
     };
     let expected = law(H_OVER_D);
-    let (r_dem, r_slope) = (rise(&column(0, "runup")?), rise(&column(1, "runup")?));
+    let r: Vec<f64> = (0..4)
+        .map(|i| column(i, "runup").map(|s| rise(&s)))
+        .collect::<Result<_, _>>()?;
     let mut metrics = BTreeMap::from([
-        ("runup_over_depth".into(), r_dem),
-        ("runup_over_depth_slope".into(), r_slope),
+        ("runup_over_depth".into(), r[0]),
+        ("runup_over_depth_slope".into(), r[1]),
+        ("still_rise_over_depth".into(), r[2]),
+        ("still_rise_over_depth_slope".into(), r[3]),
         ("runup_law_over_depth".into(), expected),
-        ("runup_rel_error".into(), (r_dem / expected - 1.0).abs()),
+        ("runup_rel_error".into(), (r[0] / expected - 1.0).abs()),
         (
             "runup_rel_error_slope".into(),
-            (r_slope / expected - 1.0).abs(),
+            (r[1] / expected - 1.0).abs(),
         ),
     ]);
     let h = H_OVER_D * DEPTH;
     for g in ["eta_9.95d", "eta_0.25d"] {
+        let rms = |a: &[(f64, f64)], b: &[(f64, f64)]| {
+            (a.iter()
+                .zip(b)
+                .map(|(p, q)| (p.1 - q.1).powi(2))
+                .sum::<f64>()
+                / a.len().max(1) as f64)
+                .sqrt()
+                / h
+        };
         let (a, b) = (column(0, g)?, column(1, g)?);
-        let rms = (a
-            .iter()
-            .zip(&b)
-            .map(|(p, q)| (p.1 - q.1).powi(2))
-            .sum::<f64>()
-            / a.len().max(1) as f64)
-            .sqrt();
-        metrics.insert(format!("{g}_rms_vs_slope_over_h"), rms / h);
+        metrics.insert(format!("{g}_rms_vs_slope_over_h"), rms(&a, &b));
+        // The still water's own motion at the gauge: the no-wave run against its start.
+        for (i, what) in [(2, "dem"), (3, "slope")] {
+            let s = column(i, g)?;
+            let flat: Vec<(f64, f64)> = s.iter().map(|p| (p.0, s[0].1)).collect();
+            metrics.insert(format!("{g}_still_rms_over_h_{what}"), rms(&s, &flat));
+        }
     }
     let tolerances = BTreeMap::from([("runup_rel_error".into(), 0.15)]);
     let (_, r) = runs.swap_remove(0);
