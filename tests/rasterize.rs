@@ -233,53 +233,41 @@ fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
     assert_eq!(labels.len(), fp.kept);
 }
 
-/// Still water over each shipped site's DEM holds the bathymetry's volume (the raster's own
-/// cells under the scene's water, over the tank's columns) within 1 % at the site's default
-/// spacing and one finer level: the terrain columns stand on the ground's true height and
-/// each column's layers round its depth with the remainders diffused (ARCHITECTURE.md
-/// "Terrain at its true height"). On the lattice Monai held 6 % less. Expected failure,
-/// printed and asserted as missed: Monai at 5 cm holds 2.9 % less (its level shoal under
-/// one 5 cm layer rounds to nothing; measured −0.27 % at 2.5 cm).
+/// Still water over each shipped site's DEM, its terrain at the ground's true height
+/// (`surface = "ground"`), holds the bathymetry's volume (the raster's own cells under the
+/// scene's water, over the tank's columns) within 1 % at the site's default spacing and one
+/// finer level (ARCHITECTURE.md "Terrain at its true height"); on the lattice (the default)
+/// Monai at 5 cm holds 6 % less and Seaside 19 % less. Expected failure, printed and asserted
+/// as missed: Monai at 5 cm on the ground holds 2.9 % less (its level shoal under one 5 cm
+/// layer rounds to nothing; −0.27 % at 2.5 cm).
 #[test]
 fn still_water_over_every_shipped_site_holds_the_bathymetry_volume() {
+    use runup::scene::TerrainSurface;
     for (scene, res) in [
-        ("pipeline/lab/monai-3d.toml", ["0.05", "0.025"]),
-        ("pipeline/sites/seaside/scene.toml", ["0.1", "0.05"]),
-        ("pipeline/sites/merewether/scene.toml", ["2", "1"]),
+        ("pipeline/lab/monai-3d.toml", [0.05, 0.025]),
+        ("pipeline/sites/seaside/scene.toml", [0.1, 0.05]),
+        ("pipeline/sites/merewether/scene.toml", [2.0, 1.0]),
     ] {
         for r in res {
-            let dir = tempfile::tempdir().unwrap();
-            let out = common::ok(&[
-                "rasterize",
-                &format!("{REPO}/{scene}"),
-                "--res",
-                r,
-                "-o",
-                &common::s(dir.path()),
-                "--dry-run",
-            ]);
-            let j: serde_json::Value = serde_json::from_str(&out).unwrap();
-            let (v, b) = (
-                j["fluid_volume"].as_f64().unwrap(),
-                j["bathymetry_volume"].as_f64().unwrap(),
-            );
-            println!("{scene} at {r} m: fluid {v:.4}, bathymetry {b:.4}");
-            if scene.contains("monai") && r == "0.05" {
-                println!(
-                    "expected failure: Monai at 5 cm holds {:.2} %",
-                    100.0 * (v / b - 1.0)
-                );
-                assert!(
-                    (v / b - 1.0).abs() > 0.01,
-                    "within 1 %: no longer expected to fail"
-                );
-                assert!((v / b - 1.0).abs() < 0.035, "{v} against {b}");
+            let path = Path::new(REPO).join(scene);
+            let mut s = runup::rasterize::load(&path, Some(r)).unwrap();
+            let volume = |s: &runup::scene::Scene| {
+                let ps = runup::scene::build_particles::<3>(s).particles;
+                ps.count(ParticleKind::Fluid) as f64 * r.powi(3)
+            };
+            let lattice = volume(&s);
+            s.terrain.as_mut().unwrap().surface = TerrainSurface::Ground;
+            let v = volume(&s);
+            let b = runup::rasterize::bathymetry_volume(&s, 3).unwrap();
+            let e = v / b - 1.0;
+            println!("{scene} at {r} m: fluid {v:.4} (lattice {lattice:.4}), bathymetry {b:.4}");
+            if scene.contains("monai") && r == 0.05 {
+                println!("expected failure: Monai at 5 cm holds {:.2} %", 100.0 * e);
+                assert!(e.abs() > 0.01, "within 1 %: no longer expected to fail");
+                assert!(e.abs() < 0.035, "{v} against {b}");
                 continue;
             }
-            assert!(
-                (v / b - 1.0).abs() < 0.01,
-                "{scene} at {r} m: {v} against {b}"
-            );
+            assert!(e.abs() < 0.01, "{scene} at {r} m: {v} against {b}");
         }
     }
 }

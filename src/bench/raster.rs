@@ -62,7 +62,7 @@ pub fn run(quick: bool) -> RasterBench {
         connected: true,
         water: vec![],
         layers: 3,
-        surface: terrain::TerrainSurface::Ground,
+        surface: terrain::TerrainSurface::Lattice,
     };
     let mut best = f64::INFINITY;
     let mut n = 0;

@@ -39,11 +39,12 @@ pub struct TerrainSpec {
     /// still stands, so the tank stays closed. Default: none (the whole tank).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roi_polygon: Option<Vec<[f64; 2]>>,
-    /// Where the solid columns and their water stand: `"ground"` (default: at the ground's
-    /// true height, the water filling down to it; `"offset"` reads as this) or `"lattice"`
-    /// (on the tank's lattice levels, a staircase of steps of d; for comparison).
+    /// Where the solid columns and their water stand: `"lattice"` (default: on the tank's
+    /// lattice levels, a staircase of steps of d, still water level and at rest) or
+    /// `"ground"` (at the ground's true height, the water filling down to it with the
+    /// bathymetry's volume, its surface rough over slopes; `"offset"` reads as this).
     /// ARCHITECTURE.md "Terrain at its true height".
-    #[serde(default, skip_serializing_if = "is_ground")]
+    #[serde(default, skip_serializing_if = "is_lattice")]
     pub surface: TerrainSurface,
     /// The height field, read by the io layer before the run.
     #[serde(skip)]
@@ -65,8 +66,8 @@ pub struct TerrainSpec {
 
 pub use crate::terrain::TerrainSurface;
 
-fn is_ground(s: &TerrainSurface) -> bool {
-    *s == TerrainSurface::Ground
+fn is_lattice(s: &TerrainSurface) -> bool {
+    *s == TerrainSurface::Lattice
 }
 
 impl PartialEq for TerrainSpec {

@@ -80,18 +80,20 @@ pub struct RasterParams {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TerrainSurface {
-    /// At the ground's true height (default): each column is shifted by less than d/2 so that
-    /// its top wall particle lies d/2 under the ground or roof, its water starts d/2 above
-    /// it, and each column holds the whole number of layers that the depth rounds to, the
-    /// remainders diffused to the neighbours ([`fill_layers`]) so that the water's volume is
-    /// the bathymetry's (ARCHITECTURE.md "Terrain at its true height"). `"offset"`, the name
-    /// of the walls-only version before, reads as this.
+    /// On the tank's lattice levels (default): a staircase of steps of d, the water on the
+    /// same levels, so the depth is off by up to half a particle at each end but still water
+    /// stands level and at rest.
     #[default]
+    Lattice,
+    /// At the ground's true height: each column is shifted by less than d/2 so that its top
+    /// wall particle lies d/2 under the ground or roof, its water starts d/2 above it, and each
+    /// column holds the whole number of layers that the depth rounds to, the remainders
+    /// diffused to the neighbours ([`fill_layers`]) so that the water's volume is the
+    /// bathymetry's. Over sloping ground the surface is then rough by up to d/2 and not at
+    /// rest (ARCHITECTURE.md "Terrain at its true height"). `"offset"`, the name of the
+    /// walls-only version before, reads as this.
     #[serde(alias = "offset")]
     Ground,
-    /// On the tank's lattice levels: a staircase of steps of d, the water on the same levels
-    /// (the depth off by up to half a particle at each end); for comparison runs.
-    Lattice,
 }
 
 /// Particles of a site in local coordinates.
