@@ -63,12 +63,7 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         return Err("probe `runup` is not a run-up probe".into());
     }
     let reading: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.t, s.probes[ir])).collect();
-    let still: Vec<f64> = reading
-        .iter()
-        .filter(|p| p.0 < 15.0 * tau && p.1.is_finite())
-        .map(|p| p.1)
-        .collect();
-    let base = still.iter().sum::<f64>() / still.len().max(1) as f64;
+    let base = still_base(&reading, tau);
     let (t_max, top) =
         reading.iter().copied().fold(
             (f64::NAN, f64::NEG_INFINITY),
@@ -133,6 +128,17 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         )?;
     }
     Ok(record(Case::RunupSynolakis2d, d, &r, metrics, tolerances))
+}
+
+/// The run-up reading's mean before the wave reaches the beach (t < 15 τ, `tau` in s): the
+/// still shoreline the run-up is measured from, m.
+pub(super) fn still_base(reading: &[(f64, f64)], tau: f64) -> f64 {
+    let still: Vec<f64> = reading
+        .iter()
+        .filter(|p| p.0 < 15.0 * tau && p.1.is_finite())
+        .map(|p| p.1)
+        .collect();
+    still.iter().sum::<f64>() / still.len().max(1) as f64
 }
 
 /// The analytic water level at x/d = 9.95 of NTHMP BP1 (t/τ, η/d), scaled from H/d = 0.019

@@ -344,13 +344,8 @@ pub fn synolakis_dem(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> 
     // The run-up as `runup-synolakis-2d` reads it: the rise of the reading over its mean
     // before the wave reaches the beach (t < 15 τ).
     let rise = |s: &[(f64, f64)]| {
-        let still: Vec<f64> = s
-            .iter()
-            .filter(|p| p.0 < 15.0 * tau && p.1.is_finite())
-            .map(|p| p.1)
-            .collect();
-        let base = still.iter().sum::<f64>() / still.len().max(1) as f64;
-        (s.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max) - base) / DEPTH
+        let top = s.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        (top - super::runup::still_base(s, tau)) / DEPTH
     };
     let expected = law(H_OVER_D);
     let r: Vec<f64> = (0..4)
