@@ -138,10 +138,7 @@ fn solitary_wave_runs_up_the_plane_beach() {
 /// 0.029 / 0.041 / 0.043).
 #[test]
 fn still_water_over_level_dems_holds_its_volume_at_rest() {
-    let dir = tempfile::tempdir().unwrap();
-    let r = run_case(Case::TerrainStill3d, &opts(None, dir.path())).unwrap();
-    println!("{}", serde_json::to_string_pretty(&r).unwrap());
-    assert_tolerances(&r, &[]);
+    let r = within_tolerances(Case::TerrainStill3d);
     let m = &r.metrics;
     assert!(
         m["lattice_volume_error_coarse_g0.040"] > 0.1,
@@ -154,11 +151,17 @@ fn still_water_over_level_dems_holds_its_volume_at_rest() {
 /// +1.8 / −0.7 / −0.3 % against +0.2 / −0.6 / −0.1 %).
 #[test]
 fn a_solitary_wave_over_a_level_dem_keeps_its_speed() {
-    let dir = tempfile::tempdir().unwrap();
-    let r = run_case(Case::TerrainSolitary2d, &opts(None, dir.path())).unwrap();
-    println!("{}", serde_json::to_string_pretty(&r).unwrap());
-    assert_tolerances(&r, &[]);
+    let r = within_tolerances(Case::TerrainSolitary2d);
     for n in [2, 3, 5] {
         assert!(r.metrics[&format!("crest_speed_error_floor_{n}")].abs() < 0.02);
     }
+}
+
+/// Runs `case` at its default spacing and asserts its own tolerances; returns its record.
+fn within_tolerances(case: Case) -> runup::verify::CaseReport {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_case(case, &opts(None, dir.path())).unwrap();
+    println!("{}", serde_json::to_string_pretty(&r).unwrap());
+    assert_tolerances(&r, &[]);
+    r
 }
