@@ -72,7 +72,7 @@ pub struct RasterParams {
     /// Solid layers (wall + dummies) that fill the kernel support, e.g. 3 for the Wendland
     /// kernel with h = 1.5 d.
     pub layers: usize,
-    /// Where the columns stand: on the ground itself (default) or on the lattice's levels.
+    /// Where the columns stand: on the lattice's levels (default) or on the ground itself.
     pub surface: TerrainSurface,
 }
 
