@@ -57,6 +57,9 @@ verify: build
 	# Expected failure: Synolakis' beach as a DEM runs up a fifth of the law (ARCHITECTURE.md
 	# "Terrain at its true height"); make goes on and prints the case's error.
 	-./target/release/runup verify runup-synolakis-dem-2d --out $(OUT)
+	# Expected failure: Seaside's WG1 and WG3 records are not one long wave in one clock
+	# (ARCHITECTURE.md "Inflow along a line"); the front's long-wave time passes.
+	-./target/release/runup verify seaside-offshore-2d --out $(OUT)
 	./target/release/runup report --out target/report
 	# The field's depth over a terrain slope at the fine level (issue 22).
 	$(CARGO) test --release --test hazard_depth -- --ignored

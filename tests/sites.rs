@@ -130,7 +130,7 @@ fn merewether_runs_to_its_end_and_the_surge_reaches_the_gauges() {
 
 #[test]
 fn seaside_runs_to_its_end_and_the_bore_reaches_the_town() {
-    let (_t, m) = site("pipeline/sites/seaside/scene.toml", "0.25", 16.0);
+    let (_t, m) = site("pipeline/sites/seaside/scene.toml", "0.25", 20.0);
     assert!(max_of(&m, "B", "_h") > 0.0, "no B gauge wet: {m:?}");
 }
 

@@ -4,6 +4,7 @@
 //! `rasterize`, `partition` and `solve`. Their step on the simulation is
 //! `solve::forcing_step`.
 
+pub mod drive;
 pub mod friction;
 pub mod inflow;
 pub mod outlet;

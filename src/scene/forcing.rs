@@ -1,5 +1,4 @@
-//! The forcing and shore parts of a lab scene: inflow boundary (constant or from a time
-//! series), wavemaker, damping zones, a plane beach, an initial solitary wave and a terrain
+//! The forcing and shore parts of a lab scene (the inflow's in [`super::inflow`]): wavemaker, damping zones, a plane beach, an initial solitary wave and a terrain
 //! raster as the tank floor.
 
 use super::series::TimeSeries;
@@ -7,59 +6,6 @@ use super::{field, BoxSpec, SceneError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::sync::Arc;
-
-/// How the inflow velocity u(t) follows the water level.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum InflowVelocity {
-    /// The constant `u`.
-    Constant,
-    /// Linear long-wave theory for a wave travelling along +x: u + η √(g / h), h the still
-    /// depth at the plane.
-    Linear,
-    /// `u` plus the series' second value column (m/s).
-    Series,
-}
-
-/// An inflow boundary: a buffer between the tank's −x wall and the plane x, filled on the
-/// lattice up to the level `eta` + η(t) and moving with u(t).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct InflowSpec {
-    /// Inflow plane, m (at least one spacing from the tank's −x wall; the water starts here).
-    pub x: f64,
-    /// Still water level in the buffer (z), m.
-    pub eta: f64,
-    /// Velocity along +x, m/s. Default 0.
-    #[serde(default)]
-    pub u: f64,
-    /// Time series file: time (s), η (m, added to `eta`) and optionally u (m/s). Relative
-    /// paths are taken from the scene file's folder. Default: none (constant level).
-    #[serde(default)]
-    pub series: Option<PathBuf>,
-    /// Series time at the simulation's t = 0, s. Default 0.
-    #[serde(default)]
-    pub time_offset: f64,
-    /// How u(t) is set. Default: `series` when the file has a velocity column, `linear` when
-    /// it has η only, `constant` without a file.
-    #[serde(default)]
-    pub velocity: Option<InflowVelocity>,
-    /// The series, read when the scene is loaded.
-    #[serde(skip)]
-    pub loaded: Option<Arc<TimeSeries>>,
-}
-
-impl InflowSpec {
-    /// The velocity rule in effect.
-    pub fn velocity_rule(&self) -> InflowVelocity {
-        match (self.velocity, &self.loaded) {
-            (Some(v), _) => v,
-            (None, Some(s)) if s.width() >= 2 => InflowVelocity::Series,
-            (None, Some(_)) => InflowVelocity::Linear,
-            (None, None) => InflowVelocity::Constant,
-        }
-    }
-}
 
 /// What a wavemaker generates.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
@@ -154,68 +100,7 @@ impl super::Scene {
     /// Validates the forcing and shore sections.
     pub(super) fn validate_forcing(&self) -> Result<(), SceneError> {
         let (lo, hi) = (self.tank.lo, self.tank.hi);
-        if let Some(f) = &self.inflow {
-            if !(f.x >= lo[0] + self.spacing && f.x < hi[0]) {
-                return Err(field(
-                    "inflow.x",
-                    f.x,
-                    "a plane ≥ one spacing inside the tank (m)",
-                ));
-            }
-            if !(f.eta > lo[2] && f.eta <= hi[2]) {
-                return Err(field("inflow.eta", f.eta, "a level inside the tank (m)"));
-            }
-            if !f.u.is_finite() {
-                return Err(field("inflow.u", f.u, "a finite velocity (m/s)"));
-            }
-            if !f.time_offset.is_finite() {
-                return Err(field("inflow.time_offset", f.time_offset, "a time (s)"));
-            }
-            if f.velocity == Some(InflowVelocity::Series)
-                && f.loaded.as_ref().is_some_and(|s| s.width() < 2)
-            {
-                return Err(field(
-                    "inflow.velocity",
-                    "series",
-                    "a series file with a velocity column (time, η, u)",
-                ));
-            }
-            if let (Some(ts), Some(path)) = (&f.loaded, &f.series) {
-                // The level the buffer is refilled to must stay inside the tank, the velocity
-                // a flow's (|u| ≤ 50 m/s, faster than any tsunami inflow).
-                let depth = hi[2] - lo[2];
-                for (k, &t) in ts.t.iter().enumerate() {
-                    let level = f.eta + ts.cols[0][k];
-                    if !(level <= hi[2] && level >= lo[2] - depth) {
-                        return Err(field(
-                            "inflow.series",
-                            format!("{}: η = {:e} m at t = {t} s", path.display(), ts.cols[0][k]),
-                            &format!(
-                                "eta + η within the tank's heights {} .. {} m",
-                                lo[2] - depth,
-                                hi[2]
-                            ),
-                        ));
-                    }
-                    if let Some(u) = ts.cols.get(1).map(|c| c[k]) {
-                        if u.is_nan() || u.abs() > 50.0 {
-                            return Err(field(
-                                "inflow.series",
-                                format!("{}: u = {u:e} m/s at t = {t} s", path.display()),
-                                "|u| ≤ 50 m/s",
-                            ));
-                        }
-                    }
-                }
-            }
-            if self.water.iter().any(|w| w.lo[0] < f.x - 1e-9) {
-                return Err(field(
-                    "water",
-                    "a block behind inflow.x",
-                    "water at x ≥ inflow.x",
-                ));
-            }
-        }
+        self.validate_inflow()?;
         for (i, s) in self.sponge.iter().enumerate() {
             if s.rate.is_some_and(|r| !(r > 0.0 && r.is_finite())) {
                 return Err(field(
@@ -295,12 +180,7 @@ impl super::Scene {
 
     /// Resolves the relative paths of series files against `base` and reads them.
     pub(super) fn load_series(&mut self, base: &std::path::Path) -> Result<(), SceneError> {
-        if let Some(f) = self.inflow.as_mut() {
-            if let Some(p) = f.series.as_mut() {
-                *p = base.join(&*p);
-                f.loaded = Some(Arc::new(TimeSeries::load(p, 1)?));
-            }
-        }
+        self.load_inflow_series(base)?;
         if let Some(w) = self.wavemaker.as_mut() {
             if let Some(p) = w.series.as_mut() {
                 *p = base.join(&*p);

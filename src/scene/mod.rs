@@ -6,6 +6,7 @@ mod build;
 mod checks;
 mod forcing;
 mod hazard;
+mod inflow;
 mod series;
 mod shore;
 mod terrain;
@@ -13,10 +14,9 @@ mod terrain;
 pub use bed::{FrictionRegion, FrictionSpec, SourceSpec, MAX_MANNING_N};
 pub use build::{build_particles, BuiltScene};
 pub use checks::ProbeSpec;
-pub use forcing::{
-    InflowSpec, InflowVelocity, InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec,
-};
+pub use forcing::{InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec};
 pub use hazard::{GaugeSpec, HazardSpec};
+pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
 pub use series::{SeriesError, TimeSeries};
 pub use shore::scene_columns;
 pub use terrain::{Buildings, NodataPolicy, TerrainSpec, TerrainSurface};

@@ -8,7 +8,7 @@
 //! loop's own state (next probe and output times, samples, snapshots, run-up line, hazard
 //! accumulators). Rank 0 gathers it and writes `checkpoint.bin` (a temporary file renamed over
 //! the last one, so a kill during the write keeps the previous checkpoint); every rank reads it
-//! on resume. Format: the magic `RUNUPCK4`, the SHA-256 of the body (32 bytes), then the body:
+//! on resume. Format: the magic `RUNUPCK5`, the SHA-256 of the body (32 bytes), then the body:
 //! the bincode encoding of [`Checkpoint`] (little-endian, f64 bits exact). A damaged file fails
 //! the checksum; a checkpoint of another scene, spacing or dimension fails its [`RunIdentity`].
 
@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 pub use super::identity::{CheckpointError, RunIdentity};
 
-const MAGIC: &[u8; 8] = b"RUNUPCK4";
+const MAGIC: &[u8; 8] = b"RUNUPCK5";
 
 /// File name of the checkpoint inside a run directory.
 pub const FILE: &str = "checkpoint.bin";
@@ -333,7 +333,7 @@ pub fn load(path: &Path, dim: usize) -> Result<Checkpoint, CheckpointError> {
     }
     let head = MAGIC.len() + 32;
     if buf.len() < head || &buf[..MAGIC.len()] != MAGIC {
-        return Err(fmt("not a runup checkpoint (no RUNUPCK4 header)".into()));
+        return Err(fmt("not a runup checkpoint (no RUNUPCK5 header)".into()));
     }
     let sum = {
         use sha2::Digest;

@@ -41,53 +41,67 @@ impl<const D: usize> Simulation<D> {
         self.source_after_step(dt);
     }
 
-    /// After a step of `dt` (s) that ended at `self.time + dt`: moves the buffer, turns the
-    /// columns past the plane into fluid, removes fluid that went back behind it, lets columns
-    /// in and out at the wall and the plane, and adds or removes rows to follow the level.
+    /// After a step of `dt` (s) that ended at `self.time + dt`: moves each lane of the buffer,
+    /// turns the columns past the plane into fluid, removes fluid that went back behind it,
+    /// lets columns in and out at the wall and the plane, and adds or removes rows to follow
+    /// each lane's level.
     fn inflow_after_step(&mut self, dt: f64) {
         let Some(mut inf) = self.forcing.inflow.take() else {
             return;
         };
         let d = inf.spacing;
         let t_end = self.time + dt;
-        inf.shift += inf.u_now * dt;
-        // Columns that leave: past the plane (turn fluid) or behind the wall.
-        while inf.a_max >= inf.a_min && inf.column_x(inf.a_max) > inf.plane {
-            inf.a_max -= 1;
+        let wall_gone =
+            |inf: &Inflow<D>, j: usize, a: i64| inf.column_x(j, a) < inf.x_first - 1e-9 * d;
+        let nl = inf.lanes.len();
+        let (mut target, mut back) = (vec![0usize; nl], vec![0.0f64; nl]);
+        for j in 0..nl {
+            inf.lanes[j].shift += inf.lanes[j].u_now * dt;
+            // Columns that leave: past the plane (turn fluid) or behind the wall.
+            while inf.lanes[j].a_max >= inf.lanes[j].a_min
+                && inf.column_x(j, inf.lanes[j].a_max) > inf.plane
+            {
+                inf.lanes[j].a_max -= 1;
+            }
+            while inf.lanes[j].a_min <= inf.lanes[j].a_max && wall_gone(&inf, j, inf.lanes[j].a_min)
+            {
+                inf.lanes[j].a_min += 1;
+            }
+            target[j] = inf.target_rows(j, t_end);
+            // Fluid that flowed back into the slab of the lane's last column (as it stands
+            // after this step's new columns, centred ≤ the plane) returns into the buffer: a
+            // column that comes in at the plane (u < 0) is placed where the fluid drifting back
+            // with it is, and both would overlap (Monai stopped at t = 4.9 s with ρ = 1.43 ρ0
+            // at the plane).
+            let a_top = ((inf.plane - inf.x_first - inf.lanes[j].shift) / d).floor() as i64;
+            back[j] = inf.column_x(j, a_top) + 0.5 * d;
         }
-        let wall_gone = |inf: &Inflow<D>, a: i64| inf.column_x(a) < inf.x_first - 1e-9 * d;
-        while inf.a_min <= inf.a_max && wall_gone(&inf, inf.a_min) {
-            inf.a_min += 1;
-        }
-        let target = inf.target_rows(t_end);
-        // Fluid that flowed back into the slab of the buffer's last column (as it stands after
-        // this step's new columns, centred ≤ the plane) returns into the buffer: a column that
-        // comes in at the plane (u < 0) is placed where the fluid drifting back with it is, and
-        // both would overlap (Monai stopped at t = 4.9 s with ρ = 1.43 ρ0 at the plane).
-        let a_top = ((inf.plane - inf.x_first - inf.shift) / d).floor() as i64;
-        let back = inf.column_x(a_top) + 0.5 * d;
         let (mut entered, mut returned) = (0u64, 0u64);
         let mut keep = vec![true; self.ps.len()];
         let mut any_removed = false;
         for i in 0..self.ps.len() {
             let (id, kind) = (self.ps.id[i], self.ps.kind[i]);
+            let j = inf.lane_of(&self.ps.pos[i]);
             match inf.column_of(id, kind) {
-                Some(a) if a > inf.a_max => {
-                    self.ps.pos[i][0] = inf.column_x(a);
+                Some(a) if a > inf.lanes[j].a_max => {
+                    self.ps.pos[i][0] = inf.column_x(j, a);
                     self.ps.kind[i] = ParticleKind::Fluid;
                     inf.col[id as usize] = NONE;
                     entered += u64::from(self.owns(i));
                 }
                 Some(a) => {
-                    self.ps.pos[i][0] = inf.column_x(a);
+                    self.ps.pos[i][0] = inf.column_x(j, a);
                     let row = ((self.ps.pos[i][D - 1] - inf.floor) / d).floor() as usize;
-                    if a < inf.a_min || row >= target {
+                    if a < inf.lanes[j].a_min || row >= target[j] {
                         inf.col[id as usize] = NONE;
                         keep[i] = !self.owns(i);
                         any_removed |= !keep[i];
                     }
                 }
-                None if kind == ParticleKind::Fluid && self.owns(i) && self.ps.pos[i][0] < back => {
+                None if kind == ParticleKind::Fluid
+                    && self.owns(i)
+                    && self.ps.pos[i][0] < back[j] =>
+                {
                     keep[i] = false;
                     any_removed = true;
                     returned += 1;
@@ -113,39 +127,56 @@ impl<const D: usize> Simulation<D> {
         inf.entered += n[0];
         inf.returned += n[1];
         // Columns that come in: at the wall (u > 0) and at the plane (u < 0), then the rows.
-        let rows = inf.rows.min(target);
-        let mut new_cols = Vec::new();
-        while !wall_gone(&inf, inf.a_min - 1) {
-            inf.a_min -= 1;
-            new_cols.push(inf.a_min);
-        }
-        while inf.column_x(inf.a_max + 1) <= inf.plane {
-            inf.a_max += 1;
-            new_cols.push(inf.a_max);
-        }
-        inf.rows = rows;
-        let mut added = 0;
-        for a in new_cols {
-            added += self.push_inflow(&mut inf, a, 0..rows);
-        }
-        if target > rows {
-            for a in inf.a_min..=inf.a_max {
-                added += self.push_inflow(&mut inf, a, rows..target);
+        let mut new_cols = vec![Vec::new(); nl];
+        for (j, cols) in new_cols.iter_mut().enumerate() {
+            while !wall_gone(&inf, j, inf.lanes[j].a_min - 1) {
+                inf.lanes[j].a_min -= 1;
+                cols.push(inf.lanes[j].a_min);
             }
-            inf.rows = target;
+            while inf.column_x(j, inf.lanes[j].a_max + 1) <= inf.plane {
+                inf.lanes[j].a_max += 1;
+                cols.push(inf.lanes[j].a_max);
+            }
+            inf.lanes[j].rows = inf.lanes[j].rows.min(target[j]);
+        }
+        // Lanes in the same state take their new points together, row by row across the
+        // lanes (a line driven uniformly is one group, as a buffer of one lane was).
+        let mut added = 0;
+        for group in inf.groups(|l, j| (l.clone(), new_cols[j].clone(), target[j])) {
+            let (rows, top) = (inf.lanes[group[0]].rows, target[group[0]]);
+            for &a in &new_cols[group[0]] {
+                added += self.push_inflow(&mut inf, &group, a, 0..rows);
+            }
+            if top > rows {
+                let l = &inf.lanes[group[0]];
+                for a in l.a_min..=l.a_max {
+                    added += self.push_inflow(&mut inf, &group, a, rows..top);
+                }
+                for &j in &group {
+                    inf.lanes[j].rows = top;
+                }
+            }
         }
         if let Some(dd) = self.dist.as_mut() {
             dd.adopt(added);
         }
-        inf.u_now = inf.velocity(t_end);
+        for j in 0..nl {
+            inf.lanes[j].u_now = inf.drive.velocity(j, t_end);
+        }
         self.forcing.inflow = Some(inf);
     }
 
-    /// Appends the points of column `a` in `rows` that this rank owns.
-    fn push_inflow(&mut self, inf: &mut Inflow<D>, a: i64, rows: std::ops::Range<usize>) -> usize {
+    /// Appends the points of column `a` of `lanes` in `rows` that this rank owns.
+    fn push_inflow(
+        &mut self,
+        inf: &mut Inflow<D>,
+        lanes: &[usize],
+        a: i64,
+        rows: std::ops::Range<usize>,
+    ) -> usize {
         match &self.dist {
-            Some(dd) => inf.push_points(&mut self.ps, a, rows, |p| dd.owns_point(p)),
-            None => inf.push_points(&mut self.ps, a, rows, |_| true),
+            Some(dd) => inf.push_points(&mut self.ps, lanes, a, rows, |p| dd.owns_point(p)),
+            None => inf.push_points(&mut self.ps, lanes, a, rows, |_| true),
         }
     }
 

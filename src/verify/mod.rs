@@ -6,6 +6,7 @@
 mod buchner;
 pub mod cases;
 mod metrics;
+pub mod offshore;
 pub(crate) mod plot;
 mod plot_series;
 mod reference;
@@ -83,6 +84,11 @@ pub enum Case {
     #[value(name = "runup-synolakis-dem-2d")]
     #[serde(rename = "runup-synolakis-dem-2d")]
     RunupSynolakisDem2d,
+    /// The Seaside basin's incident wave from WG1's record to WG3 over the raster's profile:
+    /// the front against the long-wave time, the peak against WG3's record.
+    #[value(name = "seaside-offshore-2d")]
+    #[serde(rename = "seaside-offshore-2d")]
+    SeasideOffshore2d,
 }
 
 impl Case {
@@ -100,6 +106,7 @@ impl Case {
             Case::TerrainStill3d => "terrain-still-3d",
             Case::TerrainSolitary2d => "terrain-solitary-2d",
             Case::RunupSynolakisDem2d => "runup-synolakis-dem-2d",
+            Case::SeasideOffshore2d => "seaside-offshore-2d",
         }
     }
 
@@ -115,6 +122,7 @@ impl Case {
             Case::RunupSynolakis2d | Case::RunupSynolakisDem2d => runup::DEPTH / 10.0,
             Case::TerrainStill3d => 0.02,
             Case::TerrainSolitary2d => terrain::SOLITARY.0 / terrain::SOLITARY_LAYERS[2] as f64,
+            Case::SeasideOffshore2d => 0.05,
         }
     }
 }
@@ -272,6 +280,7 @@ pub fn run_case(case: Case, opts: &VerifyOptions) -> Result<CaseReport, Error> {
         Case::TerrainStill3d => terrain::still(d, opts)?,
         Case::TerrainSolitary2d => terrain::solitary(opts)?,
         Case::RunupSynolakisDem2d => terrain::synolakis_dem(d, opts)?,
+        Case::SeasideOffshore2d => offshore::offshore(d, opts)?,
     };
     if let Some(dir) = &opts.out_dir {
         let path = dir.join(format!("{}.json", case.name()));
