@@ -46,27 +46,27 @@ verify: build
 	./target/release/runup verify dambreak-buchner-2d --out $(OUT)/wcsph --scheme wcsph
 	./target/release/runup verify hydrostatic-2d --out $(OUT)/wcsph --scheme wcsph
 	./target/release/runup verify spheric2-3d --out $(OUT) --res 0.03
-	# Expected failure (issue 23): the solitary wave's crest height (README "Expected failures");
+	# Expected failure: the solitary wave's crest height (README.md "Expected failures");
 	# make goes on and prints the case's error.
 	-./target/release/runup verify solitary-wave-2d --out $(OUT) --res 0.01
 	./target/release/runup verify runup-synolakis-2d --out $(OUT)
-	# Expected failure: the run-up at depth/6 overshoots (+48 % against ± 15 %, ARCHITECTURE.md).
+	# Expected failure: the run-up at depth/6 overshoots (+48 % against ± 15 %, docs/decisions.md).
 	-./target/release/runup verify runup-synolakis-2d --out $(OUT)/d6 --res 0.05
 	./target/release/runup verify terrain-still-3d --out $(OUT)
 	./target/release/runup verify terrain-solitary-2d --out $(OUT)
-	# Expected failure: Synolakis' beach as a DEM runs up a fifth of the law (ARCHITECTURE.md
+	# Expected failure: Synolakis' beach as a DEM runs up a fifth of the law (docs/decisions.md
 	# "Terrain at its true height"); make goes on and prints the case's error.
 	-./target/release/runup verify runup-synolakis-dem-2d --out $(OUT)
 	# Expected failure: Seaside's WG1 and WG3 records are not one long wave in one clock
-	# (ARCHITECTURE.md "Inflow along a line"); the front's long-wave time passes.
+	# (docs/decisions.md "Inflow along a line"); the front's long-wave time passes.
 	-./target/release/runup verify seaside-offshore-2d --out $(OUT)
 	./target/release/runup report --out target/report
-	# The field's depth over a terrain slope at the fine level (issue 22).
+	# The field's depth over a terrain slope at the fine level.
 	$(CARGO) test --release --test hazard_depth -- --ignored
-	# Manning's normal depth at 12 particles across it (issue 22).
+	# Manning's normal depth at 12 particles across it.
 	$(CARGO) test --release --test friction -- --ignored
 	# Every shipped site at a coarse spacing (Monai's is too long for make test), then at its
-	# default spacing, four stages to its end time (issue 18).
+	# default spacing, four stages to its end time.
 	$(CARGO) test --release --test sites -- --ignored
 	$(MAKE) --no-print-directory pipeline SITE=merewether
 	$(MAKE) --no-print-directory pipeline SITE=seaside

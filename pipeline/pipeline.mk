@@ -1,9 +1,9 @@
 # The four stages of a site as make rules with real file dependencies (included by Makefile).
-#   make pipeline [SITE=merewether] [RES=<m>] [NP=<ranks>]
+#   make pipeline [SITE=seaside] [RES=<m>] [NP=<ranks>]
 #   make sweep SITE=<site> RESOLUTIONS="4 2 1"
 # A site is a folder pipeline/sites/<site>/ with scene.toml (geometry, terrain, forcing, solve),
 # extract.toml (extract settings only) and site.mk (SITE_RES default, SITE_INPUTS).
-SITE ?= merewether
+SITE ?= seaside
 ifeq ($(wildcard pipeline/sites/$(SITE)/site.mk),)
 $(error SITE=$(SITE): no pipeline/sites/$(SITE)/site.mk (sites: $(patsubst pipeline/sites/%/site.mk,%,$(wildcard pipeline/sites/*/site.mk))))
 endif

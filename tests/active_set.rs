@@ -1,11 +1,11 @@
-//! The active set (issue 21, ARCHITECTURE.md "Active set"): static solids with no fluid near
+//! The active set (docs/decisions.md "Active set"): static solids with no fluid near
 //! them leave the step's arrays and come back when water comes near. A run with it and one
 //! with every particle (`--all-particles`) give the same final state bit for bit, the same
 //! gauges and probes (to round-off of the array sums: 1e-12 relative), and the same hazard
 //! fields, while the held-out solids are most of a site's particles. A decomposed run (which
 //! keeps every particle) gives the serial state bit for bit, the site's neighbour lists
 //! included. The runs with every particle test their candidates in f64, the others in the
-//! vector lanes of this CPU (`--lanes`, ARCHITECTURE.md "Performance").
+//! vector lanes of this CPU (`--lanes`, docs/decisions.md "Performance").
 
 use std::path::Path;
 use std::process::Command;
@@ -153,7 +153,7 @@ fn merewether_on_two_ranks_repartitioning_is_the_serial_run() {
     );
 }
 
-/// Issue 22: the study's Merewether at 4 m for 100 s (a volume source on one rank's ground,
+/// The study's Merewether at 4 m for 100 s (a volume source on one rank's ground,
 /// Manning friction by region, the column sums over ranks) on 2 ranks against serial: bit
 /// for bit, probes and the mass budget included.
 #[test]

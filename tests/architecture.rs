@@ -1,6 +1,7 @@
 //! The layers of ARCHITECTURE.md ("Layers") hold in `src/`: a module uses only the modules of
-//! lower layers (its own folder aside), no two folders use each other through any chain, and
-//! no source file is longer than 400 lines.
+//! lower layers (its own folder aside), no two folders use each other through any chain, no
+//! two files either (folder roots aside), no folder holds more than 12 files and no source
+//! file is longer than 400 lines.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -131,26 +132,6 @@ fn breaches(table: &BTreeMap<String, u32>, files: &[(String, String)]) -> Vec<St
         }
     }
     // A cycle between modules (a chain of uses back to the start), found by depth-first search.
-    fn visit(
-        n: &str,
-        g: &BTreeMap<String, BTreeSet<String>>,
-        path: &mut Vec<String>,
-        done: &mut BTreeSet<String>,
-        found: &mut Vec<String>,
-    ) {
-        if let Some(k) = path.iter().position(|p| p == n) {
-            found.push(format!("cycle: {} → {n}", path[k..].join(" → ")));
-            return;
-        }
-        if !done.insert(n.to_string()) {
-            return;
-        }
-        path.push(n.to_string());
-        for m in g.get(n).into_iter().flatten() {
-            visit(m, g, path, done, found);
-        }
-        path.pop();
-    }
     let mut done = BTreeSet::new();
     for n in graph.keys() {
         visit(n, &graph, &mut Vec::new(), &mut done, &mut found);
@@ -238,6 +219,180 @@ fn the_checker_catches_planted_breaches() {
         .any(|m| m.starts_with("cycle: ")));
     let long = vec![f("math.rs", &"x\n".repeat(MAX_LINES + 1))];
     assert!(breaches(&table, &long)[0].contains("lines"));
-    assert_eq!(module_of("sph/eisph.rs"), "sph");
+    assert_eq!(module_of("sph/schemes/eisph.rs"), "sph");
     assert_eq!(module_of("math.rs"), "math");
+}
+
+/// Most source files a folder of `src/` may hold before it needs rooms of its own.
+const MAX_FILES: usize = 12;
+
+/// The file a module path names (`["sph", "core", "Item"]` → `sph/core.rs`): the longest
+/// prefix that is a file among `files`; `None` when it is only a folder's `mod.rs` (a folder's
+/// root is its namespace: re-exports there are no edge).
+fn file_of(path: &[String], files: &BTreeSet<String>) -> Option<String> {
+    for k in (1..=path.len()).rev() {
+        let p = path[..k].join("/");
+        if files.contains(&format!("{p}.rs")) {
+            return Some(format!("{p}.rs"));
+        }
+        if files.contains(&format!("{p}/mod.rs")) {
+            return None;
+        }
+    }
+    None
+}
+
+/// The module path of a file (`sph/core.rs` → `["sph", "core"]`, `sph/mod.rs` → `["sph"]`).
+fn module_path(rel: &str) -> Vec<String> {
+    let mut p: Vec<String> = rel
+        .trim_end_matches(".rs")
+        .split('/')
+        .map(String::from)
+        .collect();
+    if p.last().is_some_and(|l| l == "mod" || l == "lib") {
+        p.pop();
+    }
+    p
+}
+
+/// The files of `src/` a file's code names through `crate::`, `super::` and `self::` paths
+/// (one level of `{…}` groups), each resolved to the longest prefix that is a file.
+fn file_uses(rel: &str, code: &str, files: &BTreeSet<String>) -> BTreeSet<String> {
+    let here = module_path(rel);
+    let mut out = BTreeSet::new();
+    let ident = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    for start in ["crate::", "super::", "self::"] {
+        let mut rest = code;
+        while let Some(k) = rest.find(start) {
+            let before = rest[..k].chars().last();
+            rest = &rest[k..];
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
+                rest = &rest[start.len()..];
+                continue;
+            }
+            // The base module, then the segments up to a group or the path's end.
+            let mut base = match start {
+                "crate::" => Vec::new(),
+                "self::" => here.clone(),
+                _ => here[..here.len().saturating_sub(1)].to_vec(),
+            };
+            rest = &rest[start.len()..];
+            while let Some(r) = rest.strip_prefix("super::") {
+                base.pop();
+                rest = r;
+            }
+            let mut segs = base;
+            let mut tail = rest;
+            loop {
+                let id = ident(tail);
+                if id.is_empty() {
+                    break;
+                }
+                segs.push(id.clone());
+                tail = &tail[id.len()..];
+                match tail.strip_prefix("::") {
+                    Some(t) => tail = t,
+                    None => break,
+                }
+            }
+            let mut paths = vec![segs.clone()];
+            if let Some(group) = tail.strip_prefix('{') {
+                let end = group.find('}').unwrap_or(group.len());
+                for item in group[..end].split(',') {
+                    let mut p = segs.clone();
+                    p.extend(item.trim().split("::").map(ident).filter(|s| !s.is_empty()));
+                    paths.push(p);
+                }
+            }
+            for p in paths {
+                if let Some(f) = file_of(&p, files) {
+                    if f != rel {
+                        out.insert(f);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Import cycles between files (their folder roots aside) and folders with too many files.
+fn file_breaches(files: &[(String, String)]) -> Vec<String> {
+    let names: BTreeSet<String> = files.iter().map(|(r, _)| r.clone()).collect();
+    let mut found = Vec::new();
+    let mut per_dir: BTreeMap<String, usize> = BTreeMap::new();
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (rel, text) in files {
+        let dir = rel.rsplit_once('/').map_or("", |(d, _)| d).to_string();
+        *per_dir.entry(dir).or_default() += 1;
+        if rel.ends_with("mod.rs") || rel == "lib.rs" || rel == "main.rs" {
+            continue;
+        }
+        graph.insert(rel.clone(), file_uses(rel, &code_only(text), &names));
+    }
+    for (dir, n) in per_dir {
+        if n > MAX_FILES && !dir.is_empty() {
+            found.push(format!(
+                "src/{dir}/: {n} files (at most {MAX_FILES}: give it rooms)"
+            ));
+        }
+    }
+    let mut done = BTreeSet::new();
+    for n in graph.keys() {
+        visit(n, &graph, &mut Vec::new(), &mut done, &mut found);
+    }
+    found
+}
+
+/// Depth-first search from `n` over `g`: every chain of uses back to a node on `path` is a
+/// cycle, pushed to `found`.
+fn visit(
+    n: &str,
+    g: &BTreeMap<String, BTreeSet<String>>,
+    path: &mut Vec<String>,
+    done: &mut BTreeSet<String>,
+    found: &mut Vec<String>,
+) {
+    if let Some(k) = path.iter().position(|p| p == n) {
+        found.push(format!("cycle: {} → {n}", path[k..].join(" → ")));
+        return;
+    }
+    if !done.insert(n.to_string()) {
+        return;
+    }
+    path.push(n.to_string());
+    for m in g.get(n).into_iter().flatten() {
+        visit(m, g, path, done, found);
+    }
+    path.pop();
+}
+
+#[test]
+fn no_file_imports_in_a_circle_and_no_folder_is_crowded() {
+    let src = Path::new(REPO).join("src");
+    let mut files = Vec::new();
+    sources(&src, &src, &mut files);
+    let found = file_breaches(&files);
+    assert!(found.is_empty(), "{}", found.join("\n"));
+    // The checker finds a planted cycle through super:: and crate:: paths, and a crowded folder.
+    let f = |rel: &str, text: &str| (rel.to_string(), text.to_string());
+    let planted = vec![
+        f("a/mod.rs", "pub use x::X;"),
+        f("a/x.rs", "use super::y::Y;"),
+        f("a/y.rs", "use crate::a::{x::X, z};"),
+        f("a/z.rs", "pub struct Z;"),
+    ];
+    let b = file_breaches(&planted);
+    assert!(
+        b.iter().any(|m| m.contains("a/x.rs → a/y.rs → a/x.rs")),
+        "{b:?}"
+    );
+    let crowded: Vec<_> = (0..=MAX_FILES)
+        .map(|k| f(&format!("c/f{k}.rs"), ""))
+        .collect();
+    assert!(file_breaches(&crowded)[0].contains("src/c/"));
 }

@@ -1,4 +1,4 @@
-//! Issue 18: bad input gets a named error before compute (file, field, value, what was
+//! Bad input gets a named error before compute (file, field, value, what was
 //! expected) and a fault never loses data. Each case below is one of the defects found by
 //! trying the binary as a new user would; the property test at the end feeds it mangled DEM
 //! values, series files and checkpoint bytes and asserts: no panic, no hang, a named error or
@@ -324,7 +324,7 @@ fn scenes_with_nonsense_terrain_or_no_water_are_refused() {
     );
 }
 
-/// Issue 22: friction and sources with values no bed or inlet has, a region file that is not
+/// Friction and sources with values no bed or inlet has, a region file that is not
 /// there, and a source beside an inflow are refused by name before compute.
 #[test]
 fn bad_friction_and_sources_are_refused_by_name() {

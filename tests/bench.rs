@@ -8,7 +8,7 @@
 mod common;
 
 #[test]
-fn quick_bench_writes_every_field_the_issue_names() {
+fn quick_bench_writes_every_field_it_promises() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bench.json");
     let started = std::time::Instant::now();
@@ -41,7 +41,7 @@ fn quick_bench_writes_every_field_the_issue_names() {
         assert!(e["particle_steps_per_s"].as_f64().unwrap() > 0.0);
         let b = e["bytes_per_particle"].as_f64().unwrap();
         // A plausible reading: 90–125 B/particle where the passes search, 275–400 where the
-        // 100k tanks list their pairs within the 64 MiB budget (README "Performance").
+        // 100k tanks list their pairs within the 64 MiB budget (docs/decisions.md "Performance").
         assert!(b > 20.0 && b < 600.0, "{b} B/particle");
         // The timed steps fit in the process's wall time (an outside clock), and the named
         // phases fit in the timed steps: `other` (the remainder) is under 10 % (measured
@@ -109,7 +109,7 @@ fn quick_bench_writes_every_field_the_issue_names() {
         "{timed} s of timed steps in a {process_s} s bench"
     );
     assert_eq!(j["thread_efficiency"].as_array().unwrap().len(), 2);
-    // README's figures beside this run's: at 100k, particle-steps/s and B/particle of the four
+    // docs/results.md's figures beside this run's: at 100k, particle-steps/s and B/particle of the four
     // entries and the two thread efficiencies, each with its difference.
     let claims = j["readme_claims"]["figures"].as_array().unwrap();
     assert_eq!(claims.len(), 10, "{claims:?}");

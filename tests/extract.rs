@@ -1,4 +1,4 @@
-//! Issue 7: hazard maps. A synthetic particle field of known depth and velocity on the
+//! Hazard maps. A synthetic particle field of known depth and velocity on the
 //! Merewether DEM's grid comes out of `runup extract` as GeoTIFFs equal to the analytic field
 //! within the lattice's d/2, in the DEM's CRS; a still basin's depth map is water level −
 //! ground within d/2; the dam break's maps pass `gdalinfo -stats`.

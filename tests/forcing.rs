@@ -1,4 +1,4 @@
-//! Forcing and shores (issue 6): an inflow driven by a water-level record (linear long-wave
+//! Forcing and shores: an inflow driven by a water-level record (linear long-wave
 //! velocity, in and out), a sponge that absorbs a solitary wave, the Synolakis run-up at a
 //! coarse spacing, and the Monai tank on its bathymetry with gauges and the run-up line.
 
@@ -52,7 +52,7 @@ fn record_eta(t: f64) -> f64 {
     e0 + (e1 - e0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
 }
 
-/// Issue 6: an inflow driven by η(t) from a file, u = η √(g/h) (linear theory, so u < 0 in
+/// An inflow driven by η(t) from a file, u = η √(g/h) (linear theory, so u < 0 in
 /// the trough), into a channel draining through an outlet: the budget (in domain + out − in =
 /// start) closes to round-off at every sample on 1 and 2 ranks alike, and the net inflow is
 /// ∫ ρ0 u(t) n(t) d dt (n(t) the buffer's rows) within 1.5 lattice columns.
@@ -147,12 +147,12 @@ fn channel(sponge: bool) -> (Series, Series, Series) {
     )
 }
 
-/// Issue 6: a damping zone absorbs a wave that a bare wall reflects. The initial wave's crest
+/// A damping zone absorbs a wave that a bare wall reflects. The initial wave's crest
 /// passes the gauge at (1.5 − 1.0)/c (c = √(g (d + H))), and 15 depths further on (x = 3 m,
 /// before the reflection) it has H within 25 % (measured 1.17 H). By 4 s the wave has reached
 /// the far end and come back: with the sponge (default rate) the kinetic energy's peak over
 /// 3–4 s is less than half of the wall's (measured 0.163 against 0.591 J/m).
-/// Expected failures (issue 23), each printed and asserted as missed:
+/// Expected failures, each printed and asserted as missed:
 /// - the incident crest within 25 % of H: 1.27 H (the first-order initial wave steepens);
 /// - the wall keeping ≥ 80 % of the start's kinetic energy at its peak over 3–4 s (an energy
 ///   conserving run keeps it all): 0.72 (0.591 of 0.822 J/m), EISPH's damping of the wave.
@@ -211,7 +211,7 @@ fn a_sponge_absorbs_the_wave_a_wall_reflects() {
     assert!(ks < 0.5 * kw, "sponge {ks} vs wall {kw}");
 }
 
-/// Issue 6: the Monai valley tank (pipeline/lab/monai-3d.toml, d = 5 cm) on its bathymetry
+/// The Monai valley tank (pipeline/lab/monai-3d.toml, d = 5 cm) on its bathymetry
 /// with the benchmark's incident wave, for its first 0.1 s (the record is below 0.1 mm then):
 /// a gauge over 10 cm of water and the benchmark's gauges ch5, ch7 and ch9 (in 0.3–1.2 cm of
 /// water, dry on this lattice) read the still level 0 within d/2, the run-up line covers the

@@ -1,4 +1,4 @@
-//! Issue 22: Manning bed friction against the normal depth of a uniform channel,
+//! Manning bed friction against the normal depth of a uniform channel,
 //! h_n = (q n / √S)^(3/5) (the Manning formula with the wide channel's R = h; Chow 1959,
 //! "Open-Channel Hydraulics", ch. 5). The channel is 2-D and 8 m long. Its floor is flat; gravity's x component g S stands for the slope
 //! S = 0.02 (the inclined frame). An inflow buffer feeds q = 0.3 m²/s at h = 0.10 m, 3 m/s,

@@ -1,4 +1,4 @@
-//! Issue 18's property test: mangled DEM values, inflow series files and checkpoint bytes never
+//! the property test: mangled DEM values, inflow series files and checkpoint bytes never
 //! make the binary panic or hang; each gives a named error or a run with finite output.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Issue 22: depth from the SPH field, not from the particle count. Still water over a
+//! Depth from the SPH field, not from the particle count. Still water over a
 //! sloping terrain bed (a DEM, through the whole solve → extract path): the depth map reads the
 //! analytic depth η − bed(x) within d/10 wherever it is ≥ 1 d, and the shallower shore (0.3 d …
 //! 1 d, where the lattice holds at most one particle) within d/2; a thin sheet one particle
@@ -82,7 +82,7 @@ fn still_water_over_a_slope(d: f64) {
 /// thickness than the staircase's ± d/2 (a reading per column would give those), taking many
 /// values, its mean the mean thickness within 2 % (the volume). (The ±d/2 of
 /// the staircase is the rasterizer's rounding of the bed, which no reading of the water
-/// removes: ARCHITECTURE.md "Depth from the SPH field".)
+/// removes: docs/decisions.md "Depth from the SPH field".)
 #[test]
 fn a_thin_sheet_on_a_slope_reads_a_continuous_depth() {
     let (nx, ny) = (60, 12);

@@ -1,5 +1,5 @@
 //! An inflow along a line whose η(t) varies along it: named stations, interpolated in y
-//! between them (ARCHITECTURE.md "Inflow along a line"). A y-varying record makes a y-varying
+//! between them (docs/decisions.md "Inflow along a line"). A y-varying record makes a y-varying
 //! wave at the line, the mass budget closes exactly, one station is the uniform series, and
 //! stations off the line, out of order, at one position, or with records that do not cover
 //! the run are refused by name before any compute.

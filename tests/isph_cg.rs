@@ -1,5 +1,5 @@
 //! ISPH reference scheme: the CG pressure solve converges to its tolerance every step and
-//! reports its iteration count (issue 3); the pressure it finds is hydrostatic to within 10 %,
+//! reports its iteration count; the pressure it finds is hydrostatic to within 10 %,
 //! from a start at rest with P = 0 (the solve, not the initial state, makes it hydrostatic).
 
 use runup::scene::Scene;

@@ -1,4 +1,4 @@
-//! Outflow (issue 6): fluid entering an outlet leaves the run and is counted; the mass budget
+//! Outflow: fluid entering an outlet leaves the run and is counted; the mass budget
 //! (in the domain + out = at the start) closes exactly at every sample, serially and on two
 //! ranks, and removed particles are gone from the snapshots.
 
@@ -119,9 +119,9 @@ fn still_tank_speed(with_inflow: bool, end: f64) -> f64 {
     umax / (9.81f64 * 0.2).sqrt()
 }
 
-/// Issue 6: a still tank with an inflow of η = const, u = 0 stays still: spurious speed
-/// < 1 % of √(gH) (the issue's bound), checked over 0.5–2 s. Measured with the mirror free
-/// surface over 0.5–3 s: 0.74 % with the buffer, 0.48 % without it (ARCHITECTURE.md "Free
+/// A still tank with an inflow of η = const, u = 0 stays still: spurious speed
+/// < 1 % of √(gH) (the bound asked of an inflow at rest), checked over 0.5–2 s. Measured with the mirror free
+/// surface over 0.5–3 s: 0.74 % with the buffer, 0.48 % without it (docs/numerics.md "Free
 /// surface"); with the older P = 0-only surface the plain tank passed 1 % by 0.1 s, reached
 /// 4.7 % at 1 s and 18 % at 3 s.
 #[test]
@@ -132,13 +132,13 @@ fn still_inflow_keeps_a_tank_still() {
     assert!(without < 0.01, "without inflow {without} √(gH)");
 }
 
-/// Issue 6: inflow u = 0.1 m/s, η = 0.1 m into a channel that drains through an outlet; the
+/// Inflow u = 0.1 m/s, η = 0.1 m into a channel that drains through an outlet; the
 /// budget in + out = start + inflow closes exactly at every sample (1 and 2 ranks alike) and
 /// the inflow mass is the flux ρ0 u η t within one lattice column. Run at the fixed
 /// gravity-number step (G = 9e-5, 9.0 kg at 1 s): at the depth law's larger steps one or two
 /// particles flow back across the plane and are returned to the buffer (8.9 kg at G = 1e-3,
 /// 8.8 kg at 3e-4, whatever the sweeps), 0.1–0.2 kg under this bound; the budget stays exact
-/// (ARCHITECTURE.md "Step limit by depth").
+/// (docs/decisions.md "Step limit by depth").
 #[test]
 fn inflow_flux_and_budget_close() {
     let tmp = tempfile::tempdir().unwrap();

@@ -1,4 +1,4 @@
-//! Issue 8: the stages of a scene-defined site. `rasterize` of a scene writes the particles the
+//! The stages of a scene-defined site. `rasterize` of a scene writes the particles the
 //! solve then checks (a file from another spacing is refused by name), a level that cannot fit
 //! in memory is refused before it is built, and `runup sweep` over three levels of the 2-D dam
 //! break writes the table, the convergence rows and the plot, with the wetted length against

@@ -236,7 +236,7 @@ fn osm_footprints_in_wgs84_are_reprojected_onto_a_utm_dem() {
 /// Still water over each shipped site's DEM, its terrain at the ground's true height
 /// (`surface = "ground"`), holds the bathymetry's volume (the raster's own cells under the
 /// scene's water, over the tank's columns) within 1 % at the site's default spacing and one
-/// finer level (ARCHITECTURE.md "Terrain at its true height"); on the lattice (the default)
+/// finer level (docs/decisions.md "Terrain at its true height"); on the lattice (the default)
 /// Monai at 5 cm holds 6 % less and Seaside 19 % less. Expected failure, printed and asserted
 /// as missed: Monai at 5 cm on the ground holds 2.9 % less (its level shoal under one 5 cm
 /// layer rounds to nothing; −0.27 % at 2.5 cm).

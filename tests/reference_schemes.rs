@@ -1,4 +1,4 @@
-//! Reference schemes of issue 3: WCSPH hydrostatics and its dam-break front against EISPH.
+//! Reference schemes: WCSPH hydrostatics and its dam-break front against EISPH.
 
 use runup::sph::scheme::SchemeKind;
 use runup::verify::{run_case, Case, VerifyOptions};

@@ -1,4 +1,4 @@
-//! Issue 7: a run killed with SIGKILL and resumed from its checkpoint ends bit for bit where
+//! A run killed with SIGKILL and resumed from its checkpoint ends bit for bit where
 //! the uninterrupted run ends (same ranks and threads), redoing at most one checkpoint interval.
 
 use std::os::unix::process::CommandExt;
@@ -18,7 +18,7 @@ const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval =
     [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
     [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n";
 
-/// Issue 22: a volume source feeding a channel with Manning friction on a slope (the state
+/// A volume source feeding a channel with Manning friction on a slope (the state
 /// carries the source's owed volume, slot order and ids).
 const SOURCE_CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval = 0.02\n\
     output_interval = 0.3\n\

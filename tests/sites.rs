@@ -1,4 +1,4 @@
-//! Issue 18: every shipped site runs its four stages to its end time at a coarse spacing
+//! Every shipped site runs its four stages to its end time at a coarse spacing
 //! (Monai's coarse run is `make verify`'s, with every site at its default spacing): the run finishes at the scene's end time,
 //! the mass budget closes exactly at every sample (in domain + out through outlets − in through
 //! the inflow = the start), and the gauges see the flood. The site files and inputs are the
@@ -97,7 +97,7 @@ fn max_of(m: &[(String, f64)], prefix: &str, suffix: &str) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Issue 19 too: the run at the depth law's step agrees with one at the fixed deep-water step
+/// The run at the depth law's step agrees with one at the fixed deep-water step
 /// (`runup compare`: inundated area within 5 %, each gauge's h_max within 10 % or one spacing,
 /// arrival within 2 %), in fewer steps.
 #[test]
@@ -146,7 +146,7 @@ fn monai_runs_to_its_end_and_the_offshore_gauge_sees_the_wave() {
     assert!(r > 0.01, "offshore level range {r} m: {m:?}");
 }
 
-/// Issue 22: Merewether as its study runs it (a 19.7 m³/s source, Manning n per region,
+/// Merewether as its study runs it (a 19.7 m³/s source, Manning n per region,
 /// outflow edges), the first 100 s at 4 m: the budget closes at every sample, and the source
 /// has brought 19.7 m³/s to within one particle (64 m³).
 #[test]

@@ -1,4 +1,4 @@
-//! Issue 9: the stability matrix ends every case within its tolerance or with a named error and
+//! The stability matrix ends every case within its tolerance or with a named error and
 //! a saved last good state, never a panic or a non-finite output; the dam break at the default
 //! Δt has no particle inside a wall, at 6× the limit the monitor stops it by name and halving Δt
 //! recovers it. The scene parser never panics on mangled input (a property test).
@@ -35,7 +35,7 @@ fn stability_matrix_outcomes() {
     let five = get("dam break, Δt 6× the limit");
     assert_eq!(five.outcome, "stopped");
     assert!(five.detail.contains("unstable at step"), "{}", five.detail);
-    // Issue 24: the recovery really halved the step (the first step after each rollback is
+    // The recovery really halved the step (the first step after each rollback is
     // half the step the restored state took at the multiplier before: dt_before carries the
     // earlier halvings) and reached the end time.
     let rec = get("dam break, Δt 6×, --on-instability");

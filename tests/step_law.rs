@@ -1,4 +1,4 @@
-//! Issue 19: a slice of the stability map (`runup stability --map`) that the depth law of the
+//! A slice of the stability map (`runup stability --map`) that the depth law of the
 //! gravity-number step stands on. At depths the law lets take a large step, the map's cells at
 //! that step are stable against their G = 1e-4 references (the map's bounds: pressure L2,
 //! interior density, spurious speed, energy, bore front); where the map found the instability

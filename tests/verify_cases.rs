@@ -1,4 +1,4 @@
-//! Verification cases of issue 2, asserted against their references (release-optimised).
+//! Verification cases, asserted against their references (release-optimised).
 
 use runup::verify::{run_case, Case, VerifyOptions};
 
@@ -28,7 +28,7 @@ fn dambreak_2d_front_against_koshizuka_oka() {
     assert!(dir.path().join("dambreak-ko-2d.png").exists());
 }
 
-/// Issue 2 acceptance for a hydrostatic tank, the case's tolerances: L2 ≤ 2 %, bottom pressure
+/// A hydrostatic tank against its tolerances's tolerances: L2 ≤ 2 %, bottom pressure
 /// within 3 % of ρ0 g H, volume drift ≤ 0.5 %, spurious speed ≤ 0.05 √(gH), no particle
 /// inside a wall at any step; JSON and PNG written.
 fn check_hydrostatic(case: Case) {
@@ -97,7 +97,7 @@ fn spheric2_3d_coarse_heights_and_impact_against_kleefsman() {
     assert!(dir.path().join("spheric2-3d.png").exists());
 }
 
-/// Issue 6, wavemaker: Goring's paddle makes a solitary wave of H/d = 0.2 at d = depth/10. An
+/// Wavemaker: Goring's paddle makes a solitary wave of H/d = 0.2 at d = depth/10. An
 /// expected failure of its crest tolerance (within 15 % of H): the crest decays to 0.67 /
 /// 0.60 / 0.56 H at 5 / 10 / 15 depths (worst 44 % low). Its speed meets its tolerance
 /// (2.3 % slow against 5 %), the crests pass the gauges in order and no particle enters a wall.
@@ -114,11 +114,11 @@ fn solitary_wave_from_gorings_paddle_misses_its_crest_height() {
     assert!(dir.path().join("solitary-wave-2d.png").exists());
 }
 
-/// Issue 6, Synolakis' run-up (H/d = 0.0185, 1:19.85 beach) at the case's default d = depth/10
+/// Synolakis' run-up (H/d = 0.0185, 1:19.85 beach) at the case's default d = depth/10
 /// (10 particles over the depth): the maximum run-up within 15 % of the run-up law
 /// R/d = 2.831 √(cot β) (H/d)^(5/4) = 0.0861 (measured 0.0921, +7.0 %), its maximum after the
 /// wave reaches the beach and before 60 τ (analytic: 55 τ). Coarser overshoots: depth/6 +48 %,
-/// depth/8 +28 % (ARCHITECTURE.md).
+/// depth/8 +28 % (docs/decisions.md).
 #[test]
 fn solitary_wave_runs_up_the_plane_beach() {
     let dir = tempfile::tempdir().unwrap();
@@ -131,7 +131,7 @@ fn solitary_wave_runs_up_the_plane_beach() {
     assert!(dir.path().join("runup-synolakis-2d.png").exists());
 }
 
-/// Terrain at its true height, still water over level DEMs (ARCHITECTURE.md "Terrain at its
+/// Terrain at its true height, still water over level DEMs (docs/decisions.md "Terrain at its
 /// true height"): the fluid's volume within 1 % of the bathymetry's at d = 0.1 m over grounds
 /// at 0, 0.04 and 0.07 m (the lattice: 0, +15 %, −13 %) and at d = 0.02 m over 0, 0.065 and
 /// 0.07 m, each at rest over the second half of 1 s (largest speed ≤ 0.05 √(gH); measured
@@ -158,7 +158,7 @@ fn a_solitary_wave_over_a_level_dem_keeps_its_speed() {
 }
 
 /// Seaside's incident wave from WG1's observed record to WG3 over the raster's centreline
-/// profile at d = 0.05 m (ARCHITECTURE.md "Inflow along a line"): the leading edge takes the
+/// profile at d = 0.05 m (docs/decisions.md "Inflow along a line"): the leading edge takes the
 /// linear long-wave time ∫ dx / √(g h) within 5 % (measured −3.7 %). The first crest against
 /// WG3's record misses: its height by 5.2 % (≤ 5 %), its time by 1.24 s (≤ 0.1 s), where the
 /// records themselves put the edge at WG3 1.76 s sooner than any long wave gets there.

@@ -1,5 +1,5 @@
 //! The candidate search alone, on each instruction set of `neighbour/simd.rs`: what the lanes
-//! buy, apart from the pair arithmetic of the passes (ARCHITECTURE.md "Performance").
+//! buy, apart from the pair arithmetic of the passes (docs/decisions.md "Performance").
 
 use crate::neighbour::{Lanes, Scratch};
 use crate::solve::Simulation;

@@ -1,7 +1,7 @@
 //! The site row of `make bench`: the default site (Merewether, 2 m) through `runup solve` in a
 //! child process, 1 and 2 threads and 2 MPI ranks of 1 thread, with the active set and with
 //! every particle (`--all-particles`): wall ms per step and µs of core time per fluid
-//! particle-step, from the run's solve.json (ARCHITECTURE.md "Active set").
+//! particle-step, from the run's solve.json (docs/decisions.md "Active set").
 
 use super::Error;
 use serde::{Deserialize, Serialize};

@@ -275,7 +275,7 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         bw2 / 1e9
     );
     println!(
-        "README's figures ({}) against this run:",
+        "docs/results.md's figures ({}) against this run:",
         super::claims::MACHINE
     );
     let readme: Vec<serde_json::Value> = claimed

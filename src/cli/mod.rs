@@ -3,6 +3,7 @@
 
 mod args;
 mod checks;
+mod lanes;
 mod parallel;
 mod solve;
 

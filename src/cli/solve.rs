@@ -4,6 +4,7 @@
 //! command-line overrides), so that `runup solve --resume DIR` rebuilds the same scene and
 //! refuses a scene file that changed since.
 
+use super::lanes::LanesArg;
 use super::{parallel, Error};
 use crate::scene::Scene;
 use crate::solve::checkpoint::{CheckpointPolicy, FILE};
@@ -31,7 +32,7 @@ pub struct SolveArgs {
     #[arg(long, value_enum)]
     pub scheme: Option<super::SchemeArg>,
     /// Gravity-number step law, `fixed` or `depth` (overrides the scene's
-    /// `[scheme.dt] gravity_law`; ARCHITECTURE.md "Step limit by depth").
+    /// `[scheme.dt] gravity_law`; docs/decisions.md "Step limit by depth").
     #[arg(long, value_parser = parse_gravity_law)]
     pub gravity_law: Option<GravityLaw>,
     /// Block map from `runup partition` for a run under mpirun (default: METIS at start).
@@ -61,20 +62,20 @@ pub struct SolveArgs {
     #[arg(long, value_enum, default_value_t = crate::solve::monitor::OnInstability::Stop)]
     pub on_instability: crate::solve::monitor::OnInstability,
     /// Keep every particle in the step's arrays: no active set (by default static solids with
-    /// no fluid near them are held out; the results are the same, ARCHITECTURE.md "Active
+    /// no fluid near them are held out; the results are the same, docs/decisions.md "Active
     /// set").
     #[arg(long)]
     pub all_particles: bool,
     /// Memory the step's neighbour lists may take, MiB (default 64; 0: only where fluid is at
     /// most an eighth of the particles). More lists make a large scene's step faster, never
-    /// its results different (ARCHITECTURE.md "Active set").
+    /// its results different (docs/decisions.md "Active set").
     #[arg(long)]
     pub pair_list_mib: Option<usize>,
     /// Instruction set of the neighbour search's candidate test: the widest this CPU runs
     /// (auto), or a narrower one. Every set gives the same results to the bit; only the time
-    /// differs (ARCHITECTURE.md "Performance").
-    #[arg(long, value_enum, default_value_t = super::args::LanesArg::Auto)]
-    pub lanes: super::args::LanesArg,
+    /// differs (docs/decisions.md "Performance").
+    #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
+    pub lanes: LanesArg,
     /// Checkpoint every N steps (0: not by steps).
     #[arg(long, default_value_t = 0)]
     pub checkpoint_steps: u64,

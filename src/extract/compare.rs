@@ -1,6 +1,6 @@
 //! `runup compare REF RUN`: one site run against a reference run of the same site (another
 //! step law, spacing or code version): inundated area, and per gauge the largest depth and the
-//! arrival time, each against the bound the step-law acceptance states (ARCHITECTURE.md "Step
+//! arrival time, each against the bound the step-law acceptance states (docs/decisions.md "Step
 //! limit by depth"): area within 5 %, h_max within 10 % or one depth quantum (the spacing d,
 //! +1 % for compression; whichever is larger), arrival within 2 %.
 

@@ -17,7 +17,7 @@ struct Level {
     wall_s: f64,
     peak_rss_bytes: f64,
     /// Median particles across the flow depth over the wet cells (summary.json
-    /// `depth_in_particles.p50`): below 3 the level does not resolve its flow (issue 22).
+    /// `depth_in_particles.p50`): below 3 the level does not resolve its flow.
     depth_in_particles: f64,
     /// Map metric name → value.
     metrics: Vec<(String, f64)>,

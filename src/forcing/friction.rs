@@ -1,4 +1,4 @@
-//! Manning bed friction (ARCHITECTURE.md "Bed friction"). The plan is cut into bins of one
+//! Manning bed friction (docs/decisions.md "Bed friction"). The plan is cut into bins of one
 //! spacing (x in 2-D, x–y in 3-D). Each step, the owned fluid of every bin is summed: count,
 //! momentum, lowest particle. A bin's depth and depth-averaged velocity are taken over the
 //! bins within the kernel's support, with Wendland C2 weights:

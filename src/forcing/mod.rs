@@ -7,6 +7,7 @@
 pub mod drive;
 pub mod friction;
 pub mod inflow;
+pub mod inflow_step;
 pub mod outlet;
 pub mod paddle;
 pub mod piston;

@@ -1,4 +1,4 @@
-//! Volume sources (ARCHITECTURE.md "Volume sources"): water added at a rate Q into a plan
+//! Volume sources (docs/decisions.md "Volume sources"): water added at a rate Q into a plan
 //! circle, as a flood model's inlet adds its hydrograph's volume to the cells of a region
 //! (ANUGA's `Inlet_operator`). The circle holds the points of the spacing's lattice within
 //! it (slots). The volume owed, Q Δt summed, is paid in whole particles of d^D. Each new
@@ -159,7 +159,7 @@ impl<const D: usize> Sources<D> {
     }
 
     /// True when `x` lies over a circle or within one spacing of it in the plan: its solids
-    /// carry the new particles and stay in the arrays (ARCHITECTURE.md "Active set").
+    /// carry the new particles and stay in the arrays (docs/decisions.md "Active set").
     pub fn covers(&self, x: &Vector<D>) -> bool {
         self.circles.iter().any(|c| {
             let dy = if D == 3 { x[1] - c.centre[1] } else { 0.0 };

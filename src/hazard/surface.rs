@@ -1,5 +1,5 @@
 //! The water surface η over a hazard cell from the SPH field, not from the particle count
-//! (ARCHITECTURE.md "Depth from the SPH field").
+//! (docs/decisions.md "Depth from the SPH field").
 //!
 //! The fluid volume fraction (colour function) C(x, z) = Σ_j V_j W(x − x_j) integrated along a
 //! column is Σ_j V_j W̄(x − x_j), W̄ the kernel projected onto the plan (W integrated over z):

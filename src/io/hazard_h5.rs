@@ -4,7 +4,7 @@
 //! NaN = no value), `crs_wkt` and `buildings_json` (u8 bytes), attributes `geotransform`
 //! (GDAL order, map coordinates), `dim`, `unit`, `arrival_depth`, `updates`, `cost_s`.
 
-use super::snapshots::OutputError;
+use super::error::OutputError;
 use crate::hazard::summary::Footprint;
 use crate::hazard::{Accumulators, HazardGrid};
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! HDF5 snapshot writer (hdf5-metno over Debian's libhdf5).
 
-use super::snapshots::OutputError;
+use super::error::OutputError;
 use crate::particles::ParticleSet;
 use std::path::Path;
 

@@ -1,39 +1,8 @@
 //! Run output: HDF5 snapshots with an XDMF index for ParaView.
 
+pub use super::error::OutputError;
 use crate::particles::ParticleSet;
 use std::path::{Path, PathBuf};
-
-/// Output failure, naming the file.
-#[derive(Debug, thiserror::Error)]
-pub enum OutputError {
-    /// Filesystem error.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// HDF5 error.
-    #[error("cannot write HDF5 file {path}: {message}")]
-    Hdf5 {
-        /// The file.
-        path: PathBuf,
-        /// Library message.
-        message: String,
-    },
-    /// An HDF5 file that cannot be read back (missing, damaged, not runup's).
-    #[error("cannot read HDF5 file {path}: {message}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Library message or what is wrong.
-        message: String,
-    },
-    /// Built without the hdf5 feature.
-    #[error("snapshots need HDF5: rebuild with `--features hdf5` (the default)")]
-    NoHdf5,
-}
 
 pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io {

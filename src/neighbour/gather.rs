@@ -1,6 +1,6 @@
 //! The neighbours of one particle gathered into a buffer, in the order the cell search meets
 //! them, so that a pass runs its pair arithmetic over the buffer (or over the particle's list,
-//! read in place) in a plain loop of its own (ARCHITECTURE.md "Performance").
+//! read in place) in a plain loop of its own (docs/decisions.md "Performance").
 
 use super::simd::{Lanes, StagedQuery};
 use super::{cell_coords, linear, CellGrid};
@@ -236,6 +236,7 @@ impl<const D: usize> CellGrid<D> {
                             let r2 = norm2(&sub(xi, &pos[base + t]));
                             inside |= u64::from(r2 < r2max) << t;
                         }
+                        // SAFETY: as above: the CPU runs `lanes`, `js` holds ≥ 64 entries.
                         unsafe { StagedQuery::<D>::pack(lanes, inside, base, len, js) }
                     } else {
                         for (r2, xj) in r2s.iter_mut().zip(&pos[base..base + len]) {

@@ -46,7 +46,7 @@ pub struct CellGrid<const D: usize> {
 const LIST_CHUNK: usize = 256;
 
 /// Default cells per support in 2-D and 3-D (earlier machine, 2 threads, 100k fluid: 2-D reach
-/// 1 3.11 M particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M). Issue 10,
+/// 1 3.11 M particle-steps/s vs reach 2 2.73 M; 3-D reach 1 0.455 M vs reach 2 0.544 M). Measured on
 /// this machine, 3-D, 2 threads: at 293k particles reach 2 0.415 M, 3 0.449 M, 4 0.362 M; at 1M
 /// reach 3 is 0.338 M against 0.303 M but takes 119.8 B/particle against 110 (the cell array
 /// covers the air too), so 3-D stays at 2 (`cell_reach = 3` where memory allows).
@@ -194,7 +194,7 @@ impl<const D: usize> CellGrid<D> {
     ///
     /// The neighbours are first gathered into a buffer on the stack ([`gather`]), then `f`
     /// runs over it in one plain loop, the only place it is called: the pass's pair
-    /// arithmetic is inlined there and its sums stay in registers (ARCHITECTURE.md
+    /// arithmetic is inlined there and its sums stay in registers (docs/decisions.md
     /// "Performance": called from the search's own loops, `f` stayed a call per pair with
     /// its sums in memory).
     #[inline(always)]

@@ -1,5 +1,4 @@
-//! The neighbours of one step, listed once (issue 21's pair cache, ARCHITECTURE.md "Active
-//! set"): each listed particle's neighbours in the order the cell search meets them, so that
+//! The neighbours of one step, listed once: each listed particle's neighbours in the order the cell search meets them, so that
 //! the passes after the first read a list instead of testing every candidate of their rows.
 
 /// Neighbour lists by particle: `list[offset[i]..offset[i + 1]]` (empty: not listed; a listed

@@ -1,4 +1,4 @@
-//! The candidate test in vector lanes (issue 21; ARCHITECTURE.md "Performance", candidates in
+//! The candidate test in vector lanes (docs/decisions.md "Performance", candidates in
 //! lanes): f32 copies of the sorted positions in structure-of-arrays form, taken relative to the
 //! grid's first cell corner once per step ([`CellGrid::stage`]), let a row's candidates be
 //! tested 16 (AVX-512) or 8 (AVX2) at a time against a threshold a little above the radius.
@@ -102,7 +102,7 @@ impl<const D: usize> Default for Staged<D> {
 
 impl<const D: usize> Staged<D> {
     /// Drops the copy (the particles are about to move). Its memory goes too: a step holds
-    /// the copy or the sort's permutation, never both (ARCHITECTURE.md "Performance").
+    /// the copy or the sort's permutation, never both (docs/decisions.md "Performance").
     pub fn invalidate(&mut self) {
         self.of = (0, 0);
         self.cols = Vec::new();
@@ -216,6 +216,7 @@ impl<const D: usize> StagedQuery<'_, D> {
     pub unsafe fn masks(&self, lanes: Lanes, start: usize, len: usize) -> (u64, u64) {
         #[cfg(target_arch = "x86_64")]
         match lanes {
+            // SAFETY: the caller's contract: the CPU runs `lanes`, the range is staged.
             Lanes::Avx512 => return unsafe { self.masks_avx512(start, len) },
             Lanes::Avx2 => return unsafe { self.masks_avx2(start, len) },
             Lanes::Portable => {}
@@ -234,6 +235,7 @@ impl<const D: usize> StagedQuery<'_, D> {
     pub unsafe fn pack(lanes: Lanes, mut m: u64, base: usize, len: usize, js: &mut [u32]) -> usize {
         #[cfg(target_arch = "x86_64")]
         if lanes == Lanes::Avx512 {
+            // SAFETY: the caller's contract: the CPU runs AVX-512F, `js` holds 64 entries.
             return unsafe { pack_avx512(m, base, len, js) };
         }
         let _ = (lanes, len);
@@ -274,7 +276,8 @@ impl<const D: usize> StagedQuery<'_, D> {
             let lm: __mmask16 = (((1u32 << k) - 1) & 0xffff) as u16;
             let mut r2 = _mm512_setzero_ps();
             for (d, col) in self.cols.iter().enumerate() {
-                // Masked lanes are neither read nor faulted on.
+                // SAFETY: lanes ≥ k are masked, neither read nor faulted on; the first k lie
+                // within the staged column (`start + len` is within it, by the contract).
                 let v = unsafe { _mm512_maskz_loadu_ps(lm, col.as_ptr().add(start + s)) };
                 let dx = _mm512_sub_ps(_mm512_set1_ps(self.xi[d]), v);
                 r2 = _mm512_fmadd_ps(dx, dx, r2);
@@ -301,6 +304,8 @@ impl<const D: usize> StagedQuery<'_, D> {
             let lm = _mm256_cmpgt_epi32(_mm256_set1_epi32(k), lane);
             let mut r2 = _mm256_setzero_ps();
             for (d, col) in self.cols.iter().enumerate() {
+                // SAFETY: lanes ≥ k have a clear sign bit in `lm` and are not read; the first
+                // k lie within the staged column, by the contract.
                 let v = unsafe { _mm256_maskload_ps(col.as_ptr().add(start + s), lm) };
                 let dx = _mm256_sub_ps(_mm256_set1_ps(self.xi[d]), v);
                 r2 = _mm256_fmadd_ps(dx, dx, r2);
@@ -331,6 +336,7 @@ unsafe fn pack_avx512(m: u64, base: usize, len: usize, js: &mut [u32]) -> usize 
         // Packed in the register, then stored whole: `vpcompressd` to memory is microcoded
         // on AMD Zen 4 (~10× slower here). The 16 lanes fit: n ≤ s ≤ 48 and `js` holds 64.
         let packed = _mm512_maskz_compress_epi32(k, idx);
+        // SAFETY: 16 entries from n ≤ 48 fit in `js`, which holds 64 (the contract).
         unsafe { _mm512_storeu_si512(js.as_mut_ptr().add(n).cast(), packed) };
         n += k.count_ones() as usize;
         s += 16;

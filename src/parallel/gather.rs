@@ -49,7 +49,7 @@ impl<const D: usize> Decomposition<D> {
     }
 
     /// The wet blocks of every rank: `mine` (block indices) sent to all, the union returned
-    /// (collective; the active set's marks are global, ARCHITECTURE.md "Active set").
+    /// (collective; the active set's marks are global, docs/decisions.md "Active set").
     pub fn union_of(&self, mine: &[usize]) -> Vec<usize> {
         let mut w = Writer::default();
         for &b in mine {

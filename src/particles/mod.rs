@@ -25,7 +25,7 @@ impl ParticleKind {
 }
 
 /// Particles as struct-of-arrays. Positions are relative to a local origin (metres), so that
-/// UTM-scale sites keep their precision; pressure and density are f64 (ARCHITECTURE.md "Numerics
+/// UTM-scale sites keep their precision; pressure and density are f64 (docs/numerics.md "Numerics
 /// reference").
 #[derive(Clone, Debug, Default)]
 pub struct ParticleSet<const D: usize> {

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Solve memory per particle, bytes: the 3-D EISPH state measured by `runup bench` (113 B
-/// peak since issue 10) plus the snapshot's gather and conversion buffers, rounded up.
+/// peak since the phase timings were added) plus the snapshot's gather and conversion buffers, rounded up.
 pub const SOLVE_BYTES_PER_PARTICLE: f64 = 200.0;
 
 /// Share of the available memory a run may plan to use.
@@ -274,7 +274,7 @@ fn building_ids(
 /// lattice column of the tank, the depth under the highest water that covers that column's
 /// centre (the still-water level, the `[[water]]` blocks, as the particles are placed) above
 /// the cell's height, times the cell's area (2-D: width). Buildings count as ground. The fluid
-/// particles' volume is held against it (ARCHITECTURE.md "Terrain at its true height").
+/// particles' volume is held against it (docs/decisions.md "Terrain at its true height").
 pub fn bathymetry_volume(scene: &Scene, dim: usize) -> Option<f64> {
     let t = scene.terrain.as_ref()?;
     let hf = t.field.as_ref()?;

@@ -1,5 +1,5 @@
 //! The scene's `[friction]` (Manning bed friction, n per region) and `[[source]]` (a volume
-//! inflow into a plan circle, as a hydrograph enters a flood model): ARCHITECTURE.md "Bed
+//! inflow into a plan circle, as a hydrograph enters a flood model): docs/decisions.md "Bed
 //! friction" and "Volume sources".
 
 use super::{field, SceneError};
@@ -12,7 +12,7 @@ use std::sync::Arc;
 /// stage in the branches).
 pub const MAX_MANNING_N: f64 = 0.2;
 
-/// Manning bed friction on the fluid that rests on a solid bed (ARCHITECTURE.md "Bed
+/// Manning bed friction on the fluid that rests on a solid bed (docs/decisions.md "Bed
 /// friction"): τ_b = ρ g n² |U| U / h^(1/3) on each column, U and h the column's depth-averaged
 /// velocity and depth.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -48,7 +48,7 @@ pub struct FrictionRegion {
 }
 
 /// A volume source: water added at `rate` into the plan circle of `radius` around `centre`,
-/// on top of what stands there (ARCHITECTURE.md "Volume sources").
+/// on top of what stands there (docs/decisions.md "Volume sources").
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SourceSpec {

@@ -1,4 +1,4 @@
-//! Checks of a scene's probes and output intervals (issue 18): named errors before compute.
+//! Checks of a scene's probes and output intervals: named errors before compute.
 
 use super::{field, Scene, SceneError, MAX_SNAPSHOTS};
 use serde::{Deserialize, Serialize};
@@ -42,7 +42,7 @@ pub enum ProbeSpec {
         /// Column name in probes.csv.
         name: String,
     },
-    /// L2 of (P − ρ0 g (H − z)) / (ρ0 g H) over interior fluid (ARCHITECTURE.md "Verification"),
+    /// L2 of (P − ρ0 g (H − z)) / (ρ0 g H) over interior fluid (docs/numerics.md "Verification"),
     /// for a still tank of water depth H (dimensionless).
     HydrostaticError {
         /// Column name in probes.csv.

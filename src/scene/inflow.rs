@@ -48,7 +48,7 @@ pub struct InflowSpec {
     pub time_offset: f64,
     /// How u(t) is set. Default: `series` when the file (or every station) has a velocity
     /// column; η only: `linear` for one `series`, `simple-wave` for stations (measured on the
-    /// Seaside record: ARCHITECTURE.md "Inflow along a line"); `constant` without a file.
+    /// Seaside record: docs/decisions.md "Inflow along a line"); `constant` without a file.
     #[serde(default)]
     pub velocity: Option<InflowVelocity>,
     /// Beyond the end of its records the line holds their last values; without it a record

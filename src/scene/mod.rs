@@ -204,7 +204,7 @@ fn old_site_file() -> SceneError {
                    replaces `roi`), `spacing`, `end_time`, and `[terrain]` with \
                    `raster` (was `dem`), `crs`, `nodata`, `still_water_level`, \
                    `connected_water`, `roi_polygon` and `[terrain.buildings]`; \
-                   `[site.water]` regions become `[[water]]` blocks (README, \
+                   `[site.water]` regions become `[[water]]` blocks (docs/scene-format.md, \
                    \"Scene files\"; pipeline/sites/merewether/scene.toml is an example)"
             .into(),
     }

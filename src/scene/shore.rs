@@ -86,7 +86,7 @@ impl<const D: usize> Shore<D> {
     /// The still water's layers are diffused ([`fill_layers`]); an initial wave's rise adds
     /// the layers whose centres lie under it, as on the tank's floor (the wave over a DEM is
     /// then the same wave as over the floor; at 2 particles deep the diffused rise ran 3 %
-    /// faster than the floor's, ARCHITECTURE.md "Terrain at its true height").
+    /// faster than the floor's, docs/decisions.md "Terrain at its true height").
     fn water_over_ground(&self, scene: &Scene) -> Option<(Vec<f64>, Vec<u32>)> {
         let t = self
             .terrain

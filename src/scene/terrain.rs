@@ -43,7 +43,7 @@ pub struct TerrainSpec {
     /// lattice levels, a staircase of steps of d, still water level and at rest) or
     /// `"ground"` (at the ground's true height, the water filling down to it with the
     /// bathymetry's volume, its surface rough over slopes; `"offset"` reads as this).
-    /// ARCHITECTURE.md "Terrain at its true height".
+    /// docs/decisions.md "Terrain at its true height".
     #[serde(default, skip_serializing_if = "is_lattice")]
     pub surface: TerrainSurface,
     /// The height field, read by the io layer before the run.

@@ -201,7 +201,7 @@ fn forcing_fields_are_checked_by_name() {
     assert!(err.contains("/nonexistent/eta.csv"), "{err}");
 }
 
-/// Issue 22: `surface = "offset"` stands each terrain column's top wall particle d/2 under
+/// `surface = "offset"` stands each terrain column's top wall particle d/2 under
 /// the ground (a plane rising 0.13 d per column here), where the lattice leaves it anywhere
 /// in (0, d] under it: the staircase of steps of d is gone.
 #[test]

@@ -1,4 +1,4 @@
-//! The active set (ARCHITECTURE.md "Active set"): static solids with no fluid near them are held
+//! The active set (docs/decisions.md "Active set"): static solids with no fluid near them are held
 //! outside the particle arrays, so the sort, every neighbour pass and the memory traffic of a
 //! step cost what the wet part of the scene costs. They join the arrays when fluid comes near.
 //!
@@ -202,7 +202,7 @@ impl<const D: usize> Blocks<D> {
 
 impl<const D: usize> super::Simulation<D> {
     /// Holds the static solids with no fluid near them out of the arrays from the next step on
-    /// (ARCHITECTURE.md "Active set"). A run with a wavemaker paddle keeps every particle.
+    /// (docs/decisions.md "Active set"). A run with a wavemaker paddle keeps every particle.
     /// The arrays must hold every particle (every rank's share of them in a decomposed run:
     /// call it before the first step, after a restore or the decomposition; collective).
     pub fn enable_active_set(&mut self) {

@@ -69,7 +69,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The deepest water column in particles, n = P_max / (ρ0 g d) + ½ over the fluid of all ranks
-    /// (the gravity-number law's depth, ARCHITECTURE.md "Step limit by depth"): the hydrostatic
+    /// (the gravity-number law's depth, docs/decisions.md "Step limit by depth"): the hydrostatic
     /// head of the deepest particle, read from the pressure the state already holds, so a
     /// splash above the water adds nothing and an impact's dynamic pressure shortens the step.
     /// Infinite (the deep-water limit) when the pressure did not start hydrostatic, as the

@@ -3,7 +3,6 @@
 //! The forcing's state and its construction live in [`crate::forcing`].
 
 use super::Simulation;
-use crate::forcing::inflow::{Inflow, NONE};
 use crate::forcing::outlet::{retain, retain_per_particle, MassBudget};
 use crate::math::Vector;
 use crate::particles::ParticleKind;
@@ -41,143 +40,42 @@ impl<const D: usize> Simulation<D> {
         self.source_after_step(dt);
     }
 
-    /// After a step of `dt` (s) that ended at `self.time + dt`: moves each lane of the buffer,
-    /// turns the columns past the plane into fluid, removes fluid that went back behind it,
-    /// lets columns in and out at the wall and the plane, and adds or removes rows to follow
-    /// each lane's level.
+    /// After a step of `dt` (s): the inflow buffer's step (`forcing/inflow_step.rs`), with
+    /// its counts summed over ranks and its removals booked on every rank.
     fn inflow_after_step(&mut self, dt: f64) {
         let Some(mut inf) = self.forcing.inflow.take() else {
             return;
         };
-        let d = inf.spacing;
         let t_end = self.time + dt;
-        let wall_gone =
-            |inf: &Inflow<D>, j: usize, a: i64| inf.column_x(j, a) < inf.x_first - 1e-9 * d;
-        let nl = inf.lanes.len();
-        let (mut target, mut back) = (vec![0usize; nl], vec![0.0f64; nl]);
-        for j in 0..nl {
-            inf.lanes[j].shift += inf.lanes[j].u_now * dt;
-            // Columns that leave: past the plane (turn fluid) or behind the wall.
-            while inf.lanes[j].a_max >= inf.lanes[j].a_min
-                && inf.column_x(j, inf.lanes[j].a_max) > inf.plane
-            {
-                inf.lanes[j].a_max -= 1;
-            }
-            while inf.lanes[j].a_min <= inf.lanes[j].a_max && wall_gone(&inf, j, inf.lanes[j].a_min)
-            {
-                inf.lanes[j].a_min += 1;
-            }
-            target[j] = inf.target_rows(j, t_end);
-            // Fluid that flowed back into the slab of the lane's last column (as it stands
-            // after this step's new columns, centred ≤ the plane) returns into the buffer: a
-            // column that comes in at the plane (u < 0) is placed where the fluid drifting back
-            // with it is, and both would overlap (Monai stopped at t = 4.9 s with ρ = 1.43 ρ0
-            // at the plane).
-            let a_top = ((inf.plane - inf.x_first - inf.lanes[j].shift) / d).floor() as i64;
-            back[j] = inf.column_x(j, a_top) + 0.5 * d;
-        }
-        let (mut entered, mut returned) = (0u64, 0u64);
-        let mut keep = vec![true; self.ps.len()];
-        let mut any_removed = false;
-        for i in 0..self.ps.len() {
-            let (id, kind) = (self.ps.id[i], self.ps.kind[i]);
-            let j = inf.lane_of(&self.ps.pos[i]);
-            match inf.column_of(id, kind) {
-                Some(a) if a > inf.lanes[j].a_max => {
-                    self.ps.pos[i][0] = inf.column_x(j, a);
-                    self.ps.kind[i] = ParticleKind::Fluid;
-                    inf.col[id as usize] = NONE;
-                    entered += u64::from(self.owns(i));
-                }
-                Some(a) => {
-                    self.ps.pos[i][0] = inf.column_x(j, a);
-                    let row = ((self.ps.pos[i][D - 1] - inf.floor) / d).floor() as usize;
-                    if a < inf.lanes[j].a_min || row >= target[j] {
-                        inf.col[id as usize] = NONE;
-                        keep[i] = !self.owns(i);
-                        any_removed |= !keep[i];
-                    }
-                }
-                None if kind == ParticleKind::Fluid
-                    && self.owns(i)
-                    && self.ps.pos[i][0] < back[j] =>
-                {
-                    keep[i] = false;
-                    any_removed = true;
-                    returned += 1;
-                }
-                None => {}
-            }
-        }
-        let removed_here = keep.iter().filter(|k| !**k).count() as u64;
-        let mut n = [entered, returned, removed_here];
+        let dist = &self.dist;
+        let step = inf.after_step(&mut self.ps, dt, t_end, |i| {
+            dist.as_ref().is_none_or(|d| d.owns(i))
+        });
+        let removed_here = step.removed();
+        let mut n = [step.entered, step.returned, removed_here];
         if let Some(dd) = &self.dist {
             dd.comm().sum_u64(&mut n);
         }
         if let Some(dd) = self.dist.as_mut() {
             // The expected total drops on every rank, whichever removed the particles.
             dd.total -= n[2];
-            if any_removed {
-                dd.retain(&keep);
+            if removed_here > 0 {
+                dd.retain(&step.keep);
             }
         }
-        if any_removed {
-            self.retain_particles(&keep);
+        if removed_here > 0 {
+            self.retain_particles(&step.keep);
         }
         inf.entered += n[0];
         inf.returned += n[1];
-        // Columns that come in: at the wall (u > 0) and at the plane (u < 0), then the rows.
-        let mut new_cols = vec![Vec::new(); nl];
-        for (j, cols) in new_cols.iter_mut().enumerate() {
-            while !wall_gone(&inf, j, inf.lanes[j].a_min - 1) {
-                inf.lanes[j].a_min -= 1;
-                cols.push(inf.lanes[j].a_min);
-            }
-            while inf.column_x(j, inf.lanes[j].a_max + 1) <= inf.plane {
-                inf.lanes[j].a_max += 1;
-                cols.push(inf.lanes[j].a_max);
-            }
-            inf.lanes[j].rows = inf.lanes[j].rows.min(target[j]);
-        }
-        // Lanes in the same state take their new points together, row by row across the
-        // lanes (a line driven uniformly is one group, as a buffer of one lane was).
-        let mut added = 0;
-        for group in inf.groups(|l, j| (l.clone(), new_cols[j].clone(), target[j])) {
-            let (rows, top) = (inf.lanes[group[0]].rows, target[group[0]]);
-            for &a in &new_cols[group[0]] {
-                added += self.push_inflow(&mut inf, &group, a, 0..rows);
-            }
-            if top > rows {
-                let l = &inf.lanes[group[0]];
-                for a in l.a_min..=l.a_max {
-                    added += self.push_inflow(&mut inf, &group, a, rows..top);
-                }
-                for &j in &group {
-                    inf.lanes[j].rows = top;
-                }
-            }
-        }
+        let added = match &self.dist {
+            Some(dd) => inf.refill(&mut self.ps, &step, t_end, |p| dd.owns_point(p)),
+            None => inf.refill(&mut self.ps, &step, t_end, |_| true),
+        };
         if let Some(dd) = self.dist.as_mut() {
             dd.adopt(added);
         }
-        for j in 0..nl {
-            inf.lanes[j].u_now = inf.drive.velocity(j, t_end);
-        }
         self.forcing.inflow = Some(inf);
-    }
-
-    /// Appends the points of column `a` of `lanes` in `rows` that this rank owns.
-    fn push_inflow(
-        &mut self,
-        inf: &mut Inflow<D>,
-        lanes: &[usize],
-        a: i64,
-        rows: std::ops::Range<usize>,
-    ) -> usize {
-        match &self.dist {
-            Some(dd) => inf.push_points(&mut self.ps, lanes, a, rows, |p| dd.owns_point(p)),
-            None => inf.push_points(&mut self.ps, lanes, a, rows, |_| true),
-        }
     }
 
     /// Net fluid particles that came in through the inflow and the sources so far (all

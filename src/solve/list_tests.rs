@@ -1,4 +1,4 @@
-//! The pair lists change the time of a step, never its result (ARCHITECTURE.md "Performance",
+//! The pair lists change the time of a step, never its result (docs/decisions.md "Performance",
 //! "pair lists by size"): a dam-break tank full of water, listed by the budget rule, against
 //! the same tank searched every pass; nor does the candidate test in lanes (the f32 copy and
 //! its f64 recheck, `neighbour/simd.rs`) against the f64 test alone.

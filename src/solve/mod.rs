@@ -2,24 +2,20 @@
 
 pub mod active;
 mod bed_step;
-pub mod checkpoint;
 pub mod dist;
 mod forcing_step;
-pub mod hazard_run;
-pub mod identity;
 pub mod monitor;
 mod next_step;
 pub mod outcome;
 pub mod particles_check;
-pub mod probe_csv;
-pub mod probes;
-mod progress;
-mod recorder;
-mod rollback;
+pub mod record;
+pub mod restart;
 pub mod run;
-pub mod runup_line;
-mod sample;
 
+pub use record::{hazard_run, probe_csv, probes, runup_line};
+use record::{progress, recorder, sample};
+use restart::rollback;
+pub use restart::{checkpoint, identity};
 pub use run::{run_scene, RunOptions, RunResult};
 
 use crate::neighbour::CellGrid;
@@ -34,7 +30,7 @@ use std::collections::BTreeMap;
 
 /// Bytes the step's lists may take in all where the fluid is more than an eighth of the
 /// particles (64 MiB): a lab tank or a town's flooded streets list their pairs, a tank of a
-/// million particles full of water (~1 GB of lists) searches (ARCHITECTURE.md "Active set").
+/// million particles full of water (~1 GB of lists) searches (docs/decisions.md "Active set").
 const PAIR_LIST_BUDGET: usize = 64 << 20;
 
 /// Bytes of lists per fluid particle and lattice neighbour, as [`PAIR_LIST_BUDGET`] counts
@@ -84,7 +80,7 @@ pub enum SolveError {
         dt: f64,
         /// Gravity number of the last step.
         g_number: f64,
-        /// Effective Mach number of the EISPH lag, U_max Δt √D (ARCHITECTURE.md "Time step
+        /// Effective Mach number of the EISPH lag, U_max Δt √D (docs/numerics.md "Time step
         /// limits").
         ma_eff: f64,
         /// What to change.
@@ -301,7 +297,7 @@ impl<const D: usize> Simulation<D> {
     /// (twice that while they are built), and the wall lists 12 B per solid–fluid pair: at
     /// most ~55 B per particle of the scene under the first rule, a bounded sum under the
     /// second (a tank full of water at a million particles could not afford them within its
-    /// 120 B budget). ARCHITECTURE.md "Active set" and "Performance".
+    /// 120 B budget). docs/decisions.md "Active set" and "Performance".
     fn list_pairs(&mut self) {
         let kind = &self.ps.kind;
         let fluid = kind.iter().filter(|k| !k.is_solid()).count();
@@ -314,7 +310,7 @@ impl<const D: usize> Simulation<D> {
         }
         let t = std::time::Instant::now();
         // The f32 copy for the candidate test in lanes: the positions stand still until
-        // `forget_pairs` after the step (ARCHITECTURE.md "Performance").
+        // `forget_pairs` after the step (docs/decisions.md "Performance").
         self.grid.stage(&self.ps.pos);
         if lists {
             let ghost = &self.scheme.core().ghost;

@@ -1,4 +1,4 @@
-//! Stability monitor, checked at every probe sample (ARCHITECTURE.md "Source term and α", "Time
+//! Stability monitor, checked at every probe sample (docs/numerics.md "Source term and α", "Time
 //! step limits"): mechanical energy must not grow in an unforced scene (gravity and viscosity only
 //! take energy out), the mean interior density must stay near ρ0, and no more than 1 % of the fluid
 //! may be found inside a solid in one step (before the non-penetration pass projects it out).
@@ -185,7 +185,7 @@ mod tests {
     use super::super::Simulation;
     use crate::scene::Scene;
 
-    /// Issue 24: a rollback restores a state whose monitor quantities (interior density,
+    /// A rollback restores a state whose monitor quantities (interior density,
     /// volume, kinetic energy, probes, penetration) equal those sampled when it was kept (sums
     /// to round-off, see below).
     #[test]
@@ -220,7 +220,7 @@ mod tests {
         // Equal to round-off: the restore sorts the particles by (cell, id) at their present
         // positions, the kept state was in the order of its step's sort (before that step moved
         // them), so the sums of a sample run in another order; maxima, time and probes are
-        // exact. (The broken restore of issue 24 read 15.8 % against 0.6 %.)
+        // exact. (The broken restore read 15.8 % against 0.6 %.)
         for (k, (a, b)) in v(&kept).iter().zip(v(&again)).enumerate() {
             assert!(
                 (a - b).abs() <= 1e-12 * a.abs().max(1e-300),
@@ -234,7 +234,7 @@ mod tests {
         assert_eq!(sim.next_dt(f64::INFINITY).value, dt);
     }
 
-    /// Two bugs behind issue 18's Monai stops (t = 3.45 s and 4.9 s). An inflow that removes
+    /// Two bugs behind the Monai stops (t = 3.45 s and 4.9 s). An inflow that removes
     /// particles after the step left the surface flags of the step's density pass shifted
     /// against the particles, so the monitor's mean interior density (flags == 0) read thin
     /// particles as interior; and a column that came in at the plane was placed on the fluid
@@ -250,7 +250,7 @@ mod tests {
         let text = "dim = 2\nspacing = 0.01\nend_time = 1\nprobe_interval = 0.01\n\
             [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [0.4, 0.0, 0.3]\n\
             [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [0.4, 0.0, 0.1]\n\
-            [inflow]\nx = 0.05\neta = 0.1\nseries = \"s.txt\"\n";
+            [inflow]\nx = 0.05\neta = 0.1\nseries = \"s.txt\"\nhold_last = true\n";
         let scene = Scene::parse_in(text, dir.path()).unwrap();
         scene.validate().unwrap();
         let (mut sim, counts) = Simulation::<2>::from_scene(&scene).unwrap();

@@ -1,5 +1,5 @@
-//! The next step's length and Jacobi sweeps: the Δt limits (ARCHITECTURE.md "Time step limits")
-//! with the depth law's plan (ARCHITECTURE.md "Step limit by depth").
+//! The next step's length and Jacobi sweeps: the Δt limits (docs/numerics.md "Time step limits")
+//! with the depth law's plan (docs/decisions.md "Step limit by depth").
 
 use super::Simulation;
 use crate::sph::timestep::{Dt, DtInputs, DtLimit, GravityLaw, LAW_GROWTH};
@@ -24,7 +24,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The next step from the Δt limits, capped at `cap` (s), and its Jacobi sweeps (the
-    /// depth law's plan, ARCHITECTURE.md "Step limit by depth").
+    /// depth law's plan, docs/decisions.md "Step limit by depth").
     pub fn next_step(&self, cap: f64) -> (Dt, usize) {
         let core = self.scheme.core();
         let params = &core.params;

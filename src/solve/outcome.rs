@@ -26,14 +26,14 @@ pub struct RunOptions {
     /// Stop on a monitor violation, or go back and halve Δt.
     pub on_instability: super::monitor::OnInstability,
     /// Keep every particle in the arrays (default false: static solids with no fluid near
-    /// them are held out, ARCHITECTURE.md "Active set"; the results are the same).
+    /// them are held out, docs/decisions.md "Active set"; the results are the same).
     pub all_particles: bool,
     /// Memory the step's neighbour lists may take where fluid is more than an eighth of the
     /// particles, MiB (default: none given, 64 MiB; 0: list only under the eighth rule). The
-    /// lists change the time of a step, never its results (ARCHITECTURE.md "Active set").
+    /// lists change the time of a step, never its results (docs/decisions.md "Active set").
     pub pair_list_mib: Option<usize>,
     /// Instruction set of the candidate test (default: none given, the widest this CPU runs).
-    /// The results are the same bits on every set (ARCHITECTURE.md "Performance").
+    /// The results are the same bits on every set (docs/decisions.md "Performance").
     pub lanes: Option<crate::neighbour::Lanes>,
 }
 

@@ -1,5 +1,5 @@
 //! Walls: pressure of wall/dummy particles by Neumann extrapolation (Adami, Hu & Adams 2012) and
-//! the geometric non-penetration guard (ARCHITECTURE.md "Free surface, walls, non-penetration").
+//! the geometric non-penetration guard (docs/numerics.md "Free surface, walls, non-penetration").
 
 use crate::math::{add_scaled, dot, Vector};
 use crate::particles::ParticleKind;

@@ -1,4 +1,4 @@
-//! What every pressure scheme shares (ARCHITECTURE.md "One EISPH step", 1–2, 4 and 6–9): summation
+//! What every pressure scheme shares (docs/numerics.md "One EISPH step", 1–2, 4 and 6–9): summation
 //! density and surface flags, Smagorinsky eddy viscosity, viscous predictor, Neumann wall
 //! pressures, symmetric pressure gradient, position update, non-penetration and the non-finite
 //! check.
@@ -14,6 +14,7 @@ use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
 
+pub use super::options::FULL_SUPPORT;
 pub use super::PASS_CHUNK;
 
 /// Per-particle flag: free surface or isolated (Dirichlet P = 0).
@@ -24,14 +25,9 @@ pub const FLAG_SURFACE: u8 = 1;
 /// either flag, so they read the same for every free-surface condition.
 pub const FLAG_THIN: u8 = 2;
 
-/// ρ_i/ρ0 below which a particle is short of support for the diagnostics (ARCHITECTURE.md
+/// ρ_i/ρ0 below which a particle is short of support for the diagnostics (docs/numerics.md
 /// "Free surface, walls, non-penetration").
 pub const THIN_DENSITY: f64 = 0.95;
-
-/// ρ_i/ρ0 from which a particle counts as fully supported: below it the mirror free surface
-/// adds the missing support, the α relaxation is off and shifting moves only along the
-/// surface (ARCHITECTURE.md "Free surface, walls, non-penetration").
-pub const FULL_SUPPORT: f64 = 0.99;
 
 /// What one step measured.
 #[derive(Clone, Copy, Debug, Default)]
@@ -277,7 +273,7 @@ impl<const D: usize> SphCore<D> {
             });
     }
 
-    /// The source B_i = −(ρ0/Δt)⟨∇·u*⟩_i − α(ρ0 − ρ_i)/Δt² (ARCHITECTURE.md "Source term and α"),
+    /// The source B_i = −(ρ0/Δt)⟨∇·u*⟩_i − α(ρ0 − ρ_i)/Δt² (docs/numerics.md "Source term and α"),
     /// the α term only where ρ_i/ρ0 ≥ `alpha_min_density`.
     #[inline(always)]
     pub fn source(&self, div: f64, rho: f64, dt: f64) -> f64 {

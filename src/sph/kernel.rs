@@ -1,4 +1,4 @@
-//! SPH kernels (support radius 2h), one source for 2-D and 3-D (ARCHITECTURE.md "Kernels and
+//! SPH kernels (support radius 2h), one source for 2-D and 3-D (docs/numerics.md "Kernels and
 //! operators").
 
 use serde::{Deserialize, Serialize};
@@ -160,7 +160,7 @@ impl Kernel {
     }
 
     /// The pair terms of a neighbour at squared distance `r2` (0 < r < 2h, m²), written once
-    /// for every scheme (ARCHITECTURE.md "Kernels and operators"): r, F = W'(r)/r and the
+    /// for every scheme (docs/numerics.md "Kernels and operators"): r, F = W'(r)/r and the
     /// Laplacian weight A_ij = −2 V_j r² F / (r² + η²) (Morris, Fox & Zhu 1997, eq. 30;
     /// Cummins & Rudman 1999) with `minus_2v` = −2 V_j (m³; −2 for the weight per unit
     /// volume) and `eta2` = η² (m²). One division per pair: 1/(r (r² + η²)) gives both 1/r

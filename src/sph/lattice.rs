@@ -1,5 +1,5 @@
 //! Sums over a perfect lattice around one interior particle: the reference values of
-//! ARCHITECTURE.md "Kernels and operators" and the constants the Δt and α limits need (D_i h²,
+//! docs/numerics.md "Kernels and operators" and the constants the Δt and α limits need (D_i h²,
 //! lattice neighbour count).
 
 use super::kernel::Kernel;
@@ -20,7 +20,7 @@ pub struct LatticeStats {
     /// Gain of the mirror free surface, 2 z̄/d: for the top row of a lattice half-space (the
     /// surface d/2 above it), z̄ = Σ A_ij z_j / Σ A_ij over the missing (air) neighbours, and
     /// ghosts extrapolated linearly through the surface, P_j = −P_i (z_j − d/2)/(d/2), add
-    /// (2 z̄/d) (D_lattice − D_i) to the sweep's denominator (ARCHITECTURE.md, "Free surface").
+    /// (2 z̄/d) (D_lattice − D_i) to the sweep's denominator (docs/numerics.md "Free surface").
     pub mirror_gain: f64,
 }
 

@@ -3,20 +3,19 @@
 
 pub mod boundary;
 pub mod core;
-pub mod corrector;
-pub mod eisph;
 pub mod halo;
-pub mod isph;
 pub mod kernel;
 pub mod lattice;
-pub mod pair_block;
+pub mod options;
 pub mod params;
+pub mod passes;
 pub mod phases;
-pub mod predictor;
 pub mod scheme;
+pub mod schemes;
 pub mod timestep;
-pub mod wall_stencil;
-pub mod wcsph;
+
+pub use passes::{corrector, pair_block, predictor, wall_stencil};
+pub use schemes::{eisph, isph, wcsph};
 
 /// Most particles one rayon task of a neighbour pass takes. Solid particles (most of a 3-D
 /// tank's, in long index runs) cost nothing, fluid ones a neighbour loop: small tasks let the
@@ -32,7 +31,7 @@ pub fn build<const D: usize>(
 ) -> Box<dyn scheme::PressureScheme<D>> {
     if kind == scheme::SchemeKind::Isph {
         tracing::warn!(
-            "reference scheme `isph` is experimental (issue 3): its CG converges, but in the \
+            "reference scheme `isph` is experimental: its CG converges, but in the \
              40-d hydrostatic tank the pressure L2 error grows to 6 % by t = 1 s"
         );
     }

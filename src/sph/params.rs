@@ -1,16 +1,14 @@
-//! Scheme parameters with units and defaults, and the α limit of ARCHITECTURE.md "Source term and
+//! Scheme parameters with units and defaults, and the α limit of docs/numerics.md "Source term and
 //! α".
 
 use super::kernel::{Kernel, KernelKind};
 use super::lattice::{lattice_stats, LatticeStats};
 use serde::{Deserialize, Serialize};
 
-pub use super::corrector::{ShiftingLaw, ShiftingParams};
-pub use super::isph::IsphParams;
+pub use super::options::{IsphParams, ShiftingLaw, ShiftingParams, WcsphParams};
 pub use super::timestep::DtParams;
-pub use super::wcsph::WcsphParams;
 
-/// What to do when α exceeds the stability limit for the water depth (ARCHITECTURE.md "Source term
+/// What to do when α exceeds the stability limit for the water depth (docs/numerics.md "Source term
 /// and α").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -22,7 +20,7 @@ pub enum AlphaPolicy {
     Warn,
 }
 
-/// Free-surface pressure condition of the EISPH sweep (ARCHITECTURE.md "Free surface, walls,
+/// Free-surface pressure condition of the EISPH sweep (docs/numerics.md "Free surface, walls,
 /// non-penetration").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -54,7 +52,7 @@ pub enum EddyViscosity {
 #[serde(deny_unknown_fields, default)]
 pub struct SchemeParams {
     /// Pressure scheme. Default: EISPH.
-    pub method: super::scheme::SchemeKind,
+    pub method: super::options::SchemeKind,
     /// ISPH (reference scheme) settings.
     pub isph: IsphParams,
     /// WCSPH (reference scheme) settings.
@@ -84,7 +82,7 @@ pub struct SchemeParams {
     /// Free-surface threshold β on ρ_i/ρ0: below it a particle is a surface particle with
     /// P = 0, dimensionless. Default: 0.7 for EISPH with the mirror free surface (the mirror
     /// term already takes P to 0 above the last row; at 0.95 it would never act), 0.95
-    /// otherwise (ARCHITECTURE.md "Free surface, walls, non-penetration").
+    /// otherwise (docs/numerics.md "Free surface, walls, non-penetration").
     pub beta: Option<f64>,
     /// How the EISPH sweep imposes P = 0 at the free surface. Default: mirror.
     pub free_surface: FreeSurface,
@@ -94,15 +92,15 @@ pub struct SchemeParams {
     /// the 3-D Wendland C2 at h = 1.5 d); 2 is Shao and Lo's plain mirror (ghosts at −P_i).
     pub mirror_gain: Option<f64>,
     /// Density-relaxation coefficient α, dimensionless. Default: none = automatic,
-    /// `alpha_auto_fraction` × the stability limit for the deepest water (ARCHITECTURE.md "Source
+    /// `alpha_auto_fraction` × the stability limit for the deepest water (docs/numerics.md "Source
     /// term and α").
     pub alpha: Option<f64>,
     /// Fraction of the α limit taken when `alpha` is not given, dimensionless. Default 0: in
     /// the hydrostatic and dam-break cases α = ¼ limit gave equal or larger volume drift than
-    /// α = 0 in 3 of 4 measurements (ARCHITECTURE.md).
+    /// α = 0 in 3 of 4 measurements (docs/decisions.md).
     pub alpha_auto_fraction: f64,
     /// The α term applies only to particles with ρ_i/ρ0 at least this (full support),
-    /// dimensionless. Default 0.99 (ARCHITECTURE.md "Source term and α").
+    /// dimensionless. Default 0.99 (docs/numerics.md "Source term and α").
     pub alpha_min_density: f64,
     /// What to do when α is above the limit for the depth. Default: refuse.
     pub alpha_policy: AlphaPolicy,
@@ -118,13 +116,13 @@ pub struct SchemeParams {
     pub isolated_fraction: f64,
     /// Non-penetration distance from the solid surface as a fraction of d. Default 0.5.
     pub wall_gap: f64,
-    /// Initialise fluid pressure hydrostatically. Default true (ARCHITECTURE.md "Time step
+    /// Initialise fluid pressure hydrostatically. Default true (docs/numerics.md "Time step
     /// limits").
     pub hydrostatic_init: bool,
     /// Neighbour-grid cells per kernel support (1: cells of 2h and a 3-cell stencil per axis;
     /// 2: cells of h and a 5-cell stencil, fewer candidate pairs). Default: by dimension.
     pub cell_reach: Option<usize>,
-    /// Particle shifting (`[scheme.shifting]`, ARCHITECTURE.md "One EISPH step", 8).
+    /// Particle shifting (`[scheme.shifting]`, docs/numerics.md "One EISPH step", 8).
     pub shifting: ShiftingParams,
     /// Time-step limits.
     pub dt: DtParams,
@@ -133,7 +131,7 @@ pub struct SchemeParams {
 impl Default for SchemeParams {
     fn default() -> Self {
         Self {
-            method: super::scheme::SchemeKind::Eisph,
+            method: super::options::SchemeKind::Eisph,
             isph: IsphParams::default(),
             wcsph: WcsphParams::default(),
             kernel: None,
@@ -150,7 +148,7 @@ impl Default for SchemeParams {
             mirror_gain: None,
             alpha: None,
             alpha_auto_fraction: 0.0,
-            alpha_min_density: super::core::FULL_SUPPORT,
+            alpha_min_density: super::options::FULL_SUPPORT,
             alpha_policy: AlphaPolicy::Refuse,
             sweeps: 1,
             clamp_negative: false,
@@ -178,7 +176,7 @@ pub enum ParamError {
         /// The admissible range, in words.
         expected: &'static str,
     },
-    /// α above the EISPH stability limit for the water depth (ARCHITECTURE.md "Source term and α").
+    /// α above the EISPH stability limit for the water depth (docs/numerics.md "Source term and α").
     #[error(
         "alpha = {alpha:e} exceeds the EISPH stability limit alpha_max = {limit:e} for water {depth} m \
          deep (h = {h} m, {sweeps} sweep(s)); lower alpha, raise `sweeps`, or set \
@@ -287,7 +285,7 @@ impl SchemeParams {
 
     /// The free-surface threshold β in use (given, or the default of [`SchemeParams::beta`]).
     pub fn beta(&self) -> f64 {
-        let mirror = self.method == super::scheme::SchemeKind::Eisph
+        let mirror = self.method == super::options::SchemeKind::Eisph
             && self.free_surface == FreeSurface::Mirror;
         self.beta.unwrap_or(if mirror { 0.7 } else { 0.95 })
     }
@@ -334,11 +332,11 @@ impl SchemeParams {
         lattice_stats(&k, spacing, self.eta_over_h * k.h, dim)
     }
 
-    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² for EISPH (ARCHITECTURE.md
+    /// α limit for water `depth` (m): α_max = m_sw π²/(4 D h²) (h/H)² for EISPH (docs/numerics.md
     /// "Source term and α"); just under 2 for the converged ISPH solve.
     pub fn alpha_limit(&self, spacing: f64, dim: usize, depth: f64) -> f64 {
-        if self.method != super::scheme::SchemeKind::Eisph {
-            // The exactly solved PPE is stable for every α < 2 (ARCHITECTURE.md "Source term and
+        if self.method != super::options::SchemeKind::Eisph {
+            // The exactly solved PPE is stable for every α < 2 (docs/numerics.md "Source term and
             // α"); WCSPH has no α.
             return 2.0 - 1e-9;
         }

@@ -31,7 +31,7 @@ fn alpha_above_limit_is_refused_by_name() {
         ..p.clone()
     };
     assert_eq!(warn.resolve_alpha(0.01, 2, 0.4), Ok(1e-2));
-    // Shallow water admits the same α (ARCHITECTURE.md "Source term and α": 10 d deep → α_max ≈
+    // Shallow water admits the same α (docs/numerics.md "Source term and α": 10 d deep → α_max ≈
     // 8.7e-3 … 1e-2).
     assert!(p.resolve_alpha(0.01, 2, 0.05).is_ok());
 }

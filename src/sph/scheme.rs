@@ -5,34 +5,11 @@
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
 use super::halo::HaloSync;
+pub use super::options::SchemeKind;
 use super::timestep::{Dt, DtInputs};
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
-use serde::{Deserialize, Serialize};
-
-/// Which pressure scheme.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, Hash)]
-#[serde(rename_all = "kebab-case")]
-pub enum SchemeKind {
-    /// Stabilized explicit incompressible SPH: one (or `sweeps`) Jacobi sweep per step.
-    #[default]
-    Eisph,
-    /// Semi-implicit stabilized ISPH: the same source, PPE solved by Jacobi-preconditioned CG.
-    Isph,
-    /// Weakly compressible SPH: Tait EOS, δ-SPH, artificial viscosity (DualSPHysics-like).
-    Wcsph,
-}
-
-impl SchemeKind {
-    /// Name as written in scene files and JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            SchemeKind::Eisph => "eisph",
-            SchemeKind::Isph => "isph",
-            SchemeKind::Wcsph => "wcsph",
-        }
-    }
-}
+use serde::Serialize;
 
 /// Per-step solver statistics of a scheme (iterative schemes fill them).
 #[derive(Clone, Copy, Debug, Default, Serialize)]

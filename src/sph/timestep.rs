@@ -1,9 +1,9 @@
-//! Adaptive time step (ARCHITECTURE.md "Time step limits"): the minimum of the CFL, viscous, force,
+//! Adaptive time step (docs/numerics.md "Time step limits"): the minimum of the CFL, viscous, force,
 //! EISPH-lag and gravity number limits, with the binding limit named.
 
 use serde::{Deserialize, Serialize};
 
-/// Time-step limits (ARCHITECTURE.md "Time step limits"). The step is the minimum of all of them.
+/// Time-step limits (docs/numerics.md "Time step limits"). The step is the minimum of all of them.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DtParams {
@@ -47,7 +47,7 @@ impl Default for DtParams {
     }
 }
 
-/// How the gravity-number limit depends on the water the scene holds (ARCHITECTURE.md "Step
+/// How the gravity-number limit depends on the water the scene holds (docs/decisions.md "Step
 /// limit by depth", from the stability map of `runup stability --map`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -65,12 +65,12 @@ pub const LAW_SWEEPS: [usize; 3] = [1, 2, 4];
 
 /// Cost of one more Jacobi sweep per step as a share of a one-sweep EISPH step,
 /// dimensionless: a sweep and the wall extrapolation before it, 775 + 176 ms of the 3,290 ms
-/// step of the 3-D bench at 1M particles (README "Performance"). A step of s sweeps costs
+/// step of the 3-D bench at 1M particles (docs/decisions.md "Performance"). A step of s sweeps costs
 /// 1 + 0.29 (s − 1).
 pub const SWEEP_COST: f64 = 0.29;
 
 /// The depth law: (n = water depth in particles, largest G = g Δt²/d at that depth for each
-/// count of [`LAW_SWEEPS`]), from the stability map (`runup stability --map`, ARCHITECTURE.md
+/// count of [`LAW_SWEEPS`]), from the stability map (`runup stability --map`, docs/decisions.md
 /// "Step limit by depth"): at each depth and sweep count the largest G at which the 2-D tank,
 /// the 3-D tank, (n = 1, 2, 4) the bore over a dry bed and (n = 10) the Synolakis run-up are
 /// stable, as are all smaller G. Between two depths of the table the lower G of the pair

@@ -90,7 +90,7 @@ pub enum TerrainSurface {
     /// column holds the whole number of layers that the depth rounds to, the remainders
     /// diffused to the neighbours ([`fill_layers`]) so that the water's volume is the
     /// bathymetry's. Over sloping ground the surface is then rough by up to d/2 and not at
-    /// rest (ARCHITECTURE.md "Terrain at its true height"). `"offset"`, the name of the
+    /// rest (docs/decisions.md "Terrain at its true height"). `"offset"`, the name of the
     /// walls-only version before, reads as this.
     #[serde(alias = "offset")]
     Ground,

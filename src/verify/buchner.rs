@@ -1,6 +1,6 @@
 //! `dambreak-buchner-2d`: wall pressure sensor P1 against Buchner (2002), in t* = t√(g/H) and
 //! P* = P/(ρ0 g H): arrival time, first peak, impulse of the first impact, plateau level and the
-//! RMS of the whole series (ARCHITECTURE.md "Verification").
+//! RMS of the whole series (docs/numerics.md "Verification").
 
 use super::metrics::interp;
 use super::{cases, load_series, plot, record, CaseReport, Error, VerifyOptions};

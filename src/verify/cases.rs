@@ -1,4 +1,4 @@
-//! Scene definitions of the verification cases (ARCHITECTURE.md "Verification"), built as ordinary
+//! Scene definitions of the verification cases (docs/numerics.md "Verification"), built as ordinary
 //! scenes so that they test the code the sites use.
 
 use crate::scene::{BoxSpec, ProbeSpec, Scene};

@@ -3,7 +3,7 @@
 use crate::particles::ParticleKind;
 use crate::solve::RunResult;
 
-/// Hydrostatic-tank errors (ARCHITECTURE.md "Verification").
+/// Hydrostatic-tank errors (docs/numerics.md "Verification").
 #[derive(Clone, Copy, Debug)]
 pub struct HydroErrors {
     /// L2 of (P − ρ0 g (H − z))/(ρ0 g H) over non-surface fluid, mean over the last 20 % of

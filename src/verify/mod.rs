@@ -1,4 +1,4 @@
-//! Verification cases against analytic and experimental references (ARCHITECTURE.md
+//! Verification cases against analytic and experimental references (docs/numerics.md
 //! "Verification"). Each case writes `<case>.json` (case, scheme, dim, spacing_m, particles, steps,
 //! wall_s, metrics, tolerances, pass) and a PNG plot of the compared quantity against its
 //! reference.
@@ -11,16 +11,11 @@ pub(crate) mod plot;
 mod plot_series;
 mod reference;
 pub mod report;
-mod report_md;
-mod report_plot;
-mod report_row;
 pub mod runup;
 pub mod solitary;
 pub mod spheric;
 pub mod stability;
-pub mod stability_map;
-mod stability_map_cell;
-pub mod stability_map_md;
+pub use stability::{map as stability_map, map_md as stability_map_md};
 pub mod terrain;
 
 pub use metrics::{front_errors, hydrostatic_errors, FrontErrors, HydroErrors};
@@ -386,8 +381,8 @@ fn dam<const D: usize>(
         ("volume_drift_end".into(), 0.01),
         ("t_end_star_shortfall".into(), 1e-9),
     ]);
-    // Issue 2: ≤ 0.35 at d = L/20, ≤ 0.30 at d = L/50 (finer than L/35 counts as fine); the
-    // 3-D column is held to the same bound as the 2-D one at its spacing (issue 23).
+    // The front RMS: ≤ 0.35 at d = L/20, ≤ 0.30 at d = L/50 (finer than L/35 counts as fine); the
+    // 3-D column is held to the same bound as the 2-D one at its spacing.
     let tol = if d <= l / 35.0 { 0.30 } else { 0.35 };
     tolerances.insert("front_rms_ko".into(), tol);
     if let Some(dir) = &opts.out_dir {

@@ -10,7 +10,7 @@
 //! - the peak at WG3 against WG3's own record: height within 5 %, time within 0.1 s. Its
 //!   records put the leading edge at WG3 4.24 s after WG1, where the long-wave time is
 //!   5.98 s: the two gauges' records cannot both be a wave travelling over this profile
-//!   (ARCHITECTURE.md "Inflow along a line"), so the timing fails and the Seaside site is
+//!   (docs/decisions.md "Inflow along a line"), so the timing fails and the Seaside site is
 //!   forced at WG3/WG4's own line.
 
 use super::{record, Case, CaseReport, Error, VerifyOptions};

@@ -170,7 +170,7 @@ pub fn run(d: f64, opts: &VerifyOptions) -> Result<CaseReport, Error> {
     metrics.insert("volume_drift_end".into(), vend);
     metrics.insert("t_end_shortfall_s".into(), (t_end - t_run).max(0.0));
     metrics.insert("particles_inside_wall".into(), r.sim.max_inside as f64);
-    // Tolerances (decided from the d = 5 and 3 cm EISPH runs, ARCHITECTURE.md). The impact
+    // Tolerances (decided from the d = 5 and 3 cm EISPH runs, docs/decisions.md). The impact
     // on the box: within 0.05 s of the measured 0.394 s at d ≤ 3 cm (the door, lifted in
     // ≈ 0.05 s in the experiment, is not modelled), 0.08 s coarser (EISPH at 5 cm: 0.056 s,
     // at 3 cm: 0.039 s). Reservoir and mid-tank heights within 4 cm RMS (≈ 10 % of their

@@ -1,4 +1,4 @@
-//! Terrain at its true height (ARCHITECTURE.md "Terrain at its true height"): water over a
+//! Terrain at its true height (docs/decisions.md "Terrain at its true height"): water over a
 //! DEM given in memory, against the same water over the tank's own floor or a `[[slope]]`.
 //! - `terrain-still-3d`: still water at 0.30 m over level DEMs: the fluid's volume against the
 //!   bathymetry's (within 1 %) at d = 0.1 m over grounds at 0, 0.04 and 0.07 m (a lattice level

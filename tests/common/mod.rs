@@ -238,7 +238,7 @@ pub fn rasterize_at(
 }
 
 /// Asserts a verification record against its own tolerances (the case's one definition, also
-/// in its JSON and README's table): every metric with a tolerance within it, except those in
+/// in its JSON and docs/results.md's table): every metric with a tolerance within it, except those in
 /// `expected_misses`, which must each miss it. An expected miss prints its gap, and the test
 /// fails once the case meets that tolerance, so that it is re-labelled as met.
 pub fn assert_tolerances(r: &runup::verify::CaseReport, expected_misses: &[&str]) {
