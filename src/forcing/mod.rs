@@ -1,6 +1,6 @@
 //! The forcing of a scene: the piston wavemaker ([`paddle`], its motion in [`piston`]), the
 //! inflow buffer ([`inflow`]), the volume sources ([`source`]), Manning bed friction
-//! ([`friction`]), the sponges ([`sponge`]) and the outlets with the mass budget ([`outlet`]), built with the scene's particles by [`build`], the one particle builder of
+//! ([`friction`]), the sponges ([`sponge`]) and the outlets with the mass budget ([`outlet`]), built with the scene's particles by [`build_forcing`], the one particle builder of
 //! `rasterize`, `partition` and `solve`. Their step on the simulation is
 //! `solve::forcing_step`.
 
@@ -36,7 +36,7 @@ pub struct Forcing<const D: usize> {
 
 /// The particles of a validated scene with its forcing: the wavemaker's paddle is built as one
 /// more (last) obstacle, and the inflow buffer's columns are added to the particles.
-pub fn build<const D: usize>(scene: &Scene) -> (BuiltScene<D>, Forcing<D>) {
+pub fn build_forcing<const D: usize>(scene: &Scene) -> (BuiltScene<D>, Forcing<D>) {
     let mut with_paddle = scene.clone();
     if let Some(w) = &scene.wavemaker {
         with_paddle.obstacle.push(w.paddle);

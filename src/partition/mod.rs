@@ -37,7 +37,7 @@ fn from_scene<const D: usize>(
     parts: usize,
     out: &Path,
 ) -> Result<ExitCode, Error> {
-    let (built, _) = crate::forcing::build::<D>(scene);
+    let (built, _) = crate::forcing::build_forcing::<D>(scene);
     let mut ps = built.particles;
     let perm = ps.id_order();
     ps.reorder(&perm, &mut Vec::new());

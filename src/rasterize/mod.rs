@@ -1,7 +1,7 @@
 //! Stage 1, `runup rasterize SCENE.toml --res D -o DIR`: the scene's particles (tank walls,
 //! terrain columns from the DEM with the footprints standing on it, water blocks and still
 //! water, the forcing's paddle and inflow buffer) from the one builder the solve uses too
-//! ([`crate::forcing::build`]), written as DIR/particles.h5 with DIR/rasterize.json. A scene
+//! ([`crate::forcing::build_forcing`]), written as DIR/particles.h5 with DIR/rasterize.json. A scene
 //! whose solve would not fit the memory is refused before anything is built.
 
 use crate::forcing;
@@ -150,7 +150,7 @@ fn write<const D: usize>(
     avail: f64,
 ) -> Result<RasterizeSummary, Error> {
     let d = scene.spacing;
-    let (built, _) = forcing::build::<D>(scene);
+    let (built, _) = forcing::build_forcing::<D>(scene);
     let mut ps = built.particles;
     let perm = ps.id_order();
     ps.reorder(&perm, &mut Vec::new());

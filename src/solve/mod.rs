@@ -21,7 +21,7 @@ pub use run::{run_scene, RunOptions, RunResult};
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;
 use crate::sph::boundary::SolidGeometry;
-use crate::sph::build;
+use crate::sph::build_scheme;
 use crate::sph::core::{SphCore, StepReport};
 use crate::sph::params::SchemeParams;
 use crate::sph::scheme::PressureScheme;
@@ -187,7 +187,7 @@ impl<const D: usize> Simulation<D> {
         depth: f64,
     ) -> Self {
         let core = SphCore::new(params.clone(), spacing, alpha);
-        let scheme = build(params.method, core, depth);
+        let scheme = build_scheme(params.method, core, depth);
         let mut sim = Self {
             grid: params.cell_grid::<D>(spacing),
             ps,
@@ -233,7 +233,7 @@ impl<const D: usize> Simulation<D> {
         let alpha = scene
             .scheme
             .resolve_alpha(scene.spacing, D, scene.max_depth())?;
-        let (built, forcing) = crate::forcing::build::<D>(scene);
+        let (built, forcing) = crate::forcing::build_forcing::<D>(scene);
         let ps = &built.particles;
         let counts = [
             ps.count(ParticleKind::Fluid),

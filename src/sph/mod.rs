@@ -24,7 +24,7 @@ pub const PASS_CHUNK: usize = 256;
 
 /// Builds the scheme of `kind` around a core, for water `depth` (m) deep at most (WCSPH's
 /// sound speed).
-pub fn build<const D: usize>(
+pub fn build_scheme<const D: usize>(
     kind: scheme::SchemeKind,
     core: core::SphCore<D>,
     depth: f64,

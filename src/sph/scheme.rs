@@ -1,6 +1,6 @@
 //! The pressure-scheme interface and the schemes' names: EISPH and the reference schemes share
 //! the core (kernel, neighbour search, walls, probes, output) and differ in how the pressure is
-//! found. Each scheme implements the trait in its own file; [`super::build`] picks one.
+//! found. Each scheme implements the trait in its own file; [`super::build_scheme`] picks one.
 
 use super::boundary::SolidGeometry;
 use super::core::{SphCore, StepReport};
