@@ -83,8 +83,7 @@ fn with_and_without(scene: &Path, extra: &[&str]) -> (serde_json::Value, serde_j
         same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
     }
     if a.join("hazard.h5").exists() {
-        // The run's wall time (`cost_s`) is an attribute of the root.
-        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &["/"]);
+        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &[]);
     }
     (step_cost(&a), step_cost(&b))
 }
@@ -189,7 +188,7 @@ fn two_ranks_against_serial(scene: &str, end: &str, mpi_extra: &[&str]) {
     same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
     same_csv(&a.join("probes.csv"), &b.join("probes.csv"));
     if a.join("hazard.h5").exists() {
-        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &["/"]);
+        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &[]);
     }
     let (serial, ranks) = (step_cost(&a), step_cost(&b));
     println!("serial: {serial}\n2 ranks: {ranks}");

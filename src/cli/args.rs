@@ -13,7 +13,7 @@ pub struct Cli {
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     pub verbose: u8,
     /// Rayon threads, ≥ 1 (default: all cores).
-    #[arg(long, global = true, value_parser = at_least_one())]
+    #[arg(long, global = true, value_parser = super::values::at_least_one())]
     pub threads: Option<usize>,
     #[command(subcommand)]
     pub(crate) command: Command,
@@ -78,7 +78,7 @@ pub(crate) enum Command {
         /// particles.h5 of `rasterize`, or a scene (.toml).
         input: PathBuf,
         /// Parts (MPI ranks), ≥ 1. With 1 the stage does nothing.
-        #[arg(long, value_parser = at_least_one())]
+        #[arg(long, value_parser = super::values::at_least_one())]
         parts: usize,
         /// Output file (default: partition.h5 next to the input).
         #[arg(short, long)]
@@ -117,7 +117,7 @@ pub(crate) enum Command {
         #[arg(long, value_enum, default_value = "eisph")]
         scheme: SchemeArg,
         /// Run on N ≥ 1 MPI ranks (re-runs this command under mpirun; the JSON is the same).
-        #[arg(long, value_parser = at_least_one())]
+        #[arg(long, value_parser = super::values::at_least_one())]
         ranks: Option<usize>,
     },
     /// Error against run time for the three schemes on the 2-D dam break and SPHERIC Test 2;
@@ -208,9 +208,4 @@ impl From<SchemeArg> for SchemeKind {
             SchemeArg::Wcsph => SchemeKind::Wcsph,
         }
     }
-}
-
-/// A count that must be at least 1 (threads, ranks, parts): 0 is refused by name.
-pub(crate) fn at_least_one() -> clap::builder::RangedU64ValueParser<usize> {
-    clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
 }

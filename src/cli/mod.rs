@@ -3,12 +3,13 @@
 
 mod args;
 mod checks;
+mod folder;
 mod lanes;
 mod parallel;
 mod solve;
+mod values;
 
 use crate::Error;
-pub(crate) use args::at_least_one;
 use args::Command;
 pub use args::{Cli, SchemeArg};
 use clap::Parser;

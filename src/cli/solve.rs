@@ -4,6 +4,7 @@
 //! command-line overrides), so that `runup solve --resume DIR` rebuilds the same scene and
 //! refuses a scene file that changed since.
 
+use super::folder::{fresh_folder, own_inputs, RunLock};
 use super::lanes::LanesArg;
 use super::{parallel, Error};
 use crate::scene::Scene;
@@ -39,13 +40,13 @@ pub struct SolveArgs {
     #[arg(long)]
     pub partition: Option<PathBuf>,
     /// Run on N ≥ 1 MPI ranks (re-runs this command under mpirun).
-    #[arg(long, value_parser = super::at_least_one())]
+    #[arg(long, value_parser = super::values::at_least_one())]
     pub ranks: Option<usize>,
     /// Steps between load-balance checks of a decomposed run (0: never).
     #[arg(long, default_value_t = 50)]
     pub rebalance_every: u64,
     /// Largest / mean rank load above which the blocks are split again.
-    #[arg(long, default_value_t = 1.2)]
+    #[arg(long, default_value_t = 1.2, value_parser = super::values::ratio_at_least_one)]
     pub rebalance_threshold: f64,
     /// Particle spacing d, m (overrides the scene's `spacing`).
     #[arg(long)]
@@ -80,61 +81,12 @@ pub struct SolveArgs {
     #[arg(long, default_value_t = 0)]
     pub checkpoint_steps: u64,
     /// Checkpoint every M minutes of wall-clock time (0: not by time).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, value_parser = super::values::non_negative)]
     pub checkpoint_minutes: f64,
     /// Replace the files of an earlier run in the output directory (without it a folder that
     /// holds another run's files is refused).
     #[arg(long, conflicts_with = "resume")]
     pub overwrite: bool,
-}
-
-/// Files a run writes into its folder (and nothing else there is touched).
-const RUN_FILES: [&str; 9] = [
-    "run.json",
-    "solve.json",
-    "probes.csv",
-    "gauges.csv",
-    "hazard.h5",
-    "runup_line.csv",
-    "snapshots.xmf",
-    FILE,
-    "checkpoint.bin.tmp",
-];
-
-fn is_run_file(name: &str) -> bool {
-    RUN_FILES.contains(&name) || (name.starts_with("snap_") && name.ends_with(".h5"))
-}
-
-/// A new run writes into a folder without another run's files, or, with `--overwrite`, removes
-/// them first (so no stale hazard.h5 or snapshot outlives the run that replaces it).
-fn fresh_folder(out: &Path, overwrite: bool) -> Result<(), Error> {
-    let Ok(entries) = std::fs::read_dir(out) else {
-        return Ok(());
-    };
-    let old: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_str().is_some_and(is_run_file))
-        .map(|e| e.path())
-        .collect();
-    if old.is_empty() {
-        return Ok(());
-    }
-    if !overwrite {
-        return Err(format!(
-            "-o {}: the folder holds another run's files ({} of them, e.g. {}); pass \
-             --overwrite to replace that run, --resume {} to continue it, or choose another folder",
-            out.display(),
-            old.len(),
-            old[0].display(),
-            out.display()
-        )
-        .into());
-    }
-    for p in &old {
-        std::fs::remove_file(p).map_err(|e| format!("cannot remove {}: {e}", p.display()))?;
-    }
-    tracing::info!(folder = %out.display(), files = old.len(), "removed the earlier run's files");
-    Ok(())
 }
 
 /// What a run directory records of how it was started.
@@ -167,6 +119,20 @@ fn digest(path: &Path) -> Result<String, Error> {
 pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     let (record, out, resume) = match &a.resume {
         Some(dir) => {
+            // A resume writes only into its own folder.
+            if let Some(o) = &a.out {
+                let same = o.canonicalize().ok() == dir.canonicalize().ok();
+                if !same {
+                    return Err(format!(
+                        "--resume {} -o {}: a resume continues its run in its own folder; \
+                         expected no -o (or -o {})",
+                        dir.display(),
+                        o.display(),
+                        dir.display()
+                    )
+                    .into());
+                }
+            }
             let path = dir.join("run.json");
             let text = std::fs::read_to_string(&path)
                 .map_err(|e| format!("--resume {}: no run.json ({e})", dir.display()))?;
@@ -204,7 +170,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
                 }
                 r.end_time = Some(t);
             }
-            (r, a.out.clone().unwrap_or_else(|| dir.clone()), Some(cp))
+            (r, dir.clone(), Some(cp))
         }
         None => {
             let scene = a.scene.clone().ok_or("a scene file is needed")?;
@@ -238,17 +204,33 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         s.scheme.dt.gravity_law = l;
     }
     crate::io::gauges::load_scene_gauges(&mut s)?;
-    if let Some(file) = &a.particles {
+    // A new run's scene must build (fluid, or a way for it to come in) and match its
+    // particles.h5 before anything in the folder is touched: a refused scene leaves the folder
+    // (and an earlier run in it) as it was.
+    if resume.is_none() || a.particles.is_some() {
         if s.dim == 2 {
-            let (sim, _) = crate::solve::Simulation::<2>::from_scene(&s)?;
-            crate::solve::particles_check::check_particles(&sim, file)?;
+            let (sim, counts) = crate::solve::Simulation::<2>::from_scene(&s)?;
+            crate::rasterize::no_fluid_check(&s, counts[0])?;
+            if let Some(file) = &a.particles {
+                crate::solve::particles_check::check_particles(&sim, file)?;
+            }
         } else {
-            let (sim, _) = crate::solve::Simulation::<3>::from_scene(&s)?;
-            crate::solve::particles_check::check_particles(&sim, file)?;
+            let (sim, counts) = crate::solve::Simulation::<3>::from_scene(&s)?;
+            crate::rasterize::no_fluid_check(&s, counts[0])?;
+            if let Some(file) = &a.particles {
+                crate::solve::particles_check::check_particles(&sim, file)?;
+            }
         }
     }
+    own_inputs(&out, &s, &record.scene)?;
     let ranks = parallel::world()?;
     let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
+    // One run owns the folder for its life (rank 0 holds the lock).
+    let _lock = if root {
+        Some(RunLock::take(&out)?)
+    } else {
+        None
+    };
     if root {
         match &resume {
             // A refused resume leaves the run's files as they were.

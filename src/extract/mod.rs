@@ -47,7 +47,6 @@ fn accumulators(m: &HazardMaps) -> Accumulators {
     a.arrival_time = south_up("arrival_time");
     a.tmax_h = south_up("tmax_h");
     a.updates = m.updates;
-    a.cost_s = m.cost_s;
     a
 }
 
@@ -110,6 +109,15 @@ fn settings(path: Option<&Path>) -> Result<Settings, Error> {
             .into());
         }
     }
+    if let Some(n) = s.quicklooks.iter().find(|n| !s.products.contains(n)) {
+        return Err(format!(
+            "extract settings {}: quicklook `{n}` is not among the products {:?}; expected a \
+             quicklook of a product that is made (add it to `products`)",
+            p.display(),
+            s.products
+        )
+        .into());
+    }
     let c = &s.depth_classes;
     if c.is_empty()
         || c.iter().any(|v| !(v.is_finite() && *v > 0.0))
@@ -135,6 +143,7 @@ pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<E
         )
         .into());
     }
+    refuse_other_maps(out, &file)?;
     let maps = read_hazard(&file)?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let (ny, nx) = maps.shape;
@@ -208,4 +217,30 @@ pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<E
         println!("{}", p.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A maps folder holds one run's maps: refuses `out` when its summary.json names another
+/// run's hazard.h5 than `file` (re-extracting the same run into it is fine).
+fn refuse_other_maps(out: &Path, file: &Path) -> Result<(), Error> {
+    let Ok(text) = std::fs::read_to_string(out.join("summary.json")) else {
+        return Ok(());
+    };
+    let source = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|j| j["source"].as_str().map(std::path::PathBuf::from));
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    };
+    match source {
+        Some(src) if same(&src, file) => Ok(()),
+        other => Err(format!(
+            "{} holds the maps of another run ({}); expected a maps folder of its own for {} \
+             (remove the folder or give another -o)",
+            out.display(),
+            other.map_or("unknown".into(), |p| p.display().to_string()),
+            file.display()
+        )
+        .into()),
+    }
 }

@@ -96,8 +96,6 @@ pub struct Summary {
     pub cell: f64,
     /// Accumulator updates over the run.
     pub updates: u64,
-    /// Wall-clock time of the updates, s.
-    pub cost_s: f64,
 }
 
 fn peak(a: &Accumulators, f: &[f64], keep: impl Fn(usize) -> bool, off: [f64; 2]) -> Option<Peak> {
@@ -222,7 +220,6 @@ pub fn summarize(
         buildings: per_building,
         cell: a.grid.cell,
         updates: a.updates,
-        cost_s: a.cost_s,
     }
 }
 

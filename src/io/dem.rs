@@ -175,6 +175,21 @@ fn load_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
     if hf.holes() > 0 && hf.fill_holes().is_none() {
         return Err(unreadable(&t.raster, "no valid height to fill nodata from"));
     }
+    // Ground wholly under the tank's floor is a datum mistake (or a tank set too high): the
+    // floor would give way and the terrain's solids stand outside the tank.
+    let (zmin, zmax) = hf.range();
+    if zmax < lo[2] {
+        return Err(InputError::Field {
+            path: t.raster.clone(),
+            field: "terrain.raster".into(),
+            value: format!("ground {zmin} .. {zmax} m"),
+            expected: format!(
+                "ground reaching the tank's heights {} .. {} m (check the raster's vertical \
+                 datum or the tank's lo z)",
+                lo[2], hi[2]
+            ),
+        });
+    }
     t.field = Some(std::sync::Arc::new(hf));
     Ok(())
 }

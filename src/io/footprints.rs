@@ -237,8 +237,17 @@ pub fn read_buildings(
             let tags = f.field_as_string(tags_idx?).ok().flatten()?;
             hstore_get(&tags, key)?.trim().parse().ok()
         });
+        // A height that is given must be one: a negative or zero height is a wrong record,
+        // not a missing one.
+        if let Some(h) = field_f64(&f, h_idx).filter(|h| !(*h > 0.0 && h.is_finite())) {
+            return Err(InputError::Field {
+                path: path.clone(),
+                field: b.height_attribute.clone().unwrap_or_default(),
+                value: format!("{h} m (feature {label})"),
+                expected: "a building height > 0 m".into(),
+            });
+        }
         let height = field_f64(&f, h_idx)
-            .filter(|h| *h > 0.0)
             .or_else(|| levels.filter(|l| *l > 0.0).map(|l| l * b.storey_height))
             .or(b.default_height);
         let Some(height) = height else {
@@ -259,6 +268,18 @@ pub fn read_buildings(
             field: "layer".into(),
             value: "no features".into(),
             expected: "building footprints (or no buildings section at all)".into(),
+        });
+    }
+    if out.is_empty() && stats.skipped > 0 && stats.outside == 0 {
+        return Err(InputError::Field {
+            path: path.clone(),
+            field: "layer".into(),
+            value: format!(
+                "{} features, none usable ({} skipped: no geometry, empty, not a polygon or \
+                 beyond repair; the log names each)",
+                stats.features, stats.skipped
+            ),
+            expected: "building footprints with polygon geometries".into(),
         });
     }
     if out.is_empty() && stats.features > 0 && stats.outside > 0 {

@@ -129,7 +129,33 @@ pub fn load_scene_gauges(scene: &mut Scene) -> Result<(), Error> {
             (p.1, p.2) = (xs[k] - scene.origin[0], ys[k] - scene.origin[1]);
         }
     }
+    if pts.is_empty() {
+        return Err(format!(
+            "gauge file {} (hazard.gauges): no gauges in it (a header and no rows); expected \
+             one row per gauge: name, x, y",
+            path.display()
+        )
+        .into());
+    }
     for (name, x, y) in pts {
+        // A name is a column of gauges.csv: one of its own, without a comma or a quote.
+        let bad = if name.trim().is_empty() {
+            Some("an empty name")
+        } else if name.contains([',', '"', '\n', '\r']) {
+            Some("a comma, quote or line break in the name")
+        } else if scene.gauge.iter().any(|g| g.name == name) {
+            Some("a name given twice")
+        } else {
+            None
+        };
+        if let Some(why) = bad {
+            return Err(format!(
+                "gauge file {} (hazard.gauges): gauge {name:?}: {why}; expected a name of its \
+                 own without commas or quotes (it heads columns of gauges.csv)",
+                path.display()
+            )
+            .into());
+        }
         scene.gauge.push(GaugeSpec { name, at: [x, y] });
     }
     scene.validate_hazard()?;

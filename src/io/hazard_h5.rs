@@ -2,7 +2,8 @@
 //!
 //! Datasets h, s, hss, arrival_time, tmax_h, eta, ground, h0 (f64, rows × cols, row 0 = north,
 //! NaN = no value), `crs_wkt` and `buildings_json` (u8 bytes), attributes `geotransform`
-//! (GDAL order, map coordinates), `dim`, `unit`, `arrival_depth`, `updates`, `cost_s`.
+//! (GDAL order, map coordinates), `dim`, `unit`, `arrival_depth`, `updates` (no timings: two equal runs write the same bytes;
+//! the updates' wall time is in the log and solve.json).
 
 use super::error::OutputError;
 use crate::hazard::summary::Footprint;
@@ -49,10 +50,8 @@ pub struct HazardMaps {
     pub grid: HazardGrid,
     /// Depth of one particle in a cell, d^D / cell^(D−1), m.
     pub unit: f64,
-    /// Updates and their cost, s.
+    /// Accumulator updates over the run.
     pub updates: u64,
-    /// Wall-clock time of the updates, s.
-    pub cost_s: f64,
 }
 
 /// GDAL geotransform of `g` shifted by `offset` (north-up).
@@ -128,7 +127,6 @@ pub fn write_hazard(path: &Path, a: &Accumulators, meta: &MapMeta) -> Result<(),
     for (name, v) in [
         ("unit", a.unit),
         ("arrival_depth", a.arrival_depth),
-        ("cost_s", a.cost_s),
         ("offset_x", meta.offset[0]),
         ("offset_y", meta.offset[1]),
     ] {
@@ -196,7 +194,6 @@ pub fn read_hazard(path: &Path) -> Result<HazardMaps, OutputError> {
         },
         unit: scalar("unit")?,
         updates: int("updates")?,
-        cost_s: scalar("cost_s")?,
         grid,
     })
 }

@@ -66,11 +66,37 @@ impl ProbeSpec {
     }
 }
 
+/// The columns probes.csv writes beside the probes (`solve/record/probe_csv.rs`).
+pub const PROBES_CSV_COLUMNS: [&str; 8] = [
+    "t",
+    "volume",
+    "mean_interior_density",
+    "kinetic_energy",
+    "u_max",
+    "fluid_kg",
+    "outflow_kg",
+    "inflow_kg",
+];
+
 impl Scene {
-    /// Probes: finite, and a point (pressure) or a vertical line (height, level) inside the
+    /// Probes: named once and plainly, finite, and a point (pressure) or a vertical line (height, level) inside the
     /// tank; `axes` are the scene's axes (x, z in 2-D).
     pub(super) fn validate_probes(&self, axes: &[usize]) -> Result<(), SceneError> {
         for (i, p) in self.probe.iter().enumerate() {
+            // A name heads a column of probes.csv: its own, plain, not one of the fixed columns.
+            let name = p.name();
+            let why = if name.trim().is_empty() || name.contains([',', '"', '\n', '\r']) {
+                Some("a name without commas, quotes or line breaks, not empty")
+            } else if self.probe[..i].iter().any(|q| q.name() == name) {
+                Some("a name no other probe has")
+            } else if PROBES_CSV_COLUMNS.contains(&name) {
+                Some("a name that is not one of probes.csv's own columns (t, volume, mean_interior_density, kinetic_energy, u_max, fluid_kg, outflow_kg, inflow_kg)")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(field(format!("probe[{i}].name"), name, why));
+            }
             if let ProbeSpec::Pressure { at, .. }
             | ProbeSpec::Height { at, .. }
             | ProbeSpec::Level { at, .. } = p

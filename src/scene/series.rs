@@ -1,6 +1,7 @@
 //! Time series read from text files (a gauge of an offshore model, a paddle displacement
 //! record): columns of numbers separated by blanks, commas or semicolons; header lines before
-//! the first row of numbers are skipped; times strictly increasing. Evaluated by linear
+//! the first row of numbers are skipped (a line that starts with a number is a row, its typos
+//! errors); times strictly increasing. Evaluated by linear
 //! interpolation, holding the first and last values outside the record.
 
 use std::path::{Path, PathBuf};
@@ -68,9 +69,15 @@ impl TimeSeries {
                 .filter(|f| !f.is_empty())
                 .map(str::parse::<f64>)
                 .collect();
+            // A header line before the first row is words; a line that starts with a number is
+            // a row, and a typo in it (`0 0.1O`) is an error, not a header.
+            let starts_numeric = line
+                .split([' ', '\t', ',', ';'])
+                .find(|f| !f.is_empty())
+                .is_some_and(|f| f.parse::<f64>().is_ok());
             let nums = match nums {
                 Ok(v) => v,
-                Err(_) if s.t.is_empty() => continue, // header
+                Err(_) if s.t.is_empty() && !starts_numeric => continue, // header
                 Err(e) => return Err((n + 1, format!("not a row of numbers ({e}): {line:?}"))),
             };
             if s.t.is_empty() {
@@ -140,6 +147,9 @@ mod tests {
     fn bad_rows_are_named_by_line() {
         let e = TimeSeries::parse("0 1\n1 2\nx 3\n", 1).unwrap_err();
         assert_eq!(e.0, 3);
+        // A typo in the first row is an error too, not a header to skip.
+        let e = TimeSeries::parse("time eta\n0 0.1O\n1 0.2\n", 1).unwrap_err();
+        assert_eq!(e.0, 2, "{e:?}");
         let e = TimeSeries::parse("0 1\n0 2\n", 1).unwrap_err();
         assert!(e.1.contains("does not increase"), "{e:?}");
         let e = TimeSeries::parse("0 1\n1 2 3\n", 1).unwrap_err();
