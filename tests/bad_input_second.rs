@@ -186,6 +186,15 @@ fn series_gauges_probes_and_options_that_were_taken_in_silence_are_refused() {
         let arg = format!("{opt}={v}");
         refused(&runup(&["solve", &p, "-o", &out, &arg]), &[opt, v]);
     }
+    // A run whose records would fill the disk: probes every 50 µs for 1e6 s.
+    let p = scene(
+        d,
+        "long.toml",
+        &TANK
+            .replace("end_time = 0.02", "end_time = 1e6\noutput_interval = 0")
+            .replace("probe_interval = 0.01", "probe_interval = 5e-5"),
+    );
+    refused(&runup(&["solve", &p, "-o", &out]), &["bytes", "free", "probe_interval"]);
     assert!(!d.join("r").exists(), "a refused run made its folder");
 }
 

@@ -163,3 +163,49 @@ impl Drop for RunLock {
         let _ = std::fs::remove_file(&self.0);
     }
 }
+
+/// Largest share of the free disk a run's records may be expected to take.
+const DISK_SHARE: f64 = 0.5;
+
+/// The bytes a new run of `s` with `particles` particles is expected to write: probes.csv
+/// and gauges.csv (24 B a value, a row per probe interval), the snapshots (positions,
+/// velocities, pressure, density, kind, id per particle) and the checkpoint and its temporary
+/// (100 B per particle each).
+pub(super) fn expected_bytes(s: &Scene, particles: usize) -> f64 {
+    let rows = s.end_time / s.probe_interval() + 1.0;
+    let columns = (s.probe.len() + 8) as f64 + (1 + 5 * s.gauge.len()) as f64;
+    let csv = rows * columns * 24.0;
+    let snapshot = particles as f64 * (2.0 * s.dim as f64 * 8.0 + 21.0);
+    let snapshots = if s.output_interval > 0.0 {
+        (s.end_time / s.output_interval + 1.0) * snapshot
+    } else {
+        snapshot
+    };
+    csv + snapshots + 2.0 * 100.0 * particles as f64
+}
+
+/// Refuses a run whose expected records exceed [`DISK_SHARE`] of the free disk under `out`,
+/// with the figures, before it starts.
+pub(super) fn output_fits(out: &Path, s: &Scene, particles: usize) -> Result<(), Error> {
+    let need = expected_bytes(s, particles);
+    let Some(free) = crate::io::free_bytes(out) else {
+        return Ok(());
+    };
+    if need > DISK_SHARE * free {
+        return Err(format!(
+            "-o {}: the run would write about {:.3e} bytes (probes and gauges every {} s to \
+             {} s, snapshots every {} s, checkpoints) where {:.3e} bytes are free; expected at \
+             most {:.0} % of the free disk (a longer probe_interval or output_interval, a \
+             shorter end_time, or another disk)",
+            out.display(),
+            need,
+            s.probe_interval(),
+            s.end_time,
+            s.output_interval,
+            free,
+            100.0 * DISK_SHARE
+        )
+        .into());
+    }
+    Ok(())
+}

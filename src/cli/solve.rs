@@ -4,7 +4,7 @@
 //! command-line overrides), so that `runup solve --resume DIR` rebuilds the same scene and
 //! refuses a scene file that changed since.
 
-use super::folder::{fresh_folder, own_inputs, RunLock};
+use super::folder::{fresh_folder, output_fits, own_inputs, RunLock};
 use super::lanes::LanesArg;
 use super::{parallel, Error};
 use crate::scene::Scene;
@@ -211,12 +211,14 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         if s.dim == 2 {
             let (sim, counts) = crate::solve::Simulation::<2>::from_scene(&s)?;
             crate::rasterize::no_fluid_check(&s, counts[0])?;
+            output_fits(&out, &s, sim.ps.len())?;
             if let Some(file) = &a.particles {
                 crate::solve::particles_check::check_particles(&sim, file)?;
             }
         } else {
             let (sim, counts) = crate::solve::Simulation::<3>::from_scene(&s)?;
             crate::rasterize::no_fluid_check(&s, counts[0])?;
+            output_fits(&out, &s, sim.ps.len())?;
             if let Some(file) = &a.particles {
                 crate::solve::particles_check::check_particles(&sim, file)?;
             }

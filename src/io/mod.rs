@@ -37,6 +37,21 @@ pub fn sha256_file(path: &std::path::Path) -> std::io::Result<String> {
     Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
+/// Bytes free to an unprivileged writer on the file system holding `path` (its nearest
+/// existing ancestor), or None where the system does not say.
+pub fn free_bytes(path: &std::path::Path) -> Option<f64> {
+    let mut p = path;
+    while !p.exists() {
+        p = p.parent()?;
+    }
+    let c = std::ffi::CString::new(p.as_os_str().as_encoded_bytes()).ok()?;
+    // SAFETY: statvfs is plain old data, for which all-zero bytes are a valid value.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: `c` is a NUL-terminated path and `st` a statvfs the call fills.
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
+    (rc == 0).then(|| st.f_bavail as f64 * st.f_frsize as f64)
+}
+
 /// A field in kiB of a Linux `/proc` file (`VmHWM:` of /proc/self/status, `MemAvailable:` of
 /// /proc/meminfo), in bytes; `None` where the file or the field is missing.
 pub fn proc_kib(file: &str, field: &str) -> Option<f64> {
