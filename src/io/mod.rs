@@ -49,7 +49,7 @@ pub fn free_bytes(path: &std::path::Path) -> Option<f64> {
     let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
     // SAFETY: `c` is a NUL-terminated path and `st` a statvfs the call fills.
     let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
-    (rc == 0).then(|| st.f_bavail as f64 * st.f_frsize as f64)
+    (rc == 0).then_some(st.f_bavail as f64 * st.f_frsize as f64)
 }
 
 /// A field in kiB of a Linux `/proc` file (`VmHWM:` of /proc/self/status, `MemAvailable:` of

@@ -88,6 +88,9 @@ pub fn run_scene<const D: usize>(
     }
     let mut monitor = super::monitor::Monitor::new(scene);
     let mut rollback = Rollback::new(opts.on_instability, &sim);
+    // A step taken since the start or the last checkpoint (none is written of a state that
+    // was just read from one).
+    let mut stepped = false;
     loop {
         // The probes, checked by the monitor; the state kept for a rollback.
         let mut failed = None;
@@ -110,9 +113,30 @@ pub fn run_scene<const D: usize>(
         if done {
             break;
         }
+        // The checkpoint, after the sample and the snapshot of this state are on record: a
+        // resume then starts with the step, from the particles in any order (the step sorts
+        // them first), and takes no sample of a state the run had sampled already (a sum in
+        // id order differs from the step's order in its last bit).
+        if failed.is_none()
+            && stepped
+            && opts.out_dir.is_some()
+            && super::checkpoint::due(&sim, &opts.checkpoint, &last_cp, root)
+        {
+            super::checkpoint::write(
+                &sim,
+                &mut st,
+                &rec.line,
+                rec.snaps.as_ref(),
+                opts.out_dir.as_deref(),
+                &identity,
+            )?;
+            last_cp = Instant::now();
+            stepped = false;
+        }
         // The step, and the way back when it fails.
         if failed.is_none() {
             failed = sim.advance(rec.step_cap(&sim, &st)).err();
+            stepped = true;
         }
         rollback.note_step(&sim, &failed);
         if let Some(e) = failed {
@@ -133,21 +157,9 @@ pub fn run_scene<const D: usize>(
                 }
             }
         }
-        // Hazard fields, checkpoint, progress.
+        // Hazard fields, progress.
         if st.hazard.is_some() && sim.step.is_multiple_of(every) {
             super::hazard_run::hazard_update(&sim, &mut st, root);
-        }
-        if opts.out_dir.is_some() && super::checkpoint::due(&sim, &opts.checkpoint, &last_cp, root)
-        {
-            super::checkpoint::write(
-                &sim,
-                &mut st,
-                &rec.line,
-                rec.snaps.as_ref(),
-                opts.out_dir.as_deref(),
-                &identity,
-            )?;
-            last_cp = Instant::now();
         }
         progress.update(&sim, &mut st);
     }

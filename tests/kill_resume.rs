@@ -1,0 +1,104 @@
+//! A run killed with SIGKILL at a random point (seeded, reproducible) and resumed from its
+//! last checkpoint ends with the uninterrupted run's records, byte for byte: probes.csv,
+//! gauges.csv, snapshots.xmf, hazard.h5 and the last snapshot, over 20 kill points that
+//! fall anywhere after the first checkpoint (in a step, a snapshot, a checkpoint's write).
+
+use std::os::unix::process::CommandExt;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+
+/// An inflow channel draining through an outlet, with a gauge and snapshots (the state
+/// carries the inflow buffer, the outflow count, probes, gauges and hazard fields).
+const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 0.9\nprobe_interval = 0.02\n\
+    output_interval = 0.1\n\
+    [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+    [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
+    [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+    [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
+    [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n";
+
+/// Kill points that land inside the run.
+const KILLS: usize = 20;
+/// Most tries to get them (a kill after the run's end is not a kill point).
+const TRIES: usize = 40;
+
+fn solve(args: &[&str]) -> Command {
+    let mut c = common::runup_command();
+    c.arg("solve").args(args);
+    c.args(["--checkpoint-steps", "40"]);
+    c.env("RAYON_NUM_THREADS", "2");
+    c
+}
+
+const RECORDS: [&str; 5] = [
+    "probes.csv",
+    "gauges.csv",
+    "snapshots.xmf",
+    "hazard.h5",
+    "snap_00009.h5",
+];
+
+#[test]
+fn sigkill_at_twenty_random_points_then_resume_gives_the_uninterrupted_records() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, CHANNEL).unwrap();
+    let s = scene.to_str().unwrap();
+    let full = tmp.path().join("full");
+    let t0 = Instant::now();
+    let o = solve(&[s, "-o", full.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let wall = t0.elapsed().as_secs_f64();
+    let mut rng = common::Lcg(20261222);
+    let (mut kills, mut finished_first) = (0, 0);
+    for k in 0..TRIES {
+        if kills == KILLS {
+            break;
+        }
+        let cut = tmp.path().join(format!("cut{k}"));
+        let mut child = solve(&[s, "-o", cut.to_str().unwrap()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0)
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        while !cut.join("checkpoint.bin").exists() && child.try_wait().unwrap().is_none() {
+            assert!(start.elapsed() < Duration::from_secs(120), "no checkpoint");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        // Anywhere in the rest of the run (within 0.7 of its wall time measured above: the
+        // first checkpoint comes after a tenth of it), to the millisecond.
+        let delay = (rng.next() % 1000) as f64 / 1000.0 * 0.7 * wall;
+        std::thread::sleep(Duration::from_secs_f64(delay));
+        let _ = Command::new("kill")
+            .args(["-9", "--", &format!("-{}", child.id())])
+            .status();
+        let status = child.wait().unwrap();
+        if status.success() {
+            // The run ended before the kill: its records are the uninterrupted ones.
+            finished_first += 1;
+        } else {
+            kills += 1;
+            let o = solve(&["--resume", cut.to_str().unwrap()]).output().unwrap();
+            assert!(
+                o.status.success(),
+                "kill point {k} ({delay:.3} s after the first checkpoint): resume failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        for f in RECORDS {
+            let (a, b) = (full.join(f), cut.join(f));
+            assert!(
+                std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+                "kill point {k} ({delay:.3} s after the first checkpoint): {f} differs after resume"
+            );
+        }
+        assert!(!cut.join("run.lock").exists(), "kill point {k}: the lock outlives the run");
+        let _ = std::fs::remove_dir_all(&cut);
+    }
+    println!("{kills} kill points, {finished_first} tries after the run had finished ({wall:.2} s a run)");
+    assert_eq!(kills, KILLS, "{finished_first} tries came after the end");
+}
