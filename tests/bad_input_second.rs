@@ -194,7 +194,10 @@ fn series_gauges_probes_and_options_that_were_taken_in_silence_are_refused() {
             .replace("end_time = 0.02", "end_time = 1e6\noutput_interval = 0")
             .replace("probe_interval = 0.01", "probe_interval = 5e-5"),
     );
-    refused(&runup(&["solve", &p, "-o", &out]), &["bytes", "free", "probe_interval"]);
+    refused(
+        &runup(&["solve", &p, "-o", &out]),
+        &["bytes", "free", "probe_interval"],
+    );
     assert!(!d.join("r").exists(), "a refused run made its folder");
 }
 

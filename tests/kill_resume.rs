@@ -82,7 +82,9 @@ fn sigkill_at_twenty_random_points_then_resume_gives_the_uninterrupted_records()
             finished_first += 1;
         } else {
             kills += 1;
-            let o = solve(&["--resume", cut.to_str().unwrap()]).output().unwrap();
+            let o = solve(&["--resume", cut.to_str().unwrap()])
+                .output()
+                .unwrap();
             assert!(
                 o.status.success(),
                 "kill point {k} ({delay:.3} s after the first checkpoint): resume failed: {}",
@@ -96,7 +98,10 @@ fn sigkill_at_twenty_random_points_then_resume_gives_the_uninterrupted_records()
                 "kill point {k} ({delay:.3} s after the first checkpoint): {f} differs after resume"
             );
         }
-        assert!(!cut.join("run.lock").exists(), "kill point {k}: the lock outlives the run");
+        assert!(
+            !cut.join("run.lock").exists(),
+            "kill point {k}: the lock outlives the run"
+        );
         let _ = std::fs::remove_dir_all(&cut);
     }
     println!("{kills} kill points, {finished_first} tries after the run had finished ({wall:.2} s a run)");
