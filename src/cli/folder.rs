@@ -209,3 +209,15 @@ pub(super) fn output_fits(out: &Path, s: &Scene, particles: usize) -> Result<(),
     }
     Ok(())
 }
+
+/// Writes a record file whole or not at all: into a temporary beside it, then renamed over
+/// it (a kill or a full disk during the write leaves the previous file).
+pub(super) fn write_safely(path: &Path, text: &str) -> Result<(), Error> {
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, text)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            format!("cannot write {}: {e}", path.display()).into()
+        })
+}

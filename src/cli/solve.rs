@@ -4,7 +4,7 @@
 //! command-line overrides), so that `runup solve --resume DIR` rebuilds the same scene and
 //! refuses a scene file that changed since.
 
-use super::folder::{fresh_folder, output_fits, own_inputs, RunLock};
+use super::folder::{fresh_folder, output_fits, own_inputs, write_safely, RunLock};
 use super::lanes::LanesArg;
 use super::{parallel, Error};
 use crate::scene::Scene;
@@ -253,10 +253,16 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         }
         std::fs::create_dir_all(&out)
             .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-        let path = out.join("run.json");
-        std::fs::write(&path, serde_json::to_string_pretty(&record)?)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        // A new run records how it started now; a resume only once it has reached its new
+        // end (a resume killed or out of disk keeps the record it started from).
+        if resume.is_none() {
+            write_safely(
+                &out.join("run.json"),
+                &serde_json::to_string_pretty(&record)?,
+            )?;
+        }
     }
+    let resumed = resume.is_some();
     let opts = RunOptions {
         out_dir: Some(out.clone()),
         progress: true,
@@ -317,9 +323,16 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             "steps_by_sweeps": sweeps,
             "step_cost": cost,
         });
-        let path = out.join("solve.json");
-        std::fs::write(&path, serde_json::to_string_pretty(&info)?)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        write_safely(
+            &out.join("solve.json"),
+            &serde_json::to_string_pretty(&info)?,
+        )?;
+        if resumed {
+            write_safely(
+                &out.join("run.json"),
+                &serde_json::to_string_pretty(&record)?,
+            )?;
+        }
         println!(
             "solved {} to t = {t:.4} s in {steps} steps, {wall:.1} s; output in {}",
             record.scene.display(),
