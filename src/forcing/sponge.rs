@@ -3,6 +3,7 @@
 //! direction, so that waves are absorbed over the zone's length instead of reflected.
 
 use crate::math::{from_xyz, Vector};
+use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::{Scene, Toward};
 
 /// One damping zone.
@@ -45,6 +46,27 @@ impl<const D: usize> Sponge<D> {
             Toward::MinusX => 1.0 - f,
         };
         self.rate * s * s
+    }
+}
+
+/// Relaxes the fluid velocity in the damping zones `sponges` after a step of `dt` (s):
+/// u ← u / (1 + σ Δt), σ the zones' summed rate at the particle (implicit: no overshoot at
+/// any Δt).
+pub fn damp<const D: usize>(sponges: &[Sponge<D>], ps: &mut ParticleSet<D>, dt: f64) {
+    if sponges.is_empty() {
+        return;
+    }
+    for i in 0..ps.len() {
+        if ps.kind[i] != ParticleKind::Fluid {
+            continue;
+        }
+        let sigma: f64 = sponges.iter().map(|s| s.sigma(&ps.pos[i])).sum();
+        if sigma > 0.0 {
+            let f = 1.0 / (1.0 + sigma * dt);
+            for v in ps.vel[i].iter_mut() {
+                *v *= f;
+            }
+        }
     }
 }
 

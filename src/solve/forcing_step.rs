@@ -1,6 +1,7 @@
-//! The forcing's step on the simulation: the inflow buffer after each step (columns in and
-//! out, rows to the level), the sponges' damping, the outlets' removal and the mass budget.
-//! The forcing's state and its construction live in [`crate::forcing`].
+//! The forcing's step on the simulation, in order, with the sums over ranks each needs: the
+//! paddle, the sponges, the bed friction, the inflow buffer and the sources after each step,
+//! the outlets' removal and the mass budget. Each forcing's state, construction and own step
+//! live in [`crate::forcing`].
 
 use super::Simulation;
 use crate::forcing::outlet::{retain, retain_per_particle, MassBudget};
@@ -34,7 +35,7 @@ impl<const D: usize> Simulation<D> {
         if let Some(p) = &self.forcing.paddle {
             p.after_step(&mut self.ps, paddle_dx);
         }
-        self.damp(dt);
+        crate::forcing::sponge::damp(&self.forcing.sponges, &mut self.ps, dt);
         self.bed_friction(dt);
         self.inflow_after_step(dt);
         self.source_after_step(dt);
@@ -88,32 +89,6 @@ impl<const D: usize> Simulation<D> {
                 .inflow
                 .as_ref()
                 .map_or(0, |i| i.entered as i64 - i.returned as i64)
-    }
-}
-
-impl<const D: usize> Simulation<D> {
-    /// Relaxes the fluid velocity in the damping zones after a step of `dt` (s).
-    fn damp(&mut self, dt: f64) {
-        if self.forcing.sponges.is_empty() {
-            return;
-        }
-        for i in 0..self.ps.len() {
-            if self.ps.kind[i] != ParticleKind::Fluid {
-                continue;
-            }
-            let sigma: f64 = self
-                .forcing
-                .sponges
-                .iter()
-                .map(|s| s.sigma(&self.ps.pos[i]))
-                .sum();
-            if sigma > 0.0 {
-                let f = 1.0 / (1.0 + sigma * dt);
-                for v in self.ps.vel[i].iter_mut() {
-                    *v *= f;
-                }
-            }
-        }
     }
 }
 
