@@ -107,3 +107,77 @@ fn sigkill_at_twenty_random_points_then_resume_gives_the_uninterrupted_records()
     println!("{kills} kill points, {finished_first} tries after the run had finished ({wall:.2} s a run)");
     assert_eq!(kills, KILLS, "{finished_first} tries came after the end");
 }
+
+/// The disk fills during a run (a 8 MiB tmpfs filled to the last byte after the first
+/// checkpoint): the run stops with the file named, and once space is freed `--resume` gives
+/// the uninterrupted records byte for byte. Needs `mount` (root): where it is refused the
+/// test says so and checks nothing.
+#[test]
+fn a_full_disk_stops_the_run_by_name_and_the_resume_gives_the_uninterrupted_records() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, CHANNEL).unwrap();
+    let s = scene.to_str().unwrap();
+    let full = tmp.path().join("full");
+    let o = solve(&[s, "-o", full.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mnt = tmp.path().join("small");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let m = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=8M", "tmpfs"])
+        .arg(&mnt)
+        .output();
+    if !m.as_ref().is_ok_and(|m| m.status.success()) {
+        println!("no tmpfs mount here (not root?): the full-disk case is not run");
+        return;
+    }
+    let cut = mnt.join("cut");
+    let run = || -> Result<(), String> {
+        let mut child = solve(&[s, "-o", cut.to_str().unwrap()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        while !cut.join("checkpoint.bin").exists() {
+            if start.elapsed() > Duration::from_secs(60) {
+                return Err("no checkpoint".into());
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        // Fill the disk: the run's next write fails.
+        let _ = Command::new("dd")
+            .args(["if=/dev/zero", "bs=64k"])
+            .arg(format!("of={}", mnt.join("filler").display()))
+            .output();
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        if o.status.success() {
+            return Err("the run finished before the disk was full".into());
+        }
+        if !err.contains("No space left") || !err.contains(&*cut.to_string_lossy()) {
+            return Err(format!(
+                "the error does not name the file and the cause: {err}"
+            ));
+        }
+        std::fs::remove_file(mnt.join("filler")).unwrap();
+        let o = solve(&["--resume", cut.to_str().unwrap()])
+            .output()
+            .unwrap();
+        if !o.status.success() {
+            return Err(format!(
+                "resume failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+            ));
+        }
+        for f in RECORDS {
+            if std::fs::read(full.join(f)).ok() != std::fs::read(cut.join(f)).ok() {
+                return Err(format!("{f} differs after resume"));
+            }
+        }
+        Ok(())
+    };
+    let r = run();
+    let _ = Command::new("umount").arg(&mnt).status();
+    r.unwrap();
+}
