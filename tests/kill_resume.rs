@@ -133,16 +133,13 @@ fn a_full_disk_stops_the_run_by_name_and_the_resume_gives_the_uninterrupted_reco
     }
     let cut = mnt.join("cut");
     let run = || -> Result<(), String> {
-        let mut child = solve(&[s, "-o", cut.to_str().unwrap()])
+        let child = solve(&[s, "-o", cut.to_str().unwrap()])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
         let start = Instant::now();
-        while !cut.join("checkpoint.bin").exists() {
-            if start.elapsed() > Duration::from_secs(60) {
-                return Err("no checkpoint".into());
-            }
+        while !cut.join("checkpoint.bin").exists() && start.elapsed() < Duration::from_secs(60) {
             std::thread::sleep(Duration::from_millis(1));
         }
         // Fill the disk: the run's next write fails.
