@@ -110,7 +110,8 @@ fn sigkill_at_twenty_random_points_then_resume_gives_the_uninterrupted_records()
 
 /// The disk fills during a run (a 8 MiB tmpfs filled to the last byte after the first
 /// checkpoint): the run stops with the file named, and once space is freed `--resume` gives
-/// the uninterrupted records byte for byte. Needs `mount` (root): where it is refused the
+/// the uninterrupted records byte for byte; then it fills during a resume that extends the
+/// run, which keeps run.json and solve.json as they were. Needs `mount` (root): where it is refused the
 /// test says so and checks nothing.
 #[test]
 fn a_full_disk_stops_the_run_by_name_and_the_resume_gives_the_uninterrupted_records() {
@@ -172,9 +173,69 @@ fn a_full_disk_stops_the_run_by_name_and_the_resume_gives_the_uninterrupted_reco
                 return Err(format!("{f} differs after resume"));
             }
         }
+        // The disk fills during a resume that extends the finished run: run.json and
+        // solve.json keep the record the resume started from, and once space is freed the
+        // resume ends as one that was never interrupted (a copy extended beside it).
+        let twin = tmp.path().join("twin");
+        copy_dir(&cut, &twin);
+        let o = solve(&["--resume", twin.to_str().unwrap(), "--end-time", "2.0"])
+            .output()
+            .unwrap();
+        if !o.status.success() {
+            return Err(format!("twin: {}", String::from_utf8_lossy(&o.stderr)));
+        }
+        let kept = ["run.json", "solve.json"].map(|f| std::fs::read(cut.join(f)).unwrap());
+        let child = solve(&["--resume", cut.to_str().unwrap(), "--end-time", "2.0"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(150));
+        let _ = Command::new("dd")
+            .args(["if=/dev/zero", "bs=64k"])
+            .arg(format!("of={}", mnt.join("filler").display()))
+            .output();
+        let o = child.wait_with_output().unwrap();
+        std::fs::remove_file(mnt.join("filler")).unwrap();
+        if o.status.success() {
+            return Err("the resume finished before the disk was full".into());
+        }
+        for (f, before) in ["run.json", "solve.json"].iter().zip(&kept) {
+            if std::fs::read(cut.join(f)).unwrap() != *before {
+                return Err(format!("{f} changed by a resume that did not finish"));
+            }
+        }
+        let o = solve(&["--resume", cut.to_str().unwrap(), "--end-time", "2.0"])
+            .output()
+            .unwrap();
+        if !o.status.success() {
+            return Err(format!(
+                "second resume: {}",
+                String::from_utf8_lossy(&o.stderr)
+            ));
+        }
+        for f in [
+            "probes.csv",
+            "gauges.csv",
+            "snapshots.xmf",
+            "hazard.h5",
+            "run.json",
+        ] {
+            if std::fs::read(twin.join(f)).ok() != std::fs::read(cut.join(f)).ok() {
+                return Err(format!("{f} differs from the uninterrupted resume"));
+            }
+        }
         Ok(())
     };
     let r = run();
     let _ = Command::new("umount").arg(&mnt).status();
     r.unwrap();
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
 }
