@@ -9,16 +9,6 @@ use std::time::{Duration, Instant};
 
 mod common;
 
-/// An inflow channel draining through an outlet, with a gauge and snapshots (the state
-/// carries the inflow buffer, the outflow count, probes, gauges and hazard fields).
-const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 0.9\nprobe_interval = 0.02\n\
-    output_interval = 0.1\n\
-    [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
-    [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
-    [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
-    [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
-    [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n";
-
 /// Kill points that land inside the run.
 const KILLS: usize = 20;
 /// Most tries to get them (a kill after the run's end is not a kill point).
@@ -44,7 +34,7 @@ const RECORDS: [&str; 5] = [
 fn sigkill_at_twenty_random_points_then_resume_gives_the_uninterrupted_records() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("channel.toml");
-    std::fs::write(&scene, CHANNEL).unwrap();
+    std::fs::write(&scene, common::inflow_channel(0.9, 0.1)).unwrap();
     let s = scene.to_str().unwrap();
     let full = tmp.path().join("full");
     let t0 = Instant::now();
@@ -117,7 +107,7 @@ fn sigkill_at_twenty_random_points_then_resume_gives_the_uninterrupted_records()
 fn a_full_disk_stops_the_run_by_name_and_the_resume_gives_the_uninterrupted_records() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("channel.toml");
-    std::fs::write(&scene, CHANNEL).unwrap();
+    std::fs::write(&scene, common::inflow_channel(0.9, 0.1)).unwrap();
     let s = scene.to_str().unwrap();
     let full = tmp.path().join("full");
     let o = solve(&[s, "-o", full.to_str().unwrap()]).output().unwrap();

@@ -8,16 +8,6 @@ use std::time::{Duration, Instant};
 
 mod common;
 
-/// An inflow channel (u = 0.1 m/s, η = 0.1 m) draining through an outlet, with a gauge: the
-/// state carries the inflow buffer, the outflow count, probes, gauges and hazard fields.
-const CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval = 0.02\n\
-    output_interval = 0.3\n\
-    [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
-    [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
-    [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
-    [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
-    [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n";
-
 /// A volume source feeding a channel with Manning friction on a slope (the state
 /// carries the source's owed volume, slot order and ids).
 const SOURCE_CHANNEL: &str = "dim = 2\nspacing = 0.01\nend_time = 1.2\nprobe_interval = 0.02\n\
@@ -79,7 +69,7 @@ fn strip_ansi(s: &str) -> String {
 }
 
 fn kill_and_resume(ranks: &str) {
-    kill_and_resume_scene(CHANNEL, ranks);
+    kill_and_resume_scene(&common::inflow_channel(1.2, 0.3), ranks);
 }
 
 fn kill_and_resume_scene(text: &str, ranks: &str) {
@@ -188,13 +178,13 @@ fn sigkill_and_resume_gives_the_uninterrupted_run_on_two_ranks() {
 fn resume_refuses_a_changed_scene() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("channel.toml");
-    std::fs::write(&scene, CHANNEL.replace("end_time = 1.2", "end_time = 0.1")).unwrap();
+    std::fs::write(&scene, common::inflow_channel(0.1, 0.3)).unwrap();
     let out = tmp.path().join("run");
     let o = solve(&[scene.to_str().unwrap(), "-o", out.to_str().unwrap()], "1")
         .output()
         .unwrap();
     assert!(o.status.success());
-    std::fs::write(&scene, CHANNEL).unwrap();
+    std::fs::write(&scene, common::inflow_channel(1.2, 0.3)).unwrap();
     let o = solve(&["--resume", out.to_str().unwrap()], "1")
         .output()
         .unwrap();

@@ -271,3 +271,18 @@ pub fn assert_tolerances(r: &runup::verify::CaseReport, expected_misses: &[&str]
         r.pass
     );
 }
+
+/// A 2-D inflow channel (u = 0.1 m/s, η = 0.1 m, d = 1 cm) draining through an outlet, with
+/// a gauge, to `end` s with snapshots every `every` s: the state a checkpoint carries holds
+/// the inflow buffer, the outflow count, probes, gauges and hazard fields.
+pub fn inflow_channel(end: f64, every: f64) -> String {
+    format!(
+        "dim = 2\nspacing = 0.01\nend_time = {end}\nprobe_interval = 0.02\n\
+         output_interval = {every}\n\
+         [tank]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+         [[water]]\nlo = [0.05, 0.0, 0.0]\nhi = [1.0, 0.0, 0.1]\n\
+         [[outlet]]\nlo = [0.9, 0.0, 0.0]\nhi = [1.0, 0.0, 0.3]\n\
+         [inflow]\nx = 0.05\neta = 0.1\nu = 0.1\n\
+         [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n"
+    )
+}
