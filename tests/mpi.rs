@@ -96,9 +96,9 @@ fn last_snapshot(dir: &Path) -> PathBuf {
     s.pop().unwrap()
 }
 
-/// Runs `scene` serially and on 1, 2, 4 ranks; compares each with the serial run. `extra`:
+/// Runs `scene` serially and on each of `ranks`; compares each with the serial run. `extra`:
 /// more `solve` arguments for the decomposed runs.
-fn same_as_serial(name: &str, text: &str, extra: &[&str]) {
+fn same_as_serial(name: &str, text: &str, extra: &[&str], ranks: &[usize]) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join(format!("{name}.toml"));
     std::fs::write(&scene, text).unwrap();
@@ -113,7 +113,7 @@ fn same_as_serial(name: &str, text: &str, extra: &[&str]) {
     check(&o, "serial");
     let reference = probes(&serial);
     assert!(reference.len() > 10);
-    for np in [1, 2, 4] {
+    for &np in ranks {
         let out = tmp.path().join(format!("np{np}"));
         let o = mpirun(np)
             .args(["-v", "solve"])
@@ -156,19 +156,21 @@ fn same_as_serial(name: &str, text: &str, extra: &[&str]) {
 }
 
 #[test]
-fn dambreak_3d_on_1_2_4_ranks_matches_serial() {
+fn dambreak_3d_on_1_2_4_8_ranks_matches_serial() {
     // Repartition whenever the load is off by more than 1 % (checked every 10 steps): the
-    // particles migrate to new owners mid-run and the state must not notice.
+    // particles migrate to new owners mid-run (an all-to-all once, then peers only again)
+    // and the state must not notice.
     same_as_serial(
         "dambreak3d",
         DAMBREAK,
         &["--rebalance-every", "10", "--rebalance-threshold", "1.01"],
+        &[1, 2, 4, 8],
     );
 }
 
 #[test]
-fn hydrostatic_3d_on_1_2_4_ranks_matches_serial() {
-    same_as_serial("tank3d", TANK, &[]);
+fn hydrostatic_3d_on_1_2_4_8_ranks_matches_serial() {
+    same_as_serial("tank3d", TANK, &[], &[1, 2, 4, 8]);
 }
 
 #[test]

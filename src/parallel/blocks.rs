@@ -125,6 +125,36 @@ impl<const D: usize> BlockMap<D> {
             .collect()
     }
 
+    /// The ranks other than `me` that own a block touching (faces, edges or corners) a block of
+    /// `me`, in increasing order: the only ranks a step exchanges with while a particle moves
+    /// less than one block per step and the halo is no wider than a block. The relation is
+    /// symmetric, so both sides of every message know of it.
+    pub fn peers(&self, me: u32) -> Vec<u32> {
+        let mut seen = vec![
+            false;
+            self.owner
+                .iter()
+                .map(|&o| o as usize + 1)
+                .max()
+                .unwrap_or(0)
+        ];
+        for b in (0..self.len()).filter(|&b| self.owner[b] == me) {
+            let c = self.unlinear(b);
+            let mut lo = [0.0; D];
+            for k in 0..D {
+                lo[k] = self.origin[k] + (c[k] as f64 + 0.5) * self.edge;
+            }
+            let mut near = Vec::new();
+            self.ranks_near(&lo, self.edge, me, &mut near);
+            for r in near {
+                seen[r as usize] = true;
+            }
+        }
+        (0..seen.len() as u32)
+            .filter(|&r| seen[r as usize])
+            .collect()
+    }
+
     /// Calls `f(rank)` once for each rank other than `me` owning a block that meets the box
     /// `x ± width` (ranks in increasing order).
     pub fn ranks_near(&self, x: &Vector<D>, width: f64, me: u32, out: &mut Vec<u32>) {
@@ -193,6 +223,29 @@ mod tests {
             inner,
             vec![false, false, false, true, false, false, false, true]
         );
+        assert_eq!(m.peers(0), vec![1]);
+        assert_eq!(m.peers(1), vec![0]);
+    }
+
+    #[test]
+    fn peers_are_the_owners_of_touching_blocks_and_symmetric() {
+        // A row of 6 blocks owned 0 0 1 2 2 3: rank 0 meets 1 only, 2 meets 1 and 3.
+        let mut m = BlockMap::<1>::covering([0.0], [5.5], 1.0);
+        m.owner = vec![0, 0, 1, 2, 2, 3];
+        assert_eq!(m.peers(0), vec![1]);
+        assert_eq!(m.peers(1), vec![0, 2]);
+        assert_eq!(m.peers(2), vec![1, 3]);
+        assert_eq!(m.peers(3), vec![2]);
+        // A 3 × 3 grid with the centre on rank 4; rank 0 meets rank 3 through a corner only.
+        let mut m = BlockMap::<2>::covering([0.0; 2], [2.5, 2.5], 1.0);
+        m.owner = vec![0, 0, 1, 0, 4, 1, 2, 3, 3];
+        for me in 0..5u32 {
+            for r in m.peers(me) {
+                assert!(m.peers(r).contains(&me), "{me} → {r} not symmetric");
+            }
+        }
+        assert_eq!(m.peers(4), vec![0, 1, 2, 3]);
+        assert_eq!(m.peers(0), vec![1, 2, 3, 4]);
     }
 }
 

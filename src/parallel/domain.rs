@@ -48,6 +48,11 @@ pub struct Decomposition<const D: usize> {
     near: Vec<u32>,
     /// Blocks with no other rank's block next to them ([`BlockMap::inner_blocks`]).
     inner: Vec<bool>,
+    /// The ranks whose blocks touch this rank's ([`BlockMap::peers`]): the only ones a step
+    /// talks to point to point.
+    peers: Vec<u32>,
+    /// The owners changed since the last migration: the next one may send anywhere.
+    remapped: bool,
     /// Exchange counters.
     pub traffic: Traffic,
     /// Particles over all ranks, fixed at the start: checked every step.
@@ -76,10 +81,13 @@ impl<const D: usize> Decomposition<D> {
         );
         let n = comm.size();
         let inner = map.inner_blocks(comm.rank() as u32);
+        let peers = map.peers(comm.rank() as u32);
         Self {
             comm,
             map,
             inner,
+            peers,
+            remapped: false,
             width,
             window,
             owner: Vec::new(),
@@ -184,7 +192,24 @@ impl<const D: usize> Decomposition<D> {
                 migrated += 1;
             }
         }
-        for (r, buf) in self.exchange(out).iter().enumerate() {
+        let got = if std::mem::take(&mut self.remapped) {
+            self.exchange(out)
+        } else {
+            // A particle moves less than a block per step, so it lands on a peer; one that
+            // did not (a state about to be refused as unstable) still arrives, by an
+            // all-to-all that every rank agrees on.
+            let mut got = self.exchange_near(&mut out);
+            let strays = out.iter().filter(|w| !w.0.is_empty()).count() as u64;
+            let mut t = [strays];
+            self.comm.sum_u64(&mut t);
+            if t[0] > 0 {
+                for (r, g) in self.exchange(out).into_iter().enumerate() {
+                    got[r].extend_from_slice(&g);
+                }
+            }
+            got
+        };
+        for (r, buf) in got.iter().enumerate() {
             if r != me as usize {
                 unpack_all(buf, &mut kept);
             }
@@ -209,7 +234,7 @@ impl<const D: usize> Decomposition<D> {
         }
         self.owner.clear();
         self.owner.resize(owned, me);
-        for (r, buf) in self.exchange(out).iter().enumerate() {
+        for (r, buf) in self.exchange_near(&mut out).iter().enumerate() {
             let before = ps.len();
             unpack_all(buf, ps);
             self.owner
@@ -269,11 +294,35 @@ impl<const D: usize> Decomposition<D> {
     /// Refreshes the inner-block table after the owners changed.
     pub(super) fn owners_changed(&mut self) {
         self.inner = self.map.inner_blocks(self.me());
+        self.peers = self.map.peers(self.me());
+        self.remapped = true;
+    }
+
+    /// The ranks this one exchanges with point to point ([`BlockMap::peers`]).
+    pub fn peers(&self) -> &[u32] {
+        &self.peers
     }
 
     /// True when local particle `i` is owned here.
     pub fn owns(&self, i: usize) -> bool {
         self.owner.get(i).is_none_or(|&o| o == self.me())
+    }
+
+    /// Sends `out[r]` to each peer `r` (taking it out of `out`; what is left for other ranks
+    /// stays) and returns, per rank, what arrived (empty from ranks that are not peers).
+    fn exchange_near(&mut self, out: &mut [Writer]) -> Vec<Vec<u8>> {
+        let send: Vec<Vec<u8>> = self
+            .peers
+            .iter()
+            .map(|&p| std::mem::take(&mut out[p as usize].0))
+            .collect();
+        self.traffic.bytes_sent += send.iter().map(|b| b.len() as u64).sum::<u64>();
+        let got = self.comm.exchange_peers(&self.peers, &send);
+        let mut all = vec![Vec::new(); self.comm.size()];
+        for (&p, g) in self.peers.iter().zip(got) {
+            all[p as usize] = g;
+        }
+        all
     }
 
     fn exchange(&mut self, out: Vec<Writer>) -> Vec<Vec<u8>> {
@@ -293,7 +342,7 @@ impl<const D: usize> Decomposition<D> {
         put: impl Fn(&mut Writer, &T),
         get: impl Fn(&mut Reader) -> T,
     ) {
-        let out: Vec<Writer> = self
+        let mut out: Vec<Writer> = self
             .send
             .iter()
             .map(|l| {
@@ -304,7 +353,7 @@ impl<const D: usize> Decomposition<D> {
                 w
             })
             .collect();
-        let got = self.exchange(out);
+        let got = self.exchange_near(&mut out);
         for (r, buf) in got.iter().enumerate() {
             let mut rd = Reader::new(buf);
             for &i in &self.recv[r] {

@@ -31,11 +31,45 @@ pub trait Comm {
     /// Element-wise sum of counters over the ranks, in place.
     fn sum_u64(&self, v: &mut [u64]);
     /// Personalised all-to-all: `send[r]` goes to rank `r`; returns what each rank sent here.
+    /// Its cost grows with the rank count: only for a step that may move particles anywhere
+    /// (after a repartition).
     fn exchange(&self, send: &[Vec<u8>]) -> Vec<Vec<u8>>;
+    /// Point-to-point exchange with `peers` only (increasing ranks, a symmetric relation:
+    /// every peer calls this with this rank among its peers): `send[k]` goes to `peers[k]`;
+    /// returns what each peer sent here, in the same order. Messages per rank grow with the
+    /// number of peers, not with the rank count.
+    fn exchange_peers(&self, peers: &[u32], send: &[Vec<u8>]) -> Vec<Vec<u8>>;
+    /// What this rank has sent so far.
+    fn counters(&self) -> CommCounters;
     /// Gathers `data` from every rank on rank 0 (`Some` there, `None` elsewhere).
     fn gather(&self, data: &[u8]) -> Option<Vec<Vec<u8>>>;
     /// Rank 0's `data` to every rank.
     fn broadcast(&self, data: &mut Vec<u8>);
+}
+
+/// Messages and bytes one rank has sent through a [`Comm`] (the scaling harness's counts).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CommCounters {
+    /// Point-to-point messages sent (a personalised all-to-all counts one per other rank).
+    pub messages: u64,
+    /// Bytes of those messages.
+    pub bytes: u64,
+    /// Collective calls (reductions, gathers, broadcasts, an all-to-all's count exchange).
+    pub collectives: u64,
+    /// Bytes this rank put into the collectives.
+    pub collective_bytes: u64,
+}
+
+impl std::ops::Sub for CommCounters {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self {
+            messages: self.messages - o.messages,
+            bytes: self.bytes - o.bytes,
+            collectives: self.collectives - o.collectives,
+            collective_bytes: self.collective_bytes - o.collective_bytes,
+        }
+    }
 }
 
 /// A shared communicator handle for option structs (cloneable, printable as its size).
@@ -64,6 +98,13 @@ impl Comm for SerialComm {
     fn sum_u64(&self, _: &mut [u64]) {}
     fn exchange(&self, send: &[Vec<u8>]) -> Vec<Vec<u8>> {
         send.to_vec()
+    }
+    fn exchange_peers(&self, peers: &[u32], _: &[Vec<u8>]) -> Vec<Vec<u8>> {
+        debug_assert!(peers.is_empty(), "a single process has no peers");
+        Vec::new()
+    }
+    fn counters(&self) -> CommCounters {
+        CommCounters::default()
     }
     fn gather(&self, data: &[u8]) -> Option<Vec<Vec<u8>>> {
         Some(vec![data.to_vec()])

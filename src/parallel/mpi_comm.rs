@@ -1,18 +1,24 @@
 //! [`Comm`] over rsmpi (OpenMPI). MPI is initialised with `Threading::Funneled`: rayon threads
 //! compute inside a rank, and only the main thread calls MPI.
 
-use super::Comm;
+use super::{Comm, CommCounters};
 use mpi::collective::SystemOperation;
 use mpi::datatype::{Partition, PartitionMut};
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Count;
+use std::cell::Cell;
 
 /// The world communicator; dropping the universe finalises MPI.
 pub struct MpiComm {
     _universe: mpi::environment::Universe,
     world: SimpleCommunicator,
+    sent: Cell<CommCounters>,
 }
+
+/// The tag of [`Comm::exchange_peers`]' messages (MPI keeps messages of one source, tag and
+/// communicator in order, so successive exchanges pair up).
+const PEER_TAG: mpi::Tag = 17;
 
 impl MpiComm {
     /// Initialises MPI (once per process).
@@ -28,7 +34,17 @@ impl MpiComm {
         Ok(Self {
             _universe: universe,
             world,
+            sent: Cell::default(),
         })
+    }
+
+    fn count(&self, messages: usize, bytes: usize, collectives: usize, collective_bytes: usize) {
+        let mut c = self.sent.get();
+        c.messages += messages as u64;
+        c.bytes += bytes as u64;
+        c.collectives += collectives as u64;
+        c.collective_bytes += collective_bytes as u64;
+        self.sent.set(c);
     }
 }
 
@@ -63,16 +79,19 @@ impl Comm for MpiComm {
         self.world.size() as usize
     }
     fn max_f64(&self, v: &mut [f64]) {
+        self.count(0, 0, 1, 8 * v.len());
         let send = v.to_vec();
         self.world
             .all_reduce_into(&send[..], v, SystemOperation::max());
     }
     fn sum_f64(&self, v: &mut [f64]) {
+        self.count(0, 0, 1, 8 * v.len());
         let send = v.to_vec();
         self.world
             .all_reduce_into(&send[..], v, SystemOperation::sum());
     }
     fn sum_u64(&self, v: &mut [u64]) {
+        self.count(0, 0, 1, 8 * v.len());
         let send = v.to_vec();
         self.world
             .all_reduce_into(&send[..], v, SystemOperation::sum());
@@ -80,6 +99,9 @@ impl Comm for MpiComm {
     fn exchange(&self, send: &[Vec<u8>]) -> Vec<Vec<u8>> {
         let n = self.size();
         let scount: Vec<Count> = send.iter().map(|s| s.len() as Count).collect();
+        let me = self.rank();
+        let others: usize = (0..n).filter(|&r| r != me).map(|r| send[r].len()).sum();
+        self.count(n - 1, others, 1, 4 * n);
         let mut rcount = vec![0 as Count; n];
         self.world.all_to_all_into(&scount[..], &mut rcount[..]);
         // Never empty: an empty Vec's dangling pointer is 0x1, which OpenMPI takes for
@@ -97,7 +119,50 @@ impl Comm for MpiComm {
         }
         split(&rbuf, &rcount)
     }
+    fn exchange_peers(&self, peers: &[u32], send: &[Vec<u8>]) -> Vec<Vec<u8>> {
+        // One trailing byte on every message, so that no buffer is empty (see `exchange`).
+        let bufs: Vec<Vec<u8>> = send
+            .iter()
+            .map(|s| {
+                let mut b = Vec::with_capacity(s.len() + 1);
+                b.extend_from_slice(s);
+                b.push(0);
+                b
+            })
+            .collect();
+        self.count(peers.len(), bufs.iter().map(Vec::len).sum(), 0, 0);
+        mpi::request::scope(|scope| {
+            let sends: Vec<_> = peers
+                .iter()
+                .zip(&bufs)
+                .map(|(&p, b)| {
+                    self.world
+                        .process_at_rank(p as i32)
+                        .immediate_send_with_tag(scope, &b[..], PEER_TAG)
+                })
+                .collect();
+            let got: Vec<Vec<u8>> = peers
+                .iter()
+                .map(|&p| {
+                    let (mut v, _) = self
+                        .world
+                        .process_at_rank(p as i32)
+                        .receive_vec_with_tag::<u8>(PEER_TAG);
+                    v.pop();
+                    v
+                })
+                .collect();
+            for s in sends {
+                s.wait_without_status();
+            }
+            got
+        })
+    }
+    fn counters(&self) -> CommCounters {
+        self.sent.get()
+    }
     fn gather(&self, data: &[u8]) -> Option<Vec<Vec<u8>>> {
+        self.count(0, 0, 1, data.len());
         let root = self.world.process_at_rank(0);
         let c = data.len() as Count;
         // An empty slice's dangling pointer is 0x1, OpenMPI's MPI_IN_PLACE (MPI_ERR_ARG on a
@@ -122,6 +187,7 @@ impl Comm for MpiComm {
         }
     }
     fn broadcast(&self, data: &mut Vec<u8>) {
+        self.count(0, 0, 1, if self.rank() == 0 { data.len() } else { 0 });
         let root = self.world.process_at_rank(0);
         let mut n = data.len() as u64;
         root.broadcast_into(&mut n);

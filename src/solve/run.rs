@@ -165,12 +165,16 @@ pub fn run_scene<const D: usize>(
     }
     let wall_s = progress.finish();
     if let Some(d) = &sim.dist {
-        let t = d.traffic;
+        let (t, c) = (d.traffic, d.comm().counters());
+        let steps = t.rounds.max(1);
         tracing::info!(
             rank = d.comm().rank(),
+            peers = d.peers().len(),
             ghosts = t.ghosts,
             migrated = t.migrated,
-            bytes_per_step = t.bytes_sent / t.rounds.max(1),
+            messages_per_step = c.messages / steps,
+            bytes_per_step = c.bytes / steps,
+            collectives_per_step = c.collectives / steps,
             repartitions = t.repartitions,
             "exchange"
         );
