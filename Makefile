@@ -6,7 +6,7 @@ DEB_PKGS := build-essential pkg-config clang libclang-dev libgdal-dev gdal-bin l
 STAMP := target/.deps-ok
 OUT ?= target/verify
 
-.PHONY: deps build test verify bench stability stability-map lint fmt clean
+.PHONY: deps build test verify bench scaling stability stability-map lint fmt clean
 
 # Installs only what is missing; a no-op once every package is present.
 deps: $(STAMP)
@@ -84,6 +84,10 @@ stability-map: build
 
 bench: build
 	./target/release/runup bench --out target/bench.json
+
+# 1, 2, 4, 8 MPI ranks, strong (2 M particles) and weak (120k per rank); target/scaling.json.
+scaling: build
+	./target/release/runup scaling --out target/scaling.json
 
 # make pipeline / make sweep: the site stages (pipeline/pipeline.mk).
 include pipeline/pipeline.mk

@@ -70,8 +70,8 @@ fn synthetic_field_comes_out_as_the_analytic_maps_in_the_dem_crs() {
     // its own column.
     let st = Stencil::new(&Kernel::new(KernelKind::WendlandC2, 1.5 * d, 3), cell, 3);
     assert_eq!(st.taps.len(), 1);
-    a.update(0.0, &column_sums(&grid, std::iter::empty()), &st);
-    a.update(2.0, &column_sums(&grid, fluid.into_iter()), &st);
+    a.update(0.0, &column_sums(&grid, std::iter::empty()), &st, None);
+    a.update(2.0, &column_sums(&grid, fluid.into_iter()), &st, None);
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
     std::fs::create_dir_all(&run).unwrap();

@@ -5,7 +5,9 @@
 
 pub mod claims;
 pub mod ko;
+pub mod model;
 pub mod raster;
+pub mod scaling;
 mod search;
 pub mod site;
 mod table;
@@ -74,6 +76,9 @@ pub struct BenchEntry {
     /// each instruction set this CPU runs (serial runs only; empty under MPI).
     #[serde(default)]
     pub search_ns_per_pair: Vec<(String, f64)>,
+    /// Per-rank figures of a decomposed run (`None` on one rank).
+    #[serde(default)]
+    pub rank: Option<scaling::RankFigures>,
 }
 
 fn one() -> usize {
@@ -149,6 +154,7 @@ fn measure<const D: usize>(
         sim.advance(f64::INFINITY)?;
     }
     let sent0 = sim.dist.as_ref().map_or(0, |d| d.traffic.bytes_sent);
+    let counters0 = sim.dist.as_ref().map(|d| d.comm().counters());
     sim.scheme.core_mut().phases.reset();
     let t0 = Instant::now();
     for _ in 0..steps {
@@ -156,6 +162,7 @@ fn measure<const D: usize>(
     }
     let own = t0.elapsed().as_secs_f64();
     let wall = sim.max_all(own);
+    let rank = scaling::rank_figures(&sim, counters0, steps, rss0);
     let per_step = |s: f64| s / steps.max(1) as f64;
     let mut phases: Vec<(String, f64)> = Vec::new();
     let mut timed = 0.0;
@@ -212,6 +219,7 @@ fn measure<const D: usize>(
         ns_per_pair,
         lanes,
         search_ns_per_pair,
+        rank,
     })
 }
 

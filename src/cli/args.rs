@@ -153,6 +153,17 @@ pub(crate) enum Command {
         #[arg(long)]
         quick: bool,
     },
+    /// The 3-D bench tank on 1, 2, 4, 8 (16) MPI ranks, strong and weak scaled: peak RSS,
+    /// messages and bytes per rank per step, seconds per step, and the performance model
+    /// projected to 256–1024 ranks; write JSON.
+    Scaling {
+        /// Output JSON file.
+        #[arg(long, default_value = "target/scaling.json")]
+        out: PathBuf,
+        /// Small scenes and few steps (a smoke run; the memory check wants the full one).
+        #[arg(long)]
+        quick: bool,
+    },
     /// The rasterize throughput measurement in this process (used by `bench`).
     #[command(hide = true)]
     BenchRaster {

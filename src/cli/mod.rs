@@ -133,6 +133,11 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             crate::bench::run_all(&out, quick)?;
             Ok(ExitCode::SUCCESS)
         }
+        Command::Scaling { out, quick } => {
+            let exe = std::env::current_exe()?;
+            crate::bench::scaling::run(&exe, &out, quick)?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::BenchRaster { quick } => {
             println!(
                 "{}",

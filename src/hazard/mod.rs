@@ -226,7 +226,15 @@ impl Accumulators {
 
     /// Takes the column sums (over all ranks) of time `t` (s); `st` the run's kernel on the
     /// grid.
-    pub fn update(&mut self, t: f64, sums: &ColumnSums, st: &surface::Stencil) {
+    /// `owned`: the cells this process keeps (`None`: all; a rank of a decomposed run keeps
+    /// the cells of its columns, `crate::parallel::columns`).
+    pub fn update(
+        &mut self,
+        t: f64,
+        sums: &ColumnSums,
+        st: &surface::Stencil,
+        owned: Option<&[bool]>,
+    ) {
         let n = self.grid.len();
         let first = self.h0.is_empty();
         if first {
@@ -235,6 +243,9 @@ impl Accumulators {
         let beds = self.beds();
         let near = st.near_fluid(&self.grid, sums);
         for k in 0..n {
+            if owned.is_some_and(|o| !o[k]) {
+                continue;
+            }
             let r = if near[k] {
                 surface::read(&self.grid, st, k, sums, &self.top, &beds, self.unit)
             } else {
@@ -325,7 +336,7 @@ mod tests {
             3,
         );
         let mut a = Accumulators::new(g, 0.1, 3, None, vec![0.0; n], vec![0.0; n]);
-        a.update(0.0, &ColumnSums::zeros(n), &st);
+        a.update(0.0, &ColumnSums::zeros(n), &st, None);
         let layer = |m: usize, u: f64, v: f64| {
             let mut s = ColumnSums::zeros(n);
             for k in 0..n {
@@ -335,8 +346,8 @@ mod tests {
             }
             s
         };
-        a.update(1.0, &layer(4, 3.0, 4.0), &st);
-        a.update(2.0, &layer(1, 1.0, 0.0), &st);
+        a.update(1.0, &layer(4, 3.0, 4.0), &st, None);
+        a.update(2.0, &layer(1, 1.0, 0.0), &st, None);
         for k in 0..n {
             assert!((a.h[k] - 0.4).abs() < 1e-12, "h {}", a.h[k]);
             assert!((a.s[k] - 5.0).abs() < 1e-12);

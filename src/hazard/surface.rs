@@ -74,6 +74,18 @@ impl Stencil {
         Self { taps }
     }
 
+    /// How many cells (x, y) a reading reaches from its own.
+    pub fn reach(&self) -> [usize; 2] {
+        let m = |f: fn(&(i64, i64, f64)) -> i64| {
+            self.taps
+                .iter()
+                .map(|t| f(t).unsigned_abs())
+                .max()
+                .unwrap_or(0) as usize
+        };
+        [m(|t| t.0), m(|t| t.1)]
+    }
+
     /// Per cell of `grid`, whether any cell within the stencil's reach (the box of its taps)
     /// holds fluid in `sums`. Where none does, [`read`] finds no fluid under any tap and
     /// gives `None`, so a caller may skip it there: the same result without the taps (most of

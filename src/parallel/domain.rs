@@ -53,6 +53,8 @@ pub struct Decomposition<const D: usize> {
     peers: Vec<u32>,
     /// The owners changed since the last migration: the next one may send anywhere.
     remapped: bool,
+    /// The hazard raster's cells owned by ranks, when the run keeps hazard fields.
+    pub columns: Option<super::columns::ColumnOwners>,
     /// Exchange counters.
     pub traffic: Traffic,
     /// Particles over all ranks, fixed at the start: checked every step.
@@ -88,6 +90,7 @@ impl<const D: usize> Decomposition<D> {
             inner,
             peers,
             remapped: false,
+            columns: None,
             width,
             window,
             owner: Vec::new(),
@@ -296,6 +299,18 @@ impl<const D: usize> Decomposition<D> {
         self.inner = self.map.inner_blocks(self.me());
         self.peers = self.map.peers(self.me());
         self.remapped = true;
+        if let Some(c) = self.columns.as_mut() {
+            c.remap(&self.map);
+        }
+    }
+
+    /// Gives the hazard raster's cells to the ranks that own their columns' feet now
+    /// ([`super::columns`]); `reach`: cells (x, y) a reading spans.
+    pub fn own_columns(&mut self, grid: &crate::hazard::HazardGrid, reach: [usize; 2]) {
+        let me = self.me();
+        self.columns = Some(super::columns::ColumnOwners::new(
+            grid, &self.map, reach, me,
+        ));
     }
 
     /// The ranks this one exchanges with point to point ([`BlockMap::peers`]).

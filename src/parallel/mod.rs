@@ -6,6 +6,7 @@
 //! and tests without MPI.
 
 pub mod blocks;
+pub mod columns;
 pub mod domain;
 mod gather;
 pub mod graph;

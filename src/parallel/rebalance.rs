@@ -28,7 +28,7 @@ impl Default for RebalancePolicy {
 
 impl<const D: usize> Decomposition<D> {
     /// Load of the particles owned here (fluid 8, solid 1).
-    fn load(&self, ps: &ParticleSet<D>) -> u64 {
+    pub fn load(&self, ps: &ParticleSet<D>) -> u64 {
         (0..ps.len())
             .filter(|&i| self.owns(i))
             .map(|i| super::graph::particle_weight(ps.kind[i]))

@@ -59,6 +59,9 @@ pub fn run_scene<const D: usize>(
             d.policy = opts.rebalance;
         }
     }
+    if let Some(a) = &st.hazard {
+        sim.own_columns(a);
+    }
     if !opts.all_particles {
         sim.enable_active_set();
     }
@@ -122,6 +125,9 @@ pub fn run_scene<const D: usize>(
             && opts.out_dir.is_some()
             && super::checkpoint::due(&sim, &opts.checkpoint, &last_cp, root)
         {
+            if let Some(a) = st.hazard.as_mut() {
+                sim.gather_hazard(a);
+            }
             super::checkpoint::write(
                 &sim,
                 &mut st,
@@ -187,6 +193,9 @@ pub fn run_scene<const D: usize>(
         inflow_kg = budget.inflow,
         "mass budget"
     );
+    if let Some(a) = st.hazard.as_mut() {
+        sim.gather_hazard(a);
+    }
     let runup_line = rec.finish(&sim, &st, wall_s)?;
     let ranks = sim.dist.as_ref().map_or(1, |d| d.comm().size());
     // Collective: the work of every rank's steps, before the decomposition ends.

@@ -95,11 +95,54 @@ impl<const D: usize> Simulation<D> {
         Stencil::new(&self.scheme.core().kernel, grid.cell, D)
     }
 
-    /// Column sums of the fluid over all ranks on `grid` (collective).
+    /// Column sums of the fluid over all ranks on `grid` (collective): complete for every
+    /// cell that this rank's cells read when the ranks own columns ([`Simulation::own_columns`]),
+    /// else summed over the whole raster.
     pub fn column_sums(&self, grid: &HazardGrid) -> ColumnSums {
         let mut s = crate::hazard::column_sums(grid, self.owned_fluid());
-        self.sum_all(&mut s.v);
-        s
+        match self
+            .dist
+            .as_ref()
+            .and_then(|d| Some((d, d.columns.as_ref()?)))
+        {
+            Some((d, c)) => c.complete(d.comm(), &s),
+            None => {
+                self.sum_all(&mut s.v);
+                s
+            }
+        }
+    }
+
+    /// Gives each rank the hazard cells of its columns' feet: each keeps their maxima, and
+    /// column sums go to the ranks that read them instead of over the whole raster. A no-op
+    /// in a serial run.
+    pub fn own_columns(&mut self, acc: &Accumulators) {
+        let reach = self.stencil(&acc.grid).reach();
+        if let Some(d) = self.dist.as_mut() {
+            d.own_columns(&acc.grid, reach);
+        }
+    }
+
+    /// The cells this process keeps the maxima of (`None`: all of them).
+    pub fn owned_cells(&self) -> Option<&[bool]> {
+        self.dist.as_ref()?.columns.as_ref().map(|c| c.owned())
+    }
+
+    /// Brings every rank's cells onto rank 0's `acc` (collective; before a checkpoint or the
+    /// maps are written).
+    pub fn gather_hazard(&self, acc: &mut Accumulators) {
+        if let Some(d) = &self.dist {
+            if let Some(c) = &d.columns {
+                c.gather_owned(d.comm(), acc);
+                let lost = c.lost.get();
+                if lost > 0 {
+                    tracing::warn!(
+                        lost,
+                        "column sums without a rank to go to (runaway particles)"
+                    );
+                }
+            }
+        }
     }
 
     /// (x, y, u, v) of every fluid particle this rank owns (m, m/s; y = v = 0 in 2-D).
@@ -124,17 +167,26 @@ impl<const D: usize> Simulation<D> {
         let sums = self.column_sums(&acc.grid);
         let st = self.stencil(&acc.grid);
         let beds = acc.beds();
+        let owned = self.owned_cells();
         let mut out = Vec::with_capacity(5 * cells.len());
         for c in cells {
             let Some(k) = *c else {
                 out.extend([f64::NAN; 5]);
                 continue;
             };
+            if owned.is_some_and(|o| !o[k]) {
+                out.extend([0.0; 5]);
+                continue;
+            }
             match crate::hazard::surface::read(&acc.grid, &st, k, &sums, &acc.top, &beds, acc.unit)
             {
                 Some(r) => out.extend([r.h, r.eta, r.u, r.v, r.h * (r.u * r.u + r.v * r.v)]),
                 None => out.extend([0.0, beds[k], 0.0, 0.0, 0.0]),
             }
+        }
+        if owned.is_some() {
+            // The owner's reading, plus zeros from every other rank.
+            self.sum_all(&mut out);
         }
         out
     }
@@ -182,7 +234,8 @@ pub fn scene_maps(scene: &Scene) -> crate::io::hazard_h5::MapMeta {
     }
 }
 
-/// One accumulator update (collective sums; rank 0 takes them in).
+/// One accumulator update (collective sums; rank 0 takes them in, or each rank its own
+/// cells when the ranks own columns).
 pub fn hazard_update<const D: usize>(
     sim: &Simulation<D>,
     st: &mut crate::solve::checkpoint::LoopState,
@@ -193,8 +246,9 @@ pub fn hazard_update<const D: usize>(
     };
     let t = std::time::Instant::now();
     let sums = sim.column_sums(&a.grid);
-    if root {
-        a.update(sim.time, &sums, &sim.stencil(&a.grid));
+    let owned = sim.owned_cells();
+    if root || owned.is_some() {
+        a.update(sim.time, &sums, &sim.stencil(&a.grid), owned);
     }
     a.cost_s += t.elapsed().as_secs_f64();
 }

@@ -1,0 +1,209 @@
+//! The performance model of a decomposed step, fitted to the scaling harness's runs
+//! ([`super::scaling`]) and projected to the paper's Kochi case (33.6 M particles at 4 m on
+//! 256, 512 and 1024 ranks). The law and what each constant is: docs/decisions.md "Scaling
+//! model".
+//!
+//! Per step, on the slowest rank of P, for N particles:
+//! `T(P) = c·(n + ω·g) + m·α + B/β + k·2α·⌈log₂P⌉`, with n = I·N/P owned particles (I the
+//! load imbalance), g = γ·n^(2/3) ghosts (compact 3-D parts), B = b·g bytes, m = q·r messages
+//! (q peers, r exchange rounds per step), k collectives (allreduce by recursive doubling).
+
+use super::scaling::{RankFigures, ScalingRun};
+use super::Error;
+use serde::Serialize;
+
+/// The network the projection assumes (stated, not measured here).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Network {
+    /// One message's latency, s (default 2 µs: MPI over InfiniBand between nodes).
+    pub latency_s: f64,
+    /// Bandwidth one rank gets, B/s (default 1.5 GB/s: a 100 Gb/s link shared by 8 ranks
+    /// sending at once).
+    pub bandwidth_per_rank: f64,
+    /// Peers of a rank in a large 3-D split (default 26: the blocks around a compact part).
+    pub peers: f64,
+}
+
+impl Default for Network {
+    fn default() -> Self {
+        Self {
+            latency_s: 2e-6,
+            bandwidth_per_rank: 1.5e9,
+            peers: 26.0,
+        }
+    }
+}
+
+/// The model's constants, each from a named run of the harness.
+#[derive(Clone, Debug, Serialize)]
+pub struct Constants {
+    /// Seconds per particle-step on one core (strong, 1 rank).
+    pub c_s: f64,
+    /// Cost of a ghost relative to an owned particle (the 2-rank strong run on 2 real cores;
+    /// its message time is counted here too, so ω is an upper bound).
+    pub omega: f64,
+    /// Ghosts per rank / owned^(2/3): the largest over the runs on ≥ 4 ranks.
+    pub gamma: f64,
+    /// Bytes sent per ghost per step: the largest over the runs on ≥ 4 ranks, B.
+    pub bytes_per_ghost: f64,
+    /// Exchange rounds per step (messages per peer per step), the largest over the runs.
+    pub rounds: f64,
+    /// Collectives per step, the largest over the runs.
+    pub collectives: f64,
+    /// Load imbalance (largest / mean load, the weights METIS balances) of the strong run on
+    /// the most ranks.
+    pub imbalance: f64,
+}
+
+/// One projected rank count.
+#[derive(Clone, Debug, Serialize)]
+pub struct Projection {
+    /// Ranks.
+    pub ranks: usize,
+    /// Owned particles of the slowest rank.
+    pub owned: f64,
+    /// Its ghosts.
+    pub ghosts: f64,
+    /// Seconds per step: compute (owned + ghosts), messages, bytes, collectives.
+    pub compute_s: f64,
+    /// Latency of the point-to-point messages, s.
+    pub messages_s: f64,
+    /// Transfer time of the bytes, s.
+    pub bytes_s: f64,
+    /// The collectives, s.
+    pub collectives_s: f64,
+    /// Total per step, s.
+    pub step_s: f64,
+    /// Strong-scaling efficiency against the first rank count of the projection.
+    pub efficiency_vs_first: f64,
+    /// Against one core with no ghosts.
+    pub efficiency_vs_one_core: f64,
+}
+
+/// Fits [`Constants`] to `runs` and projects the paper's case on `net`.
+pub fn fit_and_project(runs: &[ScalingRun], net: &Network) -> Result<serde_json::Value, Error> {
+    let k = fit(runs)?;
+    let paper = [(256, None), (512, Some(0.91)), (1024, Some(0.78))];
+    let proj = project(&k, net, 33.6e6, &[256, 512, 1024]);
+    let rows: Vec<_> = proj
+        .iter()
+        .zip(paper)
+        .map(|(p, (_, e))| serde_json::json!({ "projected": p, "paper_efficiency": e }))
+        .collect();
+    Ok(serde_json::json!({
+        "law": "T = c(n + ωg) + m·α + b·g/β + k·2α·ceil(log2 P), n = I·N/P, g = γ n^(2/3), m = peers·rounds",
+        "constants": k,
+        "network": net,
+        "case": "Kochi at 4 m, 33.6 M particles (the paper's strong-scaling case)",
+        "projection": rows,
+    }))
+}
+
+fn fit(runs: &[ScalingRun]) -> Result<Constants, Error> {
+    let strong = |p: usize| runs.iter().find(|r| r.mode == "strong" && r.ranks == p);
+    let one = strong(1).ok_or("the model needs the strong 1-rank run")?;
+    let c_s = one.s_per_step / one.particles as f64;
+    let ranked: Vec<(&ScalingRun, &RankFigures)> = runs
+        .iter()
+        .filter_map(|r| r.entry.rank.as_ref().map(|f| (r, f)))
+        .collect();
+    let all: Vec<&RankFigures> = ranked.iter().map(|(_, f)| *f).collect();
+    let wide: Vec<&RankFigures> = ranked
+        .iter()
+        .filter(|(r, _)| r.ranks >= 4)
+        .map(|(_, f)| *f)
+        .collect();
+    let gamma = max_of(&wide, |f| {
+        f.ghosts_max / f.owned_max.max(1.0).powf(2.0 / 3.0)
+    });
+    let bytes_per_ghost = max_of(&wide, |f| f.bytes_per_rank_step_max / f.ghosts_max.max(1.0));
+    let rounds = max_of(&all, |f| {
+        f.messages_per_rank_step_max / f.peers_max.max(1.0)
+    });
+    let collectives = max_of(&all, |f| f.collectives_per_step);
+    let omega = match strong(2).and_then(|r| r.entry.rank.as_ref().map(|f| (r, f))) {
+        Some((r, f)) if !r.oversubscribed && f.ghosts_max > 0.0 => {
+            let share = f.load_max / (2.0 * f.load_mean.max(1.0)) * r.particles as f64;
+            ((r.s_per_step / c_s - share) / f.ghosts_max).max(0.0)
+        }
+        _ => 1.0,
+    };
+    let imbalance = ranked
+        .iter()
+        .filter(|(r, _)| r.mode == "strong")
+        .max_by_key(|(r, _)| r.ranks)
+        .map_or(1.0, |(_, f)| f.load_max / f.load_mean.max(1.0));
+    Ok(Constants {
+        c_s,
+        omega,
+        gamma,
+        bytes_per_ghost,
+        rounds,
+        collectives,
+        imbalance,
+    })
+}
+
+fn max_of(set: &[&RankFigures], f: impl Fn(&RankFigures) -> f64) -> f64 {
+    set.iter().map(|x| f(x)).fold(0.0, f64::max)
+}
+
+/// The model's step time for `n_total` particles at each of `ranks`.
+pub fn project(k: &Constants, net: &Network, n_total: f64, ranks: &[usize]) -> Vec<Projection> {
+    let mut out: Vec<Projection> = Vec::new();
+    for &p in ranks {
+        let owned = k.imbalance * n_total / p as f64;
+        let ghosts = k.gamma * owned.powf(2.0 / 3.0);
+        let compute_s = k.c_s * (owned + k.omega * ghosts);
+        let peers = net.peers.min(p as f64 - 1.0);
+        let messages_s = peers * k.rounds * net.latency_s;
+        let bytes_s = k.bytes_per_ghost * ghosts / net.bandwidth_per_rank;
+        let collectives_s = k.collectives * 2.0 * net.latency_s * (p as f64).log2().ceil();
+        let step_s = compute_s + messages_s + bytes_s + collectives_s;
+        let first = out.first().map_or((p, step_s), |f| (f.ranks, f.step_s));
+        out.push(Projection {
+            ranks: p,
+            owned,
+            ghosts,
+            compute_s,
+            messages_s,
+            bytes_s,
+            collectives_s,
+            step_s,
+            efficiency_vs_first: first.1 * first.0 as f64 / (step_s * p as f64),
+            efficiency_vs_one_core: k.c_s * n_total / (step_s * p as f64),
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_model_without_ghosts_or_messages_scales_perfectly_and_ghosts_cost_efficiency() {
+        let mut k = Constants {
+            c_s: 1e-6,
+            omega: 0.0,
+            gamma: 0.0,
+            bytes_per_ghost: 0.0,
+            rounds: 0.0,
+            collectives: 0.0,
+            imbalance: 1.0,
+        };
+        let net = Network::default();
+        let p = project(&k, &net, 1e6, &[1, 10, 100]);
+        for x in &p {
+            assert!((x.efficiency_vs_first - 1.0).abs() < 1e-12);
+            assert!((x.step_s - 1e-6 * 1e6 / x.ranks as f64).abs() < 1e-12);
+        }
+        // Ghosts of weight ½ at γ = 6: 100 ranks of 10⁴ particles hold 6·464 ghosts each.
+        k.omega = 0.5;
+        k.gamma = 6.0;
+        let p = project(&k, &net, 1e6, &[100]);
+        let g = 6.0 * 1e4f64.powf(2.0 / 3.0);
+        assert!((p[0].ghosts - g).abs() < 1e-6);
+        assert!((p[0].efficiency_vs_one_core - 1e4 / (1e4 + 0.5 * g)).abs() < 1e-12);
+    }
+}

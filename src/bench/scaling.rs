@@ -1,0 +1,244 @@
+//! `make scaling`: the 3-D bench tank on 1, 2, 4, 8 (and 16 where the machine has the cores)
+//! MPI ranks of one thread each, strong scaled (the same particles) and weak scaled (the same
+//! particles per rank), each run under its own `mpirun`. Per run: the largest rank's peak RSS,
+//! messages and bytes each rank sent per step, collectives per step, seconds per step. Writes
+//! `target/scaling.json`, with the performance model ([`super::model`]) fitted to the runs.
+//!
+//! Ranks beyond the machine's cores are oversubscribed: they measure memory and messages, not
+//! speed (the JSON marks them).
+
+use super::{BenchEntry, Error};
+use crate::parallel::CommCounters;
+use crate::solve::Simulation;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Per-rank figures of one decomposed bench run (maxima and means over the ranks).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct RankFigures {
+    /// The largest peak RSS (VmHWM) of any rank, B.
+    pub peak_rss_max_bytes: f64,
+    /// Rank 0's peak RSS, B.
+    pub peak_rss_rank0_bytes: f64,
+    /// The largest RSS of any rank before the scene was built (the process's fixed size), B.
+    pub rss_fixed_max_bytes: f64,
+    /// Most peer ranks of any rank (ranks whose blocks touch its blocks).
+    pub peers_max: f64,
+    /// Point-to-point messages sent per rank per step: the largest rank's.
+    pub messages_per_rank_step_max: f64,
+    /// The same, mean over ranks.
+    pub messages_per_rank_step_mean: f64,
+    /// Bytes of those messages per rank per step: the largest rank's, B.
+    pub bytes_per_rank_step_max: f64,
+    /// The same, mean over ranks, B.
+    pub bytes_per_rank_step_mean: f64,
+    /// Collective calls per step (every rank makes the same ones).
+    pub collectives_per_step: f64,
+    /// Ghosts held by the rank with the most, in the last step.
+    pub ghosts_max: f64,
+    /// Owned particles of the rank with the most, in the last step.
+    pub owned_max: f64,
+    /// Owned particles, mean over ranks.
+    pub owned_mean: f64,
+    /// Load (fluid 8, solid 1: the weights METIS balances) of the rank with the most.
+    pub load_max: f64,
+    /// Load, mean over ranks.
+    pub load_mean: f64,
+}
+
+/// The figures of a decomposed `sim` over `steps` timed steps whose counters started at `c0`
+/// (collective; `None` for a serial run).
+pub fn rank_figures<const D: usize>(
+    sim: &Simulation<D>,
+    c0: Option<CommCounters>,
+    steps: u64,
+    rss_fixed: f64,
+) -> Option<RankFigures> {
+    let d = sim.dist.as_ref()?;
+    let c = d.comm().counters() - c0.unwrap_or_default();
+    let n = d.comm().size() as f64;
+    let per = |x: u64| x as f64 / steps.max(1) as f64;
+    let hwm = crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0);
+    let owned = d.owned() as f64;
+    let load = d.load(&sim.ps) as f64;
+    let mut mx = [
+        hwm,
+        rss_fixed,
+        d.peers().len() as f64,
+        per(c.messages),
+        per(c.bytes),
+        d.traffic.ghosts as f64,
+        owned,
+        load,
+    ];
+    let mut sum = [per(c.messages), per(c.bytes), owned, load];
+    d.comm().max_f64(&mut mx);
+    d.comm().sum_f64(&mut sum);
+    Some(RankFigures {
+        peak_rss_max_bytes: mx[0],
+        peak_rss_rank0_bytes: hwm,
+        rss_fixed_max_bytes: mx[1],
+        peers_max: mx[2],
+        messages_per_rank_step_max: mx[3],
+        messages_per_rank_step_mean: sum[0] / n,
+        bytes_per_rank_step_max: mx[4],
+        bytes_per_rank_step_mean: sum[1] / n,
+        collectives_per_step: per(c.collectives),
+        ghosts_max: mx[5],
+        owned_max: mx[6],
+        owned_mean: sum[2] / n,
+        load_max: mx[7],
+        load_mean: sum[3] / n,
+    })
+}
+
+/// One run of the harness.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ScalingRun {
+    /// "strong" (the same particles at every rank count) or "weak" (the same per rank).
+    pub mode: String,
+    /// MPI ranks (one rayon thread each).
+    pub ranks: usize,
+    /// More ranks than the machine's cores: the timing is not a speed.
+    pub oversubscribed: bool,
+    /// All particles.
+    pub particles: usize,
+    /// Wall seconds per step (the slowest rank).
+    pub s_per_step: f64,
+    /// The bench entry of the run (its per-rank figures in `rank`).
+    pub entry: BenchEntry,
+}
+
+/// Runs the harness with `exe` (this binary), writing `out`. `quick`: small scenes and few
+/// steps (a smoke run), else the ≥ 2 M-particle strong case of the memory check.
+pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Error> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut counts = vec![1usize, 2, 4, 8];
+    if cores >= 16 {
+        counts.push(16);
+    }
+    let (strong_total, weak_per_rank, steps) = if quick {
+        (60_000, 15_000, 3)
+    } else {
+        (2_000_000, 120_000, 5)
+    };
+    let strong_fluid = super::table::fluid_for_total(3, strong_total);
+    let mut runs = Vec::new();
+    for (mode, per_rank) in [("strong", false), ("weak", true)] {
+        for &ranks in &counts {
+            let total = if per_rank {
+                weak_per_rank * ranks
+            } else {
+                strong_total
+            };
+            let fluid = if per_rank {
+                super::table::fluid_for_total(3, total)
+            } else {
+                strong_fluid
+            };
+            tracing::info!(mode, ranks, particles = total, "scaling run");
+            let entry = one(exe, ranks, fluid, steps)?;
+            let s_per_step = entry.wall_s / entry.steps.max(1) as f64;
+            println!(
+                "{mode:>6} {ranks:>3} ranks {:>9} particles  {:>8.3} s/step  peak RSS {:>7.0} MB (largest rank)  {:>6.1} msgs {:>9.0} B per rank per step  {:>4.1} collectives/step",
+                entry.particles,
+                s_per_step,
+                entry.rank.as_ref().map_or(entry.bytes_per_particle * entry.particles as f64, |r| r.peak_rss_max_bytes) / 1e6,
+                entry.rank.as_ref().map_or(0.0, |r| r.messages_per_rank_step_max),
+                entry.rank.as_ref().map_or(0.0, |r| r.bytes_per_rank_step_max),
+                entry.rank.as_ref().map_or(0.0, |r| r.collectives_per_step),
+            );
+            runs.push(ScalingRun {
+                mode: mode.into(),
+                ranks,
+                oversubscribed: ranks > cores,
+                particles: entry.particles,
+                s_per_step,
+                entry,
+            });
+        }
+    }
+    let model = super::model::fit_and_project(&runs, &super::model::Network::default())?;
+    let checks = checks(&runs);
+    let doc = serde_json::json!({
+        "machine_cores": cores,
+        "note": "ranks beyond machine_cores are oversubscribed: their s_per_step is not a speed",
+        "runs": runs,
+        "checks": checks,
+        "model": model,
+    });
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(out, serde_json::to_string_pretty(&doc)? + "\n")?;
+    Ok(doc)
+}
+
+/// The harness's acceptance figures: the memory of the largest strong rank at the most ranks
+/// against its share of the 1-rank run, rank 0 against the others, and the weak runs'
+/// messages and bytes per rank against 2 ranks.
+fn checks(runs: &[ScalingRun]) -> serde_json::Value {
+    let find = |mode: &str, ranks: usize| runs.iter().find(|r| r.mode == mode && r.ranks == ranks);
+    let mut v = serde_json::Map::new();
+    if let (Some(one), Some(big)) = (find("strong", 1), find("strong", 8)) {
+        if let Some(r) = &big.entry.rank {
+            let whole = one.entry.bytes_per_particle * one.entry.particles as f64;
+            let share = whole / 8.0;
+            let limit = 1.5 * share + r.rss_fixed_max_bytes;
+            v.insert(
+                "memory_8_ranks".into(),
+                serde_json::json!({
+                    "largest_rank_peak_bytes": r.peak_rss_max_bytes,
+                    "rank0_peak_bytes": r.peak_rss_rank0_bytes,
+                    "one_rank_scene_bytes": whole,
+                    "fixed_bytes": r.rss_fixed_max_bytes,
+                    "limit_bytes": limit,
+                    "within": r.peak_rss_max_bytes <= limit,
+                }),
+            );
+        }
+    }
+    if let (Some(two), Some(eight)) = (find("weak", 2), find("weak", 8)) {
+        if let (Some(a), Some(b)) = (&two.entry.rank, &eight.entry.rank) {
+            v.insert(
+                "weak_traffic_8_over_2".into(),
+                serde_json::json!({
+                    "messages_max": b.messages_per_rank_step_max / a.messages_per_rank_step_max.max(1e-9),
+                    "messages_mean": b.messages_per_rank_step_mean / a.messages_per_rank_step_mean.max(1e-9),
+                    "bytes_max": b.bytes_per_rank_step_max / a.bytes_per_rank_step_max.max(1e-9),
+                    "bytes_mean": b.bytes_per_rank_step_mean / a.bytes_per_rank_step_mean.max(1e-9),
+                    "collectives": b.collectives_per_step / a.collectives_per_step.max(1e-9),
+                    "limit": 1.5,
+                }),
+            );
+        }
+    }
+    serde_json::Value::Object(v)
+}
+
+/// One `bench-one` run of the 3-D tank with `fluid` fluid particles on `ranks` ranks.
+fn one(exe: &Path, ranks: usize, fluid: usize, steps: u64) -> Result<BenchEntry, Error> {
+    let o = std::process::Command::new("mpirun")
+        .args([
+            "--allow-run-as-root",
+            "--oversubscribe",
+            "--bind-to",
+            "none",
+        ])
+        .args(["-np", &ranks.to_string(), "-x", "RAYON_NUM_THREADS=1"])
+        .arg(exe)
+        .args(["bench-one", "--dim", "3", "--particles"])
+        .arg(fluid.to_string())
+        .arg("--steps")
+        .arg(steps.to_string())
+        .output()
+        .map_err(|e| format!("cannot start mpirun (openmpi-bin): {e}"))?;
+    if !o.status.success() {
+        return Err(format!(
+            "mpirun -np {ranks} bench-one failed: {}",
+            String::from_utf8_lossy(&o.stderr)
+        )
+        .into());
+    }
+    Ok(serde_json::from_slice(&o.stdout)?)
+}
