@@ -1,8 +1,9 @@
-//! Decomposed runs under a real `mpirun` (OpenMPI): 1, 2 and 4 ranks (oversubscribed) give the
+//! Decomposed runs under a real `mpirun` (OpenMPI): 1, 2, 4 and 8 ranks (oversubscribed) give the
 //! serial particle state bit for bit (h5diff of the last snapshot, written in id order) and the
 //! serial probe series within 1e-12 relative (the probe sums are added over ranks in another
 //! order); particle counts are checked every step by the solve itself; a rank without fluid
-//! runs; a partition file made for other particles is refused by name.
+//! runs; a partition file made for other particles is refused by name; the hazard maps and
+//! gauges of a site on 4 and 8 ranks are the serial ones bit for bit.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -322,4 +323,55 @@ fn verify_on_two_ranks_writes_the_serial_json() {
     assert!((va - vb).abs() < 1e-12, "volume drift {va} vs {vb}");
     assert_eq!(json[0]["steps"], json[1]["steps"]);
     assert_eq!(json[1]["ranks"], 2);
+}
+
+/// The default Merewether site at 4 m for 2 s on 4 and 8 ranks: each rank keeps the hazard
+/// cells of its own columns and the column sums travel only to the ranks that read them, yet
+/// the maps (hazard.h5), the gauges and the final state are the serial run's bit for bit (the
+/// column sums are exact in fixed point, so no order of addition shows).
+#[test]
+fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether/scene.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let args = ["--res", "4", "--end-time", "2"];
+    let serial = tmp.path().join("serial");
+    let o = runup_command()
+        .args(["--threads", "1", "solve"])
+        .arg(&scene)
+        .args(args)
+        .arg("-o")
+        .arg(&serial)
+        .output()
+        .unwrap();
+    check(&o, "serial");
+    for np in [4, 8] {
+        let out = tmp.path().join(format!("np{np}"));
+        let o = mpirun(np)
+            .arg("solve")
+            .arg(&scene)
+            .args(args)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        check(&o, &format!("merewether on {np} ranks"));
+        for f in ["hazard.h5", "snap_00001.h5"] {
+            let h = Command::new("h5diff")
+                .arg(serial.join(f))
+                .arg(out.join(f))
+                .output()
+                .unwrap();
+            assert!(
+                h.status.success(),
+                "np {np}: {f} differs from serial:\n{}",
+                String::from_utf8_lossy(&h.stdout)
+            );
+        }
+        let (a, b) = (
+            std::fs::read(serial.join("gauges.csv")).unwrap(),
+            std::fs::read(out.join("gauges.csv")).unwrap(),
+        );
+        assert!(a.len() > 100, "serial gauges.csv holds rows");
+        assert!(a == b, "np {np}: gauges.csv differs from serial");
+    }
 }

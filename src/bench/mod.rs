@@ -6,6 +6,7 @@
 pub mod claims;
 pub mod ko;
 pub mod model;
+pub mod ranks;
 pub mod raster;
 pub mod scaling;
 mod search;
@@ -78,7 +79,7 @@ pub struct BenchEntry {
     pub search_ns_per_pair: Vec<(String, f64)>,
     /// Per-rank figures of a decomposed run (`None` on one rank).
     #[serde(default)]
-    pub rank: Option<scaling::RankFigures>,
+    pub rank: Option<ranks::RankFigures>,
 }
 
 fn one() -> usize {
@@ -162,7 +163,7 @@ fn measure<const D: usize>(
     }
     let own = t0.elapsed().as_secs_f64();
     let wall = sim.max_all(own);
-    let rank = scaling::rank_figures(&sim, counters0, steps, rss0);
+    let rank = ranks::rank_figures(&sim, counters0, steps, rss0);
     let per_step = |s: f64| s / steps.max(1) as f64;
     let mut phases: Vec<(String, f64)> = Vec::new();
     let mut timed = 0.0;

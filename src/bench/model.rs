@@ -8,7 +8,7 @@
 //! load imbalance), g = γ·n^(2/3) ghosts (compact 3-D parts), B = b·g bytes, m = q·r messages
 //! (q peers, r exchange rounds per step), k collectives (allreduce by recursive doubling).
 
-use super::scaling::{RankFigures, ScalingRun};
+use super::ranks::{RankFigures, ScaleMode, ScalingRun};
 use super::Error;
 use serde::Serialize;
 
@@ -100,7 +100,10 @@ pub fn fit_and_project(runs: &[ScalingRun], net: &Network) -> Result<serde_json:
 }
 
 fn fit(runs: &[ScalingRun]) -> Result<Constants, Error> {
-    let strong = |p: usize| runs.iter().find(|r| r.mode == "strong" && r.ranks == p);
+    let strong = |p: usize| {
+        runs.iter()
+            .find(|r| r.mode == ScaleMode::Strong && r.ranks == p)
+    };
     let one = strong(1).ok_or("the model needs the strong 1-rank run")?;
     let c_s = one.s_per_step / one.particles as f64;
     let ranked: Vec<(&ScalingRun, &RankFigures)> = runs
@@ -130,7 +133,7 @@ fn fit(runs: &[ScalingRun]) -> Result<Constants, Error> {
     };
     let imbalance = ranked
         .iter()
-        .filter(|(r, _)| r.mode == "strong")
+        .filter(|(r, _)| r.mode == ScaleMode::Strong)
         .max_by_key(|(r, _)| r.ranks)
         .map_or(1.0, |(_, f)| f.load_max / f.load_mean.max(1.0));
     Ok(Constants {

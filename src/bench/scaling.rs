@@ -7,107 +7,9 @@
 //! Ranks beyond the machine's cores are oversubscribed: they measure memory and messages, not
 //! speed (the JSON marks them).
 
+use super::ranks::{ScaleMode, ScalingRun};
 use super::{BenchEntry, Error};
-use crate::parallel::CommCounters;
-use crate::solve::Simulation;
-use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// Per-rank figures of one decomposed bench run (maxima and means over the ranks).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct RankFigures {
-    /// The largest peak RSS (VmHWM) of any rank, B.
-    pub peak_rss_max_bytes: f64,
-    /// Rank 0's peak RSS, B.
-    pub peak_rss_rank0_bytes: f64,
-    /// The largest RSS of any rank before the scene was built (the process's fixed size), B.
-    pub rss_fixed_max_bytes: f64,
-    /// Most peer ranks of any rank (ranks whose blocks touch its blocks).
-    pub peers_max: f64,
-    /// Point-to-point messages sent per rank per step: the largest rank's.
-    pub messages_per_rank_step_max: f64,
-    /// The same, mean over ranks.
-    pub messages_per_rank_step_mean: f64,
-    /// Bytes of those messages per rank per step: the largest rank's, B.
-    pub bytes_per_rank_step_max: f64,
-    /// The same, mean over ranks, B.
-    pub bytes_per_rank_step_mean: f64,
-    /// Collective calls per step (every rank makes the same ones).
-    pub collectives_per_step: f64,
-    /// Ghosts held by the rank with the most, in the last step.
-    pub ghosts_max: f64,
-    /// Owned particles of the rank with the most, in the last step.
-    pub owned_max: f64,
-    /// Owned particles, mean over ranks.
-    pub owned_mean: f64,
-    /// Load (fluid 8, solid 1: the weights METIS balances) of the rank with the most.
-    pub load_max: f64,
-    /// Load, mean over ranks.
-    pub load_mean: f64,
-}
-
-/// The figures of a decomposed `sim` over `steps` timed steps whose counters started at `c0`
-/// (collective; `None` for a serial run).
-pub fn rank_figures<const D: usize>(
-    sim: &Simulation<D>,
-    c0: Option<CommCounters>,
-    steps: u64,
-    rss_fixed: f64,
-) -> Option<RankFigures> {
-    let d = sim.dist.as_ref()?;
-    let c = d.comm().counters() - c0.unwrap_or_default();
-    let n = d.comm().size() as f64;
-    let per = |x: u64| x as f64 / steps.max(1) as f64;
-    let hwm = crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0);
-    let owned = d.owned() as f64;
-    let load = d.load(&sim.ps) as f64;
-    let mut mx = [
-        hwm,
-        rss_fixed,
-        d.peers().len() as f64,
-        per(c.messages),
-        per(c.bytes),
-        d.traffic.ghosts as f64,
-        owned,
-        load,
-    ];
-    let mut sum = [per(c.messages), per(c.bytes), owned, load];
-    d.comm().max_f64(&mut mx);
-    d.comm().sum_f64(&mut sum);
-    Some(RankFigures {
-        peak_rss_max_bytes: mx[0],
-        peak_rss_rank0_bytes: hwm,
-        rss_fixed_max_bytes: mx[1],
-        peers_max: mx[2],
-        messages_per_rank_step_max: mx[3],
-        messages_per_rank_step_mean: sum[0] / n,
-        bytes_per_rank_step_max: mx[4],
-        bytes_per_rank_step_mean: sum[1] / n,
-        collectives_per_step: per(c.collectives),
-        ghosts_max: mx[5],
-        owned_max: mx[6],
-        owned_mean: sum[2] / n,
-        load_max: mx[7],
-        load_mean: sum[3] / n,
-    })
-}
-
-/// One run of the harness.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct ScalingRun {
-    /// "strong" (the same particles at every rank count) or "weak" (the same per rank).
-    pub mode: String,
-    /// MPI ranks (one rayon thread each).
-    pub ranks: usize,
-    /// More ranks than the machine's cores: the timing is not a speed.
-    pub oversubscribed: bool,
-    /// All particles.
-    pub particles: usize,
-    /// Wall seconds per step (the slowest rank).
-    pub s_per_step: f64,
-    /// The bench entry of the run (its per-rank figures in `rank`).
-    pub entry: BenchEntry,
-}
 
 /// Runs the harness with `exe` (this binary), writing `out`. `quick`: small scenes and few
 /// steps (a smoke run), else the ≥ 2 M-particle strong case of the memory check.
@@ -124,7 +26,7 @@ pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Err
     };
     let strong_fluid = super::table::fluid_for_total(3, strong_total);
     let mut runs = Vec::new();
-    for (mode, per_rank) in [("strong", false), ("weak", true)] {
+    for (mode, per_rank) in [(ScaleMode::Strong, false), (ScaleMode::Weak, true)] {
         for &ranks in &counts {
             let total = if per_rank {
                 weak_per_rank * ranks
@@ -136,11 +38,12 @@ pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Err
             } else {
                 strong_fluid
             };
-            tracing::info!(mode, ranks, particles = total, "scaling run");
+            tracing::info!(?mode, ranks, particles = total, "scaling run");
             let entry = one(exe, ranks, fluid, steps)?;
             let s_per_step = entry.wall_s / entry.steps.max(1) as f64;
             println!(
-                "{mode:>6} {ranks:>3} ranks {:>9} particles  {:>8.3} s/step  peak RSS {:>7.0} MB (largest rank)  {:>6.1} msgs {:>9.0} B per rank per step  {:>4.1} collectives/step",
+                "{:>6} {ranks:>3} ranks {:>9} particles  {:>8.3} s/step  peak RSS {:>7.0} MB (largest rank)  {:>6.1} msgs {:>9.0} B per rank per step  {:>4.1} collectives/step",
+                format!("{mode:?}").to_lowercase(),
                 entry.particles,
                 s_per_step,
                 entry.rank.as_ref().map_or(entry.bytes_per_particle * entry.particles as f64, |r| r.peak_rss_max_bytes) / 1e6,
@@ -149,7 +52,7 @@ pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Err
                 entry.rank.as_ref().map_or(0.0, |r| r.collectives_per_step),
             );
             runs.push(ScalingRun {
-                mode: mode.into(),
+                mode,
                 ranks,
                 oversubscribed: ranks > cores,
                 particles: entry.particles,
@@ -178,9 +81,10 @@ pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Err
 /// against its share of the 1-rank run, rank 0 against the others, and the weak runs'
 /// messages and bytes per rank against 2 ranks.
 fn checks(runs: &[ScalingRun]) -> serde_json::Value {
-    let find = |mode: &str, ranks: usize| runs.iter().find(|r| r.mode == mode && r.ranks == ranks);
+    let find =
+        |mode: ScaleMode, ranks: usize| runs.iter().find(|r| r.mode == mode && r.ranks == ranks);
     let mut v = serde_json::Map::new();
-    if let (Some(one), Some(big)) = (find("strong", 1), find("strong", 8)) {
+    if let (Some(one), Some(big)) = (find(ScaleMode::Strong, 1), find(ScaleMode::Strong, 8)) {
         if let Some(r) = &big.entry.rank {
             let whole = one.entry.bytes_per_particle * one.entry.particles as f64;
             let share = whole / 8.0;
@@ -198,7 +102,7 @@ fn checks(runs: &[ScalingRun]) -> serde_json::Value {
             );
         }
     }
-    if let (Some(two), Some(eight)) = (find("weak", 2), find("weak", 8)) {
+    if let (Some(two), Some(eight)) = (find(ScaleMode::Weak, 2), find(ScaleMode::Weak, 8)) {
         if let (Some(a), Some(b)) = (&two.entry.rank, &eight.entry.rank) {
             v.insert(
                 "weak_traffic_8_over_2".into(),

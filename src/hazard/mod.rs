@@ -9,7 +9,10 @@
 //! velocity| around the column (the depth-averaged speed).
 
 pub mod summary;
+pub mod sums;
 pub mod surface;
+
+pub use sums::{column_sums, exact_column_sums, ColumnSums, ExactSums};
 
 use serde::{Deserialize, Serialize};
 
@@ -88,44 +91,6 @@ impl HazardGrid {
             self.y0 + (j as f64 + 0.5) * self.cell,
         ]
     }
-}
-
-/// Per-cell sums over the fluid of one moment: particles, Σu, Σv (m/s).
-#[derive(Clone, Debug)]
-pub struct ColumnSums {
-    /// [count, Σu, Σv] per cell, flattened.
-    pub v: Vec<f64>,
-}
-
-impl ColumnSums {
-    /// Zeros for `n` cells.
-    pub fn zeros(n: usize) -> Self {
-        Self {
-            v: vec![0.0; 3 * n],
-        }
-    }
-
-    /// Adds one fluid particle at cell k with horizontal velocity (u, v).
-    #[inline]
-    pub fn add(&mut self, k: usize, u: f64, v: f64) {
-        self.v[3 * k] += 1.0;
-        self.v[3 * k + 1] += u;
-        self.v[3 * k + 2] += v;
-    }
-}
-
-/// Column sums on `grid` of fluid particles given as (x, y, u, v) (m, m/s).
-pub fn column_sums(
-    grid: &HazardGrid,
-    fluid: impl Iterator<Item = (f64, f64, f64, f64)>,
-) -> ColumnSums {
-    let mut s = ColumnSums::zeros(grid.len());
-    for (x, y, u, v) in fluid {
-        if let Some(k) = grid.index(x, y) {
-            s.add(k, u, v);
-        }
-    }
-    s
 }
 
 /// The fgmax fields of a run. Times in s, depths in m, speeds in m/s, hss in m³/s².

@@ -9,7 +9,7 @@
 
 use super::wire::{Reader, Writer};
 use super::{BlockMap, Comm};
-use crate::hazard::{Accumulators, ColumnSums, HazardGrid};
+use crate::hazard::{Accumulators, ExactSums, HazardGrid};
 
 /// Which rank owns each hazard cell, and the ranks a column-sum exchange talks to.
 #[derive(Clone, Debug)]
@@ -136,13 +136,12 @@ impl ColumnOwners {
     }
 
     /// The column sums of every cell that a cell owned here reads, from this rank's own sums
-    /// `local` and its peers' (collective over the peers). Each cell's sum is taken over the
-    /// ranks in increasing order.
-    pub fn complete(&self, comm: &dyn Comm, local: &ColumnSums) -> ColumnSums {
+    /// `local` and its peers' (collective over the peers); exact, so the same as one process's.
+    pub fn complete(&self, comm: &dyn Comm, local: &ExactSums) -> ExactSums {
         let mut out: Vec<Writer> = self.peers.iter().map(|_| Writer::default()).collect();
         let mut dest = Vec::new();
         let (mi, mj) = (self.reach[0], self.reach[1]);
-        for k in (0..self.owner.len()).filter(|&k| local.v[3 * k] > 0.0) {
+        for k in (0..self.owner.len()).filter(|&k| local.q[3 * k] > 0) {
             let (i, j) = (k % self.nx, k / self.nx);
             dest.clear();
             for b in j.saturating_sub(mj)..=(j + mj).min(self.ny - 1) {
@@ -158,7 +157,7 @@ impl ColumnOwners {
                     Ok(p) => {
                         let w = &mut out[p];
                         w.u32(k as u32);
-                        (0..3).for_each(|q| w.f64(local.v[3 * k + q]));
+                        local.cell(k).iter().for_each(|&q| w.i128(q));
                     }
                     Err(_) => self.lost.set(self.lost.get() + 1),
                 }
@@ -166,21 +165,14 @@ impl ColumnOwners {
         }
         let bufs: Vec<Vec<u8>> = out.into_iter().map(|w| w.0).collect();
         let got = comm.exchange_peers(&self.peers, &bufs);
-        let mut total = ColumnSums::zeros(self.owner.len());
-        let mut add_local = true;
-        for (p, buf) in self.peers.iter().zip(&got) {
-            if add_local && *p > self.me {
-                add(&mut total, local);
-                add_local = false;
-            }
+        let mut total = local.clone();
+        for buf in &got {
             let mut r = Reader::new(buf);
             while !r.done() {
                 let k = r.u32() as usize;
-                (0..3).for_each(|q| total.v[3 * k + q] += r.f64());
+                let c: [i128; 3] = std::array::from_fn(|_| r.i128());
+                total.add_cell(k, c);
             }
-        }
-        if add_local {
-            add(&mut total, local);
         }
         total
     }
@@ -228,12 +220,6 @@ fn fields(acc: &Accumulators, k: usize) -> [f64; 6] {
     ]
 }
 
-fn add(total: &mut ColumnSums, local: &ColumnSums) {
-    for k in (0..local.v.len() / 3).filter(|&k| local.v[3 * k] > 0.0) {
-        (0..3).for_each(|q| total.v[3 * k + q] += local.v[3 * k + q]);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,9 +253,9 @@ mod tests {
         // One rank alone: the sums come back as they are.
         let one = BlockMap::<3>::covering([0.0; 3], [3.5, 1.5, 1.5], 1.0);
         let c = ColumnOwners::new(&grid, &one, [1, 1], 0);
-        let mut local = ColumnSums::zeros(grid.len());
+        let mut local = ExactSums::zeros(grid.len());
         local.add(5, 0.25, -1.0);
         let total = c.complete(&SerialComm, &local);
-        assert_eq!(total.v, local.v);
+        assert_eq!(total.q, local.q);
     }
 }

@@ -10,28 +10,11 @@
 
 use super::gather::{pack, unpack_all};
 use super::wire::{Reader, Writer};
-use super::{BlockMap, Comm};
+use super::{BlockMap, Comm, Traffic};
 use crate::math::Vector;
 use crate::particles::ParticleSet;
 use crate::sph::halo::HaloSync;
 use std::rc::Rc;
-
-/// What the exchanges moved.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
-pub struct Traffic {
-    /// Bytes this rank sent (migration, ghosts and per-pass refreshes), all steps.
-    pub bytes_sent: u64,
-    /// Ghost particles held in the last step.
-    pub ghosts: u64,
-    /// Particles that migrated away from this rank, all steps.
-    pub migrated: u64,
-    /// Redistributions (steps).
-    pub rounds: u64,
-    /// Load checks made.
-    pub checks: u64,
-    /// Repartitions made.
-    pub repartitions: u64,
-}
 
 /// The decomposition state of one rank.
 pub struct Decomposition<const D: usize> {

@@ -19,6 +19,23 @@ pub mod wire;
 pub use blocks::BlockMap;
 pub use domain::Decomposition;
 
+/// What the exchanges moved.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Traffic {
+    /// Bytes this rank sent (migration, ghosts and per-pass refreshes), all steps.
+    pub bytes_sent: u64,
+    /// Ghost particles held in the last step.
+    pub ghosts: u64,
+    /// Particles that migrated away from this rank, all steps.
+    pub migrated: u64,
+    /// Redistributions (steps).
+    pub rounds: u64,
+    /// Load checks made.
+    pub checks: u64,
+    /// Repartitions made.
+    pub repartitions: u64,
+}
+
 /// A group of ranks. Every method is collective: all ranks call it in the same order.
 pub trait Comm {
     /// This process's rank, 0-based.

@@ -30,6 +30,10 @@ impl Writer {
     pub fn u8(&mut self, v: u8) {
         self.0.push(v);
     }
+    /// A 128-bit fixed-point sum.
+    pub fn i128(&mut self, v: i128) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
 }
 
 /// Reads fields back. Reading past the end is a bug of the sender and panics with a message.
@@ -54,6 +58,10 @@ impl<'a> Reader<'a> {
             .expect("message shorter than its layout");
         self.at += N;
         s
+    }
+    /// A 128-bit fixed-point sum.
+    pub fn i128(&mut self) -> i128 {
+        i128::from_le_bytes(self.take())
     }
     /// A float.
     pub fn f64(&mut self) -> f64 {

@@ -99,14 +99,15 @@ impl<const D: usize> Simulation<D> {
     /// cell that this rank's cells read when the ranks own columns ([`Simulation::own_columns`]),
     /// else summed over the whole raster.
     pub fn column_sums(&self, grid: &HazardGrid) -> ColumnSums {
-        let mut s = crate::hazard::column_sums(grid, self.owned_fluid());
+        let local = crate::hazard::exact_column_sums(grid, self.owned_fluid());
         match self
             .dist
             .as_ref()
             .and_then(|d| Some((d, d.columns.as_ref()?)))
         {
-            Some((d, c)) => c.complete(d.comm(), &s),
+            Some((d, c)) => c.complete(d.comm(), &local).to_sums(),
             None => {
+                let mut s = local.to_sums();
                 self.sum_all(&mut s.v);
                 s
             }
