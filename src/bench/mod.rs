@@ -122,19 +122,21 @@ fn time_snapshot<const D: usize>(sim: &Simulation<D>) -> Result<f64, Error> {
 }
 
 /// Runs one configuration in this process (threads = the current rayon pool; `ranks`: the
-/// ranks of a decomposed run under mpirun, whose rank 0 reports the totals).
+/// ranks of a decomposed run under mpirun, whose rank 0 reports the totals; `lists`: the
+/// bytes the step's neighbour lists may take, default the solve's).
 pub fn run_one(
     dim: usize,
     fluid: usize,
     steps: u64,
     ranks: Option<crate::parallel::Ranks>,
+    lists: Option<usize>,
 ) -> Result<BenchEntry, Error> {
     let before = crate::io::proc_kib("/proc/self/status", "VmRSS:").unwrap_or(0.0);
     let scene = bench_scene(dim, fluid);
     scene.validate()?;
     match dim {
-        2 => measure::<2>(&scene, steps, before, ranks),
-        3 => measure::<3>(&scene, steps, before, ranks),
+        2 => measure::<2>(&scene, steps, before, ranks, lists),
+        3 => measure::<3>(&scene, steps, before, ranks, lists),
         _ => Err(format!("--dim must be 2 or 3, got {dim}").into()),
     }
 }
@@ -144,12 +146,16 @@ fn measure<const D: usize>(
     steps: u64,
     rss0: f64,
     ranks: Option<crate::parallel::Ranks>,
+    lists: Option<usize>,
 ) -> Result<BenchEntry, Error> {
-    let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
+    let (mut sim, counts) = match &ranks {
+        Some(r) if r.0.size() > 1 => Simulation::<D>::from_scene_by_block(scene, r.0.clone())?,
+        _ => Simulation::<D>::from_scene(scene)?,
+    };
     let (n, nf) = (counts.iter().sum::<usize>(), counts[0]);
     let nranks = ranks.as_ref().map_or(1, |r| r.0.size());
-    if let Some(r) = &ranks {
-        crate::solve::dist::decompose(&mut sim, r.0.clone(), None)?;
+    if let Some(bytes) = lists {
+        sim.set_pair_list_budget(bytes);
     }
     for _ in 0..3 {
         sim.advance(f64::INFINITY)?;
@@ -174,7 +180,7 @@ fn measure<const D: usize>(
         }
     }
     phases.push(("other".into(), per_step(own - timed)));
-    // Per-rank peaks add up (every rank built the full scene first: an upper bound).
+    // Per-rank peaks add up (each rank built its own blocks only).
     let mut v = [
         crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0) - rss0,
         sim.dist

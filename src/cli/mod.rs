@@ -158,10 +158,12 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
             dim,
             particles,
             steps,
+            pair_list_mib,
         } => {
             let ranks = parallel::world()?;
             let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
-            let r = crate::bench::run_one(dim, particles, steps, ranks)?;
+            let lists = pair_list_mib.map(|m| m.saturating_mul(1 << 20));
+            let r = crate::bench::run_one(dim, particles, steps, ranks, lists)?;
             if root {
                 println!("{}", serde_json::to_string(&r)?);
             }

@@ -42,14 +42,23 @@ pub fn build_forcing<const D: usize>(scene: &Scene) -> (BuiltScene<D>, Forcing<D
         with_paddle.obstacle.push(w.paddle);
     }
     let mut built = build_particles::<D>(&with_paddle);
-    let paddle = paddle::Paddle::from_scene(scene, &built.particles, scene.obstacle.len() + 1);
-    let inflow = inflow::Inflow::build(scene, &mut built.particles);
-    let sources = source::Sources::build(scene, &built.particles);
-    let forcing = Forcing {
+    let mut forcing = scene_forcing(scene);
+    forcing.paddle = paddle::Paddle::from_scene(scene, &built.particles, scene.obstacle.len() + 1);
+    forcing.inflow = inflow::Inflow::build(scene, &mut built.particles);
+    forcing.sources = source::Sources::build(scene, &built.particles);
+    (built, forcing)
+}
+
+/// True when the scene's forcing is set up from the whole particle set (an inflow buffer, a
+/// wavemaker paddle, volume sources): such a scene is built whole on every rank.
+pub fn needs_whole_scene(scene: &Scene) -> bool {
+    scene.inflow.is_some() || scene.wavemaker.is_some() || !scene.source.is_empty()
+}
+
+/// The forcing that needs no particles: bed friction, damping zones and outlets.
+pub fn scene_forcing<const D: usize>(scene: &Scene) -> Forcing<D> {
+    Forcing {
         friction: friction::Friction::build(scene),
-        sources,
-        inflow,
-        paddle,
         sponges: sponge::Sponge::from_scene(scene),
         outlets: scene
             .outlet
@@ -61,6 +70,6 @@ pub fn build_forcing<const D: usize>(scene: &Scene) -> (BuiltScene<D>, Forcing<D
                 )
             })
             .collect(),
-    };
-    (built, forcing)
+        ..Default::default()
+    }
 }

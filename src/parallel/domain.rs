@@ -124,6 +124,13 @@ impl<const D: usize> Decomposition<D> {
         ps
     }
 
+    /// Takes the `n` particles of the local set, built by block, as this rank's own, of
+    /// `total` over all ranks.
+    pub fn own_all(&mut self, n: usize, total: u64) {
+        self.owner = vec![self.me(); n];
+        self.total = total;
+    }
+
     /// Keeps the owners of the particles with `keep[i]` (the caller compacts the particles
     /// alike, before the next redistribution).
     pub fn retain(&mut self, keep: &[bool]) {
@@ -163,21 +170,24 @@ impl<const D: usize> Decomposition<D> {
     /// this, the active set's update, the ghosts; the cell sort reorders).
     pub fn migrate(&mut self, ps: &mut ParticleSet<D>) {
         let (me, n) = (self.me(), self.comm.size());
-        let mut kept = ParticleSet::default();
         let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
         let mut migrated = 0;
+        let mut keep = vec![false; ps.len()];
         for i in 0..ps.len() {
             if self.owner[i] != me {
                 continue;
             }
             let dest = self.map.owner_of(&self.clamp(&ps.pos[i]));
             if dest == me {
-                kept.push_from(ps, i);
+                keep[i] = true;
             } else {
                 pack(ps, i, &mut out[dest as usize]);
                 migrated += 1;
             }
         }
+        // In place: the set keeps its arrays (and their room) from step to step.
+        ps.retain_mask(&keep);
+        drop(keep);
         let got = if std::mem::take(&mut self.remapped) {
             self.exchange(out)
         } else {
@@ -197,13 +207,12 @@ impl<const D: usize> Decomposition<D> {
         };
         for (r, buf) in got.iter().enumerate() {
             if r != me as usize {
-                unpack_all(buf, &mut kept);
+                unpack_all(buf, ps);
             }
         }
         self.owner.clear();
-        self.owner.resize(kept.len(), me);
+        self.owner.resize(ps.len(), me);
         self.traffic.migrated += migrated;
-        *ps = kept;
     }
 
     /// Appends the ghosts of the particles `ps` (every one of them owned here: after

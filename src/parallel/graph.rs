@@ -22,6 +22,12 @@ pub fn particle_weight(kind: ParticleKind) -> u64 {
     }
 }
 
+/// The two balance constraints of a block: its load ([`particle_weight`] summed: the step's
+/// work) and its particles (the rank's memory). METIS balances both (multi-constraint k-way,
+/// Karypis & Kumar 1998), so that a rank of mostly dry solids is not handed three times the
+/// mean particle count for the same work.
+pub type BlockWeight = [u64; 2];
+
 /// A partition that could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum PartitionError {
@@ -41,33 +47,37 @@ pub enum PartitionError {
     NoMetis,
 }
 
-/// Load per occupied block, sorted by block index.
+/// Load and particles per occupied block, sorted by block index.
 pub fn block_weights<const D: usize>(
     map: &BlockMap<D>,
     pos: &[Vector<D>],
     kind: &[ParticleKind],
-) -> Vec<(usize, u64)> {
-    let mut w = std::collections::BTreeMap::<usize, u64>::new();
-    for (x, k) in pos.iter().zip(kind) {
-        *w.entry(map.block_of(x)).or_default() += particle_weight(*k);
-    }
-    w.into_iter().collect()
+) -> Vec<(usize, BlockWeight)> {
+    merge_weights(
+        pos.iter()
+            .zip(kind)
+            .map(|(x, k)| (map.block_of(x), [particle_weight(*k), 1])),
+    )
 }
 
 /// Adds up per-block weights from several ranks (same block → summed), sorted by block.
-pub fn merge_weights(lists: impl IntoIterator<Item = (usize, u64)>) -> Vec<(usize, u64)> {
-    let mut w = std::collections::BTreeMap::<usize, u64>::new();
+pub fn merge_weights(
+    lists: impl IntoIterator<Item = (usize, BlockWeight)>,
+) -> Vec<(usize, BlockWeight)> {
+    let mut w = std::collections::BTreeMap::<usize, BlockWeight>::new();
     for (b, x) in lists {
-        *w.entry(b).or_default() += x;
+        let e = w.entry(b).or_default();
+        e[0] += x[0];
+        e[1] += x[1];
     }
     w.into_iter().collect()
 }
 
-/// Splits the occupied blocks into `parts` parts with METIS k-way (vertex weights = load, unit
-/// edge weights) and writes the owners into `map`, empty blocks included. Returns the edge cut.
+/// Splits the occupied blocks into `parts` parts with METIS k-way (two vertex weights: load
+/// and particles, [`BlockWeight`]; unit edge weights) and writes the owners into `map`, empty blocks included. Returns the edge cut.
 pub fn split<const D: usize>(
     map: &mut BlockMap<D>,
-    weights: &[(usize, u64)],
+    weights: &[(usize, BlockWeight)],
     parts: usize,
 ) -> Result<u64, PartitionError> {
     map.owner.iter_mut().for_each(|o| *o = u32::MAX);
@@ -81,7 +91,10 @@ pub fn split<const D: usize>(
             });
         }
         let (xadj, adjncy) = adjacency(map, weights);
-        let vwgt: Vec<i64> = weights.iter().map(|w| w.1.max(1) as i64).collect();
+        let vwgt: Vec<i64> = weights
+            .iter()
+            .flat_map(|w| [w.1[0].max(1) as i64, w.1[1].max(1) as i64])
+            .collect();
         cut = metis_kway(&xadj, &adjncy, &vwgt, parts, &mut part)?;
     }
     for (&(b, _), &p) in weights.iter().zip(&part) {
@@ -92,7 +105,10 @@ pub fn split<const D: usize>(
 }
 
 /// CSR adjacency of the occupied blocks (vertex `v` is `weights[v].0`).
-fn adjacency<const D: usize>(map: &BlockMap<D>, weights: &[(usize, u64)]) -> (Vec<i64>, Vec<i64>) {
+fn adjacency<const D: usize>(
+    map: &BlockMap<D>,
+    weights: &[(usize, BlockWeight)],
+) -> (Vec<i64>, Vec<i64>) {
     let mut vertex = vec![-1i64; map.len()];
     for (v, &(b, _)) in weights.iter().enumerate() {
         vertex[b] = v as i64;
@@ -142,7 +158,7 @@ fn metis_kway(
     let cv = |v: &[i64]| -> Vec<Idx> { v.iter().map(|&x| x as Idx).collect() };
     let (xadj, adjncy, vwgt) = (cv(xadj), cv(adjncy), cv(vwgt));
     let mut p = vec![0 as Idx; part.len()];
-    let g = metis::Graph::new(1, parts as Idx, &xadj, &adjncy)
+    let g = metis::Graph::new(2, parts as Idx, &xadj, &adjncy)
         .map_err(|e| PartitionError::Metis(e.to_string()))?
         .set_vwgt(&vwgt);
     let cut = g
@@ -198,12 +214,12 @@ fn fill_empty<const D: usize>(map: &mut BlockMap<D>) {
 /// Load per part and the imbalance max/mean (1 = perfect).
 pub fn part_loads<const D: usize>(
     map: &BlockMap<D>,
-    weights: &[(usize, u64)],
+    weights: &[(usize, BlockWeight)],
     parts: usize,
 ) -> (Vec<u64>, f64) {
     let mut load = vec![0u64; parts];
     for &(b, w) in weights {
-        load[map.owner[b] as usize] += w;
+        load[map.owner[b] as usize] += w[0];
     }
     let mean = load.iter().sum::<u64>() as f64 / parts as f64;
     let max = load.iter().copied().max().unwrap_or(0) as f64;
@@ -237,6 +253,7 @@ mod tests {
         let cut = split(&mut map, &w, 2).unwrap();
         let (load, imb) = part_loads(&map, &w, 2);
         assert_eq!(load.iter().sum::<u64>(), 32000);
+        assert!(w.iter().map(|x| x.1[1]).sum::<u64>() == 4000);
         assert!(imb < 1.1, "imbalance {imb}");
         // A straight cut across 4 block rows costs about 3·4 − 2 = 10 edges.
         assert!(cut <= 20, "edge cut {cut}");

@@ -59,13 +59,34 @@ pub struct SplitStats {
 /// The cell-grid window of a particle set: its bounding box grown by half its size on every
 /// side and at least 10 cells (so that a runaway particle cannot blow up the cell count).
 pub fn grid_window<const D: usize>(pos: &[Vector<D>], cell: f64) -> (Vector<D>, Vector<D>) {
-    let (mut lo, mut hi) = crate::neighbour::bounds(pos);
+    let (lo, hi) = crate::neighbour::bounds(pos);
+    grown_window(lo, hi, cell)
+}
+
+/// The cell-grid window of a bounding box (lo, hi), m, as [`grid_window`] grows it.
+pub fn grown_window<const D: usize>(
+    mut lo: Vector<D>,
+    mut hi: Vector<D>,
+    cell: f64,
+) -> (Vector<D>, Vector<D>) {
     for k in 0..D {
         let m = (0.5 * (hi[k] - lo[k])).max(10.0 * cell);
         lo[k] -= m;
         hi[k] += m;
     }
     (lo, hi)
+}
+
+/// The block map over `window` of blocks at least `width` (m) wide, at most [`MAX_BLOCKS`]
+/// of them, every owner unset.
+pub fn blocks_for<const D: usize>(window: (Vector<D>, Vector<D>), width: f64) -> BlockMap<D> {
+    let mut edge = width * (1.0 + EDGE_MARGIN);
+    let mut map = BlockMap::covering(window.0, window.1, edge);
+    while map.len() > MAX_BLOCKS {
+        edge *= 1.25;
+        map = BlockMap::covering(window.0, window.1, edge);
+    }
+    map
 }
 
 /// Splits `pos`/`kind` into `parts` parts over blocks of at least `width` (m) covering
@@ -77,12 +98,8 @@ pub fn plan<const D: usize>(
     width: f64,
     parts: usize,
 ) -> Result<(BlockMap<D>, SplitStats), PartitionError> {
-    let mut edge = width * (1.0 + EDGE_MARGIN);
-    let mut map = BlockMap::covering(window.0, window.1, edge);
-    while map.len() > MAX_BLOCKS {
-        edge *= 1.25;
-        map = BlockMap::covering(window.0, window.1, edge);
-    }
+    let mut map = blocks_for(window, width);
+    let edge = map.edge;
     let w = block_weights(&map, pos, kind);
     let cut = split(&mut map, &w, parts)?;
     let (loads, imbalance) = part_loads(&map, &w, parts);

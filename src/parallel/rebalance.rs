@@ -62,7 +62,8 @@ impl<const D: usize> Decomposition<D> {
         let mut w = Writer::default();
         for (b, x) in block_weights(&self.map, &pos, &kind) {
             w.u32(b as u32);
-            w.u32(x as u32);
+            w.u64(x[0]);
+            w.u64(x[1]);
         }
         let mut msg = Vec::new();
         if let Some(parts) = self.comm().gather(&w.0) {
@@ -70,7 +71,7 @@ impl<const D: usize> Decomposition<D> {
                 let mut r = Reader::new(buf);
                 let mut v = Vec::new();
                 while !r.done() {
-                    v.push((r.u32() as usize, r.u32() as u64));
+                    v.push((r.u32() as usize, [r.u64(), r.u64()]));
                 }
                 v
             });

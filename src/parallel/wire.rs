@@ -26,6 +26,10 @@ impl Writer {
     pub fn u32(&mut self, v: u32) {
         self.0.extend_from_slice(&v.to_le_bytes());
     }
+    /// A 64-bit counter.
+    pub fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
     /// A byte.
     pub fn u8(&mut self, v: u8) {
         self.0.push(v);
@@ -82,6 +86,10 @@ impl<'a> Reader<'a> {
     /// A 32-bit counter or id.
     pub fn u32(&mut self) -> u32 {
         u32::from_le_bytes(self.take())
+    }
+    /// A 64-bit counter.
+    pub fn u64(&mut self) -> u64 {
+        u64::from_le_bytes(self.take())
     }
     /// A byte.
     pub fn u8(&mut self) -> u8 {

@@ -56,7 +56,13 @@ impl<const D: usize> ParticleSet<D> {
 
     /// Appends one particle at rest with density `rho0`, kg/m³, and pressure `p`, Pa.
     pub fn push(&mut self, pos: Vector<D>, kind: ParticleKind, rho0: f64, p: f64) {
-        self.id.push(self.pos.len() as u32);
+        self.push_with_id(pos, kind, rho0, p, self.pos.len() as u32);
+    }
+
+    /// Appends one particle at rest as [`Self::push`] does, with the identifier `id` (its
+    /// index in the whole scene, where a rank builds only part of it).
+    pub fn push_with_id(&mut self, pos: Vector<D>, kind: ParticleKind, rho0: f64, p: f64, id: u32) {
+        self.id.push(id);
         self.pos.push(pos);
         self.vel.push([0.0; D]);
         self.p.push(p);
@@ -116,6 +122,23 @@ impl<const D: usize> ParticleSet<D> {
                 k = next;
             }
         }
+    }
+
+    /// Keeps the particles with `keep[i]`, in their order, in place (no copy of the set).
+    pub fn retain_mask(&mut self, keep: &[bool]) {
+        let mut n = 0;
+        for i in 0..self.len() {
+            if keep[i] {
+                self.pos[n] = self.pos[i];
+                self.vel[n] = self.vel[i];
+                self.p[n] = self.p[i];
+                self.rho[n] = self.rho[i];
+                self.kind[n] = self.kind[i];
+                self.id[n] = self.id[i];
+                n += 1;
+            }
+        }
+        self.truncate(n);
     }
 
     /// Moves the particles for which `take(self, i)` holds into a new set (both keep their
@@ -185,6 +208,19 @@ impl<const D: usize> ParticleSet<D> {
         self.rho.shrink_to_fit();
         self.kind.shrink_to_fit();
         self.id.shrink_to_fit();
+    }
+
+    /// Holds room for the particles plus a fraction `headroom` more (a decomposed rank's
+    /// count moves with migration and ghosts: without room a push would double an array).
+    pub fn fit(&mut self, headroom: f64) {
+        self.shrink_to_fit();
+        let extra = (self.len() as f64 * headroom).ceil() as usize;
+        self.pos.reserve_exact(extra);
+        self.vel.reserve_exact(extra);
+        self.p.reserve_exact(extra);
+        self.rho.reserve_exact(extra);
+        self.kind.reserve_exact(extra);
+        self.id.reserve_exact(extra);
     }
 
     /// Bytes held by the arrays of the set (capacity, not length).

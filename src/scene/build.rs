@@ -3,6 +3,7 @@
 //! (wall and dummy layers on the slope), a terrain floor (the rasterizer's column pass) and an
 //! initial solitary wave ([`super::shore`]).
 
+use super::sink::Sink;
 use super::{BoxSpec, Scene};
 use crate::math::{from_xyz, Vector};
 use crate::particles::{ParticleKind, ParticleSet};
@@ -37,12 +38,21 @@ fn layers_outside<const D: usize>(lo: &Vector<D>, hi: &Vector<D>, x: &Vector<D>,
 
 /// Builds the particles of a validated scene in `D` dimensions.
 pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
+    build_particles_where(scene, &mut |_, _| true)
+}
+
+/// Builds the particles of a validated scene that `keep` accepts (by position and kind),
+/// each with the identifier it has in the whole scene.
+pub fn build_particles_where<const D: usize>(
+    scene: &Scene,
+    keep: &mut dyn FnMut(&Vector<D>, ParticleKind) -> bool,
+) -> BuiltScene<D> {
     let d = scene.spacing;
     let rho0 = scene.scheme.rho0;
     let g = scene.scheme.gravity;
     let nw = scene.wall_layers();
     let (tlo, thi) = lohi::<D>(&scene.tank);
-    let mut ps = ParticleSet::<D>::default();
+    let mut ps = Sink::new(keep);
     let mut counts = [0usize; D];
     for k in 0..D {
         counts[k] = ((thi[k] - tlo[k]) / d + 1e-6).floor() as usize;
@@ -95,9 +105,8 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
                 } else {
                     0.0
                 };
-                ps.push(x, ParticleKind::Fluid, rho0, p);
-                if let Some(v) = ps.vel.last_mut() {
-                    *v = shore.velocity(&x, top - shore.rise(&x), g);
+                if let Some(i) = ps.push(x, ParticleKind::Fluid, rho0, p) {
+                    ps.ps.vel[i] = shore.velocity(&x, top - shore.rise(&x), g);
                 }
             }
         } else if let Some(top) = waters
@@ -112,9 +121,8 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
             } else {
                 0.0
             };
-            ps.push(x, ParticleKind::Fluid, rho0, p);
-            if let Some(v) = ps.vel.last_mut() {
-                *v = shore.velocity(&x, top - shore.rise(&x), g);
+            if let Some(i) = ps.push(x, ParticleKind::Fluid, rho0, p) {
+                ps.ps.vel[i] = shore.velocity(&x, top - shore.rise(&x), g);
             }
         }
         // Odometer increment over the index box.
@@ -122,7 +130,7 @@ pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
         loop {
             if k == D {
                 shore.push_solids(&mut ps, rho0);
-                return finish(ps, tlo, thi, obstacles, shore.solids());
+                return finish(ps.ps, tlo, thi, obstacles, shore.solids());
             }
             idx[k] += 1;
             if idx[k] < hi_i[k] {

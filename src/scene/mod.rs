@@ -9,16 +9,18 @@ mod hazard;
 mod inflow;
 mod series;
 mod shore;
+mod sink;
 mod terrain;
 
 pub use bed::{FrictionRegion, FrictionSpec, SourceSpec, MAX_MANNING_N};
-pub use build::{build_particles, BuiltScene};
+pub use build::{build_particles, build_particles_where, BuiltScene};
 pub use checks::ProbeSpec;
 pub use forcing::{InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec};
 pub use hazard::{GaugeSpec, HazardSpec};
 pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
 pub use series::{SeriesError, TimeSeries};
 pub use shore::scene_columns;
+pub use sink::Sink;
 pub use terrain::{Buildings, NodataPolicy, TerrainSpec, TerrainSurface};
 
 use crate::sph::params::{ParamError, SchemeParams};

@@ -4,7 +4,7 @@
 
 use super::{InitialWave, Scene};
 use crate::math::Vector;
-use crate::particles::{ParticleKind, ParticleSet};
+use crate::particles::ParticleKind;
 use crate::sph::boundary::Solid;
 use crate::terrain::{columns, fill_layers, Columns, RasterParams, TerrainSurface};
 
@@ -224,7 +224,7 @@ impl<const D: usize> Shore<D> {
     }
 
     /// Appends the beach and terrain particles.
-    pub(super) fn push_solids(&self, ps: &mut ParticleSet<D>, rho0: f64) {
+    pub(super) fn push_solids(&self, ps: &mut super::sink::Sink<D>, rho0: f64) {
         let d = self.d;
         let ys: Vec<f64> = (0..self.counts[1])
             .map(|j| self.lo[1] + (j as f64 + 0.5) * d)

@@ -251,3 +251,30 @@ fn an_offset_terrain_puts_the_top_wall_half_a_spacing_under_the_ground() {
     let spread = lattice.iter().fold(0.0f64, |m, g| m.max((g - 0.05).abs()));
     assert!(spread > 0.03, "the lattice's gaps vary by {spread} m");
 }
+
+/// Built in parts (as ranks build their own blocks), the parts hold every particle of the
+/// whole build once, with its identifier, position, kind, velocity and pressure; the beach
+/// (solids pushed after the lattice) and the solitary wave's velocities included.
+#[test]
+fn built_in_parts_the_scene_is_the_whole_one_by_identifier() {
+    let s = Scene::parse(BEACH).unwrap();
+    let whole = build_particles::<2>(&s).particles;
+    let mut parts = Vec::new();
+    for side in [0.0, 1.0] {
+        let b = build_particles_where::<2>(&s, &mut |x, _| f64::from(x[0] >= 0.55) == side);
+        parts.push(b.particles);
+    }
+    assert!(parts.iter().all(|p| p.len() > 100));
+    assert_eq!(parts[0].len() + parts[1].len(), whole.len());
+    for p in &parts {
+        for i in 0..p.len() {
+            let j = p.id[i] as usize;
+            assert_eq!(whole.id[j] as usize, j);
+            assert_eq!(p.pos[i], whole.pos[j]);
+            assert_eq!(p.kind[i], whole.kind[j]);
+            assert_eq!(p.vel[i], whole.vel[j]);
+            assert_eq!(p.p[i], whole.p[j]);
+        }
+    }
+    assert!(whole.vel.iter().any(|v| v[0] > 0.0), "the wave moves");
+}

@@ -22,6 +22,18 @@ impl<const D: usize> Simulation<D> {
     /// Turns a simulation that holds the full particle set (built alike on every rank) into this
     /// rank's share under `map`: owned particles, then ghosts, sorted, densities summed.
     pub fn distribute(&mut self, comm: Rc<dyn Comm>, map: BlockMap<D>) -> Result<(), String> {
+        self.distribute_as(comm, map, None)
+    }
+
+    /// [`Self::distribute`]; `total`: the particles of the whole scene where this rank holds
+    /// only its own (built by block: they are kept in place, no copy), `None` where it holds
+    /// them all.
+    pub(super) fn distribute_as(
+        &mut self,
+        comm: Rc<dyn Comm>,
+        map: BlockMap<D>,
+        total: Option<u64>,
+    ) -> Result<(), String> {
         if !self.scheme.supports_halo() {
             return Err(format!(
                 "scheme `{}` solves a global linear system and runs on one rank only",
@@ -29,10 +41,17 @@ impl<const D: usize> Simulation<D> {
             ));
         }
         let mut d = Decomposition::new(comm, map, self.halo_width(), self.window());
-        self.ps = d.take_owned(&self.ps);
+        match total {
+            Some(n) => d.own_all(self.ps.len(), n),
+            None => self.ps = d.take_owned(&self.ps),
+        }
         self.dist = Some(d);
         self.sort();
         self.scheme.core_mut().density(&mut self.ps, &self.grid);
+        // A rank's count moves by its migrants and ghosts: room for an eighth more.
+        self.ps.fit(0.125);
+        let n = self.ps.len();
+        self.scheme.core_mut().fit(n, 0.125);
         Ok(())
     }
 

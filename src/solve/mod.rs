@@ -2,6 +2,7 @@
 
 pub mod active;
 mod bed_step;
+mod build;
 pub mod dist;
 mod forcing_step;
 pub mod monitor;
@@ -186,6 +187,21 @@ impl<const D: usize> Simulation<D> {
         alpha: f64,
         depth: f64,
     ) -> Self {
+        Self::new_in(ps, geom, params, spacing, alpha, depth, None)
+    }
+
+    /// [`Self::new`] with the cell-grid `window` (lo, hi), m, given (a rank that holds part
+    /// of the scene takes the whole scene's); `None`: from the particles
+    /// ([`crate::parallel::plan::grid_window`]).
+    pub fn new_in(
+        ps: ParticleSet<D>,
+        geom: SolidGeometry<D>,
+        params: SchemeParams,
+        spacing: f64,
+        alpha: f64,
+        depth: f64,
+        window: Option<(crate::math::Vector<D>, crate::math::Vector<D>)>,
+    ) -> Self {
         let core = SphCore::new(params.clone(), spacing, alpha);
         let scheme = build_scheme(params.method, core, depth);
         let mut sim = Self {
@@ -214,42 +230,13 @@ impl<const D: usize> Simulation<D> {
                 ..Default::default()
             },
         };
-        sim.window = Some(crate::parallel::plan::grid_window(
-            &sim.ps.pos,
-            sim.grid.cell_size(),
-        ));
+        sim.window = Some(window.unwrap_or_else(|| {
+            crate::parallel::plan::grid_window(&sim.ps.pos, sim.grid.cell_size())
+        }));
         sim.ps.shrink_to_fit();
         sim.sort();
         sim.scheme.core_mut().density(&mut sim.ps, &sim.grid);
         sim
-    }
-
-    /// Resolves α for the scene's deepest water, builds its particles and the simulation.
-    /// Returns the simulation and the counts (fluid, wall, dummy).
-    pub fn from_scene(
-        scene: &crate::scene::Scene,
-    ) -> Result<(Self, [usize; 3]), crate::sph::params::ParamError> {
-        use crate::particles::ParticleKind;
-        let alpha = scene
-            .scheme
-            .resolve_alpha(scene.spacing, D, scene.max_depth())?;
-        let (built, forcing) = crate::forcing::build_forcing::<D>(scene);
-        let ps = &built.particles;
-        let counts = [
-            ps.count(ParticleKind::Fluid),
-            ps.count(ParticleKind::Wall),
-            ps.count(ParticleKind::Dummy),
-        ];
-        let mut sim = Self::new(
-            built.particles,
-            built.geometry,
-            scene.scheme.clone(),
-            scene.spacing,
-            alpha,
-            scene.max_depth(),
-        );
-        sim.forcing = forcing;
-        Ok((sim, counts))
     }
 
     /// Sorts the particles by cell (by id inside a cell) and rebuilds the grid. The active

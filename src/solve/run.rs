@@ -18,7 +18,16 @@ pub fn run_scene<const D: usize>(
     scene: &Scene,
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
-    let (mut sim, counts) = Simulation::<D>::from_scene(scene)?;
+    // A fresh decomposed run builds by block (no rank holds the whole scene); a resume, a
+    // given partition file (checked against the whole particle set) or a forcing set up from
+    // the whole set builds it whole on every rank first.
+    let by_block = opts.resume.is_none()
+        && opts.partition.is_none()
+        && Simulation::<D>::builds_by_block(scene);
+    let (mut sim, counts) = match opts.ranks.as_ref().filter(|r| r.0.size() > 1 && by_block) {
+        Some(r) => Simulation::<D>::from_scene_by_block(scene, r.0.clone())?,
+        None => Simulation::<D>::from_scene(scene)?,
+    };
     crate::rasterize::no_fluid_check(scene, counts[0])?;
     let mut st = LoopState {
         next_log: 0.1,
@@ -48,16 +57,16 @@ pub fn run_scene<const D: usize>(
         st = cp.run;
         tracing::info!(t = sim.time, step = sim.step, file = %path.display(), "resumed");
     }
-    if let Some(r) = &opts.ranks {
+    if let Some(r) = opts.ranks.as_ref().filter(|_| sim.dist.is_none()) {
         match st.blocks.take().filter(|b| b.2 == r.0.size()) {
             Some((owner, edge, _)) => {
                 super::dist::decompose_as(&mut sim, r.0.clone(), owner, edge)?
             }
             None => super::dist::decompose(&mut sim, r.0.clone(), opts.partition.as_deref())?,
         }
-        if let Some(d) = sim.dist.as_mut() {
-            d.policy = opts.rebalance;
-        }
+    }
+    if let Some(d) = sim.dist.as_mut() {
+        d.policy = opts.rebalance;
     }
     if let Some(a) = &st.hazard {
         sim.own_columns(a);

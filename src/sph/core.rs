@@ -181,6 +181,23 @@ impl<const D: usize> SphCore<D> {
         self.neighbours.resize(n, 0);
     }
 
+    /// Holds room for the scratch of `n` particles plus a fraction `headroom` more
+    /// ([`ParticleSet::fit`]).
+    pub fn fit(&mut self, n: usize, headroom: f64) {
+        self.resize(n);
+        let extra = (n as f64 * headroom).ceil() as usize;
+        self.increment.shrink_to_fit();
+        self.increment.reserve_exact(extra);
+        self.nu_t.shrink_to_fit();
+        self.nu_t.reserve_exact(extra);
+        self.pressure_scratch.shrink_to_fit();
+        self.pressure_scratch.reserve_exact(extra);
+        self.flags.shrink_to_fit();
+        self.flags.reserve_exact(extra);
+        self.neighbours.shrink_to_fit();
+        self.neighbours.reserve_exact(extra);
+    }
+
     /// Bytes of scratch held by the scheme.
     pub fn heap_bytes(&self) -> usize {
         self.increment.capacity() * std::mem::size_of::<[f32; D]>()

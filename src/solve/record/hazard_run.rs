@@ -62,7 +62,15 @@ impl<const D: usize> Simulation<D> {
             let (x, y) = plan(&all.pos[i]);
             ([x, y, all.pos[i][D - 1]], half)
         });
-        let top = ground_from_solids(&grid, solids);
+        let mut top = ground_from_solids(&grid, solids);
+        if self.dist.is_some() {
+            // Built by block, a rank holds only its solids: the highest over the ranks.
+            top.iter_mut()
+                .for_each(|z| *z = if z.is_nan() { f64::NEG_INFINITY } else { *z });
+            self.max_all_in(&mut top);
+            top.iter_mut()
+                .for_each(|z| *z = if z.is_finite() { *z } else { f64::NAN });
+        }
         let field = scene.terrain.as_ref().and_then(|t| t.field.as_ref());
         let ground = (0..grid.len())
             .map(|k| {

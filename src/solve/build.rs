@@ -1,0 +1,147 @@
+//! A simulation from a scene: built whole (one process, or every rank alike before the split),
+//! or by block, where no rank holds the whole scene (ARCHITECTURE.md, "Parallel").
+//!
+//! By block, the builder runs three times on every rank and keeps nothing but what it needs
+//! each time: a census (the bounding box, hence the cell-grid window, and the counts), the
+//! load of every block (rank 0, for the METIS split it broadcasts), and the particles of the
+//! rank's own blocks, each with the identifier it has in the whole scene. A rank's memory is
+//! then its share plus the per-block figures; the particles, their order and so the run are
+//! those of the whole build, bit for bit.
+
+use super::dist::DecomposeError;
+use super::Simulation;
+use crate::parallel::graph::{particle_weight, split};
+use crate::parallel::{BlockMap, Comm};
+use crate::particles::{ParticleKind, ParticleSet};
+use crate::scene::{build_particles_where, Scene};
+use crate::sph::params::ParamError;
+use std::rc::Rc;
+
+impl<const D: usize> Simulation<D> {
+    /// Resolves α for the scene's deepest water, builds its particles and the simulation.
+    /// Returns the simulation and the counts (fluid, wall, dummy).
+    pub fn from_scene(scene: &Scene) -> Result<(Self, [usize; 3]), ParamError> {
+        let alpha = scene
+            .scheme
+            .resolve_alpha(scene.spacing, D, scene.max_depth())?;
+        let (built, forcing) = crate::forcing::build_forcing::<D>(scene);
+        let counts = kind_counts(&built.particles);
+        let mut sim = Self::new(
+            built.particles,
+            built.geometry,
+            scene.scheme.clone(),
+            scene.spacing,
+            alpha,
+            scene.max_depth(),
+        );
+        sim.forcing = forcing;
+        Ok((sim, counts))
+    }
+
+    /// True when `scene` can be built by block: its forcing needs no whole particle set
+    /// ([`crate::forcing::needs_whole_scene`]).
+    pub fn builds_by_block(scene: &Scene) -> bool {
+        !crate::forcing::needs_whole_scene(scene)
+    }
+
+    /// This rank's share of `scene` over the ranks of `comm`, built by block (the module's
+    /// doc), decomposed by a METIS split of the blocks' loads (fluid 8, solid 1). Returns
+    /// the simulation and the whole scene's counts (fluid, wall, dummy). Collective.
+    pub fn from_scene_by_block(
+        scene: &Scene,
+        comm: Rc<dyn Comm>,
+    ) -> Result<(Self, [usize; 3]), DecomposeError> {
+        let alpha = scene
+            .scheme
+            .resolve_alpha(scene.spacing, D, scene.max_depth())
+            .map_err(|e| DecomposeError::Other(e.to_string()))?;
+        let grid = scene.scheme.cell_grid::<D>(scene.spacing);
+        let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
+        let mut counts = [0usize; 3];
+        build_particles_where::<D>(scene, &mut |x, k| {
+            for a in 0..D {
+                lo[a] = lo[a].min(x[a]);
+                hi[a] = hi[a].max(x[a]);
+            }
+            counts[k as usize] += 1;
+            false
+        });
+        let total: usize = counts.iter().sum();
+        if total == 0 {
+            (lo, hi) = ([0.0; D], [0.0; D]);
+        }
+        let window = crate::parallel::plan::grown_window(lo, hi, grid.cell_size());
+        let map = split_blocks(scene, &*comm, window, grid.halo_width())?;
+        let me = comm.rank() as u32;
+        let clamp = |x: &[f64; D]| -> [f64; D] {
+            std::array::from_fn(|a| x[a].clamp(window.0[a], window.1[a]))
+        };
+        let built = build_particles_where::<D>(scene, &mut |x, _| map.owner_of(&clamp(x)) == me);
+        let mut sim = Self::new_in(
+            built.particles,
+            built.geometry,
+            scene.scheme.clone(),
+            scene.spacing,
+            alpha,
+            scene.max_depth(),
+            Some(window),
+        );
+        sim.forcing = crate::forcing::scene_forcing(scene);
+        sim.distribute_as(comm, map, Some(total as u64))
+            .map_err(DecomposeError::Other)?;
+        if let Some(d) = sim.dist.as_mut() {
+            // The ghosts arrived with their owners' densities of the partial build; the
+            // owners have summed them over whole neighbourhoods since.
+            crate::sph::halo::HaloSync::scalars(d, &mut sim.ps.rho);
+        }
+        Ok((sim, counts))
+    }
+}
+
+/// Particles of each kind (fluid, wall, dummy).
+fn kind_counts<const D: usize>(ps: &ParticleSet<D>) -> [usize; 3] {
+    [
+        ps.count(ParticleKind::Fluid),
+        ps.count(ParticleKind::Wall),
+        ps.count(ParticleKind::Dummy),
+    ]
+}
+
+/// The blocks of `window` (at least `width` wide) split over the ranks: rank 0 counts the
+/// load of every block with one more pass of the builder, splits them with METIS and
+/// broadcasts the owners.
+fn split_blocks<const D: usize>(
+    scene: &Scene,
+    comm: &dyn Comm,
+    window: ([f64; D], [f64; D]),
+    width: f64,
+) -> Result<BlockMap<D>, DecomposeError> {
+    let mut map = crate::parallel::plan::blocks_for(window, width);
+    let mut buf = Vec::new();
+    if comm.rank() == 0 {
+        let mut load = std::collections::BTreeMap::<usize, [u64; 2]>::new();
+        build_particles_where::<D>(scene, &mut |x, k| {
+            let e = load.entry(map.block_of(x)).or_default();
+            e[0] += particle_weight(k);
+            e[1] += 1;
+            false
+        });
+        let w: Vec<_> = load.into_iter().collect();
+        match split(&mut map, &w, comm.size()) {
+            Ok(cut) => {
+                tracing::info!(
+                    ranks = comm.size(),
+                    blocks = w.len(),
+                    edge_cut = cut,
+                    "METIS split of the block census"
+                );
+                buf = serde_json::to_vec(&map.owner).unwrap_or_default();
+            }
+            Err(e) => tracing::error!("{e}"),
+        }
+    }
+    comm.broadcast(&mut buf);
+    map.owner = serde_json::from_slice(&buf)
+        .map_err(|_| DecomposeError::Other("partitioning failed on rank 0".into()))?;
+    Ok(map)
+}
