@@ -69,10 +69,11 @@ fn strip_ansi(s: &str) -> String {
 }
 
 fn kill_and_resume(ranks: &str) {
-    kill_and_resume_scene(&common::inflow_channel(1.2, 0.3), ranks);
+    kill_and_resume_scene(&common::inflow_channel(1.2, 0.3), ranks, ranks);
 }
 
-fn kill_and_resume_scene(text: &str, ranks: &str) {
+/// Kills a run on `ranks` ranks after its first checkpoint and resumes it on `again` ranks.
+fn kill_and_resume_scene(text: &str, ranks: &str, again: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tmp.path().join("channel.toml");
     std::fs::write(&scene, text).unwrap();
@@ -108,7 +109,7 @@ fn kill_and_resume_scene(text: &str, ranks: &str) {
         "the run had finished before the kill"
     );
 
-    let o = solve(&["--resume", cut.to_str().unwrap()], ranks)
+    let o = solve(&["--resume", cut.to_str().unwrap()], again)
         .output()
         .unwrap();
     let log = strip_ansi(&String::from_utf8_lossy(&o.stderr));
@@ -134,7 +135,12 @@ fn kill_and_resume_scene(text: &str, ranks: &str) {
             std::fs::read(full.join(f)).unwrap(),
             std::fs::read(cut.join(f)).unwrap(),
         );
-        assert!(a == b, "{f} differs after resume");
+        if f == "probes.csv" && ranks != again {
+            // Sums over ranks in another order: equal to 1e-12 relative.
+            same_numbers(&a, &b);
+        } else {
+            assert!(a == b, "{f} differs after resume");
+        }
     }
     let last = "snap_00004.h5";
     for name in ["position", "velocity", "pressure", "density", "kind", "id"] {
@@ -153,14 +159,39 @@ fn kill_and_resume_scene(text: &str, ranks: &str) {
 
 #[test]
 fn sigkill_and_resume_with_a_source_and_friction_gives_the_uninterrupted_run() {
-    kill_and_resume_scene(SOURCE_CHANNEL, "1");
+    kill_and_resume_scene(SOURCE_CHANNEL, "1", "1");
 }
 
 /// The same on two ranks: each rank holds its dry floor out of the arrays (the active set);
 /// the checkpoint gathers those solids too, and the resumed ranks hold the same ones out.
 #[test]
 fn sigkill_and_resume_with_a_source_and_friction_on_two_ranks() {
-    kill_and_resume_scene(SOURCE_CHANNEL, "2");
+    kill_and_resume_scene(SOURCE_CHANNEL, "2", "2");
+}
+
+/// Written on two ranks, resumed on three: the blocks are split again for three, and since
+/// a decomposed run is the serial run bit for bit at any rank count, the particles, gauges
+/// and maps are the uninterrupted run's, the probe sums to 1e-12.
+#[test]
+fn sigkill_on_two_ranks_and_resume_on_three_gives_the_uninterrupted_run() {
+    kill_and_resume_scene(SOURCE_CHANNEL, "2", "3");
+}
+
+/// Two CSV records with the same header and the same numbers to 1e-12 relative.
+fn same_numbers(a: &[u8], b: &[u8]) {
+    let (a, b) = (String::from_utf8_lossy(a), String::from_utf8_lossy(b));
+    let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
+    assert_eq!(la.len(), lb.len(), "rows");
+    assert_eq!(la[0], lb[0], "header");
+    for (x, y) in la.iter().zip(&lb).skip(1) {
+        for (u, v) in x.split(',').zip(y.split(',')) {
+            let (u, v): (f64, f64) = (u.trim().parse().unwrap(), v.trim().parse().unwrap());
+            assert!(
+                (u - v).abs() <= 1e-12 * u.abs().max(v.abs()).max(1e-300),
+                "{u} vs {v}"
+            );
+        }
+    }
 }
 
 #[test]

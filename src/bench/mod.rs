@@ -161,7 +161,7 @@ fn measure<const D: usize>(
         sim.advance(f64::INFINITY)?;
     }
     let sent0 = sim.dist.as_ref().map_or(0, |d| d.traffic.bytes_sent);
-    let counters0 = sim.dist.as_ref().map(|d| d.comm().counters());
+    let counters0 = sim.dist.as_ref().map(|d| (d.comm().counters(), d.traffic));
     sim.scheme.core_mut().phases.reset();
     let t0 = Instant::now();
     for _ in 0..steps {

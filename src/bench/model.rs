@@ -4,9 +4,14 @@
 //! model".
 //!
 //! Per step, on the slowest rank of P, for N particles:
-//! `T(P) = c·(n + ω·g) + m·α + B/β + k·2α·⌈log₂P⌉`, with n = I·N/P owned particles (I the
-//! load imbalance), g = γ·n^(2/3) ghosts (compact 3-D parts), B = b·g bytes, m = q·r messages
-//! (q peers, r exchange rounds per step), k collectives (allreduce by recursive doubling).
+//! `T(P) = c·((1 + δ)·n + ω·g) + m·α + B/β + k·2α·⌈log₂P⌉`, with n = I·N/P owned particles
+//! (I the load imbalance), g = γ·n^(2/3) ghosts (compact 3-D parts), B = b·g bytes, m = q·r
+//! messages (q peers, r exchange rounds per step), k collectives (allreduce by recursive
+//! doubling). δ is the decomposed step's cost per owned particle (migration: every owned
+//! particle's block looked up and the set compacted), ω a ghost's (fetching it, refreshing its
+//! fields between passes), both from the timers of the 2-rank strong run; what that run spent
+//! beyond them and its share of the work is the residual, carried by the ghosts in the upper
+//! bound ([`Constants::omega_upper`]).
 
 use super::ranks::{RankFigures, ScaleMode, ScalingRun};
 use super::Error;
@@ -39,9 +44,15 @@ impl Default for Network {
 pub struct Constants {
     /// Seconds per particle-step on one core (strong, 1 rank).
     pub c_s: f64,
-    /// Cost of a ghost relative to an owned particle (the 2-rank strong run on 2 real cores;
-    /// its message time is counted here too, so ω is an upper bound).
+    /// Decomposed cost per owned particle relative to its compute (the 2-rank strong run's
+    /// migration seconds / (c · owned)).
+    pub delta: f64,
+    /// Cost of a ghost relative to an owned particle (the 2-rank strong run's seconds in
+    /// ghost fetches and refreshes / (c · ghosts); its message waits are counted here too).
     pub omega: f64,
+    /// ω with the 2-rank run's residual (its step less c·(1 + δ)·share, less the ghosts' timed
+    /// cost) carried by the ghosts too: an upper bound.
+    pub omega_upper: f64,
     /// Ghosts per rank / owned^(2/3): the largest over the runs on ≥ 4 ranks.
     pub gamma: f64,
     /// Bytes sent per ghost per step: the largest over the runs on ≥ 4 ranks, B.
@@ -84,14 +95,23 @@ pub struct Projection {
 pub fn fit_and_project(runs: &[ScalingRun], net: &Network) -> Result<serde_json::Value, Error> {
     let k = fit(runs)?;
     let paper = [(256, None), (512, Some(0.91)), (1024, Some(0.78))];
-    let proj = project(&k, net, 33.6e6, &[256, 512, 1024]);
+    let ranks = [256, 512, 1024];
+    let proj = project(&k, net, 33.6e6, &ranks);
+    let upper = Constants {
+        omega: k.omega_upper,
+        ..k.clone()
+    };
+    let worst = project(&upper, net, 33.6e6, &ranks);
     let rows: Vec<_> = proj
         .iter()
+        .zip(&worst)
         .zip(paper)
-        .map(|(p, (_, e))| serde_json::json!({ "projected": p, "paper_efficiency": e }))
+        .map(|((p, w), (_, e))| {
+            serde_json::json!({ "projected": p, "with_residual_on_ghosts": w, "paper_efficiency": e })
+        })
         .collect();
     Ok(serde_json::json!({
-        "law": "T = c(n + ωg) + m·α + b·g/β + k·2α·ceil(log2 P), n = I·N/P, g = γ n^(2/3), m = peers·rounds",
+        "law": "T = c((1+δ)n + ωg) + m·α + b·g/β + k·2α·ceil(log2 P), n = I·N/P, g = γ n^(2/3), m = peers·rounds",
         "constants": k,
         "network": net,
         "case": "Kochi at 4 m, 33.6 M particles (the paper's strong-scaling case)",
@@ -124,13 +144,17 @@ fn fit(runs: &[ScalingRun]) -> Result<Constants, Error> {
         f.messages_per_rank_step_max / f.peers_max.max(1.0)
     });
     let collectives = max_of(&all, |f| f.collectives_per_step);
-    let omega = match strong(2).and_then(|r| r.entry.rank.as_ref().map(|f| (r, f))) {
-        Some((r, f)) if !r.oversubscribed && f.ghosts_max > 0.0 => {
+    let (mut delta, mut omega, mut omega_upper) = (0.0, 1.0, 1.0);
+    if let Some((r, f)) = strong(2).and_then(|r| r.entry.rank.as_ref().map(|f| (r, f))) {
+        if !r.oversubscribed && f.ghosts_max > 0.0 {
             let share = f.load_max / (2.0 * f.load_mean.max(1.0)) * r.particles as f64;
-            ((r.s_per_step / c_s - share) / f.ghosts_max).max(0.0)
+            delta = f.migrate_s_per_step_max / (c_s * f.owned_max.max(1.0));
+            let ghost_s = f.ghosts_s_per_step_max + f.refresh_s_per_step_max;
+            omega = ghost_s / (c_s * f.ghosts_max);
+            let residual = r.s_per_step - c_s * (1.0 + delta) * share - ghost_s;
+            omega_upper = omega + residual.max(0.0) / (c_s * f.ghosts_max);
         }
-        _ => 1.0,
-    };
+    }
     let imbalance = ranked
         .iter()
         .filter(|(r, _)| r.mode == ScaleMode::Strong)
@@ -138,7 +162,9 @@ fn fit(runs: &[ScalingRun]) -> Result<Constants, Error> {
         .map_or(1.0, |(_, f)| f.load_max / f.load_mean.max(1.0));
     Ok(Constants {
         c_s,
+        delta,
         omega,
+        omega_upper,
         gamma,
         bytes_per_ghost,
         rounds,
@@ -157,7 +183,7 @@ pub fn project(k: &Constants, net: &Network, n_total: f64, ranks: &[usize]) -> V
     for &p in ranks {
         let owned = k.imbalance * n_total / p as f64;
         let ghosts = k.gamma * owned.powf(2.0 / 3.0);
-        let compute_s = k.c_s * (owned + k.omega * ghosts);
+        let compute_s = k.c_s * ((1.0 + k.delta) * owned + k.omega * ghosts);
         let peers = net.peers.min(p as f64 - 1.0);
         let messages_s = peers * k.rounds * net.latency_s;
         let bytes_s = k.bytes_per_ghost * ghosts / net.bandwidth_per_rank;
@@ -188,7 +214,9 @@ mod tests {
     fn a_model_without_ghosts_or_messages_scales_perfectly_and_ghosts_cost_efficiency() {
         let mut k = Constants {
             c_s: 1e-6,
+            delta: 0.0,
             omega: 0.0,
+            omega_upper: 0.0,
             gamma: 0.0,
             bytes_per_ghost: 0.0,
             rounds: 0.0,

@@ -2,7 +2,7 @@
 //! collectives, ghosts, load), and one run of the scaling harness ([`super::scaling`]).
 
 use super::BenchEntry;
-use crate::parallel::CommCounters;
+use crate::parallel::{CommCounters, Traffic};
 use crate::solve::Simulation;
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +43,12 @@ pub struct RankFigures {
     pub owned_max: f64,
     /// Owned particles, mean over ranks.
     pub owned_mean: f64,
+    /// Seconds per step in migration, the largest rank's ([`crate::parallel::Traffic`]).
+    pub migrate_s_per_step_max: f64,
+    /// Seconds per step fetching ghosts, the largest rank's.
+    pub ghosts_s_per_step_max: f64,
+    /// Seconds per step refreshing ghost fields between passes, the largest rank's.
+    pub refresh_s_per_step_max: f64,
     /// Load (fluid 8, solid 1: the weights METIS balances) of the rank with the most.
     pub load_max: f64,
     /// Load, mean over ranks.
@@ -53,12 +59,14 @@ pub struct RankFigures {
 /// (collective; `None` for a serial run).
 pub fn rank_figures<const D: usize>(
     sim: &Simulation<D>,
-    c0: Option<CommCounters>,
+    c0: Option<(CommCounters, Traffic)>,
     steps: u64,
     rss_fixed: f64,
 ) -> Option<RankFigures> {
     let d = sim.dist.as_ref()?;
-    let c = d.comm().counters() - c0.unwrap_or_default();
+    let (c0, t0) = c0.unwrap_or_default();
+    let c = d.comm().counters() - c0;
+    let secs = |s: f64, s0: f64| (s - s0) / steps.max(1) as f64;
     let n = d.comm().size() as f64;
     let per = |x: u64| x as f64 / steps.max(1) as f64;
     let hwm = crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0);
@@ -73,6 +81,9 @@ pub fn rank_figures<const D: usize>(
         d.traffic.ghosts as f64,
         owned,
         load,
+        secs(d.traffic.migrate_s, t0.migrate_s),
+        secs(d.traffic.ghosts_s, t0.ghosts_s),
+        secs(d.traffic.refresh_s, t0.refresh_s),
     ];
     let mut sum = [per(c.messages), per(c.bytes), owned, load];
     d.comm().max_f64(&mut mx);
@@ -91,6 +102,9 @@ pub fn rank_figures<const D: usize>(
         owned_max: mx[6],
         owned_mean: sum[2] / n,
         load_max: mx[7],
+        migrate_s_per_step_max: mx[8],
+        ghosts_s_per_step_max: mx[9],
+        refresh_s_per_step_max: mx[10],
         load_mean: sum[3] / n,
     })
 }

@@ -19,6 +19,9 @@ pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Err
     if cores >= 16 {
         counts.push(16);
     }
+    // The weak series goes on to 16 ranks everywhere (oversubscribed here: it measures the
+    // messages and bytes per rank once the peers of a rank stop growing, not speed).
+    let weak_counts = [1usize, 2, 4, 8, 16];
     let (strong_total, weak_per_rank, steps) = if quick {
         (60_000, 15_000, 3)
     } else {
@@ -27,7 +30,8 @@ pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Err
     let strong_fluid = super::table::fluid_for_total(3, strong_total);
     let mut runs = Vec::new();
     for (mode, per_rank) in [(ScaleMode::Strong, false), (ScaleMode::Weak, true)] {
-        for &ranks in &counts {
+        let series: &[usize] = if per_rank { &weak_counts } else { &counts };
+        for &ranks in series {
             let total = if per_rank {
                 weak_per_rank * ranks
             } else {
@@ -102,10 +106,14 @@ fn checks(runs: &[ScalingRun]) -> serde_json::Value {
             );
         }
     }
-    if let (Some(two), Some(eight)) = (find(ScaleMode::Weak, 2), find(ScaleMode::Weak, 8)) {
+    for (lo, hi) in [(2, 8), (8, 16)] {
+        let (Some(two), Some(eight)) = (find(ScaleMode::Weak, lo), find(ScaleMode::Weak, hi))
+        else {
+            continue;
+        };
         if let (Some(a), Some(b)) = (&two.entry.rank, &eight.entry.rank) {
             v.insert(
-                "weak_traffic_8_over_2".into(),
+                format!("weak_traffic_{hi}_over_{lo}"),
                 serde_json::json!({
                     "messages_max": b.messages_per_rank_step_max / a.messages_per_rank_step_max.max(1e-9),
                     "messages_mean": b.messages_per_rank_step_mean / a.messages_per_rank_step_mean.max(1e-9),

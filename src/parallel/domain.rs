@@ -169,6 +169,7 @@ impl<const D: usize> Decomposition<D> {
     /// fresh ghosts (the step's order, `Simulation::redistribute`: the repartition check,
     /// this, the active set's update, the ghosts; the cell sort reorders).
     pub fn migrate(&mut self, ps: &mut ParticleSet<D>) {
+        let t = std::time::Instant::now();
         let (me, n) = (self.me(), self.comm.size());
         let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
         let mut migrated = 0;
@@ -213,11 +214,13 @@ impl<const D: usize> Decomposition<D> {
         self.owner.clear();
         self.owner.resize(ps.len(), me);
         self.traffic.migrated += migrated;
+        self.traffic.migrate_s += t.elapsed().as_secs_f64();
     }
 
     /// Appends the ghosts of the particles `ps` (every one of them owned here: after
     /// [`Decomposition::migrate`], and after the active set held solids out or let them back).
     pub fn fetch_ghosts(&mut self, ps: &mut ParticleSet<D>) {
+        let t = std::time::Instant::now();
         let (me, n) = (self.me(), self.comm.size());
         let owned = ps.len();
         let mut out: Vec<Writer> = (0..n).map(|_| Writer::default()).collect();
@@ -237,6 +240,7 @@ impl<const D: usize> Decomposition<D> {
         }
         self.traffic.ghosts = (ps.len() - owned) as u64;
         self.traffic.rounds += 1;
+        self.traffic.ghosts_s += t.elapsed().as_secs_f64();
     }
 
     /// Registers `n` particles appended to the local set as owned here that were counted in
@@ -349,6 +353,7 @@ impl<const D: usize> Decomposition<D> {
         put: impl Fn(&mut Writer, &T),
         get: impl Fn(&mut Reader) -> T,
     ) {
+        let t = std::time::Instant::now();
         let mut out: Vec<Writer> = self
             .send
             .iter()
@@ -367,6 +372,7 @@ impl<const D: usize> Decomposition<D> {
                 v[i as usize] = get(&mut rd);
             }
         }
+        self.traffic.refresh_s += t.elapsed().as_secs_f64();
     }
 }
 

@@ -34,6 +34,14 @@ pub struct Traffic {
     pub checks: u64,
     /// Repartitions made.
     pub repartitions: u64,
+    /// Wall seconds in migration (every owned particle's block looked up, the set compacted,
+    /// the movers exchanged), all steps.
+    pub migrate_s: f64,
+    /// Wall seconds fetching ghosts (the owned particles near other ranks' blocks packed and
+    /// exchanged, the arrivals appended), all steps.
+    pub ghosts_s: f64,
+    /// Wall seconds refreshing the ghosts' fields between the passes, all steps.
+    pub refresh_s: f64,
 }
 
 /// A group of ranks. Every method is collective: all ranks call it in the same order.

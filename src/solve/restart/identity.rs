@@ -35,7 +35,9 @@ pub struct RunIdentity {
     pub spacing: f64,
     /// Dimension.
     pub dim: usize,
-    /// MPI ranks of the run that wrote it (a resume on another count is not bitwise).
+    /// MPI ranks of the run that wrote it (a resume on another count splits the blocks
+    /// again; its particles, gauges and maps are the same bits, its probe sums may differ in
+    /// their last bit).
     pub ranks: usize,
 }
 
@@ -70,11 +72,12 @@ impl RunIdentity {
             )
         } else {
             if theirs.ranks != self.ranks {
-                tracing::warn!(
+                tracing::info!(
                     then = theirs.ranks,
                     now = self.ranks,
-                    "resuming on another rank count: the result is not bit for bit the \
-                     uninterrupted run's"
+                    "resuming on another rank count: the blocks are split again (the \
+                     particles, gauges and maps stay the uninterrupted run's bits; the probe \
+                     sums may differ in their last bit)"
                 );
             }
             return Ok(());
