@@ -153,3 +153,68 @@ fn quick_bench_writes_every_field_it_promises() {
             > 1e8
     );
 }
+
+/// `runup scaling --quick`: every strong run on 1–8 ranks and weak run on 1–16 ranks is in the
+/// JSON with its per-rank figures; the messages of a rank per step are its peers times the
+/// step's exchange rounds (point to point with the ranks whose blocks touch, never with all
+/// ranks); the collectives per step do not grow with the ranks; built by block, the largest
+/// rank of 8 holds less than half the 1-rank run's memory above the fixed size; the model
+/// projects the paper's case.
+#[test]
+fn quick_scaling_runs_talk_to_peers_only_and_split_the_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scaling.json");
+    let o = common::runup_command()
+        .args(["scaling", "--quick", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let runs = j["runs"].as_array().unwrap();
+    let find = |mode: &str, ranks: u64| {
+        runs.iter()
+            .find(|r| r["mode"] == mode && r["ranks"].as_u64() == Some(ranks))
+            .unwrap_or_else(|| panic!("no {mode} run on {ranks} ranks"))
+    };
+    let mut collectives = Vec::new();
+    for (mode, counts) in [("strong", &[2u64, 4, 8][..]), ("weak", &[2, 4, 8, 16][..])] {
+        for &n in counts {
+            let f = &find(mode, n)["entry"]["rank"];
+            let (peers, msgs) = (
+                f["peers_max"].as_f64().unwrap(),
+                f["messages_per_rank_step_max"].as_f64().unwrap(),
+            );
+            assert!(
+                peers >= 1.0 && peers < n as f64,
+                "{mode} {n}: {peers} peers"
+            );
+            let rounds = msgs / peers;
+            assert!(
+                (rounds - rounds.round()).abs() < 1e-9 && (8.0..=10.0).contains(&rounds),
+                "{mode} {n}: {msgs} messages for {peers} peers"
+            );
+            collectives.push(f["collectives_per_step"].as_f64().unwrap());
+        }
+    }
+    let (lo, hi) = collectives
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), &c| (a.min(c), b.max(c)));
+    assert!(hi <= lo * 1.1 + 1.0, "collectives per step {lo}..{hi}");
+    let one = &find("strong", 1)["entry"];
+    let whole = one["bytes_per_particle"].as_f64().unwrap() * one["particles"].as_f64().unwrap();
+    let eight = &find("strong", 8)["entry"]["rank"];
+    let above = eight["peak_rss_max_bytes"].as_f64().unwrap()
+        - eight["rss_fixed_max_bytes"].as_f64().unwrap();
+    assert!(
+        above < 0.5 * whole,
+        "largest of 8 ranks {above} B above fixed, 1 rank {whole} B"
+    );
+    let proj = j["model"]["projection"].as_array().unwrap();
+    assert_eq!(proj.len(), 3);
+    let e = proj[2]["projected"]["efficiency_vs_first"]
+        .as_f64()
+        .unwrap();
+    assert!(e > 0.0 && e <= 1.0, "efficiency at 1024 ranks {e}");
+}
