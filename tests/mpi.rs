@@ -3,7 +3,8 @@
 //! serial probe series within 1e-12 relative (the probe sums are added over ranks in another
 //! order); particle counts are checked every step by the solve itself; a rank without fluid
 //! runs; a partition file made for other particles is refused by name; the hazard maps and
-//! gauges of a site on 4 and 8 ranks are the serial ones bit for bit.
+//! gauges of a site on 4 and 8 ranks are the serial ones bit for bit; an inflow buffer built
+//! by block gives the serial run.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -374,4 +375,12 @@ fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
         assert!(a.len() > 100, "serial gauges.csv holds rows");
         assert!(a == b, "np {np}: gauges.csv differs from serial");
     }
+}
+
+/// An inflow buffer on ranks that build only their blocks: its floor and its first id come
+/// from the census, each buffer particle is kept by the owner of its block; on 2 and 4 ranks
+/// the serial run bit for bit.
+#[test]
+fn inflow_channel_on_2_and_4_ranks_matches_serial() {
+    same_as_serial("inflow", &common::inflow_channel(0.3, 0.1), &[], &[2, 4]);
 }

@@ -97,6 +97,33 @@ impl<const D: usize> Inflow<D> {
 
     /// Builds the buffer of `scene` and appends its particles to `ps` (ids after the last).
     pub fn build(scene: &Scene, ps: &mut ParticleSet<D>) -> Option<Self> {
+        scene.inflow.as_ref()?;
+        let floor = (0..ps.len())
+            .filter_map(|i| Self::floor_top(scene, &ps.pos[i], ps.kind[i]))
+            .fold(scene.tank.lo[2], f64::max);
+        let next_id = ps.id.iter().map(|&i| i + 1).max().unwrap_or(0);
+        Self::build_on(scene, ps, floor, next_id, |_| true)
+    }
+
+    /// The top of a particle (at `p`, of `kind`) that the buffer may stand on: a solid under
+    /// the buffer (a terrain floor); the buffer stands on the highest, else on the tank's floor.
+    pub fn floor_top(scene: &Scene, p: &Vector<D>, kind: ParticleKind) -> Option<f64> {
+        let spec = scene.inflow.as_ref()?;
+        let (lo, hi) = (scene.tank.lo, scene.tank.hi);
+        let lateral = D == 2 || (p[1] > lo[1] && p[1] < hi[1]);
+        (kind.is_solid() && lateral && p[0] > lo[0] && p[0] < spec.x && p[D - 1] > lo[2])
+            .then(|| p[D - 1] + 0.5 * scene.spacing)
+    }
+
+    /// Builds the buffer on `floor` (m), its particles numbered from `next_id`, appending to
+    /// `ps` those that `keep` accepts (a rank's own, where it builds only its blocks).
+    pub fn build_on(
+        scene: &Scene,
+        ps: &mut ParticleSet<D>,
+        floor: f64,
+        next_id: u32,
+        keep: impl Fn(&Vector<D>) -> bool,
+    ) -> Option<Self> {
         let spec = scene.inflow.as_ref()?;
         let d = scene.spacing;
         let (lo, hi) = (scene.tank.lo, scene.tank.hi);
@@ -106,19 +133,6 @@ impl<const D: usize> Inflow<D> {
             1
         };
         let g = scene.scheme.gravity;
-        // The buffer stands on the highest solid under it (a terrain floor), else the tank's.
-        let floor = (0..ps.len())
-            .filter(|&i| {
-                let p = &ps.pos[i];
-                let lateral = D == 2 || (p[1] > lo[1] && p[1] < hi[1]);
-                ps.kind[i].is_solid()
-                    && lateral
-                    && p[0] > lo[0]
-                    && p[0] < spec.x
-                    && p[D - 1] > lo[2]
-            })
-            .map(|i| ps.pos[i][D - 1] + 0.5 * d)
-            .fold(lo[2], f64::max);
         let depth = (spec.eta - floor).max(d);
         let ys: Vec<f64> = (0..ny).map(|j| lo[1] + (j as f64 + 0.5) * d).collect();
         let drive = Drive::new(spec, &ys, depth, g);
@@ -131,7 +145,7 @@ impl<const D: usize> Inflow<D> {
             x_first: lo[0] + 0.5 * d,
             lanes: Vec::new(),
             col: Vec::new(),
-            next_id: ps.id.iter().map(|&i| i + 1).max().unwrap_or(0),
+            next_id,
             entered: 0,
             returned: 0,
             spacing: d,
@@ -154,7 +168,7 @@ impl<const D: usize> Inflow<D> {
         for group in me.groups(|l, _| l.rows) {
             let rows = me.lanes[group[0]].rows;
             for a in 0..ncol {
-                me.push_points(ps, &group, a, 0..rows, |_| true);
+                me.push_points(ps, &group, a, 0..rows, &keep);
             }
         }
         Some(me)

@@ -10,6 +10,7 @@
 
 use super::dist::DecomposeError;
 use super::Simulation;
+use crate::forcing::inflow::Inflow;
 use crate::parallel::graph::{particle_weight, split};
 use crate::parallel::{BlockMap, Comm};
 use crate::particles::{ParticleKind, ParticleSet};
@@ -58,15 +59,19 @@ impl<const D: usize> Simulation<D> {
         let grid = scene.scheme.cell_grid::<D>(scene.spacing);
         let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
         let mut counts = [0usize; 3];
+        let mut floor = scene.tank.lo[2];
         build_particles_where::<D>(scene, &mut |x, k| {
             for a in 0..D {
                 lo[a] = lo[a].min(x[a]);
                 hi[a] = hi[a].max(x[a]);
             }
             counts[k as usize] += 1;
+            if let Some(top) = Inflow::<D>::floor_top(scene, x, k) {
+                floor = floor.max(top);
+            }
             false
         });
-        let total: usize = counts.iter().sum();
+        let mut total: usize = counts.iter().sum();
         if total == 0 {
             (lo, hi) = ([0.0; D], [0.0; D]);
         }
@@ -76,7 +81,15 @@ impl<const D: usize> Simulation<D> {
         let clamp = |x: &[f64; D]| -> [f64; D] {
             std::array::from_fn(|a| x[a].clamp(window.0[a], window.1[a]))
         };
-        let built = build_particles_where::<D>(scene, &mut |x, _| map.owner_of(&clamp(x)) == me);
+        let mine = |x: &[f64; D]| map.owner_of(&clamp(x)) == me;
+        let mut built = build_particles_where::<D>(scene, &mut |x, _| mine(x));
+        // The inflow buffer's particles, numbered after the scene's, each kept by its owner.
+        let inflow = Inflow::build_on(scene, &mut built.particles, floor, total as u32, mine);
+        if let Some(i) = &inflow {
+            let buffer = i.next_id as usize - total;
+            counts[0] += buffer;
+            total += buffer;
+        }
         let mut sim = Self::new_in(
             built.particles,
             built.geometry,
@@ -87,6 +100,7 @@ impl<const D: usize> Simulation<D> {
             Some(window),
         );
         sim.forcing = crate::forcing::scene_forcing(scene);
+        sim.forcing.inflow = inflow;
         sim.distribute_as(comm, map, Some(total as u64))
             .map_err(DecomposeError::Other)?;
         if let Some(d) = sim.dist.as_mut() {
