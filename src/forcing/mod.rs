@@ -50,10 +50,11 @@ pub fn build_forcing<const D: usize>(scene: &Scene) -> (BuiltScene<D>, Forcing<D
 }
 
 /// True when the scene's forcing is set up from the whole particle set (a wavemaker paddle,
-/// volume sources): such a scene is built whole on every rank. (An inflow buffer needs only
-/// its floor and the particle count, which a census gives: [`inflow::Inflow::build_on`].)
+/// whose particles it marks by id): such a scene is built whole on every rank. An inflow
+/// buffer needs only its floor and the particle count, volume sources the count, which a
+/// census gives ([`inflow::Inflow::build_on`], [`source::Sources::numbered`]).
 pub fn needs_whole_scene(scene: &Scene) -> bool {
-    scene.wavemaker.is_some() || !scene.source.is_empty()
+    scene.wavemaker.is_some()
 }
 
 /// The forcing that needs no particles: bed friction, damping zones and outlets.

@@ -75,6 +75,11 @@ fn gcd(a: usize, b: usize) -> usize {
 impl<const D: usize> Sources<D> {
     /// The sources of `scene` (`None` without any); new ids follow the largest in `ps`.
     pub fn build(scene: &Scene, ps: &ParticleSet<D>) -> Option<Self> {
+        Self::numbered(scene, ps.id.iter().map(|&i| i + 1).max().unwrap_or(0))
+    }
+
+    /// The sources of `scene` (`None` without any), their particles numbered from `next_id`.
+    pub fn numbered(scene: &Scene, next_id: u32) -> Option<Self> {
         if scene.source.is_empty() {
             return None;
         }
@@ -132,7 +137,7 @@ impl<const D: usize> Sources<D> {
             owed: vec![0.0; circles.len()],
             next_slot: vec![0; circles.len()],
             circles,
-            next_id: ps.id.iter().map(|&i| i + 1).max().unwrap_or(0),
+            next_id,
             added: 0,
             d,
             floor: scene.tank.lo[2],

@@ -101,6 +101,7 @@ impl<const D: usize> Simulation<D> {
         );
         sim.forcing = crate::forcing::scene_forcing(scene);
         sim.forcing.inflow = inflow;
+        sim.forcing.sources = crate::forcing::source::Sources::numbered(scene, total as u32);
         sim.distribute_as(comm, map, Some(total as u64))
             .map_err(DecomposeError::Other)?;
         if let Some(d) = sim.dist.as_mut() {
