@@ -207,7 +207,22 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     // A new run's scene must build (fluid, or a way for it to come in) and match its
     // particles.h5 before anything in the folder is touched: a refused scene leaves the folder
     // (and an earlier run in it) as it was.
-    if resume.is_none() || a.particles.is_some() {
+    let ranks = parallel::world()?;
+    // On ranks, a fresh run from the scene builds by block (no process holds the whole
+    // scene): every rank counts it alike (a census) and so refuses it alike.
+    let census = resume.is_none()
+        && a.particles.is_none()
+        && a.partition.is_none()
+        && ranks.as_ref().is_some_and(|r| r.0.size() > 1);
+    if census && crate::solve::Simulation::<3>::builds_by_block(&s) {
+        let (counts, total) = if s.dim == 2 {
+            crate::solve::build::Census::<2>::of(&s).with_buffer(&s)
+        } else {
+            crate::solve::build::Census::<3>::of(&s).with_buffer(&s)
+        };
+        crate::rasterize::no_fluid_check(&s, counts[0])?;
+        output_fits(&out, &s, total)?;
+    } else if resume.is_none() || a.particles.is_some() {
         if s.dim == 2 {
             let (sim, counts) = crate::solve::Simulation::<2>::from_scene(&s)?;
             crate::rasterize::no_fluid_check(&s, counts[0])?;
@@ -225,7 +240,6 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         }
     }
     own_inputs(&out, &s, &record.scene)?;
-    let ranks = parallel::world()?;
     let root = ranks.as_ref().is_none_or(|r| r.0.rank() == 0);
     // One run owns the folder for its life (rank 0 holds the lock).
     let _lock = if root {

@@ -57,24 +57,9 @@ impl<const D: usize> Simulation<D> {
             .resolve_alpha(scene.spacing, D, scene.max_depth())
             .map_err(|e| DecomposeError::Other(e.to_string()))?;
         let grid = scene.scheme.cell_grid::<D>(scene.spacing);
-        let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
-        let mut counts = [0usize; 3];
-        let mut floor = scene.tank.lo[2];
-        build_particles_where::<D>(scene, &mut |x, k| {
-            for a in 0..D {
-                lo[a] = lo[a].min(x[a]);
-                hi[a] = hi[a].max(x[a]);
-            }
-            counts[k as usize] += 1;
-            if let Some(top) = Inflow::<D>::floor_top(scene, x, k) {
-                floor = floor.max(top);
-            }
-            false
-        });
-        let mut total: usize = counts.iter().sum();
-        if total == 0 {
-            (lo, hi) = ([0.0; D], [0.0; D]);
-        }
+        let c = Census::<D>::of(scene);
+        let (mut counts, mut total, floor) = (c.counts, c.total, c.floor);
+        let (lo, hi) = (c.lo, c.hi);
         let window = crate::parallel::plan::grown_window(lo, hi, grid.cell_size());
         let map = split_blocks(scene, &*comm, window, grid.halo_width())?;
         let me = comm.rank() as u32;
@@ -110,6 +95,62 @@ impl<const D: usize> Simulation<D> {
             crate::sph::halo::HaloSync::scalars(d, &mut sim.ps.rho);
         }
         Ok((sim, counts))
+    }
+}
+
+/// What the builder would make of a scene, counted without keeping a particle.
+pub struct Census<const D: usize> {
+    /// Bounding box of the particles (lo, hi), m (zeros without particles).
+    pub lo: [f64; D],
+    /// Its upper corner, m.
+    pub hi: [f64; D],
+    /// Particles by kind (fluid, wall, dummy), the inflow buffer's not included.
+    pub counts: [usize; 3],
+    /// All of them.
+    pub total: usize,
+    /// The floor an inflow buffer stands on, m ([`Inflow::floor_top`]).
+    pub floor: f64,
+}
+
+impl<const D: usize> Census<D> {
+    /// One pass of the builder over `scene`.
+    pub fn of(scene: &Scene) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
+        let mut counts = [0usize; 3];
+        let mut floor = scene.tank.lo[2];
+        build_particles_where::<D>(scene, &mut |x, k| {
+            for a in 0..D {
+                lo[a] = lo[a].min(x[a]);
+                hi[a] = hi[a].max(x[a]);
+            }
+            counts[k as usize] += 1;
+            if let Some(top) = Inflow::<D>::floor_top(scene, x, k) {
+                floor = floor.max(top);
+            }
+            false
+        });
+        let total: usize = counts.iter().sum();
+        if total == 0 {
+            (lo, hi) = ([0.0; D], [0.0; D]);
+        }
+        Self {
+            lo,
+            hi,
+            counts,
+            total,
+            floor,
+        }
+    }
+
+    /// The counts (fluid, wall, dummy) and the total with the inflow buffer's particles, as
+    /// [`Simulation::from_scene`] returns them, without building the scene.
+    pub fn with_buffer(&self, scene: &Scene) -> ([usize; 3], usize) {
+        let mut none = ParticleSet::<D>::default();
+        let buffer = Inflow::build_on(scene, &mut none, self.floor, self.total as u32, |_| false)
+            .map_or(0, |i| i.next_id as usize - self.total);
+        let mut counts = self.counts;
+        counts[0] += buffer;
+        (counts, self.total + buffer)
     }
 }
 

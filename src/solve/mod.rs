@@ -2,7 +2,7 @@
 
 pub mod active;
 mod bed_step;
-mod build;
+pub mod build;
 pub mod dist;
 mod forcing_step;
 pub mod monitor;
