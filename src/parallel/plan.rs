@@ -120,14 +120,41 @@ pub fn plan<const D: usize>(
 /// SHA-256 (hex) of a particle set: positions (f64, little-endian) and kinds, in id order.
 /// A partition records it; a solve refuses a partition made for other particles.
 pub fn digest<const D: usize>(pos: &[Vector<D>], kind: &[ParticleKind]) -> String {
-    use sha2::{Digest, Sha256};
-    let mut h = Sha256::new();
-    h.update((D as u64).to_le_bytes());
+    let mut h = Digester::new::<D>();
     for (x, k) in pos.iter().zip(kind) {
-        for v in x {
-            h.update(v.to_le_bytes());
-        }
-        h.update([*k as u8]);
+        h.add(x, *k);
     }
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    h.finish()
+}
+
+/// [`digest`] fed one particle at a time, in id order (a census that keeps none).
+pub struct Digester(sha2::Sha256);
+
+impl Digester {
+    /// The digest of no particles yet, in `D` dimensions.
+    pub fn new<const D: usize>() -> Self {
+        use sha2::Digest;
+        let mut h = sha2::Sha256::new();
+        h.update((D as u64).to_le_bytes());
+        Self(h)
+    }
+
+    /// Adds the next particle.
+    pub fn add<const D: usize>(&mut self, x: &Vector<D>, kind: ParticleKind) {
+        use sha2::Digest;
+        for v in x {
+            self.0.update(v.to_le_bytes());
+        }
+        self.0.update([kind as u8]);
+    }
+
+    /// The hex digest.
+    pub fn finish(self) -> String {
+        use sha2::Digest;
+        self.0
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
 }

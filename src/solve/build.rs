@@ -72,7 +72,7 @@ impl<const D: usize> Simulation<D> {
         let inflow = Inflow::build_on(scene, &mut built.particles, floor, total as u32, mine);
         if let Some(i) = &inflow {
             let buffer = i.next_id as usize - total;
-            counts[0] += buffer;
+            counts[2] += buffer;
             total += buffer;
         }
         let mut sim = Self::new_in(
@@ -104,7 +104,7 @@ pub struct Census<const D: usize> {
     pub lo: [f64; D],
     /// Its upper corner, m.
     pub hi: [f64; D],
-    /// Particles by kind (fluid, wall, dummy), the inflow buffer's not included.
+    /// Particles by kind (fluid, wall, dummy), the inflow buffer's (dummies until they cross its plane) not included.
     pub counts: [usize; 3],
     /// All of them.
     pub total: usize,
@@ -130,7 +130,19 @@ impl<const D: usize> Census<D> {
             false
         });
         let total: usize = counts.iter().sum();
-        if total == 0 {
+        // The inflow buffer's particles widen the box as they widen the whole build's window.
+        let bx = std::cell::RefCell::new((lo, hi));
+        let mut none = ParticleSet::<D>::default();
+        Inflow::build_on(scene, &mut none, floor, total as u32, |x| {
+            let (l, h) = &mut *bx.borrow_mut();
+            for a in 0..D {
+                l[a] = l[a].min(x[a]);
+                h[a] = h[a].max(x[a]);
+            }
+            false
+        });
+        let (mut lo, mut hi) = bx.into_inner();
+        if !(0..D).all(|a| lo[a] <= hi[a]) {
             (lo, hi) = ([0.0; D], [0.0; D]);
         }
         Self {
@@ -149,7 +161,7 @@ impl<const D: usize> Census<D> {
         let buffer = Inflow::build_on(scene, &mut none, self.floor, self.total as u32, |_| false)
             .map_or(0, |i| i.next_id as usize - self.total);
         let mut counts = self.counts;
-        counts[0] += buffer;
+        counts[2] += buffer;
         (counts, self.total + buffer)
     }
 }
