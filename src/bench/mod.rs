@@ -149,7 +149,9 @@ fn measure<const D: usize>(
     lists: Option<usize>,
 ) -> Result<BenchEntry, Error> {
     let (mut sim, counts) = match &ranks {
-        Some(r) if r.0.size() > 1 => Simulation::<D>::from_scene_by_block(scene, r.0.clone())?,
+        Some(r) if r.0.size() > 1 => {
+            Simulation::<D>::from_scene_by_block(scene, r.0.clone(), None)?
+        }
         _ => Simulation::<D>::from_scene(scene)?,
     };
     let (n, nf) = (counts.iter().sum::<usize>(), counts[0]);

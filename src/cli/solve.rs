@@ -210,15 +210,16 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     let ranks = parallel::world()?;
     // On ranks, a fresh run from the scene builds by block (no process holds the whole
     // scene): every rank counts it alike (a census) and so refuses it alike.
+    // With a partition file the particle file is checked through it: the partition records
+    // the digest of the particles it was made from, and the run refuses one of others.
     let census = resume.is_none()
-        && a.particles.is_none()
-        && a.partition.is_none()
+        && (a.particles.is_none() || a.partition.is_some())
         && ranks.as_ref().is_some_and(|r| r.0.size() > 1);
     if census && crate::solve::Simulation::<3>::builds_by_block(&s) {
         let (counts, total) = if s.dim == 2 {
-            crate::solve::build::Census::<2>::of(&s).with_buffer(&s)
+            crate::solve::build::Census::<2>::of(&s, false).with_buffer(&s)
         } else {
-            crate::solve::build::Census::<3>::of(&s).with_buffer(&s)
+            crate::solve::build::Census::<3>::of(&s, false).with_buffer(&s)
         };
         crate::rasterize::no_fluid_check(&s, counts[0])?;
         output_fits(&out, &s, total)?;

@@ -51,17 +51,23 @@ impl<const D: usize> Simulation<D> {
     pub fn from_scene_by_block(
         scene: &Scene,
         comm: Rc<dyn Comm>,
+        partition: Option<&std::path::Path>,
     ) -> Result<(Self, [usize; 3]), DecomposeError> {
         let alpha = scene
             .scheme
             .resolve_alpha(scene.spacing, D, scene.max_depth())
             .map_err(|e| DecomposeError::Other(e.to_string()))?;
         let grid = scene.scheme.cell_grid::<D>(scene.spacing);
-        let c = Census::<D>::of(scene);
+        let c = Census::<D>::of(scene, partition.is_some());
         let (mut counts, mut total, floor) = (c.counts, c.total, c.floor);
         let (lo, hi) = (c.lo, c.hi);
         let window = crate::parallel::plan::grown_window(lo, hi, grid.cell_size());
-        let map = split_blocks(scene, &*comm, window, grid.halo_width())?;
+        let map = match (partition, c.digest) {
+            (Some(path), Some(ours)) => {
+                super::dist::partition_map::<D>(path, comm.size(), grid.halo_width(), ours)?
+            }
+            _ => split_blocks(scene, &*comm, window, grid.halo_width())?,
+        };
         let me = comm.rank() as u32;
         let clamp = |x: &[f64; D]| -> [f64; D] {
             std::array::from_fn(|a| x[a].clamp(window.0[a], window.1[a]))
@@ -110,15 +116,22 @@ pub struct Census<const D: usize> {
     pub total: usize,
     /// The floor an inflow buffer stands on, m ([`Inflow::floor_top`]).
     pub floor: f64,
+    /// The digest of the whole particle set, buffer included, when asked for
+    /// ([`crate::parallel::plan::digest`]: a partition file is checked against it).
+    pub digest: Option<String>,
 }
 
 impl<const D: usize> Census<D> {
-    /// One pass of the builder over `scene`.
-    pub fn of(scene: &Scene) -> Self {
+    /// One pass of the builder over `scene`, with the particles' digest if `digest`.
+    pub fn of(scene: &Scene, digest: bool) -> Self {
         let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
         let mut counts = [0usize; 3];
         let mut floor = scene.tank.lo[2];
+        let mut dg = digest.then(crate::parallel::plan::Digester::new::<D>);
         build_particles_where::<D>(scene, &mut |x, k| {
+            if let Some(h) = dg.as_mut() {
+                h.add(x, k);
+            }
             for a in 0..D {
                 lo[a] = lo[a].min(x[a]);
                 hi[a] = hi[a].max(x[a]);
@@ -131,17 +144,20 @@ impl<const D: usize> Census<D> {
         });
         let total: usize = counts.iter().sum();
         // The inflow buffer's particles widen the box as they widen the whole build's window.
-        let bx = std::cell::RefCell::new((lo, hi));
+        let bx = std::cell::RefCell::new((lo, hi, dg));
         let mut none = ParticleSet::<D>::default();
         Inflow::build_on(scene, &mut none, floor, total as u32, |x| {
-            let (l, h) = &mut *bx.borrow_mut();
+            let (l, h, dg) = &mut *bx.borrow_mut();
             for a in 0..D {
                 l[a] = l[a].min(x[a]);
                 h[a] = h[a].max(x[a]);
             }
+            if let Some(g) = dg.as_mut() {
+                g.add(x, ParticleKind::Dummy);
+            }
             false
         });
-        let (mut lo, mut hi) = bx.into_inner();
+        let (mut lo, mut hi, dg) = bx.into_inner();
         if !(0..D).all(|a| lo[a] <= hi[a]) {
             (lo, hi) = ([0.0; D], [0.0; D]);
         }
@@ -151,6 +167,7 @@ impl<const D: usize> Census<D> {
             counts,
             total,
             floor,
+            digest: dg.map(|h| h.finish()),
         }
     }
 

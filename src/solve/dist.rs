@@ -257,33 +257,8 @@ pub fn decompose<const D: usize>(
     let width = sim.halo_width();
     let map = match partition {
         Some(path) => {
-            let (map, meta) = read_partition::<D>(path)?;
-            let name = path.display().to_string();
             let (ps, _) = sim.gather_by_id().expect("serial gather");
-            let ours = digest(&ps.pos, &ps.kind);
-            if meta.particles_digest != ours {
-                return Err(DecomposeError::OtherParticles {
-                    path: name,
-                    source_name: meta.source,
-                    theirs: meta.particles_digest,
-                    ours,
-                });
-            }
-            if meta.parts != ranks {
-                return Err(DecomposeError::Ranks {
-                    path: name,
-                    parts: meta.parts,
-                    ranks,
-                });
-            }
-            if map.edge < width * (1.0 + crate::parallel::plan::EDGE_MARGIN) * (1.0 - 1e-12) {
-                return Err(DecomposeError::Halo {
-                    path: name,
-                    edge: map.edge,
-                    width,
-                });
-            }
-            map
+            partition_map::<D>(path, ranks, width, digest(&ps.pos, &ps.kind))?
         }
         None => {
             let mut buf = Vec::new();
@@ -317,6 +292,42 @@ pub fn decompose<const D: usize>(
         }
     };
     sim.distribute(comm, map).map_err(DecomposeError::Other)
+}
+
+/// The block map of the partition file at `path`, checked: made for the particles whose
+/// digest is `ours` ([`crate::parallel::plan::digest`]), for `ranks` parts, with blocks at
+/// least the halo `width` (m) wide.
+pub(super) fn partition_map<const D: usize>(
+    path: &std::path::Path,
+    ranks: usize,
+    width: f64,
+    ours: String,
+) -> Result<BlockMap<D>, DecomposeError> {
+    let (map, meta) = read_partition::<D>(path)?;
+    let name = path.display().to_string();
+    if meta.particles_digest != ours {
+        return Err(DecomposeError::OtherParticles {
+            path: name,
+            source_name: meta.source,
+            theirs: meta.particles_digest,
+            ours,
+        });
+    }
+    if meta.parts != ranks {
+        return Err(DecomposeError::Ranks {
+            path: name,
+            parts: meta.parts,
+            ranks,
+        });
+    }
+    if map.edge < width * (1.0 + crate::parallel::plan::EDGE_MARGIN) * (1.0 - 1e-12) {
+        return Err(DecomposeError::Halo {
+            path: name,
+            edge: map.edge,
+            width,
+        });
+    }
+    Ok(map)
 }
 
 /// Decomposes over `comm` by a block map given as its owners and block edge (m), as a

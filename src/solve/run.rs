@@ -18,14 +18,14 @@ pub fn run_scene<const D: usize>(
     scene: &Scene,
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
-    // A fresh decomposed run builds by block (no rank holds the whole scene); a resume, a
-    // given partition file (checked against the whole particle set) or a forcing set up from
-    // the whole set builds it whole on every rank first.
-    let by_block = opts.resume.is_none()
-        && opts.partition.is_none()
-        && Simulation::<D>::builds_by_block(scene);
+    // A fresh decomposed run builds by block (no rank holds the whole scene; a partition
+    // file is checked against the census's digest); a resume or a forcing set up from the
+    // whole set builds it whole on every rank first.
+    let by_block = opts.resume.is_none() && Simulation::<D>::builds_by_block(scene);
     let (mut sim, counts) = match opts.ranks.as_ref().filter(|r| r.0.size() > 1 && by_block) {
-        Some(r) => Simulation::<D>::from_scene_by_block(scene, r.0.clone())?,
+        Some(r) => {
+            Simulation::<D>::from_scene_by_block(scene, r.0.clone(), opts.partition.as_deref())?
+        }
         None => Simulation::<D>::from_scene(scene)?,
     };
     crate::rasterize::no_fluid_check(scene, counts[0])?;
