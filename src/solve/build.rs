@@ -46,8 +46,9 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// This rank's share of `scene` over the ranks of `comm`, built by block (the module's
-    /// doc), decomposed by a METIS split of the blocks' loads (fluid 8, solid 1). Returns
-    /// the simulation and the whole scene's counts (fluid, wall, dummy). Collective.
+    /// doc), decomposed by a METIS split of the blocks' load and particles, or by the block
+    /// map of the `partition` file (checked against the census's digest). Returns the
+    /// simulation and the whole scene's counts (fluid, wall, dummy). Collective.
     pub fn from_scene_by_block(
         scene: &Scene,
         comm: Rc<dyn Comm>,
