@@ -252,34 +252,7 @@ pub use table::run_all;
 pub(crate) fn rank_scaling(exe: &Path, steps: u64) -> Result<serde_json::Value, Error> {
     let mut runs = Vec::new();
     for ranks in [1usize, 2] {
-        let o = std::process::Command::new("mpirun")
-            .args([
-                "--allow-run-as-root",
-                "--oversubscribe",
-                "--bind-to",
-                "none",
-            ])
-            .args(["-np", &ranks.to_string(), "-x", "RAYON_NUM_THREADS=1"])
-            .arg(exe)
-            .args([
-                "bench-one",
-                "--dim",
-                "3",
-                "--particles",
-                "100000",
-                "--steps",
-            ])
-            .arg(steps.to_string())
-            .output()
-            .map_err(|e| format!("cannot start mpirun (openmpi-bin): {e}"))?;
-        if !o.status.success() {
-            return Err(format!(
-                "mpirun bench failed: {}",
-                String::from_utf8_lossy(&o.stderr)
-            )
-            .into());
-        }
-        let e: BenchEntry = serde_json::from_slice(&o.stdout)?;
+        let e = scaling::bench_one_on(exe, ranks, 100_000, steps)?;
         println!(
             "{:>6} {:>4} {:>9} {:>7} {:>14.0} {:>8.0}  ranks {}, halo {:.1} %, {:.2} MB sent/step",
             e.scheme,

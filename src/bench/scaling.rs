@@ -43,7 +43,7 @@ pub fn run(exe: &Path, out: &Path, quick: bool) -> Result<serde_json::Value, Err
                 strong_fluid
             };
             tracing::info!(?mode, ranks, particles = total, "scaling run");
-            let entry = one(exe, ranks, fluid, steps)?;
+            let entry = bench_one_on(exe, ranks, fluid, steps)?;
             let s_per_step = entry.wall_s / entry.steps.max(1) as f64;
             println!(
                 "{:>6} {ranks:>3} ranks {:>9} particles  {:>8.3} s/step  peak RSS {:>7.0} MB (largest rank)  {:>6.1} msgs {:>9.0} B per rank per step  {:>4.1} collectives/step",
@@ -128,8 +128,14 @@ fn checks(runs: &[ScalingRun]) -> serde_json::Value {
     serde_json::Value::Object(v)
 }
 
-/// One `bench-one` run of the 3-D tank with `fluid` fluid particles on `ranks` ranks.
-fn one(exe: &Path, ranks: usize, fluid: usize, steps: u64) -> Result<BenchEntry, Error> {
+/// One `bench-one` run of the 3-D tank with `fluid` fluid particles on `ranks` ranks of one
+/// thread each, under its own `mpirun`.
+pub(crate) fn bench_one_on(
+    exe: &Path,
+    ranks: usize,
+    fluid: usize,
+    steps: u64,
+) -> Result<BenchEntry, Error> {
     let o = std::process::Command::new("mpirun")
         .args([
             "--allow-run-as-root",

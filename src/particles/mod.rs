@@ -145,21 +145,14 @@ impl<const D: usize> ParticleSet<D> {
     /// relative order).
     pub fn split_off_where(&mut self, take: impl Fn(&Self, usize) -> bool) -> Self {
         let mut out = Self::default();
-        let mut keep = 0;
-        for i in 0..self.len() {
+        let mut keep = vec![true; self.len()];
+        for (i, k) in keep.iter_mut().enumerate() {
             if take(self, i) {
                 out.push_from(self, i);
-            } else {
-                self.pos[keep] = self.pos[i];
-                self.vel[keep] = self.vel[i];
-                self.p[keep] = self.p[i];
-                self.rho[keep] = self.rho[i];
-                self.kind[keep] = self.kind[i];
-                self.id[keep] = self.id[i];
-                keep += 1;
+                *k = false;
             }
         }
-        self.truncate(keep);
+        self.retain_mask(&keep);
         out
     }
 
