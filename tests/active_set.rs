@@ -184,7 +184,9 @@ fn two_ranks_against_serial(scene: &str, end: &str, mpi_extra: &[&str]) {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    same_h5(&last_snapshot(&a), &last_snapshot(&b), &[]);
+    let stem = common::last_snap_stem(&a);
+    assert_eq!(common::last_snap_stem(&b), stem);
+    common::assert_same_snapshot(&a, &b, &stem, "2 ranks against serial");
     same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
     same_csv(&a.join("probes.csv"), &b.join("probes.csv"));
     if a.join("hazard.h5").exists() {

@@ -7,7 +7,7 @@
 //! a site on 4 and 8 ranks are the serial ones bit for bit; an inflow buffer built by block
 //! gives the serial run.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
@@ -90,16 +90,6 @@ fn probes(dir: &Path) -> Vec<Vec<f64>> {
     csv(&dir.join("probes.csv")).1
 }
 
-fn last_snapshot(dir: &Path) -> PathBuf {
-    let mut s: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "h5"))
-        .collect();
-    s.sort();
-    s.pop().unwrap()
-}
-
 /// Runs `scene` serially and on each of `ranks`; compares each with the serial run. `extra`:
 /// more `solve` arguments for the decomposed runs.
 fn same_as_serial(name: &str, text: &str, extra: &[&str], ranks: &[usize]) {
@@ -152,17 +142,15 @@ fn same_as_serial(name: &str, text: &str, extra: &[&str], ranks: &[usize]) {
             forces(&serial) == forces(&out),
             "{name} np {np}: forces.csv differs"
         );
-        // The particle state, written in id order: bit for bit.
-        let h = Command::new("h5diff")
-            .arg(last_snapshot(&serial))
-            .arg(last_snapshot(&out))
-            .output()
-            .unwrap();
-        assert!(
-            h.status.success(),
-            "{name} np {np}: final state differs from serial:\n{}",
-            String::from_utf8_lossy(&h.stdout)
-        );
+        // The particle state (the parts of the ranks merged in id order): bit for bit.
+        let stem = common::last_snap_stem(&serial);
+        assert_eq!(common::last_snap_stem(&out), stem, "{name} np {np}");
+        common::assert_same_snapshot(&serial, &out, &stem, &format!("{name} np {np}"));
+        if np > 1 {
+            // Each rank wrote its own part; none is the whole set.
+            let parts = runup::io::snapshots::files_of(&out, &stem);
+            assert_eq!(parts.len(), np, "{name} np {np}: parts {parts:?}");
+        }
     }
 }
 
@@ -365,7 +353,8 @@ fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
             .output()
             .unwrap();
         check(&o, &format!("merewether on {np} ranks"));
-        for f in ["hazard.h5", "snap_00001.h5"] {
+        common::assert_same_snapshot(&serial, &out, "snap_00001", &format!("merewether np {np}"));
+        for f in ["hazard.h5"] {
             let h = Command::new("h5diff")
                 .arg(serial.join(f))
                 .arg(out.join(f))

@@ -7,7 +7,6 @@ use std::path::Path;
 mod common;
 
 use common::{col, csv};
-use std::process::Command;
 
 /// 2-D dam break (L = 0.146 m, d = L/20) whose surge runs into an outlet at the far wall.
 const SCENE: &str = r#"
@@ -73,14 +72,13 @@ fn outlet_removes_fluid_and_the_mass_budget_closes() {
         // By t = 0.5 s (T ≈ 5.8) the surge has hit the far wall: a good part has left.
         assert!(out_end > 0.05 * m0, "outflow {out_end} of {m0}");
         // The last snapshot holds exactly the fluid still in the domain.
-        let f = hdf5::File::open(out.join("snap_00002.h5")).unwrap();
-        let kind: Vec<u8> = f.dataset("kind").unwrap().read_raw().unwrap();
+        let snap = runup::io::snapshots::read_merged(&out, "snap_00002").unwrap();
+        let kind = &snap.kind;
         let n = kind.iter().filter(|&&k| k == 0).count() as f64;
         assert!((n * 1000.0 * 0.0073f64.powi(2) - b.last().unwrap().0).abs() < 1e-9 * m0);
-        let pos: Vec<f64> = f.dataset("position").unwrap().read_raw().unwrap();
         // No fluid left inside the outlet (removed at the start of each step: at most one
         // step's worth may have entered since, well inside d of its face).
-        for (k, p) in kind.iter().zip(pos.chunks_exact(3)) {
+        for (k, p) in kind.iter().zip(&snap.position) {
             if *k == 0 {
                 assert!(p[0] < 0.5 + 0.0073, "fluid at x = {} in the outlet", p[0]);
             }
@@ -178,10 +176,10 @@ fn inflow_flux_and_budget_close() {
     }
     assert_eq!(runs[0], runs[1], "2 ranks changed the budget");
     // And the particle state, bit for bit (particles that entered on one rank, moved on).
-    let h = Command::new("h5diff")
-        .arg(tmp.path().join("np1/snap_00001.h5"))
-        .arg(tmp.path().join("np2/snap_00001.h5"))
-        .output()
-        .unwrap();
-    assert!(h.status.success(), "{}", String::from_utf8_lossy(&h.stdout));
+    common::assert_same_snapshot(
+        &tmp.path().join("np1"),
+        &tmp.path().join("np2"),
+        "snap_00001",
+        "an inflow channel on 2 ranks",
+    );
 }

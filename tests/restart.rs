@@ -147,16 +147,33 @@ fn kill_and_resume_scene(text: &str, ranks: &str, again: &str) {
         if f == "probes.csv" && ranks != again {
             // Sums over ranks in another order: equal to 1e-12 relative.
             same_numbers(&a, &b);
+        } else if f == "snapshots.xmf" && ranks != again {
+            // The index names each rank's part: as many snapshots at the same times.
+            let times = |x: &[u8]| String::from_utf8_lossy(x).matches("<Time ").count();
+            assert_eq!(times(&a), times(&b), "snapshots after resume");
         } else {
             assert!(a == b, "{f} differs after resume");
         }
     }
-    let last = "snap_00004.h5";
-    for name in ["position", "velocity", "pressure", "density", "kind", "id"] {
-        assert!(
-            dataset(&full.join(last), name) == dataset(&cut.join(last), name),
-            "{last}:/{name} differs after resume ({ranks} ranks)"
-        );
+    common::assert_same_snapshot(
+        &full,
+        &cut,
+        "snap_00004",
+        &format!("resumed on {again} of {ranks} ranks"),
+    );
+    {
+        // A decomposed run writes its checkpoint in parts, one per rank, named by its head
+        // (the resumed run wrote the last one; a serial run writes none).
+        let parts = std::fs::read_dir(&cut)
+            .unwrap()
+            .filter(|e| {
+                let n = e.as_ref().unwrap().file_name();
+                let n = n.to_string_lossy();
+                n.starts_with("checkpoint.") && n.ends_with(".bin") && n != "checkpoint.bin"
+            })
+            .count();
+        let expected = if again == "1" { 0 } else { again.parse().unwrap() };
+        assert_eq!(parts, expected, "checkpoint parts of a run on {again} ranks");
     }
     for name in ["h", "s", "hss", "arrival_time"] {
         assert!(
@@ -184,6 +201,12 @@ fn sigkill_and_resume_with_a_source_and_friction_on_two_ranks() {
 #[test]
 fn sigkill_on_two_ranks_and_resume_on_three_gives_the_uninterrupted_run() {
     kill_and_resume_scene(SOURCE_CHANNEL, "2", "3");
+}
+
+/// Written on two ranks in parts, resumed serially: the parts are read back whole.
+#[test]
+fn sigkill_on_two_ranks_and_resume_on_one_gives_the_uninterrupted_run() {
+    kill_and_resume_scene(SOURCE_CHANNEL, "2", "1");
 }
 
 /// Two CSV records with the same header and the same numbers to 1e-12 relative.

@@ -8,7 +8,7 @@ use crate::solve::checkpoint::FILE;
 use std::path::{Path, PathBuf};
 
 /// Files a run writes into its folder (and nothing else there is touched).
-const RUN_FILES: [&str; 9] = [
+const RUN_FILES: [&str; 8] = [
     "run.json",
     "solve.json",
     "probes.csv",
@@ -17,14 +17,18 @@ const RUN_FILES: [&str; 9] = [
     "runup_line.csv",
     "snapshots.xmf",
     FILE,
-    "checkpoint.bin.tmp",
 ];
 
 /// The lock file of a run in progress: pid and start time (s since the Unix epoch).
 const LOCK: &str = "run.lock";
 
+/// The run's own files: those named, the snapshots and their parts, the checkpoint's parts
+/// and the temporaries of either.
 fn is_run_file(name: &str) -> bool {
-    RUN_FILES.contains(&name) || (name.starts_with("snap_") && name.ends_with(".h5"))
+    let name = name.strip_suffix(".tmp").unwrap_or(name);
+    RUN_FILES.contains(&name)
+        || (name.starts_with("snap_") && name.ends_with(".h5"))
+        || (name.starts_with("checkpoint.") && name.ends_with(".bin"))
 }
 
 /// A new run writes into a folder without another run's files, or, with `--overwrite`, removes

@@ -296,6 +296,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         all_particles: a.all_particles,
         pair_list_mib: a.pair_list_mib,
         lanes: a.lanes.lanes(),
+        keep_shares: true,
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).

@@ -79,3 +79,25 @@ pub fn write_snapshot<const D: usize>(
         .map_err(&e)?;
     Ok(())
 }
+
+/// Reads one snapshot file back (rows as written).
+pub fn read_snapshot(path: &Path) -> Result<super::snapshots::SnapshotData, OutputError> {
+    let e = h5err(path);
+    let f = hdf5::File::open(path).map_err(&e)?;
+    let vector = |name: &str| -> hdf5::Result<Vec<[f64; 3]>> {
+        let v = f.dataset(name)?.read_raw::<f64>()?;
+        Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    };
+    Ok(super::snapshots::SnapshotData {
+        position: vector("position").map_err(&e)?,
+        velocity: vector("velocity").map_err(&e)?,
+        pressure: f.dataset("pressure").and_then(|d| d.read_raw()).map_err(&e)?,
+        density: f.dataset("density").and_then(|d| d.read_raw()).map_err(&e)?,
+        kind: f.dataset("kind").and_then(|d| d.read_raw()).map_err(&e)?,
+        id: f.dataset("id").and_then(|d| d.read_raw()).map_err(&e)?,
+        time: f
+            .attr("time")
+            .and_then(|a| a.read_scalar())
+            .map_err(&e)?,
+    })
+}

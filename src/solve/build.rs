@@ -54,6 +54,20 @@ impl<const D: usize> Simulation<D> {
         comm: Rc<dyn Comm>,
         partition: Option<&std::path::Path>,
     ) -> Result<(Self, [usize; 3]), DecomposeError> {
+        let split = partition.map_or(Split::Metis, Split::File);
+        Self::from_scene_split(scene, comm, split)
+    }
+
+    /// [`Simulation::from_scene_by_block`] by the block map `split` gives.
+    pub fn from_scene_split(
+        scene: &Scene,
+        comm: Rc<dyn Comm>,
+        split: Split<'_>,
+    ) -> Result<(Self, [usize; 3]), DecomposeError> {
+        let partition = match &split {
+            Split::File(p) => Some(*p),
+            _ => None,
+        };
         let alpha = scene
             .scheme
             .resolve_alpha(scene.spacing, D, scene.max_depth())
@@ -63,9 +77,21 @@ impl<const D: usize> Simulation<D> {
         let (mut counts, mut total, floor) = (c.counts, c.total, c.floor);
         let (lo, hi) = (c.lo, c.hi);
         let window = crate::parallel::plan::grown_window(lo, hi, grid.cell_size());
-        let map = match (partition, c.digest) {
-            (Some(path), Some(ours)) => {
+        let map = match (split, c.digest) {
+            (Split::File(path), Some(ours)) => {
                 super::dist::partition_map::<D>(path, comm.size(), grid.halo_width(), ours)?
+            }
+            (Split::Map(owner, edge), _) => {
+                let mut map = crate::parallel::BlockMap::covering(window.0, window.1, edge);
+                if map.owner.len() != owner.len() {
+                    return Err(DecomposeError::Other(format!(
+                        "the checkpoint's block map has {} blocks, this scene {}",
+                        owner.len(),
+                        map.owner.len()
+                    )));
+                }
+                map.owner = owner;
+                map
             }
             _ => split_blocks(scene, &*comm, window, grid.halo_width())?,
         };
@@ -103,6 +129,16 @@ impl<const D: usize> Simulation<D> {
         }
         Ok((sim, counts))
     }
+}
+
+/// Where the block map of a run built by block comes from.
+pub enum Split<'a> {
+    /// A METIS split of the census made on rank 0.
+    Metis,
+    /// The partition file at this path (`runup partition`), checked against the census.
+    File(&'a std::path::Path),
+    /// This owner per block over blocks of this edge (m): a checkpoint's.
+    Map(Vec<u32>, f64),
 }
 
 /// What the builder would make of a scene, counted without keeping a particle.

@@ -35,6 +35,10 @@ pub struct RunOptions {
     /// Instruction set of the candidate test (default: none given, the widest this CPU runs).
     /// The results are the same bits on every set (docs/decisions.md "Performance").
     pub lanes: Option<crate::neighbour::Lanes>,
+    /// Leave each rank its share at the end (default false: rank 0 gathers the final state
+    /// into the result's simulation). `runup solve` keeps the shares: it reads only the
+    /// run's figures, and no rank need hold the whole scene.
+    pub keep_shares: bool,
 }
 
 /// A finished run.

@@ -18,13 +18,31 @@ pub fn run_scene<const D: usize>(
     scene: &Scene,
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
-    // A fresh decomposed run builds by block (no rank holds the whole scene; a partition
-    // file is checked against the census's digest); a resume or a forcing set up from the
-    // whole set builds it whole on every rank first.
-    let by_block = opts.resume.is_none() && Simulation::<D>::builds_by_block(scene);
+    let nranks = opts.ranks.as_ref().map_or(1, |r| r.0.size());
+    let identity = super::checkpoint::RunIdentity::of(scene, nranks);
+    let mut head = match &opts.resume {
+        Some(path) => Some(read_head::<D>(scene, path, &identity)?),
+        None => None,
+    };
+    // A decomposed run builds by block (no rank holds the whole scene; a partition file is
+    // checked against the census's digest) and resumes from its share of the checkpoint's
+    // parts; a forcing set up from the whole set, or a checkpoint of one file, builds the
+    // whole scene on every rank first.
+    let by_block = Simulation::<D>::builds_by_block(scene)
+        && head.as_ref().is_none_or(|(cp, _)| !cp.parts.is_empty());
     let (mut sim, counts) = match opts.ranks.as_ref().filter(|r| r.0.size() > 1 && by_block) {
         Some(r) => {
-            Simulation::<D>::from_scene_by_block(scene, r.0.clone(), opts.partition.as_deref())?
+            let split = match &head {
+                None => opts
+                    .partition
+                    .as_deref()
+                    .map_or(super::build::Split::Metis, super::build::Split::File),
+                Some((cp, _)) => match cp.run.blocks.clone().filter(|b| b.2 == nranks) {
+                    Some((owner, edge, _)) => super::build::Split::Map(owner, edge),
+                    None => super::build::Split::Metis,
+                },
+            };
+            Simulation::<D>::from_scene_split(scene, r.0.clone(), split)?
         }
         None => Simulation::<D>::from_scene(scene)?,
     };
@@ -38,23 +56,16 @@ pub fn run_scene<const D: usize>(
             .and_then(|_| sim.hazard_accumulators(scene)),
         ..Default::default()
     };
-    let identity =
-        super::checkpoint::RunIdentity::of(scene, opts.ranks.as_ref().map_or(1, |r| r.0.size()));
-    if let Some(path) = &opts.resume {
-        let cp = super::checkpoint::load(path, D)?;
-        identity.check(&cp.identity, path)?;
-        if scene.end_time < cp.sim.time {
-            return Err(format!(
-                "--resume {}: end time {} s is before the checkpoint's t = {} s (a resume never \
-                 shortens the record; give an end time ≥ {} s)",
-                path.display(),
-                scene.end_time,
-                cp.sim.time,
-                cp.sim.time
-            )
-            .into());
+    if let Some((mut cp, path)) = head.take() {
+        let dir = path.parent().unwrap_or(std::path::Path::new("."));
+        if sim.dist.is_some() {
+            let part = super::restart::parts::share(&sim, dir, &cp)?;
+            let total = cp.parts.iter().map(|r| r.particles).sum();
+            sim.restore_share(cp.sim, part, total);
+        } else {
+            cp.sim.particles = super::restart::parts::whole(dir, &mut cp, D)?;
+            sim.restore(cp.sim);
         }
-        sim.restore(cp.sim);
         st = cp.run;
         tracing::info!(t = sim.time, step = sim.step, file = %path.display(), "resumed");
     }
@@ -68,6 +79,11 @@ pub fn run_scene<const D: usize>(
     }
     if let Some(d) = sim.dist.as_mut() {
         d.policy = opts.rebalance;
+        if opts.resume.is_some() {
+            // The load checks keep the uninterrupted run's schedule: one per sort, the split's
+            // first, then each step's (`parallel/rebalance.rs`).
+            d.traffic.checks = sim.step + 1;
+        }
     }
     sim.loads_on_root_only();
     if let Some(a) = &st.hazard {
@@ -233,7 +249,9 @@ pub fn run_scene<const D: usize>(
         fluid_particle_steps: w[0] as u64,
         array_particle_steps: w[1] as u64,
     };
-    sim.collect();
+    if !opts.keep_shares {
+        sim.collect();
+    }
     tracing::info!(
         steps = sim.step,
         wall_s,
@@ -258,4 +276,27 @@ pub fn run_scene<const D: usize>(
         bodies,
         halvings: rollback.halvings,
     })
+}
+
+/// The checkpoint head at `path`, checked against this run's `identity` and end time.
+fn read_head<const D: usize>(
+    scene: &Scene,
+    path: &std::path::Path,
+    identity: &super::checkpoint::RunIdentity,
+) -> Result<(super::checkpoint::Checkpoint, std::path::PathBuf), Box<dyn std::error::Error + Send + Sync>>
+{
+    let cp = super::checkpoint::load(path, D)?;
+    identity.check(&cp.identity, path)?;
+    if scene.end_time < cp.sim.time {
+        return Err(format!(
+            "--resume {}: end time {} s is before the checkpoint's t = {} s (a resume never \
+             shortens the record; give an end time ≥ {} s)",
+            path.display(),
+            scene.end_time,
+            cp.sim.time,
+            cp.sim.time
+        )
+        .into());
+    }
+    Ok((cp, path.to_path_buf()))
 }

@@ -88,6 +88,7 @@ impl VerifyOptions {
             all_particles: false,
             pair_list_mib: None,
             lanes: None,
+            keep_shares: false,
         }
     }
 }

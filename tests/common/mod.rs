@@ -286,3 +286,34 @@ pub fn inflow_channel(end: f64, every: f64) -> String {
          [[gauge]]\nname = \"mid\"\nat = [0.5, 0.0]\n"
     )
 }
+
+/// The stem (`snap_NNNNN`) of the last snapshot in the run folder `dir`, written as one file
+/// or in parts.
+pub fn last_snap_stem(dir: &Path) -> String {
+    let mut stems: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().to_str().map(String::from))
+        .filter(|n| n.starts_with("snap_") && n.ends_with(".h5") && n.len() >= 10)
+        .map(|n| n[..10].to_string())
+        .collect();
+    stems.sort();
+    stems.pop().expect("a snapshot")
+}
+
+/// Asserts that snapshot `stem` of the run folders `a` and `b` holds the same particles bit
+/// for bit, whatever the ranks that wrote each (parts merged in id order); `what` names the
+/// comparison.
+pub fn assert_same_snapshot(a: &Path, b: &Path, stem: &str, what: &str) {
+    use runup::io::snapshots::read_merged;
+    let (x, y) = (read_merged(a, stem).unwrap(), read_merged(b, stem).unwrap());
+    assert!(!x.id.is_empty(), "{what}: {stem} holds no particles");
+    let bits3 = |v: &[[f64; 3]]| -> Vec<u64> { v.iter().flatten().map(|f| f.to_bits()).collect() };
+    let bits = |v: &[f64]| -> Vec<u64> { v.iter().map(|f| f.to_bits()).collect() };
+    assert_eq!(x.id, y.id, "{what}: {stem} ids");
+    assert_eq!(x.kind, y.kind, "{what}: {stem} kinds");
+    assert!(bits3(&x.position) == bits3(&y.position), "{what}: {stem} positions differ");
+    assert!(bits3(&x.velocity) == bits3(&y.velocity), "{what}: {stem} velocities differ");
+    assert!(bits(&x.pressure) == bits(&y.pressure), "{what}: {stem} pressures differ");
+    assert!(bits(&x.density) == bits(&y.density), "{what}: {stem} densities differ");
+    assert_eq!(x.time.to_bits(), y.time.to_bits(), "{what}: {stem} time");
+}

@@ -18,6 +18,8 @@ pub(in crate::solve) struct Recorder<'a> {
     scene: &'a Scene,
     /// The output folder on rank 0 (`None` on the other ranks and without output).
     out_dir: Option<&'a Path>,
+    /// The output folder on every rank (each writes its part of a snapshot there).
+    part_dir: Option<&'a Path>,
     /// Whether the run writes output at all (every rank joins the snapshot gather then).
     writes: bool,
     /// The snapshot series.
@@ -63,6 +65,7 @@ impl<'a> Recorder<'a> {
         let mut me = Self {
             scene,
             out_dir: mine,
+            part_dir: out_dir,
             writes: out_dir.is_some(),
             snaps: None,
             csv: None,
@@ -88,8 +91,10 @@ impl<'a> Recorder<'a> {
 
     /// Continues the snapshot series and rewrites probes.csv from the samples of `st`.
     fn reopen_files(&mut self, st: &LoopState) -> Result<(), Error> {
-        if let Some(dir) = self.out_dir {
+        if let Some(dir) = self.part_dir {
             self.snaps = Some(Snapshots::resume(dir, st.snapshots.clone())?);
+        }
+        if let Some(dir) = self.out_dir {
             let mut c = ProbeCsv::create(&dir.join("probes.csv"), &self.scene.probe)?;
             for s in &st.samples {
                 c.write(s)?;
@@ -179,23 +184,41 @@ impl<'a> Recorder<'a> {
         sim.time + self.eps >= st.next_out || done
     }
 
-    /// Writes a snapshot (particles in id order: the same file for any rank count; the gather
-    /// is collective) and logs the mass budget where water comes in or leaves.
+    /// Writes a snapshot, rows in id order: one file from a serial run, one part per rank from
+    /// a decomposed one (each rank its own particles; rank 0 gathers the counts and writes
+    /// the index: collective). Logs the mass budget where water comes in or leaves.
     pub fn output<const D: usize>(
         &mut self,
         sim: &Simulation<D>,
         st: &mut LoopState,
     ) -> Result<(), Error> {
-        if self.writes {
-            if sim.dist.is_none() {
+        if let (true, Some(sn)) = (self.writes, self.snaps.as_mut()) {
+            let clock = std::time::Instant::now();
+            match &sim.dist {
                 // Serial: rows in id order through a 4 B/particle order, no copy.
-                if let Some(sn) = self.snaps.as_mut() {
+                None => {
                     let all = sim.all_particles();
                     sn.write(&all, Some(&all.id_order()), sim.time, sim.step)?;
                 }
-            } else if let (Some(sn), Some((ps, _))) = (self.snaps.as_mut(), sim.gather_by_id()) {
-                sn.write(&ps, None, sim.time, sim.step)?;
+                Some(d) => {
+                    let (ps, _) = sim.share_by_id();
+                    sn.write_part(&ps, None, d.comm().rank(), sim.time, sim.step)?;
+                    let counts = d.comm().gather(&(ps.len() as u64).to_le_bytes());
+                    let parts = counts.map_or(Vec::new(), |c| {
+                        c.iter()
+                            .map(|b| {
+                                u64::from_le_bytes(b[..8].try_into().unwrap_or([0; 8])) as usize
+                            })
+                            .collect()
+                    });
+                    sn.record(sim.time, parts, sim.is_root())?;
+                }
             }
+            tracing::debug!(
+                t = sim.time,
+                write_s = clock.elapsed().as_secs_f64(),
+                "snapshot"
+            );
         }
         if sim.forcing.inflow.is_some() || !sim.forcing.outlets.is_empty() {
             // Collective: every rank adds its share.

@@ -6,27 +6,27 @@
 //! scalars that carry from one step to the next (time, step, the last step's speed and
 //! acceleration maxima and eddy viscosity for Δt, the inflow buffer, counters) and the run
 //! loop's own state (next probe and output times, samples, snapshots, run-up line, hazard
-//! accumulators). Rank 0 gathers it and writes `checkpoint.bin` (a temporary file renamed over
-//! the last one, so a kill during the write keeps the previous checkpoint); every rank reads it
-//! on resume. Format: the magic `RUNUPCK6`, the SHA-256 of the body (32 bytes), then the body:
-//! the bincode encoding of [`Checkpoint`] (little-endian, f64 bits exact). A damaged file fails
-//! the checksum; a checkpoint of another scene, spacing or dimension fails its [`RunIdentity`].
+//! accumulators). A serial run writes it all to `checkpoint.bin`; a decomposed run writes
+//! each rank's particles to a part of its own and rank 0 the rest to `checkpoint.bin`, which
+//! names the parts and their digests ([`super::parts`]). Every file goes through a temporary
+//! renamed over the last one, so a kill during the write keeps the previous checkpoint. The
+//! frame ([`super::framed`]): the magic `RUNUPCK7`, the SHA-256 of the body, then the bincode
+//! encoding of [`Checkpoint`]. A damaged file fails the checksum; a checkpoint of another
+//! scene, spacing or dimension fails its [`RunIdentity`].
 
+pub use super::parts::{Part, PartRef};
 use crate::forcing::inflow::InflowState;
 use crate::forcing::source::SourcesState;
-use crate::particles::{ParticleKind, ParticleSet};
 use crate::solve::sample::Sample;
 use crate::solve::Simulation;
 use crate::sph::timestep::Dt;
-use bincode::Options;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 pub use crate::solve::identity::{CheckpointError, RunIdentity};
 
-const MAGIC: &[u8; 8] = b"RUNUPCK6";
+const MAGIC: &[u8; 8] = b"RUNUPCK7";
 
 /// File name of the checkpoint inside a run directory.
 pub const FILE: &str = "checkpoint.bin";
@@ -76,16 +76,9 @@ pub struct SimState {
     nu_t_max: f64,
     inflow: Option<InflowState>,
     sources: Option<SourcesState>,
-    /// Particles in id order; vectors flattened (D per particle).
-    pos: Vec<f64>,
-    vel: Vec<f64>,
-    p: Vec<f64>,
-    rho: Vec<f64>,
-    kind: Vec<ParticleKind>,
-    id: Vec<u32>,
-    /// Surface/thin flags of the last density pass, in id order: the monitor's interior
-    /// density and the hydrostatic probes read them, so a rollback evaluates as recorded.
-    flags: Vec<u8>,
+    /// Particles in id order with their flags (empty where a decomposed run wrote them in
+    /// parts, [`super::parts`]).
+    pub particles: Part,
     /// Fluid particles found inside a solid in the last step (the monitor's penetration share).
     inside: usize,
     /// Δt multiplier left by `--on-instability halve-dt` retries (1: none).
@@ -105,8 +98,8 @@ pub struct LoopState {
     pub next_log: f64,
     /// Probe samples so far.
     pub samples: Vec<Sample>,
-    /// Snapshots written: (time s, file, particles).
-    pub snapshots: Vec<(f64, String, usize)>,
+    /// Snapshots written.
+    pub snapshots: Vec<crate::io::snapshots::Snap>,
     /// Run-up line so far.
     pub runup_line: Option<crate::solve::runup_line::RunupLine>,
     /// Hazard accumulators so far.
@@ -119,6 +112,9 @@ pub struct LoopState {
     pub blocks: Option<(Vec<u32>, f64, usize)>,
     /// The loads' rows so far (rank 0).
     pub forces: Vec<crate::loads::ForceRow>,
+    /// Checkpoints written so far (a decomposed run's parts alternate between two
+    /// generations by it, [`super::parts`]).
+    pub checkpoints: u64,
 }
 
 /// Everything a resumed run needs.
@@ -130,29 +126,38 @@ pub struct Checkpoint {
     pub sim: SimState,
     /// The run loop.
     pub run: LoopState,
-}
-
-fn flat<const D: usize>(v: &[[f64; D]]) -> Vec<f64> {
-    v.iter().flatten().copied().collect()
-}
-
-fn unflat<const D: usize>(v: &[f64]) -> Vec<[f64; D]> {
-    v.chunks_exact(D)
-        .map(|c| std::array::from_fn(|k| c[k]))
-        .collect()
+    /// A decomposed run's parts, one per rank in rank order (empty: the particles are in
+    /// `sim`).
+    pub parts: Vec<PartRef>,
 }
 
 impl<const D: usize> Simulation<D> {
     /// The state, gathered in id order on rank 0 (collective; `None` on other ranks).
     pub fn capture(&self) -> Option<SimState> {
+        let (loads, nu_t_max) = self.capture_totals();
+        let (ps, flags) = self.gather_by_id()?;
+        Some(self.state_with(Part::of(&ps, flags), loads, nu_t_max))
+    }
+
+    /// The collective figures of a state: the loads' open window over every rank (rank 0)
+    /// and the largest eddy viscosity.
+    pub(super) fn capture_totals(&self) -> (Option<(f64, crate::loads::Impulses)>, f64) {
         let nu_t_max = self.nu_t_max();
-        // Collective, before the ranks other than 0 leave.
         let loads = self
             .load_totals()
             .zip(self.loads.as_ref())
             .map(|(a, l)| (l.window_start, a));
-        let (ps, flags) = self.gather_by_id()?;
-        Some(SimState {
+        (loads, nu_t_max)
+    }
+
+    /// The state with `particles` and the collective figures given.
+    pub(super) fn state_with(
+        &self,
+        particles: Part,
+        loads: Option<(f64, crate::loads::Impulses)>,
+        nu_t_max: f64,
+    ) -> SimState {
+        SimState {
             dim: D,
             time: self.time,
             step: self.step,
@@ -166,17 +171,11 @@ impl<const D: usize> Simulation<D> {
             nu_t_max,
             inflow: self.forcing.inflow.as_ref().map(|i| i.state()),
             sources: self.forcing.sources.as_ref().map(|s| s.state()),
-            pos: flat(&ps.pos),
-            vel: flat(&ps.vel),
-            p: ps.p,
-            rho: ps.rho,
-            kind: ps.kind,
-            id: ps.id,
-            flags,
+            particles,
             inside: self.report.penetration.inside,
             dt_scale: self.dt_scale,
             loads,
-        })
+        }
     }
 
     /// Takes a captured state into a simulation built from the same scene, before it is
@@ -184,19 +183,27 @@ impl<const D: usize> Simulation<D> {
     /// flags, so a sample taken now reads what it read then to round-off (the kept state was in
     /// the order of its step's sort, made before that step moved them; the next step's sort
     /// gives both the same order, so the run continues as it would have).
-    pub fn restore(&mut self, s: SimState) {
+    pub fn restore(&mut self, mut s: SimState) {
         // The state holds every particle: the active set starts again from it.
         if let Some(a) = self.active.as_mut() {
             a.reset();
         }
-        self.ps = ParticleSet {
-            pos: unflat::<D>(&s.pos),
-            vel: unflat::<D>(&s.vel),
-            p: s.p,
-            rho: s.rho,
-            kind: s.kind,
-            id: s.id,
-        };
+        let flags = std::mem::take(&mut s.particles.flags);
+        self.ps = std::mem::take(&mut s.particles).into_set();
+        self.restore_scalars(s);
+        let perm = self
+            .grid
+            .sort_within(&self.ps.pos, Some(&self.ps.id), self.window);
+        self.ps.reorder(perm, &mut self.visited);
+        let flags = perm
+            .iter()
+            .map(|&i| flags.get(i as usize).copied().unwrap_or(0))
+            .collect();
+        self.scheme.core_mut().flags = flags;
+    }
+
+    /// The scalars of `s` (its particles aside).
+    pub(super) fn restore_scalars(&mut self, s: SimState) {
         self.time = s.time;
         self.step = s.step;
         self.last_dt = s.last_dt;
@@ -212,17 +219,8 @@ impl<const D: usize> Simulation<D> {
             l.window_start = t0;
             l.acc = acc;
         }
-        let perm = self
-            .grid
-            .sort_within(&self.ps.pos, Some(&self.ps.id), self.window);
-        self.ps.reorder(perm, &mut self.visited);
-        let flags = perm
-            .iter()
-            .map(|&i| s.flags.get(i as usize).copied().unwrap_or(0))
-            .collect();
         // Only its maximum carries over (into the next Δt); the step recomputes it.
         let core = self.scheme.core_mut();
-        core.flags = flags;
         core.ghost.clear();
         core.nu_t.clear();
         core.nu_t.push(s.nu_t_max as f32);
@@ -267,10 +265,27 @@ pub fn write<const D: usize>(
         c.reach = l.combine(sim);
         c
     });
-    let Some(state) = sim.capture() else {
+    let Some(dir) = dir else {
         return Ok(());
     };
-    let (Some(dir), Some(sn)) = (dir, snaps) else {
+    let out = |e: CheckpointError| crate::solve::SolveError::Output(e.to_string());
+    // A decomposed run: every rank writes its own part, rank 0 the head that names them.
+    let generation = st.checkpoints % 2;
+    st.checkpoints += 1;
+    let (state, parts) = if sim.dist.is_some() {
+        let (loads, nu_t_max) = sim.capture_totals();
+        let parts = super::parts::write_share(sim, dir, generation).map_err(out)?;
+        match parts {
+            Some(p) => (sim.state_with(Part::default(), loads, nu_t_max), p),
+            None => return Ok(()),
+        }
+    } else {
+        match sim.capture() {
+            Some(s) => (s, Vec::new()),
+            None => return Ok(()),
+        }
+    };
+    let Some(sn) = snaps.filter(|_| sim.is_root()) else {
         return Ok(());
     };
     let mut run = st.clone();
@@ -284,8 +299,14 @@ pub fn write<const D: usize>(
         identity: identity.clone(),
         sim: state,
         run,
+        parts,
     };
-    let path = save(dir, &cp).map_err(|e| crate::solve::SolveError::Output(e.to_string()))?;
+    let path = save(dir, &cp).map_err(out)?;
+    // The head now names this generation's parts (or none): the others are no checkpoint's.
+    super::parts::remove_generation(dir, 1 - generation);
+    if cp.parts.is_empty() {
+        super::parts::remove_generation(dir, generation);
+    }
     tracing::info!(
         step = sim.step,
         t = sim.time,
@@ -299,85 +320,33 @@ pub fn write<const D: usize>(
 /// Writes `cp` to `dir/checkpoint.bin` through a temporary file.
 pub fn save(dir: &Path, cp: &Checkpoint) -> Result<PathBuf, CheckpointError> {
     let path = dir.join(FILE);
-    let tmp = dir.join(format!("{FILE}.tmp"));
-    let io = |source| CheckpointError::Io {
-        path: tmp.clone(),
-        source,
-    };
-    let body = bincode::serialize(cp).map_err(|e| CheckpointError::Format {
-        path: tmp.clone(),
-        why: e.to_string(),
-    })?;
-    let sum = {
-        use sha2::Digest;
-        sha2::Sha256::digest(&body)
-    };
-    let mut f = std::fs::File::create(&tmp).map_err(io)?;
-    f.write_all(MAGIC).map_err(io)?;
-    f.write_all(&sum).map_err(io)?;
-    f.write_all(&body).map_err(io)?;
-    f.sync_all().map_err(io)?;
-    std::fs::rename(&tmp, &path).map_err(|source| CheckpointError::Io {
-        path: path.clone(),
-        source,
-    })?;
+    super::framed::save(&path, MAGIC, cp)?;
     Ok(path)
 }
 
-/// Reads a checkpoint file and checks that it holds `dim`-dimensional particles.
+/// Reads a checkpoint file (the head of a decomposed run's parts) and checks that it holds
+/// `dim`-dimensional particles.
 pub fn load(path: &Path, dim: usize) -> Result<Checkpoint, CheckpointError> {
+    let (cp, _): (Checkpoint, _) = super::framed::load(path, MAGIC, "checkpoint")?;
     let fmt = |why: String| CheckpointError::Format {
         path: path.into(),
         why,
     };
-    let mut f = std::fs::File::open(path).map_err(|source| CheckpointError::Io {
-        path: path.into(),
-        source,
-    })?;
-    let mut buf = Vec::new();
-    f.read_to_end(&mut buf)
-        .map_err(|source| CheckpointError::Io {
-            path: path.into(),
-            source,
-        })?;
-    if buf.len() >= 8 && buf.starts_with(b"RUNUPCK") && &buf[..MAGIC.len()] != MAGIC {
-        return Err(fmt(
-            "written by another version of runup (another format): start the run again".into(),
-        ));
-    }
-    let head = MAGIC.len() + 32;
-    if buf.len() < head || &buf[..MAGIC.len()] != MAGIC {
-        return Err(fmt("not a runup checkpoint (no RUNUPCK6 header)".into()));
-    }
-    let sum = {
-        use sha2::Digest;
-        sha2::Sha256::digest(&buf[head..])
-    };
-    if sum.as_slice() != &buf[MAGIC.len()..head] {
-        return Err(fmt(
-            "damaged: the SHA-256 of its body does not match the one it was written with".into(),
-        ));
-    }
-    // A checksum-true body that still fails to decode is from another build of runup.
-    let cp: Checkpoint = bincode::DefaultOptions::new()
-        .with_fixint_encoding()
-        .allow_trailing_bytes()
-        .with_limit(buf.len() as u64)
-        .deserialize(&buf[head..])
-        .map_err(|e| fmt(format!("unreadable ({e})")))?;
     if cp.sim.dim != dim {
         return Err(fmt(format!(
             "holds a {}-D run, the scene is {dim}-D",
             cp.sim.dim
         )));
     }
-    let n = cp.sim.id.len();
-    let s = &cp.sim;
-    if s.flags.len() != n || s.kind.len() != n || !(s.dt_scale > 0.0 && s.dt_scale <= 1.0) {
-        return Err(fmt("inconsistent particle arrays or Δt multiplier".into()));
+    if !(cp.sim.dt_scale > 0.0 && cp.sim.dt_scale <= 1.0) {
+        return Err(fmt("inconsistent Δt multiplier".into()));
     }
-    if s.pos.len() != n * dim || s.vel.len() != n * dim || s.p.len() != n || s.rho.len() != n {
-        return Err(fmt("particle arrays of different lengths".into()));
+    cp.sim.particles.check(dim).map_err(fmt)?;
+    if !cp.parts.is_empty() && !cp.sim.particles.is_empty() {
+        return Err(fmt("holds particles both in itself and in parts".into()));
+    }
+    if let Some(r) = cp.parts.iter().find(|r| !r.sane()) {
+        return Err(fmt(format!("names a part `{}` outside its folder", r.file)));
     }
     Ok(cp)
 }

@@ -1,0 +1,324 @@
+//! A decomposed run's checkpoint in parts (ARCHITECTURE.md "Parallel runs at scale"): every
+//! rank writes its own particles, in id order, to `checkpoint.{a,b}.pKKKK.bin`, and rank 0
+//! writes the head, `checkpoint.bin`, which names the parts with their digests. The parts
+//! alternate between two generations, so the head always names a whole set: a kill while the
+//! parts are written leaves the last head and its generation intact, and the other
+//! generation is removed once a new head is in place. A resume on the ranks and block map
+//! that wrote it reads only its own part; on another count (or after a split moved blocks)
+//! every rank reads the parts one after another and keeps what falls in its blocks, so no
+//! rank holds more than its share and one part.
+
+use super::checkpoint::{Checkpoint, SimState};
+use super::framed::hex;
+use super::identity::CheckpointError;
+use crate::particles::{ParticleKind, ParticleSet};
+use crate::solve::Simulation;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"RUNUPPT1";
+
+/// Particles of a checkpoint in id order, vectors flattened (D per particle), with the
+/// surface/thin flags of the last density pass (the monitor's interior density and the
+/// hydrostatic probes read them, so a rollback evaluates as recorded).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Part {
+    pos: Vec<f64>,
+    vel: Vec<f64>,
+    p: Vec<f64>,
+    rho: Vec<f64>,
+    kind: Vec<ParticleKind>,
+    id: Vec<u32>,
+    pub(super) flags: Vec<u8>,
+}
+
+impl Part {
+    /// The particles of `ps` (in its order) with their flags.
+    pub fn of<const D: usize>(ps: &ParticleSet<D>, flags: Vec<u8>) -> Self {
+        Self {
+            pos: ps.pos.iter().flatten().copied().collect(),
+            vel: ps.vel.iter().flatten().copied().collect(),
+            p: ps.p.clone(),
+            rho: ps.rho.clone(),
+            kind: ps.kind.clone(),
+            id: ps.id.clone(),
+            flags,
+        }
+    }
+
+    /// As a particle set (the flags left out).
+    pub fn into_set<const D: usize>(self) -> ParticleSet<D> {
+        let unflat = |v: &[f64]| -> Vec<[f64; D]> {
+            v.chunks_exact(D)
+                .map(|c| std::array::from_fn(|k| c[k]))
+                .collect()
+        };
+        ParticleSet {
+            pos: unflat(&self.pos),
+            vel: unflat(&self.vel),
+            p: self.p,
+            rho: self.rho,
+            kind: self.kind,
+            id: self.id,
+        }
+    }
+
+    /// Particles held.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    /// True without particles.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Arrays of one length for `dim`-dimensional particles.
+    pub(super) fn check(&self, dim: usize) -> Result<(), String> {
+        let n = self.len();
+        if self.flags.len() != n || self.kind.len() != n || self.p.len() != n {
+            return Err("inconsistent particle arrays".into());
+        }
+        if self.pos.len() != n * dim || self.vel.len() != n * dim || self.rho.len() != n {
+            return Err("particle arrays of different lengths".into());
+        }
+        Ok(())
+    }
+
+    /// Appends the particles of `o` for which `keep(position)`.
+    fn take_from(&mut self, o: Part, dim: usize, mut keep: impl FnMut(&[f64]) -> bool) {
+        for i in 0..o.len() {
+            let x = &o.pos[i * dim..(i + 1) * dim];
+            if keep(x) {
+                self.pos.extend_from_slice(x);
+                self.vel.extend_from_slice(&o.vel[i * dim..(i + 1) * dim]);
+                self.p.push(o.p[i]);
+                self.rho.push(o.rho[i]);
+                self.kind.push(o.kind[i]);
+                self.id.push(o.id[i]);
+                self.flags.push(o.flags[i]);
+            }
+        }
+    }
+
+    /// The same particles in id order.
+    fn by_id(self, dim: usize) -> Self {
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_unstable_by_key(|&i| self.id[i]);
+        let v = |a: &[f64]| -> Vec<f64> {
+            order
+                .iter()
+                .flat_map(|&i| a[i * dim..(i + 1) * dim].iter().copied())
+                .collect()
+        };
+        Self {
+            pos: v(&self.pos),
+            vel: v(&self.vel),
+            p: order.iter().map(|&i| self.p[i]).collect(),
+            rho: order.iter().map(|&i| self.rho[i]).collect(),
+            kind: order.iter().map(|&i| self.kind[i]).collect(),
+            id: order.iter().map(|&i| self.id[i]).collect(),
+            flags: order.iter().map(|&i| self.flags[i]).collect(),
+        }
+    }
+}
+
+/// A part as the head names it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PartRef {
+    /// File name in the run folder.
+    pub file: String,
+    /// SHA-256 of its body, hex.
+    pub sha256: String,
+    /// Particles in it.
+    pub particles: u64,
+}
+
+impl PartRef {
+    /// A plain file name of the checkpoint's own (never a path out of the folder).
+    pub(super) fn sane(&self) -> bool {
+        self.file.starts_with("checkpoint.")
+            && !self.file.contains(['/', '\\'])
+            && !self.file.contains("..")
+    }
+}
+
+fn part_name(generation: u64, rank: usize) -> String {
+    let g = if generation == 0 { 'a' } else { 'b' };
+    format!("checkpoint.{g}.p{rank:04}.bin")
+}
+
+/// Writes this rank's part of generation `generation` into `dir` (collective): the parts of
+/// every rank named on rank 0, `None` on the others. A rank that cannot write still joins
+/// the gather, so the others never wait on it, and every rank then fails by name.
+pub(super) fn write_share<const D: usize>(
+    sim: &Simulation<D>,
+    dir: &Path,
+    generation: u64,
+) -> Result<Option<Vec<PartRef>>, CheckpointError> {
+    let Some(d) = sim.dist.as_ref() else {
+        return Ok(None);
+    };
+    let (ps, flags) = sim.share_by_id();
+    let part = Part::of(&ps, flags);
+    drop(ps);
+    let file = part_name(generation, d.comm().rank());
+    let saved = super::framed::save(&dir.join(&file), MAGIC, &part);
+    let me = saved.as_ref().ok().map(|sum| PartRef {
+        file,
+        sha256: hex(sum),
+        particles: part.len() as u64,
+    });
+    let all = d
+        .comm()
+        .gather(&me.map_or(Vec::new(), |r| serde_json::to_vec(&r).unwrap_or_default()));
+    saved?;
+    let Some(all) = all else { return Ok(None) };
+    let refs: Vec<PartRef> = all
+        .iter()
+        .filter_map(|b| serde_json::from_slice(b).ok())
+        .collect();
+    if refs.len() != all.len() {
+        return Err(CheckpointError::Format {
+            path: dir.join(super::checkpoint::FILE),
+            why: format!(
+                "{} of {} ranks could not write their part; the last checkpoint stays",
+                all.len() - refs.len(),
+                all.len()
+            ),
+        });
+    }
+    Ok(Some(refs))
+}
+
+/// Removes the parts of generation `generation` (after a head that names the other one is
+/// in place; a file that cannot go stays, unnamed by any head).
+pub(super) fn remove_generation(dir: &Path, generation: u64) {
+    let prefix = &part_name(generation, 0)[..13];
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            if name.starts_with(prefix) && name.ends_with(".bin") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+/// Reads part `r` of the checkpoint in `dir`, checked against the digest its head names.
+pub fn load_part(dir: &Path, r: &PartRef, dim: usize) -> Result<Part, CheckpointError> {
+    let path = dir.join(&r.file);
+    let (part, sum): (Part, _) = super::framed::load(&path, MAGIC, "checkpoint part")?;
+    let fmt = |why: String| CheckpointError::Format {
+        path: path.clone(),
+        why,
+    };
+    if hex(&sum) != r.sha256 {
+        return Err(fmt(
+            "is not the part its checkpoint.bin names (its digest differs)".into(),
+        ));
+    }
+    part.check(dim).map_err(fmt)?;
+    if part.len() as u64 != r.particles {
+        return Err(fmt(format!(
+            "holds {} particles, its checkpoint.bin says {}",
+            part.len(),
+            r.particles
+        )));
+    }
+    Ok(part)
+}
+
+/// Every particle of `cp` in id order: its own, or its parts' read from `dir` (a resume that
+/// builds the whole scene).
+pub fn whole(dir: &Path, cp: &mut Checkpoint, dim: usize) -> Result<Part, CheckpointError> {
+    if cp.parts.is_empty() {
+        return Ok(std::mem::take(&mut cp.sim.particles));
+    }
+    let mut all = Part::default();
+    for r in &cp.parts {
+        all.take_from(load_part(dir, r, dim)?, dim, |_| true);
+    }
+    Ok(all.by_id(dim))
+}
+
+/// This rank's share of the particles of `cp` under `sim`'s decomposition: its own part where
+/// the ranks and the block map are those that wrote it, else what falls in its blocks of
+/// every part, read one after another.
+pub fn share<const D: usize>(
+    sim: &Simulation<D>,
+    dir: &Path,
+    cp: &Checkpoint,
+) -> Result<Part, CheckpointError> {
+    let Some(d) = sim.dist.as_ref() else {
+        return Err(CheckpointError::Format {
+            path: dir.join(super::checkpoint::FILE),
+            why: "a share of a serial run".into(),
+        });
+    };
+    let same = cp.parts.len() == d.comm().size()
+        && cp
+            .run
+            .blocks
+            .as_ref()
+            .is_some_and(|b| b.0 == d.map.owner && b.1 == d.map.edge);
+    if same {
+        return load_part(dir, &cp.parts[d.comm().rank()], D);
+    }
+    let mut mine = Part::default();
+    for r in &cp.parts {
+        mine.take_from(load_part(dir, r, D)?, D, |x| {
+            d.owns_point(&std::array::from_fn(|k| x[k]))
+        });
+    }
+    Ok(mine)
+}
+
+impl<const D: usize> Simulation<D> {
+    /// This rank's own particles, the solids its active set holds out included (flag 0), in
+    /// id order, with their surface flags: its share of [`Simulation::gather_by_id`],
+    /// gathered nowhere.
+    pub fn share_by_id(&self) -> (ParticleSet<D>, Vec<u8>) {
+        let flags = &self.scheme.core().flags;
+        let mut ps = ParticleSet::default();
+        let mut f = Vec::new();
+        for i in 0..self.ps.len() {
+            if self.owns(i) {
+                ps.push_from(&self.ps, i);
+                f.push(flags.get(i).copied().unwrap_or(0));
+            }
+        }
+        if let Some(a) = self.active.as_ref() {
+            for i in 0..a.dormant.len() {
+                ps.push_from(&a.dormant, i);
+                f.push(0);
+            }
+        }
+        let perm = ps.id_order();
+        ps.reorder(&perm, &mut Vec::new());
+        let f = perm.iter().map(|&i| f[i as usize]).collect();
+        (ps, f)
+    }
+
+    /// Takes this rank's `part` of a checkpointed state `s` into a decomposed simulation built
+    /// by block from the same scene (before its active set is on), with `total` particles
+    /// over all ranks: the particles join the arrays as owned, then migrate, sort and sum
+    /// their densities as [`Simulation::distribute`] leaves a split of the whole state.
+    pub fn restore_share(&mut self, s: SimState, part: Part, total: u64) {
+        if let Some(a) = self.active.as_mut() {
+            a.reset();
+        }
+        self.ps = part.into_set();
+        self.restore_scalars(s);
+        let n = self.ps.len();
+        if let Some(d) = self.dist.as_mut() {
+            d.own_all(n, total);
+        }
+        self.sort();
+        self.scheme.core_mut().density(&mut self.ps, &self.grid);
+        self.ps.fit(0.125);
+        let n = self.ps.len();
+        self.scheme.core_mut().fit(n, 0.125);
+    }
+}
