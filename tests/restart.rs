@@ -172,8 +172,15 @@ fn kill_and_resume_scene(text: &str, ranks: &str, again: &str) {
                 n.starts_with("checkpoint.") && n.ends_with(".bin") && n != "checkpoint.bin"
             })
             .count();
-        let expected = if again == "1" { 0 } else { again.parse().unwrap() };
-        assert_eq!(parts, expected, "checkpoint parts of a run on {again} ranks");
+        let expected = if again == "1" {
+            0
+        } else {
+            again.parse().unwrap()
+        };
+        assert_eq!(
+            parts, expected,
+            "checkpoint parts of a run on {again} ranks"
+        );
     }
     for name in ["h", "s", "hss", "arrival_time"] {
         assert!(

@@ -196,7 +196,7 @@ pub(crate) enum Command {
         /// Steps to time.
         #[arg(long)]
         steps: u64,
-        /// MiB the step's neighbour lists may take per process (default: the solve's, 64).
+        /// MiB the step's neighbour lists may take over all ranks (default: the solve's, 64).
         #[arg(long)]
         pair_list_mib: Option<usize>,
     },

@@ -67,8 +67,8 @@ pub struct SolveArgs {
     /// set").
     #[arg(long)]
     pub all_particles: bool,
-    /// Memory the step's neighbour lists may take, MiB (default 64; 0: only where fluid is at
-    /// most an eighth of the particles). More lists make a large scene's step faster, never
+    /// Memory the step's neighbour lists may take over all ranks, MiB (default 64, each of P
+    /// ranks its P-th; 0: only where fluid is at most an eighth of the particles). More lists make a large scene's step faster, never
     /// its results different (docs/decisions.md "Active set").
     #[arg(long)]
     pub pair_list_mib: Option<usize>,

@@ -91,13 +91,16 @@ pub fn read_snapshot(path: &Path) -> Result<super::snapshots::SnapshotData, Outp
     Ok(super::snapshots::SnapshotData {
         position: vector("position").map_err(&e)?,
         velocity: vector("velocity").map_err(&e)?,
-        pressure: f.dataset("pressure").and_then(|d| d.read_raw()).map_err(&e)?,
-        density: f.dataset("density").and_then(|d| d.read_raw()).map_err(&e)?,
+        pressure: f
+            .dataset("pressure")
+            .and_then(|d| d.read_raw())
+            .map_err(&e)?,
+        density: f
+            .dataset("density")
+            .and_then(|d| d.read_raw())
+            .map_err(&e)?,
         kind: f.dataset("kind").and_then(|d| d.read_raw()).map_err(&e)?,
         id: f.dataset("id").and_then(|d| d.read_raw()).map_err(&e)?,
-        time: f
-            .attr("time")
-            .and_then(|a| a.read_scalar())
-            .map_err(&e)?,
+        time: f.attr("time").and_then(|a| a.read_scalar()).map_err(&e)?,
     })
 }

@@ -29,8 +29,8 @@ use crate::sph::scheme::PressureScheme;
 use crate::sph::timestep::{Dt, DtLimit};
 use std::collections::BTreeMap;
 
-/// Bytes the step's lists may take in all where the fluid is more than an eighth of the
-/// particles (64 MiB): a lab tank or a town's flooded streets list their pairs, a tank of a
+/// Bytes the step's lists may take in all (over every rank) where the fluid is more than an
+/// eighth of the particles (64 MiB): a lab tank or a town's flooded streets list their pairs, a tank of a
 /// million particles full of water (~1 GB of lists) searches (docs/decisions.md "Active set").
 const PAIR_LIST_BUDGET: usize = 64 << 20;
 
@@ -263,7 +263,8 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Sets the bytes the step's lists may take where the fluid is more than an eighth of the
-    /// particles (default 64 MiB; 0: only the eighth rule lists). The lists change the time of
+    /// particles, over all ranks (each rank its P-th; default 64 MiB; 0: only the eighth rule
+    /// lists). The lists change the time of
     /// a step, never its results.
     pub fn set_pair_list_budget(&mut self, bytes: usize) {
         self.pair_list_budget = bytes;
@@ -293,7 +294,10 @@ impl<const D: usize> Simulation<D> {
         let fluid = kind.iter().filter(|k| !k.is_solid()).count();
         let sparse = 8 * fluid <= kind.len() + self.dormant();
         let bytes = fluid * self.scheme.core().lattice_neighbours() * PAIR_LIST_BYTES;
-        let lists = sparse || bytes <= self.pair_list_budget;
+        // The budget is the run's: each of P ranks lists within its P-th, so a decomposed run
+        // lists where the serial run would and its ranks add up to the serial run's memory.
+        let ranks = self.dist.as_ref().map_or(1, |d| d.comm().size());
+        let lists = sparse || bytes <= self.pair_list_budget / ranks;
         self.scheme.core_mut().pair_lists = lists;
         if self.scheme.kind() != crate::sph::scheme::SchemeKind::Eisph {
             return;

@@ -225,6 +225,16 @@ pub fn run_scene<const D: usize>(
         sim.gather_hazard(a);
     }
     let runup_line = rec.finish(&sim, &st, wall_s)?;
+    if let Some(d) = &sim.dist {
+        // Each rank's own peak, its snapshots', checkpoints' and maps' writes included.
+        let rss = crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0);
+        tracing::info!(
+            rank = d.comm().rank(),
+            owned = d.owned(),
+            peak_rss_mb = rss / 1e6,
+            "rank memory"
+        );
+    }
     if let (Some(l), Some(p), true) = (&sim.loads, &sim.scheme.core().loads, root) {
         let cost = l.cost_s + p.seconds;
         tracing::info!(
@@ -283,8 +293,10 @@ fn read_head<const D: usize>(
     scene: &Scene,
     path: &std::path::Path,
     identity: &super::checkpoint::RunIdentity,
-) -> Result<(super::checkpoint::Checkpoint, std::path::PathBuf), Box<dyn std::error::Error + Send + Sync>>
-{
+) -> Result<
+    (super::checkpoint::Checkpoint, std::path::PathBuf),
+    Box<dyn std::error::Error + Send + Sync>,
+> {
     let cp = super::checkpoint::load(path, D)?;
     identity.check(&cp.identity, path)?;
     if scene.end_time < cp.sim.time {

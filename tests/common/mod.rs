@@ -311,9 +311,21 @@ pub fn assert_same_snapshot(a: &Path, b: &Path, stem: &str, what: &str) {
     let bits = |v: &[f64]| -> Vec<u64> { v.iter().map(|f| f.to_bits()).collect() };
     assert_eq!(x.id, y.id, "{what}: {stem} ids");
     assert_eq!(x.kind, y.kind, "{what}: {stem} kinds");
-    assert!(bits3(&x.position) == bits3(&y.position), "{what}: {stem} positions differ");
-    assert!(bits3(&x.velocity) == bits3(&y.velocity), "{what}: {stem} velocities differ");
-    assert!(bits(&x.pressure) == bits(&y.pressure), "{what}: {stem} pressures differ");
-    assert!(bits(&x.density) == bits(&y.density), "{what}: {stem} densities differ");
+    assert!(
+        bits3(&x.position) == bits3(&y.position),
+        "{what}: {stem} positions differ"
+    );
+    assert!(
+        bits3(&x.velocity) == bits3(&y.velocity),
+        "{what}: {stem} velocities differ"
+    );
+    assert!(
+        bits(&x.pressure) == bits(&y.pressure),
+        "{what}: {stem} pressures differ"
+    );
+    assert!(
+        bits(&x.density) == bits(&y.density),
+        "{what}: {stem} densities differ"
+    );
     assert_eq!(x.time.to_bits(), y.time.to_bits(), "{what}: {stem} time");
 }
