@@ -354,18 +354,16 @@ fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
             .unwrap();
         check(&o, &format!("merewether on {np} ranks"));
         common::assert_same_snapshot(&serial, &out, "snap_00001", &format!("merewether np {np}"));
-        for f in ["hazard.h5"] {
-            let h = Command::new("h5diff")
-                .arg(serial.join(f))
-                .arg(out.join(f))
-                .output()
-                .unwrap();
-            assert!(
-                h.status.success(),
-                "np {np}: {f} differs from serial:\n{}",
-                String::from_utf8_lossy(&h.stdout)
-            );
-        }
+        let h = Command::new("h5diff")
+            .arg(serial.join("hazard.h5"))
+            .arg(out.join("hazard.h5"))
+            .output()
+            .unwrap();
+        assert!(
+            h.status.success(),
+            "np {np}: hazard.h5 differs from serial:\n{}",
+            String::from_utf8_lossy(&h.stdout)
+        );
         for (f, min) in [("gauges.csv", 100), ("forces.csv", 1000)] {
             let (a, b) = (
                 std::fs::read(serial.join(f)).unwrap(),

@@ -81,14 +81,14 @@ pub fn write_snapshot<const D: usize>(
 }
 
 /// Reads one snapshot file back (rows as written).
-pub fn read_snapshot(path: &Path) -> Result<super::snapshots::SnapshotData, OutputError> {
+pub fn read_snapshot(path: &Path) -> Result<SnapshotData, OutputError> {
     let e = h5err(path);
     let f = hdf5::File::open(path).map_err(&e)?;
     let vector = |name: &str| -> hdf5::Result<Vec<[f64; 3]>> {
         let v = f.dataset(name)?.read_raw::<f64>()?;
         Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
     };
-    Ok(super::snapshots::SnapshotData {
+    Ok(SnapshotData {
         position: vector("position").map_err(&e)?,
         velocity: vector("velocity").map_err(&e)?,
         pressure: f
@@ -103,4 +103,24 @@ pub fn read_snapshot(path: &Path) -> Result<super::snapshots::SnapshotData, Outp
         id: f.dataset("id").and_then(|d| d.read_raw()).map_err(&e)?,
         time: f.attr("time").and_then(|a| a.read_scalar()).map_err(&e)?,
     })
+}
+
+/// A snapshot read back whole: every part, rows in id order (the same arrays whatever the
+/// rank count that wrote it; vectors as x, y, z).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SnapshotData {
+    /// Positions, m.
+    pub position: Vec<[f64; 3]>,
+    /// Velocities, m/s.
+    pub velocity: Vec<[f64; 3]>,
+    /// Pressures, Pa.
+    pub pressure: Vec<f64>,
+    /// Densities, kg/m³.
+    pub density: Vec<f64>,
+    /// Kinds (0 fluid, 1 wall, 2 dummy).
+    pub kind: Vec<u8>,
+    /// Identifiers.
+    pub id: Vec<u32>,
+    /// Simulated time, s.
+    pub time: f64,
 }

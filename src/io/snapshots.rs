@@ -226,25 +226,8 @@ pub fn files_of(dir: &Path, stem: &str) -> Vec<PathBuf> {
         .collect()
 }
 
-/// A snapshot read back whole: every part, rows in id order (the same arrays whatever the
-/// rank count that wrote it; vectors as x, y, z).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct SnapshotData {
-    /// Positions, m.
-    pub position: Vec<[f64; 3]>,
-    /// Velocities, m/s.
-    pub velocity: Vec<[f64; 3]>,
-    /// Pressures, Pa.
-    pub pressure: Vec<f64>,
-    /// Densities, kg/m³.
-    pub density: Vec<f64>,
-    /// Kinds (0 fluid, 1 wall, 2 dummy).
-    pub kind: Vec<u8>,
-    /// Identifiers.
-    pub id: Vec<u32>,
-    /// Simulated time, s.
-    pub time: f64,
-}
+#[cfg(feature = "hdf5")]
+pub use super::snapshot_h5::SnapshotData;
 
 /// Reads snapshot `stem` of `dir`, its parts merged in id order.
 #[cfg(feature = "hdf5")]

@@ -156,7 +156,7 @@ pub fn run_scene<const D: usize>(
             if let Some(a) = st.hazard.as_mut() {
                 sim.gather_hazard(a);
             }
-            super::checkpoint::write(
+            super::restart::parts::write(
                 &sim,
                 &mut st,
                 &rec.line,

@@ -14,7 +14,7 @@
 //! encoding of [`Checkpoint`]. A damaged file fails the checksum; a checkpoint of another
 //! scene, spacing or dimension fails its [`RunIdentity`].
 
-pub use super::parts::{Part, PartRef};
+pub use super::part::{Part, PartRef};
 use crate::forcing::inflow::InflowState;
 use crate::forcing::source::SourcesState;
 use crate::solve::sample::Sample;
@@ -248,73 +248,6 @@ pub fn due<const D: usize>(
         return sim.max_all(if late { 1.0 } else { 0.0 }) > 0.0;
     }
     false
-}
-
-/// Gathers the state and writes `checkpoint.bin` on rank 0 (collective).
-pub fn write<const D: usize>(
-    sim: &Simulation<D>,
-    st: &mut LoopState,
-    line: &Option<crate::solve::runup_line::RunupLine>,
-    snaps: Option<&crate::io::snapshots::Snapshots>,
-    dir: Option<&std::path::Path>,
-    identity: &RunIdentity,
-) -> Result<(), crate::solve::SolveError> {
-    let t = std::time::Instant::now();
-    let combined = line.as_ref().map(|l| {
-        let mut c = l.clone();
-        c.reach = l.combine(sim);
-        c
-    });
-    let Some(dir) = dir else {
-        return Ok(());
-    };
-    let out = |e: CheckpointError| crate::solve::SolveError::Output(e.to_string());
-    // A decomposed run: every rank writes its own part, rank 0 the head that names them.
-    let generation = st.checkpoints % 2;
-    st.checkpoints += 1;
-    let (state, parts) = if sim.dist.is_some() {
-        let (loads, nu_t_max) = sim.capture_totals();
-        let parts = super::parts::write_share(sim, dir, generation).map_err(out)?;
-        match parts {
-            Some(p) => (sim.state_with(Part::default(), loads, nu_t_max), p),
-            None => return Ok(()),
-        }
-    } else {
-        match sim.capture() {
-            Some(s) => (s, Vec::new()),
-            None => return Ok(()),
-        }
-    };
-    let Some(sn) = snaps.filter(|_| sim.is_root()) else {
-        return Ok(());
-    };
-    let mut run = st.clone();
-    run.blocks = sim
-        .dist
-        .as_ref()
-        .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
-    run.snapshots = sn.written().to_vec();
-    run.runup_line = combined;
-    let cp = Checkpoint {
-        identity: identity.clone(),
-        sim: state,
-        run,
-        parts,
-    };
-    let path = save(dir, &cp).map_err(out)?;
-    // The head now names this generation's parts (or none): the others are no checkpoint's.
-    super::parts::remove_generation(dir, 1 - generation);
-    if cp.parts.is_empty() {
-        super::parts::remove_generation(dir, generation);
-    }
-    tracing::info!(
-        step = sim.step,
-        t = sim.time,
-        file = %path.display(),
-        write_s = t.elapsed().as_secs_f64(),
-        "checkpoint"
-    );
-    Ok(())
 }
 
 /// Writes `cp` to `dir/checkpoint.bin` through a temporary file.

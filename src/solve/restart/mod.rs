@@ -5,5 +5,6 @@
 pub mod checkpoint;
 mod framed;
 pub mod identity;
+pub mod part;
 pub mod parts;
 pub(crate) mod rollback;

@@ -8,140 +8,15 @@
 //! every rank reads the parts one after another and keeps what falls in its blocks, so no
 //! rank holds more than its share and one part.
 
-use super::checkpoint::{Checkpoint, SimState};
+use super::checkpoint::{Checkpoint, LoopState, RunIdentity, SimState};
 use super::framed::hex;
 use super::identity::CheckpointError;
-use crate::particles::{ParticleKind, ParticleSet};
+use super::part::{Part, PartRef};
+use crate::particles::ParticleSet;
 use crate::solve::Simulation;
-use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"RUNUPPT1";
-
-/// Particles of a checkpoint in id order, vectors flattened (D per particle), with the
-/// surface/thin flags of the last density pass (the monitor's interior density and the
-/// hydrostatic probes read them, so a rollback evaluates as recorded).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Part {
-    pos: Vec<f64>,
-    vel: Vec<f64>,
-    p: Vec<f64>,
-    rho: Vec<f64>,
-    kind: Vec<ParticleKind>,
-    id: Vec<u32>,
-    pub(super) flags: Vec<u8>,
-}
-
-impl Part {
-    /// The particles of `ps` (in its order) with their flags.
-    pub fn of<const D: usize>(ps: &ParticleSet<D>, flags: Vec<u8>) -> Self {
-        Self {
-            pos: ps.pos.iter().flatten().copied().collect(),
-            vel: ps.vel.iter().flatten().copied().collect(),
-            p: ps.p.clone(),
-            rho: ps.rho.clone(),
-            kind: ps.kind.clone(),
-            id: ps.id.clone(),
-            flags,
-        }
-    }
-
-    /// As a particle set (the flags left out).
-    pub fn into_set<const D: usize>(self) -> ParticleSet<D> {
-        let unflat = |v: &[f64]| -> Vec<[f64; D]> {
-            v.chunks_exact(D)
-                .map(|c| std::array::from_fn(|k| c[k]))
-                .collect()
-        };
-        ParticleSet {
-            pos: unflat(&self.pos),
-            vel: unflat(&self.vel),
-            p: self.p,
-            rho: self.rho,
-            kind: self.kind,
-            id: self.id,
-        }
-    }
-
-    /// Particles held.
-    pub fn len(&self) -> usize {
-        self.id.len()
-    }
-
-    /// True without particles.
-    pub fn is_empty(&self) -> bool {
-        self.id.is_empty()
-    }
-
-    /// Arrays of one length for `dim`-dimensional particles.
-    pub(super) fn check(&self, dim: usize) -> Result<(), String> {
-        let n = self.len();
-        if self.flags.len() != n || self.kind.len() != n || self.p.len() != n {
-            return Err("inconsistent particle arrays".into());
-        }
-        if self.pos.len() != n * dim || self.vel.len() != n * dim || self.rho.len() != n {
-            return Err("particle arrays of different lengths".into());
-        }
-        Ok(())
-    }
-
-    /// Appends the particles of `o` for which `keep(position)`.
-    fn take_from(&mut self, o: Part, dim: usize, mut keep: impl FnMut(&[f64]) -> bool) {
-        for i in 0..o.len() {
-            let x = &o.pos[i * dim..(i + 1) * dim];
-            if keep(x) {
-                self.pos.extend_from_slice(x);
-                self.vel.extend_from_slice(&o.vel[i * dim..(i + 1) * dim]);
-                self.p.push(o.p[i]);
-                self.rho.push(o.rho[i]);
-                self.kind.push(o.kind[i]);
-                self.id.push(o.id[i]);
-                self.flags.push(o.flags[i]);
-            }
-        }
-    }
-
-    /// The same particles in id order.
-    fn by_id(self, dim: usize) -> Self {
-        let mut order: Vec<usize> = (0..self.len()).collect();
-        order.sort_unstable_by_key(|&i| self.id[i]);
-        let v = |a: &[f64]| -> Vec<f64> {
-            order
-                .iter()
-                .flat_map(|&i| a[i * dim..(i + 1) * dim].iter().copied())
-                .collect()
-        };
-        Self {
-            pos: v(&self.pos),
-            vel: v(&self.vel),
-            p: order.iter().map(|&i| self.p[i]).collect(),
-            rho: order.iter().map(|&i| self.rho[i]).collect(),
-            kind: order.iter().map(|&i| self.kind[i]).collect(),
-            id: order.iter().map(|&i| self.id[i]).collect(),
-            flags: order.iter().map(|&i| self.flags[i]).collect(),
-        }
-    }
-}
-
-/// A part as the head names it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PartRef {
-    /// File name in the run folder.
-    pub file: String,
-    /// SHA-256 of its body, hex.
-    pub sha256: String,
-    /// Particles in it.
-    pub particles: u64,
-}
-
-impl PartRef {
-    /// A plain file name of the checkpoint's own (never a path out of the folder).
-    pub(super) fn sane(&self) -> bool {
-        self.file.starts_with("checkpoint.")
-            && !self.file.contains(['/', '\\'])
-            && !self.file.contains("..")
-    }
-}
 
 fn part_name(generation: u64, rank: usize) -> String {
     let g = if generation == 0 { 'a' } else { 'b' };
@@ -321,4 +196,71 @@ impl<const D: usize> Simulation<D> {
         let n = self.ps.len();
         self.scheme.core_mut().fit(n, 0.125);
     }
+}
+
+/// Gathers the state and writes `checkpoint.bin` on rank 0 (collective).
+pub fn write<const D: usize>(
+    sim: &Simulation<D>,
+    st: &mut LoopState,
+    line: &Option<crate::solve::runup_line::RunupLine>,
+    snaps: Option<&crate::io::snapshots::Snapshots>,
+    dir: Option<&std::path::Path>,
+    identity: &RunIdentity,
+) -> Result<(), crate::solve::SolveError> {
+    let t = std::time::Instant::now();
+    let combined = line.as_ref().map(|l| {
+        let mut c = l.clone();
+        c.reach = l.combine(sim);
+        c
+    });
+    let Some(dir) = dir else {
+        return Ok(());
+    };
+    let out = |e: CheckpointError| crate::solve::SolveError::Output(e.to_string());
+    // A decomposed run: every rank writes its own part, rank 0 the head that names them.
+    let generation = st.checkpoints % 2;
+    st.checkpoints += 1;
+    let (state, parts) = if sim.dist.is_some() {
+        let (loads, nu_t_max) = sim.capture_totals();
+        let parts = write_share(sim, dir, generation).map_err(out)?;
+        match parts {
+            Some(p) => (sim.state_with(Part::default(), loads, nu_t_max), p),
+            None => return Ok(()),
+        }
+    } else {
+        match sim.capture() {
+            Some(s) => (s, Vec::new()),
+            None => return Ok(()),
+        }
+    };
+    let Some(sn) = snaps.filter(|_| sim.is_root()) else {
+        return Ok(());
+    };
+    let mut run = st.clone();
+    run.blocks = sim
+        .dist
+        .as_ref()
+        .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
+    run.snapshots = sn.written().to_vec();
+    run.runup_line = combined;
+    let cp = Checkpoint {
+        identity: identity.clone(),
+        sim: state,
+        run,
+        parts,
+    };
+    let path = super::checkpoint::save(dir, &cp).map_err(out)?;
+    // The head now names this generation's parts (or none): the others are no checkpoint's.
+    remove_generation(dir, 1 - generation);
+    if cp.parts.is_empty() {
+        remove_generation(dir, generation);
+    }
+    tracing::info!(
+        step = sim.step,
+        t = sim.time,
+        file = %path.display(),
+        write_s = t.elapsed().as_secs_f64(),
+        "checkpoint"
+    );
+    Ok(())
 }
