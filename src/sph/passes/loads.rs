@@ -104,9 +104,10 @@ impl<const D: usize> SphCore<D> {
         // The solids of a body with fluid near them, in index order: a cheap scan first, so
         // that the pair sums run (and make their buffers) only where there is a load.
         let candidate = |j: usize| {
-            let near = kind[j].is_solid()
-                && !ghost.get(j).copied().unwrap_or(false)
-                && self.walls.has_fluid(j);
+            // The stencil's test first: it passes few solids, and no solid of a dry town.
+            let near = self.walls.has_fluid(j)
+                && kind[j].is_solid()
+                && !ghost.get(j).copied().unwrap_or(false);
             let body = if near { index.body_of(&pos[j]) } else { 0 };
             (body != 0).then_some((j as u32, body))
         };
