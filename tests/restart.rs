@@ -265,3 +265,42 @@ fn resume_refuses_a_changed_scene() {
         "{err}"
     );
 }
+
+/// A damaged part of a decomposed run's checkpoint: the resume stops on every rank, names the
+/// part, and leaves the run's records as they were.
+#[test]
+fn a_damaged_checkpoint_part_is_refused_by_name_on_every_rank() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("channel.toml");
+    std::fs::write(&scene, SOURCE_CHANNEL).unwrap();
+    let run = tmp.path().join("run");
+    let o = solve(&[scene.to_str().unwrap(), "-o", run.to_str().unwrap()], "2")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // After a checkpoint only the generation its head names is left.
+    let part = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().ends_with(".p0001.bin"))
+        .expect("rank 1's part");
+    let mut bytes = std::fs::read(&part).unwrap();
+    let n = bytes.len();
+    bytes[n - 9] ^= 0xff;
+    std::fs::write(&part, bytes).unwrap();
+    let probes = std::fs::read(run.join("probes.csv")).unwrap();
+    let o = solve(
+        &["--resume", run.to_str().unwrap(), "--end-time", "1.5"],
+        "2",
+    )
+    .output()
+    .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "a damaged part was resumed");
+    let name = part.file_name().unwrap().to_string_lossy().to_string();
+    assert!(
+        err.contains(&name) && err.contains("damaged") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(run.join("probes.csv")).unwrap(), probes);
+}

@@ -59,7 +59,18 @@ pub fn run_scene<const D: usize>(
     if let Some((mut cp, path)) = head.take() {
         let dir = path.parent().unwrap_or(std::path::Path::new("."));
         if sim.dist.is_some() {
-            let part = super::restart::parts::share(&sim, dir, &cp)?;
+            let part = super::restart::parts::share(&sim, dir, &cp);
+            // Every rank learns whether all read theirs, so that none waits for one that
+            // stopped.
+            let failed = sim.max_all(if part.is_err() { 1.0 } else { 0.0 }) > 0.0;
+            let part = part?;
+            if failed {
+                return Err(format!(
+                    "--resume {}: another rank could not read its part of the checkpoint",
+                    path.display()
+                )
+                .into());
+            }
             let total = cp.parts.iter().map(|r| r.particles).sum();
             sim.restore_share(cp.sim, part, total);
         } else {

@@ -94,3 +94,28 @@ pub(super) fn load<T: DeserializeOwned>(
         .map_err(|e| fmt(format!("unreadable ({e})")))?;
     Ok((value, sum))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_flipped_byte_another_format_and_a_stranger_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.bin");
+        let sum = save(&path, b"RUNUPTS2", &vec![1.5f64, -2.0]).unwrap();
+        let (v, again): (Vec<f64>, _) = load(&path, b"RUNUPTS2", "test file").unwrap();
+        assert_eq!((v, again), (vec![1.5, -2.0], sum));
+        let why = |r: Result<(Vec<f64>, [u8; 32]), CheckpointError>| match r {
+            Err(CheckpointError::Format { why, .. }) => why,
+            other => panic!("{other:?}"),
+        };
+        assert!(why(load(&path, b"RUNUPTS3", "test file")).contains("another version"));
+        assert!(why(load(&path, b"SOMEONE1", "test file")).contains("not a runup test file"));
+        let mut b = std::fs::read(&path).unwrap();
+        let n = b.len();
+        b[n - 1] ^= 1;
+        std::fs::write(&path, b).unwrap();
+        assert!(why(load(&path, b"RUNUPTS2", "test file")).contains("damaged"));
+    }
+}

@@ -128,3 +128,47 @@ impl PartRef {
             && !self.file.contains("..")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(ids: &[u32]) -> ParticleSet<2> {
+        let mut ps = ParticleSet::default();
+        for &i in ids {
+            ps.push(
+                [i as f64, 0.5 * i as f64],
+                ParticleKind::Fluid,
+                1000.0,
+                i as f64,
+            );
+            let last = ps.len() - 1;
+            ps.id[last] = i;
+        }
+        ps
+    }
+
+    #[test]
+    fn parts_merge_in_id_order_and_keep_what_is_asked() {
+        let (a, b) = (set(&[4, 0, 2]), set(&[3, 1]));
+        let mut all = Part::default();
+        all.take_from(Part::of(&a, vec![1, 2, 3]), 2, |_| true);
+        // Only the particles right of x = 2 m of the second part.
+        all.take_from(Part::of(&b, vec![4, 5]), 2, |x| x[0] > 2.0);
+        assert!(all.check(2).is_ok());
+        let all = all.by_id(2);
+        assert_eq!(all.id, vec![0, 2, 3, 4]);
+        assert_eq!(all.flags, vec![2, 3, 4, 1]);
+        let ps = all.into_set::<2>();
+        assert_eq!(ps.pos[2], [3.0, 1.5]);
+        assert_eq!(ps.p[3], 4.0);
+    }
+
+    #[test]
+    fn arrays_of_other_lengths_fail_the_check() {
+        let mut p = Part::of(&set(&[0, 1]), vec![0, 0]);
+        p.flags.pop();
+        assert!(p.check(2).is_err());
+        assert!(Part::of(&set(&[0, 1]), vec![0, 0]).check(3).is_err());
+    }
+}

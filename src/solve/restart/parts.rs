@@ -44,25 +44,24 @@ pub(super) fn write_share<const D: usize>(
         sha256: hex(sum),
         particles: part.len() as u64,
     });
+    // Every rank learns whether all wrote theirs, so that none goes on to wait for one
+    // that stopped.
+    let failed = sim.max_all(if saved.is_err() { 1.0 } else { 0.0 }) > 0.0;
+    saved?;
+    if failed {
+        return Err(CheckpointError::Format {
+            path: dir.join(super::checkpoint::FILE),
+            why: "another rank could not write its part; the last checkpoint stays".into(),
+        });
+    }
     let all = d
         .comm()
         .gather(&me.map_or(Vec::new(), |r| serde_json::to_vec(&r).unwrap_or_default()));
-    saved?;
     let Some(all) = all else { return Ok(None) };
     let refs: Vec<PartRef> = all
         .iter()
         .filter_map(|b| serde_json::from_slice(b).ok())
         .collect();
-    if refs.len() != all.len() {
-        return Err(CheckpointError::Format {
-            path: dir.join(super::checkpoint::FILE),
-            why: format!(
-                "{} of {} ranks could not write their part; the last checkpoint stays",
-                all.len() - refs.len(),
-                all.len()
-            ),
-        });
-    }
     Ok(Some(refs))
 }
 
