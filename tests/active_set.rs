@@ -82,8 +82,8 @@ fn with_and_without(scene: &Path, extra: &[&str]) -> (serde_json::Value, serde_j
     if a.join("gauges.csv").exists() {
         same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
     }
-    if a.join("hazard.h5").exists() {
-        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &[]);
+    if common::hazard_written(&a) {
+        common::assert_same_hazard(&a, &b, "hazard maps");
     }
     (step_cost(&a), step_cost(&b))
 }
@@ -189,8 +189,8 @@ fn two_ranks_against_serial(scene: &str, end: &str, mpi_extra: &[&str]) {
     common::assert_same_snapshot(&a, &b, &stem, "2 ranks against serial");
     same_csv(&a.join("gauges.csv"), &b.join("gauges.csv"));
     same_csv(&a.join("probes.csv"), &b.join("probes.csv"));
-    if a.join("hazard.h5").exists() {
-        same_h5(&a.join("hazard.h5"), &b.join("hazard.h5"), &[]);
+    if common::hazard_written(&a) {
+        common::assert_same_hazard(&a, &b, "hazard maps");
     }
     let (serial, ranks) = (step_cost(&a), step_cost(&b));
     println!("serial: {serial}\n2 ranks: {ranks}");

@@ -354,16 +354,12 @@ fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
             .unwrap();
         check(&o, &format!("merewether on {np} ranks"));
         common::assert_same_snapshot(&serial, &out, "snap_00001", &format!("merewether np {np}"));
-        let h = Command::new("h5diff")
-            .arg(serial.join("hazard.h5"))
-            .arg(out.join("hazard.h5"))
-            .output()
-            .unwrap();
+        // Each rank wrote the tile of its own cells; together they are the serial maps.
         assert!(
-            h.status.success(),
-            "np {np}: hazard.h5 differs from serial:\n{}",
-            String::from_utf8_lossy(&h.stdout)
+            !out.join("hazard.h5").exists(),
+            "np {np}: a gathered hazard.h5"
         );
+        common::assert_same_hazard(&serial, &out, &format!("merewether np {np}"));
         for (f, min) in [("gauges.csv", 100), ("forces.csv", 1000)] {
             let (a, b) = (
                 std::fs::read(serial.join(f)).unwrap(),

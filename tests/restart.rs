@@ -33,26 +33,6 @@ fn solve(args: &[&str], ranks: &str) -> Command {
     c
 }
 
-fn dataset(path: &Path, name: &str) -> Vec<u8> {
-    let f = hdf5::File::open(path).unwrap();
-    let d = f.dataset(name).unwrap();
-    match name {
-        "kind" => d.read_raw::<u8>().unwrap(),
-        "id" => d
-            .read_raw::<u32>()
-            .unwrap()
-            .iter()
-            .flat_map(|v| v.to_le_bytes())
-            .collect(),
-        _ => d
-            .read_raw::<f64>()
-            .unwrap()
-            .iter()
-            .flat_map(|v| v.to_bits().to_le_bytes())
-            .collect(),
-    }
-}
-
 /// The log without its colour codes.
 fn strip_ansi(s: &str) -> String {
     let mut out = String::new();
@@ -107,7 +87,7 @@ fn kill_and_resume_scene(text: &str, ranks: &str, again: &str) {
     assert!(k.unwrap().success());
     child.wait().unwrap();
     assert!(
-        !cut.join("hazard.h5").exists(),
+        !common::hazard_written(&cut),
         "the run had finished before the kill"
     );
 
@@ -182,12 +162,7 @@ fn kill_and_resume_scene(text: &str, ranks: &str, again: &str) {
             "checkpoint parts of a run on {again} ranks"
         );
     }
-    for name in ["h", "s", "hss", "arrival_time"] {
-        assert!(
-            dataset(&full.join("hazard.h5"), name) == dataset(&cut.join("hazard.h5"), name),
-            "hazard.h5:/{name} differs after resume"
-        );
-    }
+    common::assert_same_hazard(&full, &cut, &format!("resumed on {again} of {ranks} ranks"));
 }
 
 #[test]

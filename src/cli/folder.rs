@@ -22,13 +22,14 @@ const RUN_FILES: [&str; 8] = [
 /// The lock file of a run in progress: pid and start time (s since the Unix epoch).
 const LOCK: &str = "run.lock";
 
-/// The run's own files: those named, the snapshots and their parts, the checkpoint's parts
-/// and the temporaries of either.
+/// The run's own files: those named, the snapshots and their parts, the checkpoint's parts,
+/// the ranks' hazard tiles and the temporaries of either.
 fn is_run_file(name: &str) -> bool {
     let name = name.strip_suffix(".tmp").unwrap_or(name);
     RUN_FILES.contains(&name)
         || (name.starts_with("snap_") && name.ends_with(".h5"))
         || (name.starts_with("checkpoint.") && name.ends_with(".bin"))
+        || (name.starts_with("hazard.p") && name.ends_with(".h5"))
 }
 
 /// A new run writes into a folder without another run's files, or, with `--overwrite`, removes

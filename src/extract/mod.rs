@@ -10,7 +10,7 @@ pub use quicklook::{viridis, Look};
 use crate::hazard::summary::{summarize, Footprint};
 use crate::hazard::Accumulators;
 use crate::io::geotiff::{write_map, MapRaster};
-use crate::io::hazard_h5::{read_hazard, HazardMaps};
+use crate::io::hazard_h5::{read_run_hazard, HazardMaps};
 use crate::Error;
 use std::path::Path;
 use std::process::ExitCode;
@@ -135,16 +135,15 @@ fn settings(path: Option<&Path>) -> Result<Settings, Error> {
 /// Runs `runup extract`.
 pub fn extract(run: &Path, out: &Path, settings_file: Option<&Path>) -> Result<ExitCode, Error> {
     let set = settings(settings_file)?;
-    let file = run.join("hazard.h5");
-    if !file.exists() {
+    // A decomposed run leaves one tile per rank instead of hazard.h5: read together here.
+    let Some((maps, file)) = read_run_hazard(run)? else {
         return Err(format!(
             "{} missing: extract needs a finished run (a scene with [hazard] every = 0 writes none)",
-            file.display()
+            run.join("hazard.h5").display()
         )
         .into());
-    }
+    };
     refuse_other_maps(out, &file)?;
-    let maps = read_hazard(&file)?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let (ny, nx) = maps.shape;
     let off = maps.meta.offset;

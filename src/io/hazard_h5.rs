@@ -76,8 +76,14 @@ pub fn write_hazard(path: &Path, a: &Accumulators, meta: &MapMeta) -> Result<(),
         path: path.into(),
         message: e.to_string(),
     };
-    let g = &a.grid;
     let f = hdf5::File::create(path).map_err(e)?;
+    write_into(&f, a, meta).map_err(e)
+}
+
+#[cfg(feature = "hdf5")]
+fn write_into(f: &hdf5::File, a: &Accumulators, meta: &MapMeta) -> hdf5::Result<()> {
+    let e = |e: hdf5::Error| e;
+    let g = &a.grid;
     let eta = a.eta();
     let h0 = if a.h0.is_empty() {
         vec![0.0; g.len()]
@@ -198,8 +204,191 @@ pub fn read_hazard(path: &Path) -> Result<HazardMaps, OutputError> {
     })
 }
 
+/// The tile file of rank `rank`'s hazard cells (a decomposed run's, `write_tile`).
+pub fn tile_name(rank: usize) -> String {
+    format!("hazard.p{rank:04}.h5")
+}
+
+/// Writes the tile of the cells `owned` here (per cell of `a.grid`): hazard.h5's datasets
+/// over the cells' bounding box, plus `owned` (u8, 1 where the values are this rank's, rows
+/// north-up), `full_grid_json` and the attributes `tile_i0`, `tile_j0` (the box's first
+/// column and row from the south-west). A rank that owns no cell writes none.
+#[cfg(feature = "hdf5")]
+pub fn write_tile(
+    path: &Path,
+    a: &Accumulators,
+    meta: &MapMeta,
+    owned: &[bool],
+) -> Result<(), OutputError> {
+    let g = &a.grid;
+    let cells = (0..g.len()).filter(|&k| owned.get(k) == Some(&true));
+    let (mut lo, mut hi) = ([usize::MAX; 2], [0usize; 2]);
+    for k in cells {
+        let (i, j) = (k % g.nx, k / g.nx);
+        lo = [lo[0].min(i), lo[1].min(j)];
+        hi = [hi[0].max(i), hi[1].max(j)];
+    }
+    if lo[0] > hi[0] {
+        return Ok(());
+    }
+    let (nx, ny) = (hi[0] - lo[0] + 1, hi[1] - lo[1] + 1);
+    let sub_grid = HazardGrid {
+        x0: g.x0 + lo[0] as f64 * g.cell,
+        y0: if g.ny == 1 {
+            g.y0
+        } else {
+            g.y0 + lo[1] as f64 * g.cell
+        },
+        cell: g.cell,
+        nx,
+        ny,
+    };
+    let index: Vec<usize> = (0..nx * ny)
+        .map(|t| (lo[1] + t / nx) * g.nx + lo[0] + t % nx)
+        .collect();
+    let pick = |v: &[f64]| -> Vec<f64> {
+        if v.is_empty() {
+            Vec::new()
+        } else {
+            index.iter().map(|&k| v[k]).collect()
+        }
+    };
+    let sub = Accumulators {
+        grid: sub_grid.clone(),
+        h0: pick(&a.h0),
+        h: pick(&a.h),
+        s: pick(&a.s),
+        hss: pick(&a.hss),
+        arrival_time: pick(&a.arrival_time),
+        tmax_h: pick(&a.tmax_h),
+        ground: pick(&a.ground),
+        top: pick(&a.top),
+        unit: a.unit,
+        arrival_depth: a.arrival_depth,
+        updates: a.updates,
+        cost_s: a.cost_s,
+    };
+    let mask: Vec<f64> = index
+        .iter()
+        .map(|&k| f64::from(u8::from(owned[k])))
+        .collect();
+    let mask: Vec<u8> = north_up(&sub_grid, &mask)
+        .iter()
+        .map(|&m| m as u8)
+        .collect();
+    let e = |e: hdf5::Error| OutputError::Hdf5 {
+        path: path.into(),
+        message: e.to_string(),
+    };
+    let f = hdf5::File::create(path).map_err(e)?;
+    write_into(&f, &sub, meta).map_err(e)?;
+    f.new_dataset::<u8>()
+        .shape((ny, nx))
+        .create("owned")
+        .and_then(|d| d.write_raw(&mask))
+        .map_err(e)?;
+    let full = serde_json::to_vec(g).unwrap_or_default();
+    f.new_dataset_builder()
+        .with_data(&full[..])
+        .create("full_grid_json")
+        .map_err(e)?;
+    for (name, v) in [("tile_i0", lo[0] as u64), ("tile_j0", lo[1] as u64)] {
+        f.new_attr::<u64>()
+            .create(name)
+            .and_then(|x| x.write_scalar(&v))
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+/// The hazard maps of the run folder `run`: its hazard.h5, else the tiles of its ranks
+/// (`hazard.pKKKK.h5`) put together on the whole raster (each cell from the tile that owns
+/// it: the same values as one process's hazard.h5). Returns the maps and the file they were
+/// read from (the first tile for a mosaic); `None` where the run wrote neither.
+#[cfg(feature = "hdf5")]
+pub fn read_run_hazard(
+    run: &Path,
+) -> Result<Option<(HazardMaps, std::path::PathBuf)>, OutputError> {
+    let one = run.join("hazard.h5");
+    if one.exists() {
+        return read_hazard(&one).map(|m| Some((m, one)));
+    }
+    let mut tiles: Vec<std::path::PathBuf> = std::fs::read_dir(run)
+        .map(|d| d.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    tiles.retain(|p| {
+        let n = p
+            .file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into());
+        n.strip_prefix("hazard.p")
+            .and_then(|r| r.strip_suffix(".h5"))
+            .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+    });
+    tiles.sort();
+    let Some(first) = tiles.first().cloned() else {
+        return Ok(None);
+    };
+    let mut out: Option<HazardMaps> = None;
+    for t in &tiles {
+        let e = |e: hdf5::Error| OutputError::Read {
+            path: t.clone(),
+            message: e.to_string(),
+        };
+        let bad = |what: &str| OutputError::Read {
+            path: t.clone(),
+            message: format!("{what} unreadable: not a runup hazard tile"),
+        };
+        let tile = read_hazard(t)?;
+        let f = hdf5::File::open(t).map_err(e)?;
+        let owned: Vec<u8> = f.dataset("owned").and_then(|d| d.read_raw()).map_err(e)?;
+        let at = |n: &str| f.attr(n).and_then(|a| a.read_scalar::<u64>()).map_err(e);
+        let (i0, j0) = (at("tile_i0")? as usize, at("tile_j0")? as usize);
+        let full_json: Vec<u8> = f
+            .dataset("full_grid_json")
+            .and_then(|d| d.read_raw())
+            .map_err(e)?;
+        let full: HazardGrid =
+            serde_json::from_slice(&full_json).map_err(|_| bad("full_grid_json"))?;
+        let (tg, (nx, ny)) = (&tile.grid, (full.nx, full.ny));
+        if owned.len() != tg.len() || i0 + tg.nx > nx || j0 + tg.ny > ny {
+            return Err(bad("owned"));
+        }
+        let m = out.get_or_insert_with(|| HazardMaps {
+            shape: (ny, nx),
+            geotransform: geotransform(&full, tile.meta.offset),
+            fields: FIELDS
+                .iter()
+                .map(|n| (n.to_string(), vec![f64::NAN; nx * ny]))
+                .collect(),
+            meta: tile.meta.clone(),
+            grid: full.clone(),
+            unit: tile.unit,
+            updates: tile.updates,
+        });
+        if m.grid != full {
+            return Err(bad("full_grid_json (another run's tile)"));
+        }
+        for (r, row) in owned.chunks_exact(tg.nx).enumerate() {
+            // Row r of the tile, north-up, is row ny − 1 − (j0 + j) of the whole raster.
+            let big = ny - 1 - (j0 + tg.ny - 1 - r);
+            for (c, _) in row.iter().enumerate().filter(|(_, &o)| o == 1) {
+                for ((_, whole), (_, part)) in m.fields.iter_mut().zip(&tile.fields) {
+                    whole[big * nx + i0 + c] = part[r * tg.nx + c];
+                }
+            }
+        }
+    }
+    Ok(out.map(|m| (m, first)))
+}
+
 /// Without HDF5 there is no hazard file.
 #[cfg(not(feature = "hdf5"))]
 pub fn write_hazard(_: &Path, _: &Accumulators, _: &MapMeta) -> Result<(), OutputError> {
+    Err(OutputError::NoHdf5)
+}
+
+/// Without HDF5 there is no hazard tile.
+#[cfg(not(feature = "hdf5"))]
+pub fn write_tile(_: &Path, _: &Accumulators, _: &MapMeta, _: &[bool]) -> Result<(), OutputError> {
     Err(OutputError::NoHdf5)
 }

@@ -64,6 +64,33 @@ impl ColumnOwners {
         s
     }
 
+    /// [`ColumnOwners::new`] with the cells' owners given (a checkpoint's: the owners stay
+    /// those of the run's first split).
+    pub fn with_owners<const D: usize>(
+        grid: &HazardGrid,
+        map: &BlockMap<D>,
+        reach: [usize; 2],
+        me: u32,
+        owner: Vec<u32>,
+    ) -> Self {
+        let mut s = Self::new(grid, map, reach, me);
+        if owner.len() == s.owner.len() {
+            s.owned = owner.iter().map(|&o| o == me).collect();
+            s.owner = owner;
+            s.remap(map);
+        }
+        s
+    }
+
+    /// The fields of the cells owned here: (cell, [h0, h, s, hss, arrival time, time of
+    /// h max]).
+    pub fn owned_fields(&self, acc: &Accumulators) -> Vec<(u32, [f64; 6])> {
+        (0..self.owner.len())
+            .filter(|&k| self.owned[k])
+            .map(|k| (k as u32, fields(acc, k)))
+            .collect()
+    }
+
     /// The peers under a new block map (the cells keep their owners).
     pub fn remap<const D: usize>(&mut self, map: &BlockMap<D>) {
         let n = map.owner.iter().map(|&o| o as usize + 1).max().unwrap_or(1);
@@ -204,6 +231,25 @@ impl ColumnOwners {
                 acc.arrival_time[k] = v[4];
                 acc.tmax_h[k] = v[5];
             }
+        }
+    }
+}
+
+/// Sets the accumulated fields of the cells given ([`ColumnOwners::owned_fields`]), those for
+/// which `keep(cell)`.
+pub fn set_fields(acc: &mut Accumulators, cells: &[(u32, [f64; 6])], keep: impl Fn(usize) -> bool) {
+    if acc.h0.is_empty() {
+        acc.h0 = vec![0.0; acc.grid.len()];
+    }
+    for &(k, v) in cells {
+        let k = k as usize;
+        if k < acc.grid.len() && keep(k) {
+            acc.h0[k] = v[0];
+            acc.h[k] = v[1];
+            acc.s[k] = v[2];
+            acc.hss[k] = v[3];
+            acc.arrival_time[k] = v[4];
+            acc.tmax_h[k] = v[5];
         }
     }
 }

@@ -59,7 +59,21 @@ pub fn run_scene<const D: usize>(
     if let Some((mut cp, path)) = head.take() {
         let dir = path.parent().unwrap_or(std::path::Path::new("."));
         if sim.dist.is_some() {
-            let part = super::restart::parts::share(&sim, dir, &cp);
+            // The hazard cells' owners first (the run's own on as many ranks), so that each
+            // rank takes its cells' maxima from the parts.
+            if let Some(a) = &cp.run.hazard {
+                match cp
+                    .run
+                    .columns
+                    .take()
+                    .filter(|_| cp.run.blocks.as_ref().is_some_and(|b| b.2 == nranks))
+                {
+                    Some(owner) => sim.own_columns_as(a, owner),
+                    None => sim.own_columns(a),
+                }
+            }
+            let owned = sim.owned_cells().map(<[bool]>::to_vec);
+            let part = super::restart::parts::share(&sim, dir, &cp, owned.as_deref());
             // Every rank learns whether all read theirs, so that none waits for one that
             // stopped.
             let failed = sim.max_all(if part.is_err() { 1.0 } else { 0.0 }) > 0.0;
@@ -72,6 +86,9 @@ pub fn run_scene<const D: usize>(
                 .into());
             }
             let total = cp.parts.iter().map(|r| r.particles).sum();
+            if let Some(a) = cp.run.hazard.as_mut() {
+                crate::parallel::columns::set_fields(a, part.cells(), |_| true);
+            }
             sim.restore_share(cp.sim, part, total);
         } else {
             cp.sim.particles = super::restart::parts::whole(dir, &mut cp, D)?;
@@ -97,7 +114,7 @@ pub fn run_scene<const D: usize>(
         }
     }
     sim.loads_on_root_only();
-    if let Some(a) = &st.hazard {
+    if let (Some(a), false) = (&st.hazard, sim.owned_cells().is_some()) {
         sim.own_columns(a);
     }
     if !opts.all_particles {
@@ -164,9 +181,7 @@ pub fn run_scene<const D: usize>(
             && opts.out_dir.is_some()
             && super::checkpoint::due(&sim, &opts.checkpoint, &last_cp, root)
         {
-            if let Some(a) = st.hazard.as_mut() {
-                sim.gather_hazard(a);
-            }
+            // A decomposed run's parts carry each rank's hazard cells: nothing is gathered.
             super::restart::parts::write(
                 &sim,
                 &mut st,
@@ -232,10 +247,13 @@ pub fn run_scene<const D: usize>(
         inflow_kg = budget.inflow,
         "mass budget"
     );
-    if let Some(a) = st.hazard.as_mut() {
+    // Each rank writes the tile of its own hazard cells where it keeps its share; else rank 0
+    // gathers them for the result (`runup verify`) and writes hazard.h5.
+    let tiles = opts.keep_shares && sim.owned_cells().is_some();
+    if let (Some(a), false) = (st.hazard.as_mut(), tiles) {
         sim.gather_hazard(a);
     }
-    let runup_line = rec.finish(&sim, &st, wall_s)?;
+    let runup_line = rec.finish(&sim, &st, wall_s, tiles)?;
     if let Some(d) = &sim.dist {
         // Each rank's own peak, its snapshots', checkpoints' and maps' writes included.
         let rss = crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0);

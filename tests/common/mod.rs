@@ -329,3 +329,28 @@ pub fn assert_same_snapshot(a: &Path, b: &Path, stem: &str, what: &str) {
     );
     assert_eq!(x.time.to_bits(), y.time.to_bits(), "{what}: {stem} time");
 }
+
+/// Whether the run folder `dir` holds hazard maps: hazard.h5, or the ranks' tiles.
+pub fn hazard_written(dir: &Path) -> bool {
+    runup::io::hazard_h5::read_run_hazard(dir)
+        .ok()
+        .flatten()
+        .is_some()
+}
+
+/// Asserts that the run folders `a` and `b` hold the same hazard fields bit for bit, each
+/// read as hazard.h5 or as its ranks' tiles put together; `what` names the comparison.
+pub fn assert_same_hazard(a: &Path, b: &Path, what: &str) {
+    use runup::io::hazard_h5::read_run_hazard;
+    let (x, y) = (
+        read_run_hazard(a).unwrap().expect("hazard maps").0,
+        read_run_hazard(b).unwrap().expect("hazard maps").0,
+    );
+    assert_eq!(x.shape, y.shape, "{what}: raster");
+    assert_eq!(x.grid, y.grid, "{what}: grid");
+    assert_eq!(x.updates, y.updates, "{what}: updates");
+    for ((n, u), (_, v)) in x.fields.iter().zip(&y.fields) {
+        let bits = |f: &[f64]| -> Vec<u64> { f.iter().map(|z| z.to_bits()).collect() };
+        assert!(bits(u) == bits(v), "{what}: hazard field {n} differs");
+    }
+}

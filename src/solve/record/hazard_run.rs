@@ -132,6 +132,31 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
+    /// [`Simulation::own_columns`] with the cells' owners of a checkpoint, `owner` (one per
+    /// cell; owners of another raster are not taken: the cells go by this split then).
+    pub fn own_columns_as(&mut self, acc: &Accumulators, owner: Vec<u32>) {
+        let reach = self.stencil(&acc.grid).reach();
+        if let Some(d) = self.dist.as_mut() {
+            let me = d.comm().rank() as u32;
+            d.columns = Some(crate::parallel::columns::ColumnOwners::with_owners(
+                &acc.grid, &d.map, reach, me, owner,
+            ));
+        }
+    }
+
+    /// The owner of every hazard cell where the ranks own columns.
+    pub fn column_owners(&self) -> Option<&[u32]> {
+        self.dist.as_ref()?.columns.as_ref().map(|c| &c.owner[..])
+    }
+
+    /// The fields of the hazard cells this rank owns (none in a serial run).
+    pub fn owned_hazard(&self, acc: &Accumulators) -> Vec<(u32, [f64; 6])> {
+        self.dist
+            .as_ref()
+            .and_then(|d| d.columns.as_ref())
+            .map_or(Vec::new(), |c| c.owned_fields(acc))
+    }
+
     /// The cells this process keeps the maxima of (`None`: all of them).
     pub fn owned_cells(&self) -> Option<&[bool]> {
         self.dist.as_ref()?.columns.as_ref().map(|c| c.owned())

@@ -249,12 +249,14 @@ impl<'a> Recorder<'a> {
         sim.time + self.eps >= self.scene.end_time
     }
 
-    /// At the end: runup_line.csv (returned as (y, x, z) rows), hazard.h5 and gauges.csv.
+    /// At the end: runup_line.csv (returned as (y, x, z) rows), hazard.h5 (with `tiles`, each
+    /// rank the tile of its own cells, `hazard.pKKKK.h5`) and gauges.csv.
     pub fn finish<const D: usize>(
         &self,
         sim: &Simulation<D>,
         st: &LoopState,
         wall_s: f64,
+        tiles: bool,
     ) -> Result<Vec<(f64, f64, f64)>, Error> {
         let mut runup_line = Vec::new();
         if let Some(l) = &self.line {
@@ -270,12 +272,24 @@ impl<'a> Recorder<'a> {
                 .collect();
         }
         let scene = self.scene;
-        if let (Some(dir), Some(a)) = (self.out_dir, &st.hazard) {
-            crate::io::hazard_h5::write_hazard(
-                &dir.join("hazard.h5"),
+        let tile = sim.dist.as_ref().zip(sim.owned_cells()).filter(|_| tiles);
+        if let (Some(dir), Some(a), Some((d, owned))) = (self.part_dir, &st.hazard, tile) {
+            let name = crate::io::hazard_h5::tile_name(d.comm().rank());
+            crate::io::hazard_h5::write_tile(
+                &dir.join(name),
                 a,
                 &crate::solve::hazard_run::scene_maps(scene),
+                owned,
             )?;
+        }
+        if let (Some(dir), Some(a)) = (self.out_dir, &st.hazard) {
+            if tile.is_none() {
+                crate::io::hazard_h5::write_hazard(
+                    &dir.join("hazard.h5"),
+                    a,
+                    &crate::solve::hazard_run::scene_maps(scene),
+                )?;
+            }
             tracing::info!(
                 updates = a.updates,
                 cost_s = a.cost_s,

@@ -112,6 +112,9 @@ pub struct LoopState {
     pub blocks: Option<(Vec<u32>, f64, usize)>,
     /// The loads' rows so far (rank 0).
     pub forces: Vec<crate::loads::ForceRow>,
+    /// The owner of every hazard cell of a decomposed run (its first split's; a resume on
+    /// as many ranks keeps them, so each rank's part holds its cells).
+    pub columns: Option<Vec<u32>>,
     /// Checkpoints written so far (a decomposed run's parts alternate between two
     /// generations by it, [`super::parts`]).
     pub checkpoints: u64,

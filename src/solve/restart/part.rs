@@ -16,6 +16,8 @@ pub struct Part {
     kind: Vec<ParticleKind>,
     id: Vec<u32>,
     pub(super) flags: Vec<u8>,
+    /// The hazard cells the rank owned: (cell, [h0, h, s, hss, arrival time, time of h max]).
+    pub(super) cells: Vec<(u32, [f64; 6])>,
 }
 
 impl Part {
@@ -29,6 +31,7 @@ impl Part {
             kind: ps.kind.clone(),
             id: ps.id.clone(),
             flags,
+            cells: Vec::new(),
         }
     }
 
@@ -47,6 +50,11 @@ impl Part {
             kind: self.kind,
             id: self.id,
         }
+    }
+
+    /// The hazard cells it carries ([`crate::parallel::columns::set_fields`]).
+    pub fn cells(&self) -> &[(u32, [f64; 6])] {
+        &self.cells
     }
 
     /// Particles held.
@@ -105,6 +113,7 @@ impl Part {
             kind: order.iter().map(|&i| self.kind[i]).collect(),
             id: order.iter().map(|&i| self.id[i]).collect(),
             flags: order.iter().map(|&i| self.flags[i]).collect(),
+            cells: self.cells,
         }
     }
 }

@@ -30,13 +30,15 @@ pub(super) fn write_share<const D: usize>(
     sim: &Simulation<D>,
     dir: &Path,
     generation: u64,
+    hazard: Option<&crate::hazard::Accumulators>,
 ) -> Result<Option<Vec<PartRef>>, CheckpointError> {
     let Some(d) = sim.dist.as_ref() else {
         return Ok(None);
     };
     let (ps, flags) = sim.share_by_id();
-    let part = Part::of(&ps, flags);
+    let mut part = Part::of(&ps, flags);
     drop(ps);
+    part.cells = hazard.map_or(Vec::new(), |a| sim.owned_hazard(a));
     let file = part_name(generation, d.comm().rank());
     let saved = super::framed::save(&dir.join(&file), MAGIC, &part);
     let me = saved.as_ref().ok().map(|sum| PartRef {
@@ -105,25 +107,31 @@ pub fn load_part(dir: &Path, r: &PartRef, dim: usize) -> Result<Part, Checkpoint
 }
 
 /// Every particle of `cp` in id order: its own, or its parts' read from `dir` (a resume that
-/// builds the whole scene).
+/// builds the whole scene), their hazard cells put into the checkpoint's fields.
 pub fn whole(dir: &Path, cp: &mut Checkpoint, dim: usize) -> Result<Part, CheckpointError> {
     if cp.parts.is_empty() {
         return Ok(std::mem::take(&mut cp.sim.particles));
     }
     let mut all = Part::default();
     for r in &cp.parts {
-        all.take_from(load_part(dir, r, dim)?, dim, |_| true);
+        let mut p = load_part(dir, r, dim)?;
+        if let Some(a) = cp.run.hazard.as_mut() {
+            crate::parallel::columns::set_fields(a, &p.cells, |_| true);
+        }
+        p.cells.clear();
+        all.take_from(p, dim, |_| true);
     }
     Ok(all.by_id(dim))
 }
 
 /// This rank's share of the particles of `cp` under `sim`'s decomposition: its own part where
 /// the ranks and the block map are those that wrote it, else what falls in its blocks of
-/// every part, read one after another.
+/// every part, read one after another; with the hazard cells it owns (`owned`, per cell).
 pub fn share<const D: usize>(
     sim: &Simulation<D>,
     dir: &Path,
     cp: &Checkpoint,
+    owned: Option<&[bool]>,
 ) -> Result<Part, CheckpointError> {
     let Some(d) = sim.dist.as_ref() else {
         return Err(CheckpointError::Format {
@@ -140,11 +148,13 @@ pub fn share<const D: usize>(
     if same {
         return load_part(dir, &cp.parts[d.comm().rank()], D);
     }
+    let mine_cell = |k: u32| owned.is_some_and(|o| o.get(k as usize) == Some(&true));
     let mut mine = Part::default();
     for r in &cp.parts {
-        mine.take_from(load_part(dir, r, D)?, D, |x| {
-            d.owns_point(&std::array::from_fn(|k| x[k]))
-        });
+        let p = load_part(dir, r, D)?;
+        mine.cells
+            .extend(p.cells.iter().filter(|c| mine_cell(c.0)).copied());
+        mine.take_from(p, D, |x| d.owns_point(&std::array::from_fn(|k| x[k])));
     }
     Ok(mine)
 }
@@ -179,7 +189,8 @@ impl<const D: usize> Simulation<D> {
     /// by block from the same scene (before its active set is on), with `total` particles
     /// over all ranks: the particles join the arrays as owned, then migrate, sort and sum
     /// their densities as [`Simulation::distribute`] leaves a split of the whole state.
-    pub fn restore_share(&mut self, s: SimState, part: Part, total: u64) {
+    pub fn restore_share(&mut self, s: SimState, mut part: Part, total: u64) {
+        part.cells = Vec::new();
         if let Some(a) = self.active.as_mut() {
             a.reset();
         }
@@ -221,7 +232,7 @@ pub fn write<const D: usize>(
     st.checkpoints += 1;
     let (state, parts) = if sim.dist.is_some() {
         let (loads, nu_t_max) = sim.capture_totals();
-        let parts = write_share(sim, dir, generation).map_err(out)?;
+        let parts = write_share(sim, dir, generation, st.hazard.as_ref()).map_err(out)?;
         match parts {
             Some(p) => (sim.state_with(Part::default(), loads, nu_t_max), p),
             None => return Ok(()),
@@ -241,6 +252,7 @@ pub fn write<const D: usize>(
         .as_ref()
         .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
     run.snapshots = sn.written().to_vec();
+    run.columns = sim.column_owners().map(<[u32]>::to_vec);
     run.runup_line = combined;
     let cp = Checkpoint {
         identity: identity.clone(),
