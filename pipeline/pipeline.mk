@@ -30,11 +30,12 @@ $(RUN)/particles.h5: $(SCENE) $(SITE_INPUTS) | build
 $(RUN)/partition.h5: $(RUN)/particles.h5
 	$(RUNUP) partition $< --parts $(NP) -o $@
 
-$(RUN)/run/hazard.h5: $(RUN)/particles.h5 $(PART)
+# solve.json is the run's last file (on ranks hazard.h5 is one tile per rank).
+$(RUN)/run/solve.json: $(RUN)/particles.h5 $(PART)
 	$(RUNUP) solve $(SCENE) --res $(RES) --particles $(RUN)/particles.h5 -o $(RUN)/run --overwrite \
 	  $(if $(PART),--ranks $(NP) --partition $(PART),)
 
-$(RUN)/maps/summary.json: $(RUN)/run/hazard.h5 $(SITE_DIR)/extract.toml
+$(RUN)/maps/summary.json: $(RUN)/run/solve.json $(SITE_DIR)/extract.toml
 	$(RUNUP) extract $(RUN)/run -o $(RUN)/maps --settings $(SITE_DIR)/extract.toml
 
 # Coarse first; a level that would not fit in memory is reported and skipped (rasterize
