@@ -111,8 +111,11 @@ impl<const D: usize> SphCore<D> {
             let body = if near { index.body_of(&pos[j]) } else { 0 };
             (body != 0).then_some((j as u32, body))
         };
-        // The threads' start costs more than a scan of a small town's arrays.
-        let candidates: Vec<(u32, u32)> = if ps.len() < 65536 {
+        // A listed step names its wet solids; the threads' start costs more than a scan of a
+        // small town's arrays.
+        let candidates: Vec<(u32, u32)> = if let Some(wet) = self.walls.wet_solids() {
+            wet.iter().filter_map(|&j| candidate(j as usize)).collect()
+        } else if ps.len() < 65536 {
             (0..ps.len()).filter_map(candidate).collect()
         } else {
             (0..ps.len())

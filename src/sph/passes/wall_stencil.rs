@@ -29,6 +29,8 @@ pub struct WallStencil {
     fluid_before: Vec<u32>,
     /// Searching passes: whether a solid has fluid in its neighbour cells (fluid: true).
     near: Vec<bool>,
+    /// Listed steps: the owned solids with fluid neighbours, in index order.
+    wet: Vec<u32>,
 }
 
 impl WallStencil {
@@ -57,6 +59,7 @@ impl WallStencil {
             self.offset = Vec::new();
             self.fluid = Vec::new();
             self.weight = Vec::new();
+            self.wet = Vec::new();
             self.mark_near(grid, pos, kind);
         }
     }
@@ -124,7 +127,12 @@ impl WallStencil {
         for &(j, _) in parts.iter().flatten() {
             self.offset[j as usize + 1] += 1;
         }
+        // The prefix sums, noting on the way the solids that have entries.
+        self.wet.clear();
         for k in 0..n {
+            if self.offset[k + 1] > 0 {
+                self.wet.push(k as u32);
+            }
             self.offset[k + 1] += self.offset[k];
         }
         let total = self.offset[n] as usize;
@@ -255,9 +263,19 @@ impl WallStencil {
         self.listed.then(|| &self.fluid[a as usize..b as usize])
     }
 
+    /// The owned solids with fluid within their kernel support, in index order, where this
+    /// step lists them (`None`: a searching step).
+    pub fn wet_solids(&self) -> Option<&[u32]> {
+        self.listed.then_some(&self.wet[..])
+    }
+
     /// Bytes held (capacity).
     pub fn heap_bytes(&self) -> usize {
-        (self.offset.capacity() + self.fluid.capacity() + self.fluid_before.capacity()) * 4
+        (self.offset.capacity()
+            + self.fluid.capacity()
+            + self.fluid_before.capacity()
+            + self.wet.capacity())
+            * 4
             + self.near.capacity()
             + self.weight.capacity() * 8
     }
