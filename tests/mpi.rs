@@ -368,6 +368,18 @@ fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
             assert!(a.len() > min, "serial {f} holds rows");
             assert!(a == b, "np {np}: {f} differs from serial");
         }
+        // solve.json gives the largest rank's peak beside rank 0's.
+        let info: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("solve.json")).unwrap())
+                .unwrap();
+        let (max, root) = (
+            info["peak_rss_max_rank_bytes"].as_f64().unwrap(),
+            info["peak_rss_bytes"].as_f64().unwrap(),
+        );
+        assert!(
+            max > 1e6 && max > 0.5 * root,
+            "np {np}: peaks {max} / {root} B"
+        );
     }
 }
 

@@ -300,7 +300,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).
-    let (steps, wall, t, n, limits, sweeps, cost) = if s.dim == 2 {
+    let (steps, wall, t, n, limits, sweeps, cost, rss_max) = if s.dim == 2 {
         let r = run_scene::<2>(&s, &opts)?;
         let (l, w) = (r.sim.limit_counts.clone(), r.sim.sweep_counts.clone());
         (
@@ -311,6 +311,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             l,
             w,
             step_cost(&r),
+            r.peak_rss_max_bytes,
         )
     } else {
         let r = run_scene::<3>(&s, &opts)?;
@@ -323,6 +324,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             l,
             w,
             step_cost(&r),
+            r.peak_rss_max_bytes,
         )
     };
     if root {
@@ -333,6 +335,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
             "wall_s": wall,
             "particle_steps_per_s": n as f64 * steps as f64 / wall.max(1e-9),
             "peak_rss_bytes": peak_rss(),
+            "peak_rss_max_rank_bytes": rss_max,
             "ranks": opts.ranks.as_ref().map_or(1, |r| r.0.size()),
             "threads": rayon::current_num_threads(),
             "dt_limits": limits,

@@ -67,6 +67,9 @@ pub struct RunResult<const D: usize> {
     pub bodies: Vec<crate::loads::Body>,
     /// The `--on-instability halve-dt` rollbacks, in order (empty: none).
     pub halvings: Vec<super::monitor::Halving>,
+    /// The largest peak resident memory (VmHWM) of any rank at the end of the run, bytes
+    /// (0 where unknown).
+    pub peak_rss_max_bytes: u64,
 }
 
 impl<const D: usize> RunResult<D> {

@@ -254,9 +254,11 @@ pub fn run_scene<const D: usize>(
         sim.gather_hazard(a);
     }
     let runup_line = rec.finish(&sim, &st, wall_s, tiles)?;
+    // Each rank's own peak, its snapshots', checkpoints' and maps' writes included; the
+    // largest over ranks (collective).
+    let rss = crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0);
+    let peak_rss_max = sim.max_all(rss);
     if let Some(d) = &sim.dist {
-        // Each rank's own peak, its snapshots', checkpoints' and maps' writes included.
-        let rss = crate::io::proc_kib("/proc/self/status", "VmHWM:").unwrap_or(0.0);
         tracing::info!(
             rank = d.comm().rank(),
             owned = d.owned(),
@@ -314,6 +316,7 @@ pub fn run_scene<const D: usize>(
         forces: st.forces,
         bodies,
         halvings: rollback.halvings,
+        peak_rss_max_bytes: peak_rss_max as u64,
     })
 }
 
