@@ -3,6 +3,7 @@
 
 mod args;
 mod checks;
+mod figures;
 mod folder;
 mod lanes;
 mod parallel;

@@ -4,6 +4,7 @@
 //! command-line overrides), so that `runup solve --resume DIR` rebuilds the same scene and
 //! refuses a scene file that changed since.
 
+use super::figures::{figures, peak_rss};
 use super::folder::{fresh_folder, output_fits, own_inputs, write_safely, RunLock};
 use super::lanes::LanesArg;
 use super::{parallel, Error};
@@ -301,31 +302,9 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).
     let (steps, wall, t, n, limits, sweeps, cost, rss_max) = if s.dim == 2 {
-        let r = run_scene::<2>(&s, &opts)?;
-        let (l, w) = (r.sim.limit_counts.clone(), r.sim.sweep_counts.clone());
-        (
-            r.sim.step,
-            r.wall_s,
-            r.sim.time,
-            r.particles(),
-            l,
-            w,
-            step_cost(&r),
-            r.peak_rss_max_bytes,
-        )
+        figures(&run_scene::<2>(&s, &opts)?)
     } else {
-        let r = run_scene::<3>(&s, &opts)?;
-        let (l, w) = (r.sim.limit_counts.clone(), r.sim.sweep_counts.clone());
-        (
-            r.sim.step,
-            r.wall_s,
-            r.sim.time,
-            r.particles(),
-            l,
-            w,
-            step_cost(&r),
-            r.peak_rss_max_bytes,
-        )
+        figures(&run_scene::<3>(&s, &opts)?)
     };
     if root {
         let info = serde_json::json!({
@@ -359,45 +338,4 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// What the steps of this run cost (this process's steps: from the checkpoint on after a
-/// resume): the phases per step on rank 0's clock, the fluid and array particles per step over
-/// all ranks, and µs per fluid particle-step (wall time × ranks × threads / fluid
-/// particle-steps: the core time one fluid particle costs a step).
-fn step_cost<const D: usize>(r: &crate::solve::RunResult<D>) -> serde_json::Value {
-    let sim = &r.sim;
-    let v = [
-        sim.work.fluid_particle_steps as f64,
-        sim.work.array_particle_steps as f64,
-    ];
-    let steps: u64 = sim.sweep_counts.values().sum();
-    let per = |x: f64| x / steps.max(1) as f64;
-    let phases: serde_json::Map<String, serde_json::Value> = sim
-        .scheme
-        .core()
-        .phases
-        .breakdown()
-        .into_iter()
-        .map(|p| (p.phase.to_string(), per(p.seconds).into()))
-        .collect();
-    let cores = r.ranks as f64 * rayon::current_num_threads() as f64;
-    // The loads on bodies (rank 0's share: its pass and its sums).
-    let loads = sim.loads.as_ref().zip(sim.scheme.core().loads.as_ref());
-    let loads_s = loads.map_or(0.0, |(l, p)| l.cost_s + p.seconds);
-    serde_json::json!({
-        "phases_s_per_step": phases,
-        "loads_s": loads_s,
-        "loads_share_of_solve": loads_s / r.wall_s.max(1e-9),
-        "fluid_particles_per_step": per(v[0]),
-        "array_particles_per_step": per(v[1]),
-        "held_out_solids_at_end": r.held_out,
-        "lanes": sim.grid.lanes().name(),
-        "us_per_fluid_particle_step": r.wall_s * cores * 1e6 / v[0].max(1.0),
-    })
-}
-
-/// Peak resident memory of this process (VmHWM), bytes; 0 where unknown.
-fn peak_rss() -> u64 {
-    crate::io::proc_kib("/proc/self/status", "VmHWM:").map_or(0, |b| b as u64)
 }
