@@ -141,11 +141,15 @@ fn write_into(f: &hdf5::File, a: &Accumulators, meta: &MapMeta) -> hdf5::Result<
             .and_then(|x| x.write_scalar(&v))
             .map_err(e)?;
     }
-    for (name, v) in [("updates", a.updates), ("dim", meta.dim as u64)] {
+    u64_attrs(f, &[("updates", a.updates), ("dim", meta.dim as u64)])
+}
+
+#[cfg(feature = "hdf5")]
+fn u64_attrs(f: &hdf5::File, attrs: &[(&str, u64)]) -> hdf5::Result<()> {
+    for (name, v) in attrs {
         f.new_attr::<u64>()
-            .create(name)
-            .and_then(|x| x.write_scalar(&v))
-            .map_err(e)?;
+            .create(*name)
+            .and_then(|x| x.write_scalar(v))?;
     }
     Ok(())
 }
@@ -292,13 +296,7 @@ pub fn write_tile(
         .with_data(&full[..])
         .create("full_grid_json")
         .map_err(e)?;
-    for (name, v) in [("tile_i0", lo[0] as u64), ("tile_j0", lo[1] as u64)] {
-        f.new_attr::<u64>()
-            .create(name)
-            .and_then(|x| x.write_scalar(&v))
-            .map_err(e)?;
-    }
-    Ok(())
+    u64_attrs(&f, &[("tile_i0", lo[0] as u64), ("tile_j0", lo[1] as u64)]).map_err(e)
 }
 
 /// The hazard maps of the run folder `run`: its hazard.h5, else the tiles of its ranks

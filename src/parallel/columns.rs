@@ -207,43 +207,33 @@ impl ColumnOwners {
     /// Brings the maxima of the cells every rank owns onto rank 0's `acc` (collective).
     pub fn gather_owned(&self, comm: &dyn Comm, acc: &mut Accumulators) {
         let mut w = Writer::default();
-        for k in (0..self.owner.len()).filter(|&k| self.owner[k] == self.me) {
-            w.u32(k as u32);
-            for v in fields(acc, k) {
-                w.f64(v);
-            }
+        for (k, v) in self.owned_fields(acc) {
+            w.u32(k);
+            v.iter().for_each(|&x| w.f64(x));
         }
         let Some(parts) = comm.gather(&w.0) else {
             return;
         };
-        if acc.h0.is_empty() {
-            acc.h0 = vec![0.0; self.owner.len()];
-        }
+        let mut cells = Vec::new();
         for buf in &parts {
             let mut r = Reader::new(buf);
             while !r.done() {
-                let k = r.u32() as usize;
-                let v: [f64; 6] = std::array::from_fn(|_| r.f64());
-                acc.h0[k] = v[0];
-                acc.h[k] = v[1];
-                acc.s[k] = v[2];
-                acc.hss[k] = v[3];
-                acc.arrival_time[k] = v[4];
-                acc.tmax_h[k] = v[5];
+                let k = r.u32();
+                cells.push((k, std::array::from_fn(|_| r.f64())));
             }
         }
+        set_fields(acc, &cells);
     }
 }
 
-/// Sets the accumulated fields of the cells given ([`ColumnOwners::owned_fields`]), those for
-/// which `keep(cell)`.
-pub fn set_fields(acc: &mut Accumulators, cells: &[(u32, [f64; 6])], keep: impl Fn(usize) -> bool) {
+/// Sets the accumulated fields of the cells given ([`ColumnOwners::owned_fields`]).
+pub fn set_fields(acc: &mut Accumulators, cells: &[(u32, [f64; 6])]) {
     if acc.h0.is_empty() {
         acc.h0 = vec![0.0; acc.grid.len()];
     }
     for &(k, v) in cells {
         let k = k as usize;
-        if k < acc.grid.len() && keep(k) {
+        if k < acc.grid.len() {
             acc.h0[k] = v[0];
             acc.h[k] = v[1];
             acc.s[k] = v[2];

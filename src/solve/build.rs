@@ -81,18 +81,7 @@ impl<const D: usize> Simulation<D> {
             (Split::File(path), Some(ours)) => {
                 super::dist::partition_map::<D>(path, comm.size(), grid.halo_width(), ours)?
             }
-            (Split::Map(owner, edge), _) => {
-                let mut map = crate::parallel::BlockMap::covering(window.0, window.1, edge);
-                if map.owner.len() != owner.len() {
-                    return Err(DecomposeError::Other(format!(
-                        "the checkpoint's block map has {} blocks, this scene {}",
-                        owner.len(),
-                        map.owner.len()
-                    )));
-                }
-                map.owner = owner;
-                map
-            }
+            (Split::Map(owner, edge), _) => super::dist::checkpoint_map(window, owner, edge)?,
             _ => split_blocks(scene, &*comm, window, grid.halo_width())?,
         };
         let me = comm.rank() as u32;

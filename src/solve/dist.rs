@@ -338,8 +338,18 @@ pub fn decompose_as<const D: usize>(
     owner: Vec<u32>,
     edge: f64,
 ) -> Result<(), DecomposeError> {
-    let (lo, hi) = sim.window();
-    let mut map = BlockMap::covering(lo, hi, edge);
+    let map = checkpoint_map(sim.window(), owner, edge)?;
+    sim.distribute(comm, map).map_err(DecomposeError::Other)
+}
+
+/// A checkpoint's block map (`owner` per block over blocks of `edge` m) over `window`,
+/// refused where this scene's window has another number of blocks.
+pub(super) fn checkpoint_map<const D: usize>(
+    window: (crate::math::Vector<D>, crate::math::Vector<D>),
+    owner: Vec<u32>,
+    edge: f64,
+) -> Result<BlockMap<D>, DecomposeError> {
+    let mut map = BlockMap::covering(window.0, window.1, edge);
     if map.owner.len() != owner.len() {
         return Err(DecomposeError::Other(format!(
             "the checkpoint's block map has {} blocks, this scene {}",
@@ -348,7 +358,7 @@ pub fn decompose_as<const D: usize>(
         )));
     }
     map.owner = owner;
-    sim.distribute(comm, map).map_err(DecomposeError::Other)
+    Ok(map)
 }
 
 #[cfg(feature = "hdf5")]

@@ -87,7 +87,7 @@ pub fn run_scene<const D: usize>(
             }
             let total = cp.parts.iter().map(|r| r.particles).sum();
             if let Some(a) = cp.run.hazard.as_mut() {
-                crate::parallel::columns::set_fields(a, part.cells(), |_| true);
+                crate::parallel::columns::set_fields(a, part.cells());
             }
             sim.restore_share(cp.sim, part, total);
         } else {

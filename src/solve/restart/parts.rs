@@ -116,7 +116,7 @@ pub fn whole(dir: &Path, cp: &mut Checkpoint, dim: usize) -> Result<Part, Checkp
     for r in &cp.parts {
         let mut p = load_part(dir, r, dim)?;
         if let Some(a) = cp.run.hazard.as_mut() {
-            crate::parallel::columns::set_fields(a, &p.cells, |_| true);
+            crate::parallel::columns::set_fields(a, &p.cells);
         }
         p.cells.clear();
         all.take_from(p, dim, |_| true);
