@@ -11,8 +11,11 @@
 pub mod summary;
 pub mod sums;
 pub mod surface;
+mod window;
 
-pub use sums::{column_sums, exact_column_sums, ColumnSums, ExactSums};
+pub use window::Window;
+
+pub use sums::{column_sums, exact_column_sums, exact_window_sums, ColumnSums, ExactSums};
 
 use serde::{Deserialize, Serialize};
 
@@ -125,6 +128,10 @@ pub struct Accumulators {
     pub updates: u64,
     /// Wall-clock time spent in updates, s.
     pub cost_s: f64,
+    /// Where `grid` lies in the whole raster when these are one rank's cells (its own and
+    /// those its readings reach, [`crate::parallel::columns`]); `None`: the whole raster.
+    #[serde(default)]
+    pub window: Option<Window>,
 }
 
 impl Accumulators {
@@ -165,6 +172,7 @@ impl Accumulators {
             grid,
             updates: 0,
             cost_s: 0.0,
+            window: None,
         }
     }
 
@@ -249,23 +257,6 @@ impl Accumulators {
             })
             .collect()
     }
-}
-
-/// Ground per cell: the top (z + d/2) of the highest solid particle whose (x, y) falls in it.
-pub fn ground_from_solids(
-    grid: &HazardGrid,
-    solids: impl Iterator<Item = ([f64; 3], f64)>,
-) -> Vec<f64> {
-    let mut g = vec![f64::NAN; grid.len()];
-    for (p, half) in solids {
-        if let Some(k) = grid.index(p[0], p[1]) {
-            let top = p[2] + half;
-            if g[k].is_nan() || g[k] < top {
-                g[k] = top;
-            }
-        }
-    }
-    g
 }
 
 #[cfg(test)]

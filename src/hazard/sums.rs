@@ -102,6 +102,23 @@ pub fn exact_column_sums(
     s
 }
 
+/// Exact column sums of fluid particles given as (x, y, u, v) (m, m/s) over the box `at` of
+/// the whole raster (`grid` its raster), each in the whole raster's cell (so that no box moves
+/// a particle across a cell line by round-off); particles outside the box are left out.
+pub fn exact_window_sums(
+    at: &super::Window,
+    grid: &HazardGrid,
+    fluid: impl Iterator<Item = (f64, f64, f64, f64)>,
+) -> ExactSums {
+    let mut s = ExactSums::zeros(grid.len());
+    for (x, y, u, v) in fluid {
+        if let Some(k) = at.whole.index(x, y).and_then(|g| at.local(grid, g)) {
+            s.add(k, u, v);
+        }
+    }
+    s
+}
+
 /// Column sums on `grid` of fluid particles given as (x, y, u, v) (m, m/s), in any order
 /// the same ([`ExactSums`]).
 pub fn column_sums(

@@ -236,42 +236,12 @@ pub fn write_tile(
         return Ok(());
     }
     let (nx, ny) = (hi[0] - lo[0] + 1, hi[1] - lo[1] + 1);
-    let sub_grid = HazardGrid {
-        x0: g.x0 + lo[0] as f64 * g.cell,
-        y0: if g.ny == 1 {
-            g.y0
-        } else {
-            g.y0 + lo[1] as f64 * g.cell
-        },
-        cell: g.cell,
-        nx,
-        ny,
-    };
+    let mut sub = a.cut(lo, [nx, ny]);
+    sub.window = None;
+    let sub_grid = sub.grid.clone();
     let index: Vec<usize> = (0..nx * ny)
         .map(|t| (lo[1] + t / nx) * g.nx + lo[0] + t % nx)
         .collect();
-    let pick = |v: &[f64]| -> Vec<f64> {
-        if v.is_empty() {
-            Vec::new()
-        } else {
-            index.iter().map(|&k| v[k]).collect()
-        }
-    };
-    let sub = Accumulators {
-        grid: sub_grid.clone(),
-        h0: pick(&a.h0),
-        h: pick(&a.h),
-        s: pick(&a.s),
-        hss: pick(&a.hss),
-        arrival_time: pick(&a.arrival_time),
-        tmax_h: pick(&a.tmax_h),
-        ground: pick(&a.ground),
-        top: pick(&a.top),
-        unit: a.unit,
-        arrival_depth: a.arrival_depth,
-        updates: a.updates,
-        cost_s: a.cost_s,
-    };
     let mask: Vec<f64> = index
         .iter()
         .map(|&k| f64::from(u8::from(owned[k])))
@@ -291,12 +261,20 @@ pub fn write_tile(
         .create("owned")
         .and_then(|d| d.write_raw(&mask))
         .map_err(e)?;
-    let full = serde_json::to_vec(g).unwrap_or_default();
+    let full = serde_json::to_vec(a.whole_grid()).unwrap_or_default();
+    let at = a.window.as_ref().map_or([0, 0], |w| w.at);
     f.new_dataset_builder()
         .with_data(&full[..])
         .create("full_grid_json")
         .map_err(e)?;
-    u64_attrs(&f, &[("tile_i0", lo[0] as u64), ("tile_j0", lo[1] as u64)]).map_err(e)
+    u64_attrs(
+        &f,
+        &[
+            ("tile_i0", (at[0] + lo[0]) as u64),
+            ("tile_j0", (at[1] + lo[1]) as u64),
+        ],
+    )
+    .map_err(e)
 }
 
 /// The hazard maps of the run folder `run`: its hazard.h5, else the tiles of its ranks

@@ -6,6 +6,7 @@
 //! and tests without MPI.
 
 pub mod blocks;
+mod column_routes;
 pub mod columns;
 pub mod domain;
 mod gather;

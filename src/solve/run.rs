@@ -48,6 +48,19 @@ pub fn run_scene<const D: usize>(
     };
     crate::rasterize::no_fluid_check(scene, counts[0])?;
     sim.enable_loads(scene);
+    if sim.dist.is_some() && opts.out_dir.is_some() && scene.hazard.every > 0 {
+        // Built by block: the hazard cells' owners first (the run's own on as many ranks), so
+        // that each rank's accumulators cover its window only.
+        let grid = super::hazard_run::grid_of(scene);
+        let kept = head.as_mut().and_then(|(cp, _)| {
+            let same = cp.run.blocks.as_ref().is_some_and(|b| b.2 == nranks);
+            cp.run.columns.take().filter(|_| same)
+        });
+        match kept {
+            Some(owner) => sim.own_columns_as(&grid, owner),
+            None => sim.own_columns(&grid),
+        }
+    }
     let mut st = LoopState {
         next_log: 0.1,
         hazard: opts
@@ -58,22 +71,24 @@ pub fn run_scene<const D: usize>(
     };
     if let Some((mut cp, path)) = head.take() {
         let dir = path.parent().unwrap_or(std::path::Path::new("."));
-        if sim.dist.is_some() {
-            // The hazard cells' owners first (the run's own on as many ranks), so that each
-            // rank takes its cells' maxima from the parts.
-            if let Some(a) = &cp.run.hazard {
-                match cp
-                    .run
-                    .columns
-                    .take()
-                    .filter(|_| cp.run.blocks.as_ref().is_some_and(|b| b.2 == nranks))
-                {
-                    Some(owner) => sim.own_columns_as(a, owner),
-                    None => sim.own_columns(a),
+        // A decomposed run's head keeps the accumulators' scalars and its parts the cells:
+        // this process's go into fresh accumulators.
+        let mut fresh = if cp.parts.is_empty() {
+            None
+        } else {
+            st.hazard.take().map(|mut a| {
+                if let Some(h) = &cp.run.hazard {
+                    a.updates = h.updates;
+                    a.cost_s = h.cost_s;
+                    if h.updates > 0 {
+                        a.h0 = vec![0.0; a.grid.len()];
+                    }
                 }
-            }
-            let owned = sim.owned_cells().map(<[bool]>::to_vec);
-            let part = super::restart::parts::share(&sim, dir, &cp, owned.as_deref());
+                a
+            })
+        };
+        if sim.dist.is_some() {
+            let part = super::restart::parts::share(&sim, dir, &cp);
             // Every rank learns whether all read theirs, so that none waits for one that
             // stopped.
             let failed = sim.max_all(if part.is_err() { 1.0 } else { 0.0 }) > 0.0;
@@ -86,13 +101,16 @@ pub fn run_scene<const D: usize>(
                 .into());
             }
             let total = cp.parts.iter().map(|r| r.particles).sum();
-            if let Some(a) = cp.run.hazard.as_mut() {
+            if let Some(a) = fresh.as_mut() {
                 crate::parallel::columns::set_fields(a, part.cells());
             }
             sim.restore_share(cp.sim, part, total);
         } else {
-            cp.sim.particles = super::restart::parts::whole(dir, &mut cp, D)?;
+            cp.sim.particles = super::restart::parts::whole(dir, &mut cp, D, fresh.as_mut())?;
             sim.restore(cp.sim);
+        }
+        if fresh.is_some() {
+            cp.run.hazard = fresh;
         }
         st = cp.run;
         tracing::info!(t = sim.time, step = sim.step, file = %path.display(), "resumed");
@@ -114,8 +132,15 @@ pub fn run_scene<const D: usize>(
         }
     }
     sim.loads_on_root_only();
-    if let (Some(a), false) = (&st.hazard, sim.owned_cells().is_some()) {
-        sim.own_columns(a);
+    if let (Some(a), true) = (
+        &st.hazard,
+        sim.dist.is_some() && sim.owned_cells().is_none(),
+    ) {
+        // Decomposed after it was built whole: the cells' owners now, the accumulators cut
+        // to this rank's window.
+        let grid = a.grid.clone();
+        sim.own_columns(&grid);
+        st.hazard = st.hazard.take().map(|a| sim.window_hazard(a));
     }
     if !opts.all_particles {
         sim.enable_active_set();

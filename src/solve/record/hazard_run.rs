@@ -2,10 +2,12 @@
 //! one sum over ranks, the update on rank 0.
 
 use crate::hazard::surface::Stencil;
-use crate::hazard::{ground_from_solids, Accumulators, ColumnSums, HazardGrid};
+use crate::hazard::{Accumulators, ColumnSums, HazardGrid};
 use crate::particles::ParticleKind;
 use crate::scene::Scene;
 use crate::solve::Simulation;
+
+pub use super::map_meta::scene_maps;
 
 /// The raster of a scene: the tank's plan at the hazard cell, snapped onto the terrain
 /// raster's grid when the scene has one.
@@ -47,34 +49,71 @@ fn plan<const D: usize>(p: &[f64; D]) -> (f64, f64) {
 }
 
 impl<const D: usize> Simulation<D> {
-    /// Empty accumulators for `scene`, the solids' tops from this (still serial) state, the
-    /// bed from the terrain raster where the solid there is its ground rounded to the lattice
-    /// (top within ½ d of the raster; a building or obstacle stands higher); `None` when the
-    /// scene turns them off.
+    /// Empty accumulators for `scene`, the solids' tops from this (still serial, or built by
+    /// block) state, the bed from the terrain raster where the solid there is its ground
+    /// rounded to the lattice (top within ½ d of the raster; a building or obstacle stands
+    /// higher); `None` when the scene turns them off. Where the ranks own columns
+    /// ([`Simulation::own_columns`]) they cover this rank's window only (collective).
     pub fn hazard_accumulators(&self, scene: &Scene) -> Option<Accumulators> {
         if scene.hazard.every == 0 {
             return None;
         }
-        let grid = grid_of(scene);
+        let whole = grid_of(scene);
         let half = 0.5 * scene.spacing;
         let all = self.all_particles();
-        let solids = (0..all.len()).filter(|&i| all.kind[i].is_solid()).map(|i| {
-            let (x, y) = plan(&all.pos[i]);
-            ([x, y, all.pos[i][D - 1]], half)
-        });
-        let mut top = ground_from_solids(&grid, solids);
-        if self.dist.is_some() {
-            // Built by block, a rank holds only its solids: the highest over the ranks.
-            top.iter_mut()
-                .for_each(|z| *z = if z.is_nan() { f64::NEG_INFINITY } else { *z });
-            self.max_all_in(&mut top);
-            top.iter_mut()
-                .for_each(|z| *z = if z.is_finite() { *z } else { f64::NAN });
-        }
+        let solids = (0..all.len())
+            .filter(|&i| all.kind[i].is_solid())
+            .filter_map(|i| {
+                let (x, y) = plan(&all.pos[i]);
+                Some((whole.index(x, y)?, all.pos[i][D - 1] + half))
+            })
+            .collect::<Vec<(usize, f64)>>();
+        drop(all);
+        let cols = self
+            .dist
+            .as_ref()
+            .and_then(|d| Some((d, d.columns.as_ref()?)));
+        let (grid, window, mut top) = match cols {
+            Some((d, c)) => {
+                // Built by block, a rank holds only its solids: the highest of every rank's
+                // over the cells of its window, point to point.
+                let (at, g) = crate::hazard::Window::covering(&whole, solids.iter().map(|s| s.0));
+                let mut local = vec![f64::NAN; g.len()];
+                for &(k, z) in &solids {
+                    if let Some(l) = at
+                        .local(&g, k)
+                        .filter(|&l| local[l].is_nan() || local[l] < z)
+                    {
+                        local[l] = z;
+                    }
+                }
+                let top = c.complete_max(d.comm(), &at, &g, &local);
+                let (w, wg) = c.window();
+                (wg.clone(), Some(w.clone()), top)
+            }
+            None => {
+                let mut top = vec![f64::NAN; whole.len()];
+                for &(k, z) in &solids {
+                    if top[k].is_nan() || top[k] < z {
+                        top[k] = z;
+                    }
+                }
+                if self.dist.is_some() {
+                    // Ranks without columns yet: the highest over the ranks, whole.
+                    top.iter_mut()
+                        .for_each(|z| *z = if z.is_nan() { f64::NEG_INFINITY } else { *z });
+                    self.max_all_in(&mut top);
+                    top.iter_mut()
+                        .for_each(|z| *z = if z.is_finite() { *z } else { f64::NAN });
+                }
+                (whole.clone(), None, top)
+            }
+        };
+        let global = |k: usize| window.as_ref().map_or(k, |w| w.global(&grid, k));
         let field = scene.terrain.as_ref().and_then(|t| t.field.as_ref());
         let ground = (0..grid.len())
             .map(|k| {
-                let c = grid.centre(k);
+                let c = whole.centre(global(k));
                 match field {
                     Some(f) if top[k].is_finite() => {
                         let z = f.sample(c[0], if D == 3 { c[1] } else { 0.0 });
@@ -88,14 +127,28 @@ impl<const D: usize> Simulation<D> {
                 }
             })
             .collect();
-        Some(Accumulators::new(
+        if let Some((d, c)) = cols {
+            // Cells without a solid stand at the lowest top of the whole raster: the lowest
+            // of every rank's own cells (each cell is owned once, its top complete there).
+            let low = (0..grid.len())
+                .filter(|&k| c.owned()[k] && top[k].is_finite())
+                .map(|k| top[k])
+                .fold(f64::INFINITY, f64::min);
+            let mut m = [-low];
+            d.comm().max_f64(&mut m);
+            let low = if m[0].is_finite() { -m[0] } else { 0.0 };
+            top.iter_mut().filter(|z| z.is_nan()).for_each(|z| *z = low);
+        }
+        let mut a = Accumulators::new(
             grid,
             scene.spacing,
             D,
             scene.hazard.arrival_depth,
             top,
             ground,
-        ))
+        );
+        a.window = window;
+        Some(a)
     }
 
     /// The run's kernel projected on the cells of `grid`.
@@ -103,18 +156,26 @@ impl<const D: usize> Simulation<D> {
         Stencil::new(&self.scheme.core().kernel, grid.cell, D)
     }
 
-    /// Column sums of the fluid over all ranks on `grid` (collective): complete for every
-    /// cell that this rank's cells read when the ranks own columns ([`Simulation::own_columns`]),
-    /// else summed over the whole raster.
-    pub fn column_sums(&self, grid: &HazardGrid) -> ColumnSums {
-        let local = crate::hazard::exact_column_sums(grid, self.owned_fluid());
+    /// Column sums of the fluid over all ranks on `acc`'s cells (collective): complete for
+    /// every cell of this rank's window that its cells read when the ranks own columns
+    /// ([`Simulation::own_columns`]), else summed over the whole raster.
+    pub fn column_sums(&self, acc: &Accumulators) -> ColumnSums {
         match self
             .dist
             .as_ref()
             .and_then(|d| Some((d, d.columns.as_ref()?)))
         {
-            Some((d, c)) => c.complete(d.comm(), &local).to_sums(),
+            Some((d, c)) => {
+                let whole = acc.whole_grid();
+                let filled = self
+                    .owned_fluid()
+                    .filter_map(|(x, y, _, _)| whole.index(x, y));
+                let (at, g) = crate::hazard::Window::covering(whole, filled);
+                let local = crate::hazard::exact_window_sums(&at, &g, self.owned_fluid());
+                c.complete(d.comm(), &at, &g, &local).to_sums()
+            }
             None => {
+                let local = crate::hazard::exact_column_sums(&acc.grid, self.owned_fluid());
                 let mut s = local.to_sums();
                 self.sum_all(&mut s.v);
                 s
@@ -122,31 +183,55 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Gives each rank the hazard cells of its columns' feet: each keeps their maxima, and
-    /// column sums go to the ranks that read them instead of over the whole raster. A no-op
-    /// in a serial run.
-    pub fn own_columns(&mut self, acc: &Accumulators) {
-        let reach = self.stencil(&acc.grid).reach();
+    /// Gives each rank the hazard cells of its columns' feet on the whole raster `grid`: each
+    /// keeps their maxima over its window, and column sums go to the ranks that read them
+    /// instead of over the whole raster. A no-op in a serial run.
+    pub fn own_columns(&mut self, grid: &HazardGrid) {
+        let reach = self.stencil(grid).reach();
         if let Some(d) = self.dist.as_mut() {
-            d.own_columns(&acc.grid, reach);
+            d.own_columns(grid, reach);
+        }
+        self.log_window();
+    }
+
+    /// This rank's cells, window and peers of the hazard raster (debug log).
+    fn log_window(&self) {
+        if let Some((d, c)) = self
+            .dist
+            .as_ref()
+            .and_then(|d| Some((d, d.columns.as_ref()?)))
+        {
+            tracing::debug!(
+                rank = d.comm().rank(),
+                owned = c.owned().iter().filter(|&&o| o).count(),
+                window = c.window().1.len(),
+                raster = c.window().0.whole.len(),
+                peers = c.peers().len(),
+                "hazard cells"
+            );
         }
     }
 
-    /// [`Simulation::own_columns`] with the cells' owners of a checkpoint, `owner` (one per
-    /// cell; owners of another raster are not taken: the cells go by this split then).
-    pub fn own_columns_as(&mut self, acc: &Accumulators, owner: Vec<u32>) {
-        let reach = self.stencil(&acc.grid).reach();
+    /// [`Simulation::own_columns`] with the foot blocks' owners of a checkpoint, `owner`
+    /// (those of another block map are not taken: the cells go by this split then).
+    pub fn own_columns_as(&mut self, grid: &HazardGrid, owner: Vec<u32>) {
+        let reach = self.stencil(grid).reach();
         if let Some(d) = self.dist.as_mut() {
             let me = d.comm().rank() as u32;
             d.columns = Some(crate::parallel::columns::ColumnOwners::with_owners(
-                &acc.grid, &d.map, reach, me, owner,
+                grid, &d.map, reach, me, owner,
             ));
         }
+        self.log_window();
     }
 
-    /// The owner of every hazard cell where the ranks own columns.
+    /// The owners of the foot blocks where the ranks own columns (the cells' owners).
     pub fn column_owners(&self) -> Option<&[u32]> {
-        self.dist.as_ref()?.columns.as_ref().map(|c| &c.owner[..])
+        self.dist
+            .as_ref()?
+            .columns
+            .as_ref()
+            .map(|c| c.foot_owners())
     }
 
     /// The fields of the hazard cells this rank owns (none in a serial run).
@@ -157,17 +242,40 @@ impl<const D: usize> Simulation<D> {
             .map_or(Vec::new(), |c| c.owned_fields(acc))
     }
 
-    /// The cells this process keeps the maxima of (`None`: all of them).
+    /// Per cell of this rank's window, whether it keeps the cell's maxima (`None`: all of the
+    /// whole raster's).
     pub fn owned_cells(&self) -> Option<&[bool]> {
         self.dist.as_ref()?.columns.as_ref().map(|c| c.owned())
     }
 
-    /// Brings every rank's cells onto rank 0's `acc` (collective; before a checkpoint or the
-    /// maps are written).
+    /// True when this process keeps the maxima of the whole raster's cell `g`.
+    pub fn owns_cell(&self, g: usize) -> bool {
+        self.dist
+            .as_ref()
+            .and_then(|d| d.columns.as_ref())
+            .is_none_or(|c| c.owns(g))
+    }
+
+    /// Whole-raster accumulators `acc` cut to this rank's window where the ranks own columns
+    /// (a run decomposed after it was built whole).
+    pub fn window_hazard(&self, acc: Accumulators) -> Accumulators {
+        match self.dist.as_ref().and_then(|d| d.columns.as_ref()) {
+            Some(c) if acc.window.is_none() => {
+                let (w, g) = c.window();
+                acc.cut(w.at, [g.nx, g.ny])
+            }
+            _ => acc,
+        }
+    }
+
+    /// Brings every rank's cells onto rank 0's `acc`, the whole raster (collective; before
+    /// the maps are written whole).
     pub fn gather_hazard(&self, acc: &mut Accumulators) {
         if let Some(d) = &self.dist {
             if let Some(c) = &d.columns {
-                c.gather_owned(d.comm(), acc);
+                if let Some(whole) = c.gather_whole(d.comm(), acc) {
+                    *acc = whole;
+                }
                 let lost = c.lost.get();
                 if lost > 0 {
                     tracing::warn!(
@@ -195,23 +303,23 @@ impl<const D: usize> Simulation<D> {
 
     /// Gauge readings [h, η, u, v, h·(u²+v²)] per gauge cell (collective), read from the
     /// field as the maps are ([`crate::hazard::surface`]); a dry gauge reads h = 0, η = its
-    /// bed, u = v = 0. `cells` are the gauges' hazard cells (`None`: outside the raster, read
-    /// as NaN).
+    /// bed, u = v = 0. `cells` are the gauges' cells of the whole raster (`None`: outside
+    /// it, read as NaN).
     pub fn gauge_readings(&self, acc: &Accumulators, cells: &[Option<usize>]) -> Vec<f64> {
-        let sums = self.column_sums(&acc.grid);
+        let sums = self.column_sums(acc);
         let st = self.stencil(&acc.grid);
         let beds = acc.beds();
         let owned = self.owned_cells();
         let mut out = Vec::with_capacity(5 * cells.len());
         for c in cells {
-            let Some(k) = *c else {
+            let Some(g) = *c else {
                 out.extend([f64::NAN; 5]);
                 continue;
             };
-            if owned.is_some_and(|o| !o[k]) {
+            let Some(k) = acc.local(g).filter(|&k| owned.is_none_or(|o| o[k])) else {
                 out.extend([0.0; 5]);
                 continue;
-            }
+            };
             match crate::hazard::surface::read(&acc.grid, &st, k, &sums, &acc.top, &beds, acc.unit)
             {
                 Some(r) => out.extend([r.h, r.eta, r.u, r.v, r.h * (r.u * r.u + r.v * r.v)]),
@@ -226,57 +334,6 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
-/// Georeferencing and buildings of a lab scene's maps: local = map coordinates, the terrain
-/// raster's CRS, the obstacles' plans as footprints.
-pub fn scene_maps(scene: &Scene) -> crate::io::hazard_h5::MapMeta {
-    use crate::hazard::summary::Footprint;
-    let mut buildings: Vec<Footprint> = scene
-        .obstacle
-        .iter()
-        .enumerate()
-        .map(|(k, b)| Footprint {
-            name: format!("obstacle {k}"),
-            ring: vec![
-                [b.lo[0], b.lo[1]],
-                [b.hi[0], b.lo[1]],
-                [b.hi[0], b.hi[1]],
-                [b.lo[0], b.hi[1]],
-            ],
-        })
-        .collect();
-    let terrain = scene.terrain.as_ref();
-    for b in terrain
-        .and_then(|t| t.footprints.as_deref())
-        .map_or(&[][..], |v| &v[..])
-    {
-        for (k, p) in b.polygon.0.iter().enumerate() {
-            buildings.push(Footprint {
-                name: if k == 0 {
-                    b.label.clone()
-                } else {
-                    format!("{} part {k}", b.label)
-                },
-                ring: p.exterior().points().map(|q| [q.x(), q.y()]).collect(),
-            });
-        }
-    }
-    for b in terrain
-        .and_then(|t| t.raised.as_deref())
-        .map_or(&[][..], |r| &r.blocks[..])
-    {
-        buildings.push(Footprint {
-            name: b.label.clone(),
-            ring: b.ring.clone(),
-        });
-    }
-    crate::io::hazard_h5::MapMeta {
-        offset: scene.origin,
-        crs_wkt: terrain.and_then(|t| t.crs_wkt.clone()).unwrap_or_default(),
-        buildings,
-        dim: scene.dim,
-    }
-}
-
 /// One accumulator update (collective sums; rank 0 takes them in, or each rank its own
 /// cells when the ranks own columns).
 pub fn hazard_update<const D: usize>(
@@ -288,7 +345,7 @@ pub fn hazard_update<const D: usize>(
         return;
     };
     let t = std::time::Instant::now();
-    let sums = sim.column_sums(&a.grid);
+    let sums = sim.column_sums(a);
     let owned = sim.owned_cells();
     if root || owned.is_some() {
         a.update(sim.time, &sums, &sim.stencil(&a.grid), owned);

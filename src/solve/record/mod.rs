@@ -4,6 +4,7 @@
 
 pub mod forces;
 pub mod hazard_run;
+mod map_meta;
 pub mod probe_csv;
 pub mod probes;
 pub(crate) mod progress;

@@ -53,7 +53,7 @@ impl<'a> Recorder<'a> {
             Some(a) => scene
                 .gauge
                 .iter()
-                .map(|g| a.grid.index(g.at[0], g.at[1]))
+                .map(|g| a.whole_grid().index(g.at[0], g.at[1]))
                 .collect(),
             None => Vec::new(),
         };

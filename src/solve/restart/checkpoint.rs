@@ -10,7 +10,7 @@
 //! each rank's particles to a part of its own and rank 0 the rest to `checkpoint.bin`, which
 //! names the parts and their digests ([`super::parts`]). Every file goes through a temporary
 //! renamed over the last one, so a kill during the write keeps the previous checkpoint. The
-//! frame ([`super::framed`]): the magic `RUNUPCK7`, the SHA-256 of the body, then the bincode
+//! frame ([`super::framed`]): the magic `RUNUPCK8`, the SHA-256 of the body, then the bincode
 //! encoding of [`Checkpoint`]. A damaged file fails the checksum; a checkpoint of another
 //! scene, spacing or dimension fails its [`RunIdentity`].
 
@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 pub use crate::solve::identity::{CheckpointError, RunIdentity};
 
-const MAGIC: &[u8; 8] = b"RUNUPCK7";
+const MAGIC: &[u8; 8] = b"RUNUPCK8";
 
 /// File name of the checkpoint inside a run directory.
 pub const FILE: &str = "checkpoint.bin";
@@ -112,8 +112,9 @@ pub struct LoopState {
     pub blocks: Option<(Vec<u32>, f64, usize)>,
     /// The loads' rows so far (rank 0).
     pub forces: Vec<crate::loads::ForceRow>,
-    /// The owner of every hazard cell of a decomposed run (its first split's; a resume on
-    /// as many ranks keeps them, so each rank's part holds its cells).
+    /// The owner of every foot block (the bottom layer of the block map, which owns the
+    /// hazard cells above it) of a decomposed run's first split; a resume on as many ranks
+    /// keeps them, so each rank's part holds its cells.
     pub columns: Option<Vec<u32>>,
     /// Checkpoints written so far (a decomposed run's parts alternate between two
     /// generations by it, [`super::parts`]).

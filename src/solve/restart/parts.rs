@@ -107,15 +107,20 @@ pub fn load_part(dir: &Path, r: &PartRef, dim: usize) -> Result<Part, Checkpoint
 }
 
 /// Every particle of `cp` in id order: its own, or its parts' read from `dir` (a resume that
-/// builds the whole scene), their hazard cells put into the checkpoint's fields.
-pub fn whole(dir: &Path, cp: &mut Checkpoint, dim: usize) -> Result<Part, CheckpointError> {
+/// builds the whole scene), their hazard cells put into `hazard`.
+pub fn whole(
+    dir: &Path,
+    cp: &mut Checkpoint,
+    dim: usize,
+    mut hazard: Option<&mut crate::hazard::Accumulators>,
+) -> Result<Part, CheckpointError> {
     if cp.parts.is_empty() {
         return Ok(std::mem::take(&mut cp.sim.particles));
     }
     let mut all = Part::default();
     for r in &cp.parts {
         let mut p = load_part(dir, r, dim)?;
-        if let Some(a) = cp.run.hazard.as_mut() {
+        if let Some(a) = hazard.as_deref_mut() {
             crate::parallel::columns::set_fields(a, &p.cells);
         }
         p.cells.clear();
@@ -126,12 +131,11 @@ pub fn whole(dir: &Path, cp: &mut Checkpoint, dim: usize) -> Result<Part, Checkp
 
 /// This rank's share of the particles of `cp` under `sim`'s decomposition: its own part where
 /// the ranks and the block map are those that wrote it, else what falls in its blocks of
-/// every part, read one after another; with the hazard cells it owns (`owned`, per cell).
+/// every part, read one after another; with the hazard cells it owns.
 pub fn share<const D: usize>(
     sim: &Simulation<D>,
     dir: &Path,
     cp: &Checkpoint,
-    owned: Option<&[bool]>,
 ) -> Result<Part, CheckpointError> {
     let Some(d) = sim.dist.as_ref() else {
         return Err(CheckpointError::Format {
@@ -148,7 +152,8 @@ pub fn share<const D: usize>(
     if same {
         return load_part(dir, &cp.parts[d.comm().rank()], D);
     }
-    let mine_cell = |k: u32| owned.is_some_and(|o| o.get(k as usize) == Some(&true));
+    let cols = d.columns.as_ref();
+    let mine_cell = |g: u32| cols.is_some_and(|c| c.owns(g as usize));
     let mut mine = Part::default();
     for r in &cp.parts {
         let p = load_part(dir, r, D)?;
@@ -253,6 +258,10 @@ pub fn write<const D: usize>(
         .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
     run.snapshots = sn.written().to_vec();
     run.columns = sim.column_owners().map(<[u32]>::to_vec);
+    if sim.dist.is_some() {
+        // Each rank's cells are in its part.
+        run.hazard = run.hazard.as_ref().map(|a| a.header());
+    }
     run.runup_line = combined;
     let cp = Checkpoint {
         identity: identity.clone(),
