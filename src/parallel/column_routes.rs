@@ -25,15 +25,14 @@ impl ColumnOwners {
         for g in cells {
             let (i, j) = (g % nx, g / nx);
             dest.clear();
-            for b in j.saturating_sub(mj)..=(j + mj).min(ny - 1) {
-                for a in i.saturating_sub(mi)..=(i + mi).min(nx - 1) {
-                    let o = self.owner(b * nx + a);
-                    if o != self.me && !dest.contains(&o) {
-                        dest.push(o);
-                    }
-                }
-            }
-            for &o in &dest {
+            let reach = [
+                i.saturating_sub(mi),
+                (i + mi).min(nx - 1),
+                j.saturating_sub(mj),
+                (j + mj).min(ny - 1),
+            ];
+            self.split.owners_in(reach, &mut dest);
+            for &o in dest.iter().filter(|&&o| o != self.me) {
                 match self.peers.binary_search(&o) {
                     Ok(p) => {
                         out[p].u32(g as u32);
@@ -191,8 +190,9 @@ mod tests {
     use super::*;
     use crate::parallel::{BlockMap, SerialComm};
 
-    /// Blocks of 1 m over 4 × 2 m: x < 2 on rank 0, x ≥ 2 on rank 1, then z > 1 on rank 2.
-    fn three_ranks() -> (BlockMap<3>, HazardGrid, Vec<ColumnOwners>) {
+    /// Blocks of 1 m over 4 × 2 m: x < 2 on rank 0, x ≥ 2 on rank 1, then z > 1 on rank 2;
+    /// the 8 × 4 cells of 0.5 m split over the three.
+    fn three_ranks() -> (HazardGrid, Vec<ColumnOwners>) {
         let mut map = BlockMap::<3>::covering([0.0; 3], [3.5, 1.5, 1.5], 1.0);
         for b in 0..map.len() {
             let c = map.unlinear(b);
@@ -200,16 +200,16 @@ mod tests {
         }
         let grid = HazardGrid::covering([0.0, 0.0], [4.0, 2.0], 0.5, None, 3);
         let cols = (0..3)
-            .map(|me| ColumnOwners::new(&grid, &map, [1, 1], me))
+            .map(|me| ColumnOwners::new(&grid, &map, 3, [1, 1], me))
             .collect();
-        (map, grid, cols)
+        (grid, cols)
     }
 
+    /// The bisection gives every rank a rectangle of a third of the cells to within a row or
+    /// column, every cell one owner, and peers that know each other.
     #[test]
-    fn cells_belong_to_the_owner_of_their_foot_and_peers_are_symmetric() {
-        let (_, grid, cols) = three_ranks();
-        assert_eq!(cols[0].owner(grid.index(1.9, 0.2).unwrap()), 0);
-        assert_eq!(cols[0].owner(grid.index(2.1, 0.2).unwrap()), 1);
+    fn the_raster_splits_into_equal_rectangles_and_peers_are_symmetric() {
+        let (grid, cols) = three_ranks();
         for (me, c) in cols.iter().enumerate() {
             for &p in c.peers() {
                 assert!(
@@ -217,22 +217,37 @@ mod tests {
                     "{me} → {p}"
                 );
             }
+            let owned = c.owned().iter().filter(|&&o| o).count();
+            assert!((8..=12).contains(&owned), "rank {me}: {owned} of 32 cells");
         }
-        // Rank 2 owns no column but its particles fill every column: an empty window.
+        // Rank 2's particles stand over every column: all talk to it.
         assert_eq!(cols[2].peers(), &[0, 1]);
-        assert_eq!(cols[2].window().1.len(), 0);
-    }
-
-    /// Every cell is owned by exactly one rank, and every cell that an owned cell's reading
-    /// reaches lies in the owner's window; the windows hold a cell's own fields where the
-    /// whole raster does (the same cells, not shifted by round-off).
-    #[test]
-    fn windows_hold_the_owned_cells_and_their_reach() {
-        let (_, grid, cols) = three_ranks();
         for g in 0..grid.len() {
             let owners: Vec<usize> = (0..3).filter(|&r| cols[r].owns(g)).collect();
             assert_eq!(owners, vec![cols[0].owner(g) as usize], "cell {g}");
-            let c = &cols[owners[0]];
+        }
+        // More ranks than cells: the extra ones own nothing and hold an empty window.
+        let tiny = HazardGrid::covering([0.0, 0.0], [1.0, 1.0], 0.5, None, 3);
+        let map = BlockMap::<3>::covering([0.0; 3], [1.0, 1.0, 1.0], 1.0);
+        let many: Vec<_> = (0..6)
+            .map(|me| ColumnOwners::new(&tiny, &map, 6, [1, 1], me))
+            .collect();
+        let cells: usize = many
+            .iter()
+            .map(|c| c.owned().iter().filter(|&&o| o).count())
+            .sum();
+        assert_eq!(cells, 4);
+        assert!(many.iter().any(|c| c.window().1.is_empty()));
+    }
+
+    /// Every cell that an owned cell's reading reaches lies in the owner's window, at its own
+    /// index; the windows hold the whole raster's fields of their cells (not shifted by
+    /// round-off).
+    #[test]
+    fn windows_hold_the_owned_cells_and_their_reach() {
+        let (grid, cols) = three_ranks();
+        for g in 0..grid.len() {
+            let c = &cols[cols[0].owner(g) as usize];
             let (w, wg) = c.window();
             let (i, j) = (g % grid.nx, g / grid.nx);
             for b in j.saturating_sub(1)..=(j + 1).min(grid.ny - 1) {
@@ -244,9 +259,9 @@ mod tests {
                 }
             }
         }
-        // Rank 0's window: its columns x < 2 (cells 0..4) and one cell of reach.
+        // Rank 0's rectangle: the 2 columns of the first third, one cell of reach.
         let (w, wg) = cols[0].window();
-        assert_eq!((w.at, wg.nx, wg.ny), ([0, 0], 5, 4));
+        assert_eq!((w.at, wg.nx, wg.ny), ([0, 0], 3, 4));
         let mut whole = Accumulators::new(grid.clone(), 0.1, 3, None, vec![0.0; 32], vec![0.0; 32]);
         whole
             .h
@@ -260,13 +275,12 @@ mod tests {
         }
     }
 
-    /// One rank alone: the sums and the tops come back as they are, and the whole raster
-    /// gathered is the window itself.
+    /// One rank alone: the sums and the tops come back as they are.
     #[test]
     fn one_rank_keeps_its_own_sums() {
         let grid = HazardGrid::covering([0.0, 0.0], [4.0, 2.0], 0.5, None, 3);
         let one = BlockMap::<3>::covering([0.0; 3], [3.5, 1.5, 1.5], 1.0);
-        let c = ColumnOwners::new(&grid, &one, [1, 1], 0);
+        let c = ColumnOwners::new(&grid, &one, 1, [1, 1], 0);
         let (w, wg) = c.window();
         assert_eq!(wg.len(), grid.len());
         let mut local = ExactSums::zeros(grid.len());

@@ -1,61 +1,106 @@
-//! Hazard columns owned by ranks: each cell of the hazard raster belongs to the rank that owned
-//! its column's foot (the block under the cell centre at the bottom of the window) when the
-//! run was decomposed, and only that rank keeps the cell's maxima. A rank allocates nothing
-//! of the whole raster: its accumulators cover its window ([`crate::hazard::Window`]: the box
-//! of its own cells widened by a reading's reach), the owners are looked up in the table of
-//! foot blocks, and its particles' column sums cover the box they fill. The sums a cell's
-//! surface is read from ([`crate::hazard::surface::read`]: the cell and its neighbours within
-//! the projected kernel's reach) travel point to point, from the ranks whose particles fill
-//! them to the owners of the cells that read them ([`super::column_routes`]). The maxima come
-//! together on rank 0 only where a caller asks for the whole raster (`runup verify`).
+//! Hazard cells owned by ranks: the raster is split into one rectangle of cells per rank by
+//! recursive bisection ([`Split`]: the longer side cut in the ratio of the ranks on each side,
+//! so every rank owns the same number of cells to within a row), and only a cell's owner keeps
+//! its maxima. A rank allocates nothing of the whole raster: its accumulators cover its window
+//! ([`crate::hazard::Window`]: its rectangle widened by a reading's reach), and its
+//! particles' column sums cover the box they fill. The sums a cell's surface is read from
+//! ([`crate::hazard::surface::read`]: the cell and its neighbours within the projected
+//! kernel's reach) travel point to point, from the ranks whose particles fill them to the
+//! owners of the cells that read them ([`super::column_routes`]). The maxima come together on
+//! rank 0 only where a caller asks for the whole raster (`runup verify`).
 
 use super::BlockMap;
 use crate::hazard::{Accumulators, HazardGrid, Window};
 
-/// The owner of each foot block (the bottom layer of the block map), x fastest.
-#[derive(Clone, Debug)]
-pub(super) struct Foot {
-    origin: [f64; 2],
-    edge: f64,
-    dims: [usize; 2],
-    pub(super) owner: Vec<u32>,
+/// A node of the bisection: a rank's rectangle, or a cut at column (axis 0) or row (axis 1)
+/// `at` with the nodes below and above it.
+#[derive(Clone, Copy, Debug)]
+enum Node {
+    Leaf(u32),
+    Cut {
+        axis: usize,
+        at: usize,
+        lo: usize,
+        hi: usize,
+    },
 }
 
-impl Foot {
-    /// The foot of `map`.
-    fn of<const D: usize>(map: &BlockMap<D>) -> Self {
-        let dims = [map.dims[0], if D == 3 { map.dims[1] } else { 1 }];
-        let owner = (0..dims[0] * dims[1])
-            .map(|f| {
-                let mut c = [0usize; D];
-                c[0] = f % dims[0];
-                if D == 3 {
-                    c[1] = f / dims[0];
+/// One rectangle of cells per rank, [i0, i1) × [j0, j1), by recursive bisection of the
+/// raster (a function of its size and the rank count alone: a resume on as many ranks finds
+/// the same owners).
+#[derive(Clone, Debug)]
+pub(super) struct Split {
+    nodes: Vec<Node>,
+    /// Each rank's rectangle [i0, i1, j0, j1] (empty where there are more ranks than cells).
+    pub(super) rects: Vec<[usize; 4]>,
+}
+
+impl Split {
+    /// The split of an `nx` × `ny` raster over `ranks` ranks.
+    pub(super) fn new(nx: usize, ny: usize, ranks: usize) -> Self {
+        let mut s = Self {
+            nodes: Vec::new(),
+            rects: vec![[0; 4]; ranks.max(1)],
+        };
+        s.build([0, nx, 0, ny], 0, ranks.max(1) as u32);
+        s
+    }
+
+    fn build(&mut self, r: [usize; 4], first: u32, n: u32) -> usize {
+        let id = self.nodes.len();
+        self.nodes.push(Node::Leaf(first));
+        if n == 1 {
+            self.rects[first as usize] = r;
+            return id;
+        }
+        let axis = usize::from(r[3] - r[2] > r[1] - r[0]);
+        let (a, b) = (r[2 * axis], r[2 * axis + 1]);
+        let below = n / 2;
+        let at = a + ((b - a) as u64 * u64::from(below) / u64::from(n)) as usize;
+        let (mut rl, mut rh) = (r, r);
+        rl[2 * axis + 1] = at;
+        rh[2 * axis] = at;
+        let lo = self.build(rl, first, below);
+        let hi = self.build(rh, first + below, n - below);
+        self.nodes[id] = Node::Cut { axis, at, lo, hi };
+        id
+    }
+
+    /// The owner of cell (i, j).
+    #[inline]
+    pub(super) fn owner(&self, i: usize, j: usize) -> u32 {
+        let mut n = 0;
+        loop {
+            match self.nodes[n] {
+                Node::Leaf(r) => return r,
+                Node::Cut { axis, at, lo, hi } => {
+                    n = if [i, j][axis] < at { lo } else { hi };
                 }
-                map.owner[map.linear(&c)]
-            })
-            .collect();
-        let origin = [map.origin[0], if D == 3 { map.origin[1] } else { 0.0 }];
-        Self {
-            origin,
-            edge: map.edge,
-            dims,
-            owner,
+            }
         }
     }
 
-    /// The foot block column under (x, y), clamped into the map as [`BlockMap::coords`] does.
-    #[inline]
-    fn column(&self, x: f64, y: f64) -> usize {
-        let c = |k: usize, v: f64| {
-            let v = crate::math::floor_fast((v - self.origin[k]) / self.edge);
-            if v.is_nan() || v <= 0.0 {
-                0
-            } else {
-                (v as usize).min(self.dims[k] - 1)
+    /// Pushes onto `out` the owners of the cells of the box [i0, i1] × [j0, j1] (inclusive),
+    /// each once.
+    pub(super) fn owners_in(&self, b: [usize; 4], out: &mut Vec<u32>) {
+        let mut stack = vec![0];
+        while let Some(n) = stack.pop() {
+            match self.nodes[n] {
+                Node::Leaf(r) => {
+                    if !out.contains(&r) {
+                        out.push(r);
+                    }
+                }
+                Node::Cut { axis, at, lo, hi } => {
+                    if b[2 * axis] < at {
+                        stack.push(lo);
+                    }
+                    if b[2 * axis + 1] >= at {
+                        stack.push(hi);
+                    }
+                }
             }
-        };
-        c(0, x) + self.dims[0] * c(1, y)
+        }
     }
 }
 
@@ -65,7 +110,7 @@ impl Foot {
 pub struct ColumnOwners {
     /// The whole raster.
     pub(super) grid: HazardGrid,
-    pub(super) foot: Foot,
+    pub(super) split: Split,
     /// Reach of a cell's reading in cells (x, y).
     pub(super) reach: [usize; 2],
     pub(super) me: u32,
@@ -80,56 +125,49 @@ pub struct ColumnOwners {
 }
 
 impl ColumnOwners {
-    /// Owners of `grid`'s cells under `map` (fixed from now on), readings reaching `reach`
-    /// cells (x, y), seen from rank `me`.
+    /// The owners of `grid`'s cells over `ranks` ranks, readings reaching `reach` cells
+    /// (x, y), seen from rank `me`, with the peers under `map`.
     pub fn new<const D: usize>(
         grid: &HazardGrid,
         map: &BlockMap<D>,
+        ranks: usize,
         reach: [usize; 2],
         me: u32,
     ) -> Self {
-        Self::with_foot(grid, Foot::of(map), map, reach, me)
-    }
-
-    /// [`ColumnOwners::new`] with the foot blocks' owners given (a checkpoint's,
-    /// [`ColumnOwners::foot_owners`]: the cells stay those of the run's first split); a table
-    /// of another map is not taken (the cells go by `map` then).
-    pub fn with_owners<const D: usize>(
-        grid: &HazardGrid,
-        map: &BlockMap<D>,
-        reach: [usize; 2],
-        me: u32,
-        owner: Vec<u32>,
-    ) -> Self {
-        let mut foot = Foot::of(map);
-        if owner.len() == foot.owner.len() {
-            foot.owner = owner;
-        }
-        Self::with_foot(grid, foot, map, reach, me)
-    }
-
-    fn with_foot<const D: usize>(
-        grid: &HazardGrid,
-        foot: Foot,
-        map: &BlockMap<D>,
-        reach: [usize; 2],
-        me: u32,
-    ) -> Self {
+        let split = Split::new(grid.nx, grid.ny, ranks);
+        let r = split.rects.get(me as usize).copied().unwrap_or([0; 4]);
+        let (at, n) = if r[0] >= r[1] || r[2] >= r[3] {
+            ([0, 0], [0, 0])
+        } else {
+            let at = [r[0].saturating_sub(reach[0]), r[2].saturating_sub(reach[1])];
+            let end = [
+                (r[1] + reach[0]).min(grid.nx),
+                (r[3] + reach[1]).min(grid.ny),
+            ];
+            (at, [end[0] - at[0], end[1] - at[1]])
+        };
+        let win = grid.window(at, n);
+        let window = Window {
+            at,
+            whole: grid.clone(),
+        };
+        let owned = (0..win.len())
+            .map(|k| {
+                let (i, j) = (at[0] + k % win.nx, at[1] + k / win.nx);
+                i >= r[0] && i < r[1] && j >= r[2] && j < r[3]
+            })
+            .collect();
         let mut s = Self {
             grid: grid.clone(),
-            foot,
+            split,
             reach,
             me,
             peers: Vec::new(),
-            window: Window {
-                at: [0, 0],
-                whole: grid.clone(),
-            },
-            win: grid.window([0, 0], [0, 0]),
-            owned: Vec::new(),
+            window,
+            win,
+            owned,
             lost: Default::default(),
         };
-        s.place_window();
         s.remap(map);
         s
     }
@@ -137,79 +175,7 @@ impl ColumnOwners {
     /// The owner of the whole raster's cell `g`.
     #[inline]
     pub fn owner(&self, g: usize) -> u32 {
-        let c = self.grid.centre(g);
-        self.foot.owner[self.foot.column(c[0], c[1])]
-    }
-
-    /// The owners of the foot blocks (what a checkpoint keeps of the cells' owners).
-    pub fn foot_owners(&self) -> &[u32] {
-        &self.foot.owner
-    }
-
-    /// The cell range (first, last) along axis `k` whose centres may lie over foot blocks
-    /// `lo..=hi` (one cell wider each way than the exact lookup).
-    fn cells_over(&self, k: usize, lo: usize, hi: usize) -> (usize, usize) {
-        let (x0, n) = if k == 0 {
-            (self.grid.x0, self.grid.nx)
-        } else {
-            (self.grid.y0, self.grid.ny)
-        };
-        let f = &self.foot;
-        let first = if lo == 0 {
-            0.0
-        } else {
-            ((f.origin[k] + lo as f64 * f.edge - x0) / self.grid.cell - 1.5).floor()
-        };
-        let last = if hi + 1 >= f.dims[k] {
-            n as f64
-        } else {
-            ((f.origin[k] + (hi + 1) as f64 * f.edge - x0) / self.grid.cell + 0.5).ceil()
-        };
-        let clamp = |v: f64| (v.max(0.0) as usize).min(n - 1);
-        (clamp(first), clamp(last))
-    }
-
-    /// The window: the box of the cells owned here, widened by the reach and clipped to the
-    /// raster (empty where this rank owns no cell).
-    fn place_window(&mut self) {
-        let f = &self.foot;
-        let (mut lo, mut hi) = ([usize::MAX; 2], [0usize; 2]);
-        for (c, _) in f.owner.iter().enumerate().filter(|(_, &o)| o == self.me) {
-            let b = [c % f.dims[0], c / f.dims[0]];
-            for k in 0..2 {
-                lo[k] = lo[k].min(b[k]);
-                hi[k] = hi[k].max(b[k]);
-            }
-        }
-        let n = [self.grid.nx, self.grid.ny];
-        let (mut a, mut z) = ([usize::MAX; 2], [0usize; 2]);
-        if lo[0] <= hi[0] {
-            let (ia, ib) = self.cells_over(0, lo[0], hi[0]);
-            let (ja, jb) = self.cells_over(1, lo[1], hi[1]);
-            for j in ja..=jb {
-                for i in ia..=ib {
-                    if self.owner(j * n[0] + i) == self.me {
-                        a = [a[0].min(i), a[1].min(j)];
-                        z = [z[0].max(i), z[1].max(j)];
-                    }
-                }
-            }
-        }
-        let (at, size) = if a[0] > z[0] {
-            ([0, 0], [0, 0])
-        } else {
-            let at = [0, 1].map(|k| a[k].saturating_sub(self.reach[k]));
-            let end = [0, 1].map(|k| (z[k] + self.reach[k]).min(n[k] - 1));
-            (at, [0, 1].map(|k| end[k] + 1 - at[k]))
-        };
-        self.win = self.grid.window(at, size);
-        self.window = Window {
-            at,
-            whole: self.grid.clone(),
-        };
-        self.owned = (0..self.win.len())
-            .map(|k| self.owner(self.window.global(&self.win, k)) == self.me)
-            .collect();
+        self.split.owner(g % self.grid.nx, g / self.grid.nx)
     }
 
     /// This rank's window and its raster.
@@ -234,32 +200,21 @@ impl ColumnOwners {
     /// rank's particles fill.
     pub fn remap<const D: usize>(&mut self, map: &BlockMap<D>) {
         let n = map.owner.iter().map(|&o| o as usize + 1).max().unwrap_or(1);
-        let mut near = vec![false; n.max(self.me as usize + 1)];
-        let w = [self.window.at, [self.win.nx, self.win.ny]];
+        let mut near = vec![false; n.max(self.split.rects.len())];
+        let mine = self.split.rects[self.me as usize];
+        let mut owners = Vec::new();
         for b in 0..map.len() {
             let r = map.owner[b];
             let (ia, ib, ja, jb) = self.footprint(map, b);
-            // Another rank's block matters only where it fills this rank's window.
-            if r != self.me
-                && (ib < w[0][0]
-                    || ia >= w[0][0] + w[1][0]
-                    || jb < w[0][1]
-                    || ja >= w[0][1] + w[1][1])
-            {
-                continue;
-            }
-            for j in ja..=jb {
-                for i in ia..=ib {
-                    let o = self.owner(j * self.grid.nx + i);
-                    if r == self.me && o != self.me {
-                        near[o as usize] = true;
-                    }
-                    if o == self.me && r != self.me {
-                        near[r as usize] = true;
-                    }
-                }
+            if r == self.me {
+                owners.clear();
+                self.split.owners_in([ia, ib, ja, jb], &mut owners);
+                owners.iter().for_each(|&o| near[o as usize] = true);
+            } else if ia < mine[1] && ib >= mine[0] && ja < mine[3] && jb >= mine[2] {
+                near[r as usize] = true;
             }
         }
+        near[self.me as usize] = false;
         self.peers = (0..near.len() as u32)
             .filter(|&r| near[r as usize])
             .collect();

@@ -304,8 +304,9 @@ impl<const D: usize> Decomposition<D> {
     /// ([`super::columns`]); `reach`: cells (x, y) a reading spans.
     pub fn own_columns(&mut self, grid: &crate::hazard::HazardGrid, reach: [usize; 2]) {
         let me = self.me();
+        let n = self.comm.size();
         self.columns = Some(super::columns::ColumnOwners::new(
-            grid, &self.map, reach, me,
+            grid, &self.map, n, reach, me,
         ));
     }
 

@@ -49,17 +49,9 @@ pub fn run_scene<const D: usize>(
     crate::rasterize::no_fluid_check(scene, counts[0])?;
     sim.enable_loads(scene);
     if sim.dist.is_some() && opts.out_dir.is_some() && scene.hazard.every > 0 {
-        // Built by block: the hazard cells' owners first (the run's own on as many ranks), so
-        // that each rank's accumulators cover its window only.
-        let grid = super::hazard_run::grid_of(scene);
-        let kept = head.as_mut().and_then(|(cp, _)| {
-            let same = cp.run.blocks.as_ref().is_some_and(|b| b.2 == nranks);
-            cp.run.columns.take().filter(|_| same)
-        });
-        match kept {
-            Some(owner) => sim.own_columns_as(&grid, owner),
-            None => sim.own_columns(&grid),
-        }
+        // Built by block: the hazard cells' owners first (on as many ranks as a checkpoint's,
+        // its own), so that each rank's accumulators cover its window only.
+        sim.own_columns(&super::hazard_run::grid_of(scene));
     }
     let mut st = LoopState {
         next_log: 0.1,

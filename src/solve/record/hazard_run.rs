@@ -212,28 +212,6 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// [`Simulation::own_columns`] with the foot blocks' owners of a checkpoint, `owner`
-    /// (those of another block map are not taken: the cells go by this split then).
-    pub fn own_columns_as(&mut self, grid: &HazardGrid, owner: Vec<u32>) {
-        let reach = self.stencil(grid).reach();
-        if let Some(d) = self.dist.as_mut() {
-            let me = d.comm().rank() as u32;
-            d.columns = Some(crate::parallel::columns::ColumnOwners::with_owners(
-                grid, &d.map, reach, me, owner,
-            ));
-        }
-        self.log_window();
-    }
-
-    /// The owners of the foot blocks where the ranks own columns (the cells' owners).
-    pub fn column_owners(&self) -> Option<&[u32]> {
-        self.dist
-            .as_ref()?
-            .columns
-            .as_ref()
-            .map(|c| c.foot_owners())
-    }
-
     /// The fields of the hazard cells this rank owns (none in a serial run).
     pub fn owned_hazard(&self, acc: &Accumulators) -> Vec<(u32, [f64; 6])> {
         self.dist

@@ -112,10 +112,6 @@ pub struct LoopState {
     pub blocks: Option<(Vec<u32>, f64, usize)>,
     /// The loads' rows so far (rank 0).
     pub forces: Vec<crate::loads::ForceRow>,
-    /// The owner of every foot block (the bottom layer of the block map, which owns the
-    /// hazard cells above it) of a decomposed run's first split; a resume on as many ranks
-    /// keeps them, so each rank's part holds its cells.
-    pub columns: Option<Vec<u32>>,
     /// Checkpoints written so far (a decomposed run's parts alternate between two
     /// generations by it, [`super::parts`]).
     pub checkpoints: u64,

@@ -257,7 +257,6 @@ pub fn write<const D: usize>(
         .as_ref()
         .map(|d| (d.map.owner.clone(), d.map.edge, d.comm().size()));
     run.snapshots = sn.written().to_vec();
-    run.columns = sim.column_owners().map(<[u32]>::to_vec);
     if sim.dist.is_some() {
         // Each rank's cells are in its part.
         run.hazard = run.hazard.as_ref().map(|a| a.header());
