@@ -300,8 +300,8 @@ impl<const D: usize> Decomposition<D> {
         }
     }
 
-    /// Gives the hazard raster's cells to the ranks that own their columns' feet now
-    /// ([`super::columns`]); `reach`: cells (x, y) a reading spans.
+    /// Splits the hazard raster's cells into one rectangle per rank ([`super::columns`]);
+    /// `reach`: cells (x, y) a reading spans.
     pub fn own_columns(&mut self, grid: &crate::hazard::HazardGrid, reach: [usize; 2]) {
         let me = self.me();
         let n = self.comm.size();

@@ -1,5 +1,6 @@
-//! Hazard accumulators and gauges during a run: column sums over the fluid each rank owns,
-//! one sum over ranks, the update on rank 0.
+//! Hazard accumulators and gauges during a run: column sums over the fluid each rank owns;
+//! serially the update of the whole raster, on ranks each rank's update of its own rectangle
+//! of cells over its window ([`crate::parallel::columns`]).
 
 use crate::hazard::surface::Stencil;
 use crate::hazard::{Accumulators, ColumnSums, HazardGrid};
@@ -183,9 +184,9 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Gives each rank the hazard cells of its columns' feet on the whole raster `grid`: each
-    /// keeps their maxima over its window, and column sums go to the ranks that read them
-    /// instead of over the whole raster. A no-op in a serial run.
+    /// Gives each rank a rectangle of the whole raster `grid`'s cells: each keeps their maxima
+    /// over its window, and column sums go to the ranks that read them instead of over the
+    /// whole raster. A no-op in a serial run.
     pub fn own_columns(&mut self, grid: &HazardGrid) {
         let reach = self.stencil(grid).reach();
         if let Some(d) = self.dist.as_mut() {
