@@ -46,6 +46,7 @@ pub mod rasterize;
 pub mod scene;
 pub mod solve;
 pub mod sph;
+pub mod surface;
 pub mod terrain;
 pub mod verify;
 

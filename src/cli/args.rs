@@ -72,6 +72,19 @@ pub(crate) enum Command {
         #[arg(long)]
         settings: Option<PathBuf>,
     },
+    /// Stage 5: the flood in 3-D: each snapshot's water surface as a closed mesh (glTF .glb
+    /// and VTK, with depth and speed per vertex), the town (terrain and buildings) as
+    /// town.glb, and surfaces.json (each mesh's triangles, volume and closure).
+    Surface {
+        /// The run's output directory.
+        run: PathBuf,
+        /// Directory for the meshes.
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Surface settings (TOML: `every`, `terrain_vertices`, `[reconstruction]`).
+        #[arg(long)]
+        settings: Option<PathBuf>,
+    },
     /// Stage 2: split the particle cells of particles.h5 (or of a lab scene) into one part per
     /// rank with METIS; write partition.h5 and print edge cut, imbalance and halo size.
     Partition {

@@ -99,6 +99,25 @@ fn dispatch(cmd: Command) -> Result<ExitCode, Error> {
         Command::Extract { run, out, settings } => {
             crate::extract::extract(&run, &out, settings.as_deref())
         }
+        Command::Surface { run, out, settings } => {
+            let s = match settings {
+                Some(p) => {
+                    let text =
+                        std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+                    toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
+                }
+                None => crate::surface::SurfaceSettings::default(),
+            };
+            let doc = crate::surface::surface_run(&run, &out, &s)?;
+            let rows = doc["snapshots"].as_array().map_or(0, Vec::len);
+            println!(
+                "{} surface meshes and town.glb in {} ({:.1} s)",
+                rows,
+                out.display(),
+                doc["seconds"].as_f64().unwrap_or(0.0)
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Rasterize {
             site,
             res,

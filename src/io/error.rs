@@ -115,6 +115,14 @@ pub enum OutputError {
         /// Library message or what is wrong.
         message: String,
     },
+    /// A mesh file that is not valid glTF 2.0 (or not readable).
+    #[error("{path}: not a valid glTF 2.0 binary: {why}")]
+    Mesh {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
     /// Built without the hdf5 feature.
     #[error("snapshots need HDF5: rebuild with `--features hdf5` (the default)")]
     NoHdf5,

@@ -12,6 +12,7 @@ pub mod gauges;
 #[cfg(feature = "gdal")]
 pub mod geotiff;
 pub mod hazard_h5;
+pub mod mesh;
 #[cfg(feature = "hdf5")]
 pub mod particles_h5;
 #[cfg(feature = "hdf5")]

@@ -1,0 +1,250 @@
+//! The stage's loop: a finished run folder's scene and snapshots in, the meshes and
+//! `surfaces.json` out.
+
+use super::reconstruct::{surface_of, Reconstruction};
+use crate::io::mesh::{glb, vtk, MeshData};
+use crate::scene::Scene;
+use crate::Error;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+/// What `runup surface` makes (`--settings FILE`, TOML).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SurfaceSettings {
+    /// A mesh every this many snapshots (1: each). Default 1.
+    pub every: usize,
+    /// Most vertices of the terrain mesh. Default 250 000.
+    pub terrain_vertices: usize,
+    /// The reconstruction ([`Reconstruction`]).
+    pub reconstruction: Reconstruction,
+}
+
+impl Default for SurfaceSettings {
+    fn default() -> Self {
+        Self {
+            every: 1,
+            terrain_vertices: 250_000,
+            reconstruction: Reconstruction::default(),
+        }
+    }
+}
+
+/// What of run.json this stage reads.
+#[derive(Deserialize)]
+struct Record {
+    scene: PathBuf,
+    res: Option<f64>,
+}
+
+/// The snapshot stems of a run folder (`snap_NNNNN`, whole or in parts), in order.
+fn stems(run: &Path) -> Vec<String> {
+    let mut s: Vec<String> = std::fs::read_dir(run)
+        .map(|d| {
+            d.flatten()
+                .filter_map(|e| e.file_name().into_string().ok())
+                .collect()
+        })
+        .unwrap_or_default();
+    s.retain(|n| n.starts_with("snap_") && n.ends_with(".h5"));
+    let mut out: Vec<String> = s
+        .iter()
+        .map(|n| n[..n.find('.').unwrap_or(n.len())].to_string())
+        .collect();
+    out.retain(|n| n.len() > 5 && n[5..].bytes().all(|b| b.is_ascii_digit()));
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// Depth over the bed (m, ≥ 0) and speed (m/s) at each vertex: the speed the Wendland-weighted
+/// mean of the fluid's within 2 d, the bed the terrain's (or the tank's floor).
+fn vertex_fields(
+    m: &super::reconstruct::Closed,
+    fluid: &[[f64; 3]],
+    vel: &[[f64; 3]],
+    d: f64,
+    scene: &Scene,
+) -> Vec<(String, Vec<f32>)> {
+    let r = 2.0 * d;
+    let key = |p: &[f64; 3]| [0, 1, 2].map(|k| (p[k] / r).floor() as i64);
+    let mut cells: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
+    for (i, p) in fluid.iter().enumerate() {
+        cells.entry(key(p)).or_default().push(i as u32);
+    }
+    let field = scene.terrain.as_ref().and_then(|t| t.field.clone());
+    let floor = scene.tank.lo[2];
+    let (mut depth, mut speed) = (Vec::new(), Vec::new());
+    for v in &m.vertices {
+        let c = key(v);
+        let (mut w, mut u) = (0.0, [0.0; 3]);
+        for dz in -1..=1 {
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    for &i in cells
+                        .get(&[c[0] + dx, c[1] + dy, c[2] + dz])
+                        .map_or(&[][..], |v| &v[..])
+                    {
+                        let p = fluid[i as usize];
+                        let q =
+                            ((p[0] - v[0]).powi(2) + (p[1] - v[1]).powi(2) + (p[2] - v[2]).powi(2))
+                                .sqrt()
+                                / r;
+                        if q < 1.0 {
+                            let k = (1.0 - q).powi(4) * (1.0 + 4.0 * q);
+                            w += k;
+                            (0..3).for_each(|a| u[a] += k * vel[i as usize][a]);
+                        }
+                    }
+                }
+            }
+        }
+        speed.push(if w > 0.0 {
+            ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt() / w) as f32
+        } else {
+            0.0
+        });
+        let bed = field
+            .as_ref()
+            .map(|f| f.sample(v[0], v[1]))
+            .filter(|z| z.is_finite())
+            .unwrap_or(floor);
+        depth.push((v[2] - bed).max(0.0) as f32);
+    }
+    vec![("depth".into(), depth), ("speed".into(), speed)]
+}
+
+/// Makes the surface meshes of the run folder `run` and the town mesh into `out`; returns
+/// `surfaces.json`'s document.
+pub fn surface_run(
+    run: &Path,
+    out: &Path,
+    settings: &SurfaceSettings,
+) -> Result<serde_json::Value, Error> {
+    let path = run.join("run.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "{}: no run record ({e}); is {} a run folder?",
+            path.display(),
+            run.display()
+        )
+    })?;
+    let rec: Record = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a runup run record ({e})", path.display()))?;
+    let mut scene = Scene::load(&rec.scene)?;
+    if let Some(d) = rec.res {
+        scene.spacing = d;
+    }
+    scene.validate()?;
+    if scene.dim != 3 {
+        return Err(format!(
+            "{}: a {}-D run has no water surface to mesh (surface needs dim = 3)",
+            rec.scene.display(),
+            scene.dim
+        )
+        .into());
+    }
+    if settings.every == 0 {
+        return Err("surface settings: every = 0, expected a whole number ≥ 1".into());
+    }
+    crate::io::dem::load_scene_terrain(&mut scene)?;
+    let stems = stems(run);
+    if stems.is_empty() {
+        return Err(format!(
+            "{}: no snapshots (snap_NNNNN.h5); the run wrote none",
+            run.display()
+        )
+        .into());
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let t0 = std::time::Instant::now();
+    let d = scene.spacing;
+    let crs = scene
+        .terrain
+        .as_ref()
+        .and_then(|t| t.crs_wkt.clone())
+        .unwrap_or_default();
+    let frame = json!({
+        "frame": "the run's local metres, x east, y north, z up (glTF: x, z up, −y); add origin for the CRS",
+        "origin": scene.origin,
+        "crs_wkt": crs,
+    });
+    let town = super::town::town_meshes(&scene, settings.terrain_vertices);
+    let refs: Vec<(&str, &MeshData)> = town.iter().map(|(n, m)| (n.as_str(), m)).collect();
+    glb::write_glb(&out.join("town.glb"), &refs, &frame)?;
+    let mut rows = Vec::new();
+    let chosen: Vec<&String> = stems.iter().step_by(settings.every).collect();
+    for (k, stem) in chosen.iter().enumerate() {
+        let s = crate::io::snapshots::read_merged(run, stem)?;
+        let fluid: Vec<usize> = (0..s.kind.len()).filter(|&i| s.kind[i] == 0).collect();
+        let pos: Vec<[f64; 3]> = fluid.iter().map(|&i| s.position[i]).collect();
+        let vel: Vec<[f64; 3]> = fluid.iter().map(|&i| s.velocity[i]).collect();
+        let t = std::time::Instant::now();
+        let m =
+            surface_of(&pos, d, &settings.reconstruction).map_err(|e| format!("{stem}: {e}"))?;
+        let mesh = MeshData {
+            positions: m.vertices.iter().map(|v| v.map(|x| x as f32)).collect(),
+            triangles: m.triangles.clone(),
+            fields: vertex_fields(&m, &pos, &vel, d, &scene),
+            colors: Vec::new(),
+        };
+        let name = stem.replacen("snap_", "surface_", 1);
+        let extras = json!({"time_s": s.time, "frame": frame});
+        glb::write_glb(
+            &out.join(format!("{name}.glb")),
+            &[("water", &mesh)],
+            &extras,
+        )?;
+        vtk::write_vtk(
+            &out.join(format!("{name}.vtk")),
+            &mesh,
+            &format!("water surface t = {} s", s.time),
+        )?;
+        let particles = pos.len() as f64 * d * d * d;
+        let volume = m.volume();
+        rows.push(json!({
+            "time_s": s.time,
+            "glb": format!("{name}.glb"),
+            "vtk": format!("{name}.vtk"),
+            "fluid_particles": pos.len(),
+            "triangles": m.triangles.len(),
+            "vertices": m.vertices.len(),
+            "cube_m": m.cube_m,
+            "watertight": m.watertight(),
+            "volume_m3": volume,
+            "particle_volume_m3": particles,
+            "volume_error": if particles > 0.0 { volume / particles - 1.0 } else { 0.0 },
+            "seconds": t.elapsed().as_secs_f64(),
+        }));
+        tracing::info!(
+            snapshot = k + 1,
+            of = chosen.len(),
+            t = s.time,
+            triangles = m.triangles.len(),
+            "surface"
+        );
+        if particles > 0.0 && (volume / particles - 1.0).abs() > 0.05 {
+            tracing::warn!(
+                t = s.time,
+                volume_error = volume / particles - 1.0,
+                "the mesh's volume is more than 5 % off the particles': the flow is too few \
+                 particles deep for its surface to be resolved (a finer spacing)"
+            );
+        }
+    }
+    let doc = json!({
+        "run": run,
+        "town": "town.glb",
+        "spacing_m": d,
+        "settings": settings,
+        "frame": frame,
+        "snapshots": rows,
+        "seconds": t0.elapsed().as_secs_f64(),
+    });
+    crate::io::mesh::write_file(
+        &out.join("surfaces.json"),
+        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+    )?;
+    Ok(doc)
+}
