@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 CARGO ?= cargo
 DEB_PKGS := build-essential pkg-config clang libclang-dev libgdal-dev gdal-bin libhdf5-dev \
-            hdf5-tools libmetis-dev libopenmpi-dev openmpi-bin fonts-dejavu-core
+            hdf5-tools libmetis-dev libopenmpi-dev openmpi-bin fonts-dejavu-core chromium
 STAMP := target/.deps-ok
 OUT ?= target/verify
 

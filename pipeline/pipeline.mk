@@ -2,7 +2,8 @@
 #   make pipeline [SITE=seaside] [RES=<m>] [NP=<ranks>]
 #   make sweep SITE=<site> RESOLUTIONS="4 2 1"
 # A site is a folder pipeline/sites/<site>/ with scene.toml (geometry, terrain, forcing, solve),
-# extract.toml (extract settings only) and site.mk (SITE_RES default, SITE_INPUTS).
+# extract.toml (extract settings only) and site.mk (SITE_RES default, SITE_INPUTS; SITE_SURFACE
+# = yes for the 3-D meshes and the browser viewer, with surface.toml's settings where it has one).
 SITE ?= seaside
 ifeq ($(wildcard pipeline/sites/$(SITE)/site.mk),)
 $(error SITE=$(SITE): no pipeline/sites/$(SITE)/site.mk (sites: $(patsubst pipeline/sites/%/site.mk,%,$(wildcard pipeline/sites/*/site.mk))))
@@ -20,9 +21,13 @@ RESOLUTIONS ?= 4 2 1
 
 .PHONY: pipeline sweep
 
-pipeline: $(RUN)/maps/summary.json
+VIEW := $(if $(SITE_SURFACE),$(RUN)/view/index.html,)
+SURFACE_TOML := $(wildcard $(SITE_DIR)/surface.toml)
+
+pipeline: $(RUN)/maps/summary.json $(VIEW)
 	@echo "maps of $(SITE) at $(RES) m: $(RUN)/maps/ (GeoTIFF *.tif in the DEM's CRS, PNG quicklooks, summary.json)"
 	@if [ -f $(RUN)/run/gauges.csv ]; then echo "gauge series: $(RUN)/run/gauges.csv"; fi
+	@if [ -n "$(VIEW)" ]; then echo "3-D view: python3 -m http.server -d $(RUN) 8000, then http://localhost:8000/view/"; fi
 
 $(RUN)/particles.h5: $(SCENE) $(SITE_INPUTS) | build
 	$(RUNUP) rasterize $(SCENE) --res $(RES) -o $(RUN)
@@ -37,6 +42,12 @@ $(RUN)/run/solve.json: $(RUN)/particles.h5 $(PART)
 
 $(RUN)/maps/summary.json: $(RUN)/run/solve.json $(SITE_DIR)/extract.toml
 	$(RUNUP) extract $(RUN)/run -o $(RUN)/maps --settings $(SITE_DIR)/extract.toml
+
+$(RUN)/surface/surfaces.json: $(RUN)/run/solve.json $(SURFACE_TOML)
+	$(RUNUP) surface $(RUN)/run -o $(RUN)/surface $(if $(SURFACE_TOML),--settings $(SURFACE_TOML),)
+
+$(RUN)/view/index.html: $(RUN)/surface/surfaces.json pipeline/viewer/index.html pipeline/viewer/viewer.js pipeline/viewer/package-lock.json
+	sh pipeline/viewer/build.sh $(RUN)
 
 # Coarse first; a level that would not fit in memory is reported and skipped (rasterize
 # --dry-run refuses it before anything is built).

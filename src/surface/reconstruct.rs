@@ -64,6 +64,8 @@ pub fn surface_of(fluid: &[[f64; 3]], d: f64, s: &Reconstruction) -> Result<Clos
     for _ in 0..4 {
         let mut p = Parameters::new(r, s.support * r, cube);
         p.iso_surface_threshold = s.iso;
+        // Its vector lanes are single precision only; this reconstruction is in f64.
+        p.enable_simd = false;
         let rec = reconstruct_surface::<i64, f64>(&pts, &p).map_err(|e| e.to_string())?;
         let m: splashsurf_lib::mesh::TriMesh3d<f64> = rec.into();
         if m.triangles.len() <= s.max_triangles.max(1) {

@@ -17,6 +17,9 @@ pub struct SurfaceSettings {
     pub every: usize,
     /// Most vertices of the terrain mesh. Default 250 000.
     pub terrain_vertices: usize,
+    /// Eye height of the viewer's walk mode above the ground, m in the run's frame (a lab
+    /// model's: the full-scale 1.7 m over its scale). Default 1.7.
+    pub eye_height_m: f64,
     /// The reconstruction ([`Reconstruction`]).
     pub reconstruction: Reconstruction,
 }
@@ -26,6 +29,7 @@ impl Default for SurfaceSettings {
         Self {
             every: 1,
             terrain_vertices: 250_000,
+            eye_height_m: 1.7,
             reconstruction: Reconstruction::default(),
         }
     }
@@ -174,6 +178,7 @@ pub fn surface_run(
     let refs: Vec<(&str, &MeshData)> = town.iter().map(|(n, m)| (n.as_str(), m)).collect();
     glb::write_glb(&out.join("town.glb"), &refs, &frame)?;
     let mut rows = Vec::new();
+    let mut depth_max = 0f32;
     let chosen: Vec<&String> = stems.iter().step_by(settings.every).collect();
     for (k, stem) in chosen.iter().enumerate() {
         let s = crate::io::snapshots::read_merged(run, stem)?;
@@ -190,6 +195,7 @@ pub fn surface_run(
             colors: Vec::new(),
         };
         let name = stem.replacen("snap_", "surface_", 1);
+        depth_max = mesh.fields[0].1.iter().fold(depth_max, |a, &b| a.max(b));
         let extras = json!({"time_s": s.time, "frame": frame});
         glb::write_glb(
             &out.join(format!("{name}.glb")),
@@ -237,6 +243,9 @@ pub fn surface_run(
         "run": run,
         "town": "town.glb",
         "spacing_m": d,
+        "bounds": {"lo": scene.tank.lo, "hi": scene.tank.hi},
+        "depth_max_m": depth_max,
+        "eye_height_m": settings.eye_height_m,
         "settings": settings,
         "frame": frame,
         "snapshots": rows,
