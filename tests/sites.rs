@@ -132,9 +132,17 @@ fn merewether_runs_to_its_end_and_the_surge_reaches_the_gauges() {
 fn seaside_runs_to_its_end_and_the_bore_reaches_the_town() {
     let (t, m) = site("pipeline/sites/seaside/scene.toml", "0.25", 20.0);
     assert!(max_of(&m, "B", "_h") > 0.0, "no B gauge wet: {m:?}");
+    // The 3-D view of the default site in headless Chromium, the slider stepped to the last
+    // frame: the flood drawn where its maps say the water went.
+    let lvl = t.path().join("lvl");
+    let (index, plans) = common::browser::plan_of(&lvl, &[usize::MAX]);
+    assert!(index["snapshots"].as_array().unwrap().len() >= 5);
+    common::browser::drawn(&plans[0], "Seaside at 0.25 m, last frame");
+    let share = common::browser::over_wet(&lvl.join("run"), &plans[0]);
+    println!("  {:.1} % of the water over wet cells", 100.0 * share);
+    assert!(share > 0.95, "water drawn over cells the maps call dry");
     // The raster's raised blocks are buildings: the bore loads some of them, and the maps
     // carry their loads as a layer in the raster's frame.
-    let lvl = t.path().join("lvl");
     let forces = std::fs::read_to_string(lvl.join("run/forces.csv")).unwrap();
     assert!(
         forces.lines().any(|l| l.contains(",block ")),

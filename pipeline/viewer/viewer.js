@@ -1,5 +1,5 @@
 // The browser viewer of a runup run (served from the run folder: view/ beside surface/).
-// URL parameters: frame=K (the snapshot shown first), view=top (an orthographic plan of the
+// URL parameters: frame=K (the slider stepped to snapshot K), view=top (an orthographic plan of the
 // tank, north up, the frustum the tank's plan widened to the window's aspect), bare=1 (no
 // controls drawn: for screenshots), w=PX&h=PX (the canvas's size, default the window's). When
 // the frame is on screen, document.title ends "ready".
@@ -109,7 +109,8 @@ async function show(k) {
   slider.value = String(k);
   document.getElementById('time').textContent = `t = ${frames[k].time_s.toFixed(2)} s`;
 }
-slider.addEventListener('input', () => show(Number(slider.value)));
+let pending = Promise.resolve();
+slider.addEventListener('input', () => { pending = show(Number(slider.value)); });
 let playing = false;
 const play = document.getElementById('play');
 play.addEventListener('click', () => { playing = !playing; play.textContent = playing ? 'Pause' : 'Play'; });
@@ -142,7 +143,14 @@ renderer.setAnimationLoop(() => {
   }
   renderer.render(scene, camera);
 });
-await show(Math.min(Number(params.get('frame') || 0), Math.max(frames.length - 1, 0)));
+// The first frame, then the slider stepped to `frame` as a hand would (its input events).
+await show(0);
+const start = Math.min(Number(params.get('frame') || 0), Math.max(frames.length - 1, 0));
+for (let k = 1; k <= start; k++) {
+  slider.value = String(k);
+  slider.dispatchEvent(new Event('input'));
+}
+await pending;
 requestAnimationFrame(() => requestAnimationFrame(() => {
   document.body.dataset.canvas = `${renderer.domElement.clientWidth}x${renderer.domElement.clientHeight}`;
   document.title += ' ready';

@@ -2,6 +2,8 @@
 //! GeoTIFF writer (GDAL) for DEMs made in a test, scenes on such a DEM and their rasterize.
 #![allow(dead_code)]
 
+pub mod browser;
+
 use gdal::raster::Buffer;
 use gdal::spatial_ref::SpatialRef;
 use gdal::DriverManager;
