@@ -1,5 +1,5 @@
 //! The browser viewer in a real browser (`common::browser`): a 3-D dam break solved, meshed
-//! and assembled; the plan view of its first and last frames shows the town and the water, the
+//! (its glTF files through the Khronos validator) and assembled; the plan view of its first and last frames shows the town and the water, the
 //! water where the run's hazard map says the depth was ever above zero, and the first frame's
 //! water where the dam's column stood. (The default site's view is checked in tests/sites.rs,
 //! on its coarse run.)
@@ -27,6 +27,26 @@ fn the_viewer_draws_the_dam_breaks_water_where_the_maps_say_it_went() {
     let tmp = tempfile::tempdir().unwrap();
     let run = dam_break(tmp.path());
     let (_, plans) = plan_of(tmp.path(), &[0, usize::MAX]);
+    // Every mesh passes the Khronos glTF validator (vendored beside three.js by build.sh).
+    let mut glbs: Vec<_> = std::fs::read_dir(tmp.path().join("surface"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "glb"))
+        .collect();
+    glbs.sort();
+    assert!(glbs.len() >= 4, "{glbs:?}");
+    let v = std::process::Command::new("node")
+        .arg("pipeline/viewer/validate.js")
+        .args(&glbs)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&v.stdout);
+    println!("{text}");
+    assert!(
+        v.status.success() && text.contains(" 0 warnings"),
+        "glTF validator: {text}"
+    );
     for (k, p) in plans.iter().enumerate() {
         drawn(p, &format!("dam break, frame {k}"));
         let share = over_wet(&run, p);
