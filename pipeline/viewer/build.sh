@@ -9,8 +9,11 @@ here=$(cd "$(dirname "$0")" && pwd)
 run=${1:?usage: build.sh RUN_FOLDER}
 [ -f "$run/surface/surfaces.json" ] || { echo "build.sh: $run/surface/surfaces.json missing (run: runup surface $run/run -o $run/surface)" >&2; exit 1; }
 command -v npm >/dev/null || { echo "build.sh: npm (Node.js) is needed to vendor three.js" >&2; exit 1; }
-if [ ! -f "$here/node_modules/three/package.json" ] || [ "$here/package-lock.json" -nt "$here/node_modules/three/package.json" ]; then
+# npm ci once per lock file (npm dates the files it unpacks in 1985: a stamp of our own).
+stamp="$here/node_modules/.runup-lock"
+if [ ! -f "$stamp" ] || [ "$here/package-lock.json" -nt "$stamp" ]; then
   (cd "$here" && npm ci --no-audit --no-fund --loglevel=error)
+  touch "$stamp"
 fi
 t="$here/node_modules/three"
 v="$run/view"
