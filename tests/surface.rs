@@ -3,7 +3,6 @@
 //! where the scene's solids are; a run it cannot mesh is refused by name.
 
 mod common;
-use common::runup;
 use runup::io::mesh::glb::read_glb;
 use std::path::Path;
 
@@ -17,7 +16,7 @@ fn still_basin(dir: &Path) -> std::path::PathBuf {
     let path = dir.join("basin.toml");
     std::fs::write(&path, scene).unwrap();
     let run = dir.join("run");
-    runup(&["solve", path.to_str().unwrap(), "-o", run.to_str().unwrap()]);
+    common::solve(&path, &run, &[]);
     run
 }
 
@@ -26,7 +25,7 @@ fn still_water_meshes_are_closed_hold_the_particles_volume_and_read_back() {
     let tmp = tempfile::tempdir().unwrap();
     let run = still_basin(tmp.path());
     let out = tmp.path().join("surface");
-    runup(&[
+    common::ok(&[
         "surface",
         run.to_str().unwrap(),
         "-o",
@@ -102,6 +101,26 @@ fn a_run_without_a_surface_is_refused_by_name() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("run.json"), "{err}");
     assert!(!out.exists(), "nothing written for a refused run");
+    // Settings out of range are named before anything is read.
+    let bad_settings = tmp.path().join("surface.toml");
+    std::fs::write(&bad_settings, "[reconstruction]\niso = 1.5\n").unwrap();
+    let o = common::runup_command()
+        .args([
+            "surface",
+            tmp.path().to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .arg("--settings")
+        .arg(&bad_settings)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("reconstruction.iso = 1.5"),
+        "{err}"
+    );
+    assert!(!out.exists());
     // A damaged glTF is named as such.
     let bad = tmp.path().join("bad.glb");
     std::fs::write(&bad, b"glTF\x02\0\0\0\x10\0\0\0").unwrap();

@@ -6,7 +6,6 @@
 
 mod common;
 use common::browser::{drawn, over_wet, plan_of};
-use common::runup;
 use std::path::Path;
 
 /// A 3-D dam break: a column 0.1 m long, 0.12 m high in a tank 0.4 × 0.1 m, for 0.2 s.
@@ -18,7 +17,7 @@ fn dam_break(dir: &Path) -> std::path::PathBuf {
     let path = dir.join("dam.toml");
     std::fs::write(&path, scene).unwrap();
     let run = dir.join("run");
-    runup(&["solve", path.to_str().unwrap(), "-o", run.to_str().unwrap()]);
+    common::solve(&path, &run, &[]);
     run
 }
 

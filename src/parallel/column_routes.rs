@@ -3,7 +3,7 @@
 //! to the owners of every cell whose reading reaches them, point to point; the maxima of
 //! every rank's cells come onto rank 0 where a caller asks for the whole raster.
 
-use super::columns::{fields, ColumnOwners};
+use super::columns::{fields, put_fields, ColumnOwners};
 use super::wire::{Reader, Writer};
 use super::Comm;
 use crate::hazard::{Accumulators, ExactSums, HazardGrid, Window};
@@ -168,14 +168,7 @@ impl ColumnOwners {
                 let g = r.u32() as usize;
                 let v: [f64; 8] = std::array::from_fn(|_| r.f64());
                 if g < n {
-                    if !a.h0.is_empty() {
-                        a.h0[g] = v[0];
-                    }
-                    a.h[g] = v[1];
-                    a.s[g] = v[2];
-                    a.hss[g] = v[3];
-                    a.arrival_time[g] = v[4];
-                    a.tmax_h[g] = v[5];
+                    put_fields(&mut a, g, &[v[0], v[1], v[2], v[3], v[4], v[5]]);
                     a.top[g] = v[6];
                     a.ground[g] = v[7];
                 }

@@ -83,20 +83,24 @@ impl Split {
     /// Pushes onto `out` the owners of the cells of the box [i0, i1] × [j0, j1] (inclusive),
     /// each once.
     pub(super) fn owners_in(&self, b: [usize; 4], out: &mut Vec<u32>) {
-        let mut stack = vec![0];
-        while let Some(n) = stack.pop() {
-            match self.nodes[n] {
+        // A walk of the tree on a stack of its own (at most one node per level and one more:
+        // no allocation for a query made for every filled cell).
+        let mut stack = [0usize; 66];
+        let mut depth = 1;
+        while depth > 0 {
+            depth -= 1;
+            match self.nodes[stack[depth]] {
                 Node::Leaf(r) => {
                     if !out.contains(&r) {
                         out.push(r);
                     }
                 }
                 Node::Cut { axis, at, lo, hi } => {
-                    if b[2 * axis] < at {
-                        stack.push(lo);
-                    }
-                    if b[2 * axis + 1] >= at {
-                        stack.push(hi);
+                    for (take, child) in [(b[2 * axis] < at, lo), (b[2 * axis + 1] >= at, hi)] {
+                        if take {
+                            stack[depth] = child;
+                            depth += 1;
+                        }
                     }
                 }
             }
@@ -279,14 +283,21 @@ pub fn set_fields(acc: &mut Accumulators, cells: &[(u32, [f64; 6])]) {
     }
     for &(g, v) in cells {
         if let Some(k) = acc.local(g as usize) {
-            acc.h0[k] = v[0];
-            acc.h[k] = v[1];
-            acc.s[k] = v[2];
-            acc.hss[k] = v[3];
-            acc.arrival_time[k] = v[4];
-            acc.tmax_h[k] = v[5];
+            put_fields(acc, k, &v);
         }
     }
+}
+
+/// Sets cell `k`'s h0 (where `acc` has them yet), h, s, hss, arrival time and time of h max.
+pub(super) fn put_fields(acc: &mut Accumulators, k: usize, v: &[f64; 6]) {
+    if let Some(h0) = acc.h0.get_mut(k) {
+        *h0 = v[0];
+    }
+    acc.h[k] = v[1];
+    acc.s[k] = v[2];
+    acc.hss[k] = v[3];
+    acc.arrival_time[k] = v[4];
+    acc.tmax_h[k] = v[5];
 }
 
 /// The accumulated fields of cell `k`: h0, h, s, hss, arrival time, time of h max.

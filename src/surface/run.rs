@@ -3,7 +3,9 @@
 
 use super::reconstruct::{surface_of, Reconstruction};
 use crate::io::mesh::{glb, vtk, MeshData};
+use crate::neighbour::CellGrid;
 use crate::scene::Scene;
+use crate::sph::kernel::{Kernel, KernelKind};
 use crate::Error;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -35,6 +37,54 @@ impl Default for SurfaceSettings {
     }
 }
 
+impl SurfaceSettings {
+    /// Every value in its range, or a named error (before any file is read or written).
+    pub fn check(&self) -> Result<(), String> {
+        let r = &self.reconstruction;
+        let bad = |field: &str, v: f64, want: &str| {
+            Err(format!("surface settings: {field} = {v}, expected {want}"))
+        };
+        if self.every == 0 {
+            return bad("every", 0.0, "a whole number ≥ 1");
+        }
+        if self.terrain_vertices < 4 {
+            return bad(
+                "terrain_vertices",
+                self.terrain_vertices as f64,
+                "at least 4",
+            );
+        }
+        if !(self.eye_height_m.is_finite() && self.eye_height_m > 0.0) {
+            return bad("eye_height_m", self.eye_height_m, "a height > 0 m");
+        }
+        if !(r.cube.is_finite() && r.cube > 0.0 && r.cube <= 4.0) {
+            return bad(
+                "reconstruction.cube",
+                r.cube,
+                "a cell of 0 < cube ≤ 4 particle spacings",
+            );
+        }
+        if !(r.support.is_finite() && r.support >= 2.0 && r.support <= 16.0) {
+            return bad("reconstruction.support", r.support, "2 … 16 particle radii");
+        }
+        if !(r.iso.is_finite() && r.iso > 0.0 && r.iso < 1.0) {
+            return bad(
+                "reconstruction.iso",
+                r.iso,
+                "a density 0 < iso < 1 of the rest density",
+            );
+        }
+        if r.max_triangles < 100 {
+            return bad(
+                "reconstruction.max_triangles",
+                r.max_triangles as f64,
+                "at least 100",
+            );
+        }
+        Ok(())
+    }
+}
+
 /// What of run.json this stage reads.
 #[derive(Deserialize)]
 struct Record {
@@ -62,8 +112,9 @@ fn stems(run: &Path) -> Vec<String> {
     out
 }
 
-/// Depth over the bed (m, ≥ 0) and speed (m/s) at each vertex: the speed the Wendland-weighted
-/// mean of the fluid's within 2 d, the bed the terrain's (or the tank's floor).
+/// Depth over the bed (m, ≥ 0) and speed (m/s) at each vertex: the speed the Wendland C2
+/// weighted mean of the fluid's within 2 d (the project's kernel and cell search), the bed the
+/// terrain's (or the tank's floor).
 fn vertex_fields(
     m: &super::reconstruct::Closed,
     fluid: &[[f64; 3]],
@@ -71,44 +122,27 @@ fn vertex_fields(
     d: f64,
     scene: &Scene,
 ) -> Vec<(String, Vec<f32>)> {
-    let r = 2.0 * d;
-    let key = |p: &[f64; 3]| [0, 1, 2].map(|k| (p[k] / r).floor() as i64);
-    let mut cells: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
-    for (i, p) in fluid.iter().enumerate() {
-        cells.entry(key(p)).or_default().push(i as u32);
-    }
+    let kernel = Kernel::new(KernelKind::WendlandC2, d, 3);
+    let mut grid = CellGrid::<3>::new(kernel.support());
+    let perm = grid.sort(fluid).to_vec();
+    let pos: Vec<[f64; 3]> = perm.iter().map(|&i| fluid[i as usize]).collect();
+    let vel: Vec<[f64; 3]> = perm.iter().map(|&i| vel[i as usize]).collect();
     let field = scene.terrain.as_ref().and_then(|t| t.field.clone());
     let floor = scene.tank.lo[2];
     let (mut depth, mut speed) = (Vec::new(), Vec::new());
     for v in &m.vertices {
-        let c = key(v);
         let (mut w, mut u) = (0.0, [0.0; 3]);
-        for dz in -1..=1 {
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    for &i in cells
-                        .get(&[c[0] + dx, c[1] + dy, c[2] + dz])
-                        .map_or(&[][..], |v| &v[..])
-                    {
-                        let p = fluid[i as usize];
-                        let q =
-                            ((p[0] - v[0]).powi(2) + (p[1] - v[1]).powi(2) + (p[2] - v[2]).powi(2))
-                                .sqrt()
-                                / r;
-                        if q < 1.0 {
-                            let k = (1.0 - q).powi(4) * (1.0 + 4.0 * q);
-                            w += k;
-                            (0..3).for_each(|a| u[a] += k * vel[i as usize][a]);
-                        }
-                    }
-                }
-            }
-        }
-        speed.push(if w > 0.0 {
-            ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt() / w) as f32
+        grid.for_each_near(&pos, v, |j, _, r2| {
+            let k = kernel.w(r2.sqrt());
+            w += k;
+            (0..3).for_each(|a| u[a] += k * vel[j][a]);
+        });
+        let s = if w > 0.0 {
+            (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt() / w
         } else {
             0.0
-        });
+        };
+        speed.push(s as f32);
         let bed = field
             .as_ref()
             .map(|f| f.sample(v[0], v[1]))
@@ -126,6 +160,7 @@ pub fn surface_run(
     out: &Path,
     settings: &SurfaceSettings,
 ) -> Result<serde_json::Value, Error> {
+    settings.check()?;
     let path = run.join("run.json");
     let text = std::fs::read_to_string(&path).map_err(|e| {
         format!(
@@ -148,9 +183,6 @@ pub fn surface_run(
             scene.dim
         )
         .into());
-    }
-    if settings.every == 0 {
-        return Err("surface settings: every = 0, expected a whole number ≥ 1".into());
     }
     crate::io::dem::load_scene_terrain(&mut scene)?;
     let stems = stems(run);

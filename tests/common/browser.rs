@@ -2,7 +2,6 @@
 //! (`pipeline/viewer/build.sh`), served by `python3 -m http.server` on the loopback, and its
 //! plan view rendered by Debian's headless Chromium with the slider stepped to a frame.
 
-use super::runup;
 use std::path::Path;
 use std::process::{Child, Command};
 
@@ -98,7 +97,7 @@ pub struct Plan {
 /// plan of `frame` (the slider stepped there) on a server of its own.
 pub fn plan_of(root: &Path, frames: &[usize]) -> (serde_json::Value, Vec<Plan>) {
     let (run, surf) = (root.join("run"), root.join("surface"));
-    runup(&[
+    super::ok(&[
         "surface",
         run.to_str().unwrap(),
         "-o",
