@@ -137,44 +137,80 @@ pub fn plan<const D: usize>(
     Ok((map, stats))
 }
 
-/// SHA-256 (hex) of a particle set: positions (f64, little-endian) and kinds, in id order.
-/// A partition records it; a solve refuses a partition made for other particles.
+/// The digest (hex) of a particle set: each particle's identifier (its index here: a set in
+/// id order), position (f64 bits) and kind. A partition records it; a solve refuses a
+/// partition made for other particles.
 pub fn digest<const D: usize>(pos: &[Vector<D>], kind: &[ParticleKind]) -> String {
     let mut h = Digester::new::<D>();
-    for (x, k) in pos.iter().zip(kind) {
-        h.add(x, *k);
+    for (id, (x, k)) in pos.iter().zip(kind).enumerate() {
+        h.add(id as u32, x, *k);
     }
     h.finish()
 }
 
-/// [`digest`] fed one particle at a time, in id order (a census that keeps none).
-pub struct Digester(sha2::Sha256);
+/// [`digest`] fed one particle at a time in any order (a census that walks the lattice row by
+/// row and keeps none): four 64-bit sums, over the particles, of a hash of each one's
+/// identifier, position and kind (the SplitMix64 finaliser, Steele, Lea & Flood 2014, seeded
+/// four ways), then SHA-256 of the sums, the count and the dimension. A check against an
+/// accidental mismatch (another scene, spacing or input file), not against a forgery. Until
+/// 2026-12-24 the digest was SHA-256 of the particles in id order, which a walk by rows cannot
+/// feed; a partition file written before is refused as made for other particles (made again
+/// by `runup partition`).
+pub struct Digester {
+    dim: u64,
+    count: u64,
+    sums: [u64; 4],
+}
+
+const SEEDS: [u64; 4] = [
+    0x243f_6a88_85a3_08d3,
+    0x1319_8a2e_0370_7344,
+    0xa409_3822_299f_31d0,
+    0x082e_fa98_ec4e_6c89,
+];
+
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
 
 impl Digester {
     /// The digest of no particles yet, in `D` dimensions.
     pub fn new<const D: usize>() -> Self {
-        use sha2::Digest;
-        let mut h = sha2::Sha256::new();
-        h.update((D as u64).to_le_bytes());
-        Self(h)
+        Self {
+            dim: D as u64,
+            count: 0,
+            sums: [0; 4],
+        }
     }
 
-    /// Adds the next particle.
-    pub fn add<const D: usize>(&mut self, x: &Vector<D>, kind: ParticleKind) {
-        use sha2::Digest;
-        for v in x {
-            self.0.update(v.to_le_bytes());
+    /// Adds a particle: its identifier, position (m) and kind.
+    pub fn add<const D: usize>(&mut self, id: u32, x: &Vector<D>, kind: ParticleKind) {
+        let words = std::iter::once(id as u64)
+            .chain(x.iter().map(|v| v.to_bits()))
+            .chain(std::iter::once(kind as u64));
+        let mut h = SEEDS;
+        for w in words {
+            for l in &mut h {
+                *l = mix(*l ^ w.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+            }
         }
-        self.0.update([kind as u8]);
+        for (s, l) in self.sums.iter_mut().zip(h) {
+            *s = s.wrapping_add(l);
+        }
+        self.count += 1;
     }
 
     /// The hex digest.
     pub fn finish(self) -> String {
         use sha2::Digest;
-        self.0
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect()
+        let mut h = sha2::Sha256::new();
+        h.update(self.dim.to_le_bytes());
+        h.update(self.count.to_le_bytes());
+        for s in self.sums {
+            h.update(s.to_le_bytes());
+        }
+        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
 }

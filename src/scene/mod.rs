@@ -2,26 +2,24 @@
 //! time, output interval and probes, validated with named errors before any compute starts.
 
 mod bed;
-mod build;
 mod checks;
 mod forcing;
 mod hazard;
 mod inflow;
+mod lattice;
 mod series;
-mod shore;
-mod sink;
 mod terrain;
 
 pub use bed::{FrictionRegion, FrictionSpec, SourceSpec, MAX_MANNING_N};
-pub use build::{build_particles, build_particles_where, BuiltScene};
 pub use checks::{Axis, ProbeSpec};
 pub use forcing::{InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec};
 pub use hazard::{GaugeSpec, HazardSpec, LoadsSelection};
 pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
+pub use lattice::{build_particles, build_particles_where, BuiltScene, Sink};
 pub use series::{SeriesError, TimeSeries};
-pub use shore::{scene_buildings, scene_columns};
-pub use sink::Sink;
-pub use terrain::{Buildings, NodataPolicy, TerrainSpec, TerrainSurface};
+pub use terrain::{
+    scene_buildings, scene_columns, Buildings, NodataPolicy, TerrainSpec, TerrainSurface,
+};
 
 use crate::sph::params::{ParamError, SchemeParams};
 use serde::{Deserialize, Serialize};

@@ -209,3 +209,85 @@ pub struct Buildings {
 fn default_storey() -> f64 {
     3.0
 }
+
+/// The column pass of a scene's terrain on the tank's lattice in `dim` dimensions (the
+/// tank's x, y columns; one row in 2-D), with its still water; `None` without a loaded
+/// terrain. The lattice builder and the rasterize stage's building ids read the same pass.
+pub fn scene_columns(scene: &super::Scene, dim: usize) -> Option<crate::terrain::Columns> {
+    let (hf, p) = raster_params(scene, dim)?;
+    Some(crate::terrain::columns(
+        hf,
+        scene_footprints(scene),
+        &p,
+        scene.tank.lo[2],
+    ))
+}
+
+/// Only the buildings of [`scene_columns`]' pass: (columns in x, in y, the building of each
+/// column, each building's roof height, m), with the ground sampled in the footprints alone
+/// (the loads' bodies: no whole column pass on every rank for them).
+pub fn scene_buildings(
+    scene: &super::Scene,
+    dim: usize,
+) -> Option<(usize, usize, Vec<u32>, Vec<f64>)> {
+    let (hf, p) = raster_params(scene, dim)?;
+    let d = p.spacing;
+    let nx = ((p.roi[2] - p.roi[0]) / d).floor().max(1.0) as usize;
+    let ny = ((p.roi[3] - p.roi[1]) / d).floor().max(1.0) as usize;
+    let centre = |k: usize, n: usize| p.roi[k] + ((n as f64) + 0.5) * d;
+    let (building, roof) = crate::terrain::building_grid(
+        nx,
+        ny,
+        [p.roi[0], p.roi[1]],
+        d,
+        scene_footprints(scene),
+        |c| hf.sample(centre(0, c % nx), centre(1, c / nx)),
+    );
+    Some((nx, ny, building, roof))
+}
+
+pub(crate) fn scene_footprints(scene: &super::Scene) -> &[crate::terrain::Building] {
+    scene
+        .terrain
+        .as_ref()
+        .and_then(|t| t.footprints.as_deref())
+        .map_or(&[][..], |b| &b[..])
+}
+
+/// The height field and the column pass's parameters of a scene with a loaded terrain.
+pub(crate) fn raster_params(
+    scene: &super::Scene,
+    dim: usize,
+) -> Option<(&crate::terrain::HeightField, crate::terrain::RasterParams)> {
+    let (d, lo, hi) = (scene.spacing, scene.tank.lo, scene.tank.hi);
+    let n_of = |k: usize| ((hi[k] - lo[k]) / d + 1e-6).floor() as usize;
+    let counts = [n_of(0), if dim == 3 { n_of(1) } else { 1 }];
+    let spec = scene.terrain.as_ref()?;
+    let hf = spec.field.as_deref()?;
+    let o = scene.origin;
+    let p = crate::terrain::RasterParams {
+        spacing: d,
+        // Half a spacing beyond the last column so that round-off cannot drop it.
+        roi: [
+            lo[0],
+            lo[1],
+            lo[0] + (counts[0] as f64 + 0.5) * d,
+            lo[1] + (counts[1] as f64 + 0.5) * d,
+        ],
+        // The polygon in local coordinates (map minus the scene's origin).
+        roi_polygon: spec.roi_polygon.as_ref().map(|v| {
+            geo::Polygon::new(
+                v.iter()
+                    .map(|q| geo::coord! { x: q[0] - o[0], y: q[1] - o[1] })
+                    .collect(),
+                vec![],
+            )
+        }),
+        still_water: spec.still_water_level,
+        connected: spec.connected_water,
+        water: vec![],
+        layers: scene.wall_layers(),
+        surface: spec.surface,
+    };
+    Some((hf, p))
+}

@@ -263,7 +263,7 @@ fn built_in_parts_the_scene_is_the_whole_one_by_identifier() {
     let whole = build_particles::<2>(&s).particles;
     let mut parts = Vec::new();
     for side in [0.0, 1.0] {
-        let b = build_particles_where::<2>(&s, &mut |x, _| f64::from(x[0] >= 0.55) == side);
+        let b = build_particles_where::<2>(&s, &mut |x, _, _| f64::from(x[0] >= 0.55) == side);
         parts.push(b.particles);
     }
     assert!(parts.iter().all(|p| p.len() > 100));

@@ -89,7 +89,7 @@ impl<const D: usize> Simulation<D> {
             std::array::from_fn(|a| x[a].clamp(window.0[a], window.1[a]))
         };
         let mine = |x: &[f64; D]| map.owner_of(&clamp(x)) == me;
-        let mut built = build_particles_where::<D>(scene, &mut |x, _| mine(x));
+        let mut built = build_particles_where::<D>(scene, &mut |x, _, _| mine(x));
         // The inflow buffer's particles, numbered after the scene's, each kept by its owner.
         let inflow = Inflow::build_on(scene, &mut built.particles, floor, total as u32, mine);
         if let Some(i) = &inflow {
@@ -154,9 +154,9 @@ impl<const D: usize> Census<D> {
         let mut counts = [0usize; 3];
         let mut floor = scene.tank.lo[2];
         let mut dg = digest.then(crate::parallel::plan::Digester::new::<D>);
-        build_particles_where::<D>(scene, &mut |x, k| {
+        build_particles_where::<D>(scene, &mut |x, k, id| {
             if let Some(h) = dg.as_mut() {
-                h.add(x, k);
+                h.add(id, x, k);
             }
             for a in 0..D {
                 lo[a] = lo[a].min(x[a]);
@@ -170,20 +170,22 @@ impl<const D: usize> Census<D> {
         });
         let total: usize = counts.iter().sum();
         // The inflow buffer's particles widen the box as they widen the whole build's window.
-        let bx = std::cell::RefCell::new((lo, hi, dg));
+        // Its particles are numbered from the scene's count in the order they are offered.
+        let bx = std::cell::RefCell::new((lo, hi, dg, total as u32));
         let mut none = ParticleSet::<D>::default();
         Inflow::build_on(scene, &mut none, floor, total as u32, |x| {
-            let (l, h, dg) = &mut *bx.borrow_mut();
+            let (l, h, dg, id) = &mut *bx.borrow_mut();
             for a in 0..D {
                 l[a] = l[a].min(x[a]);
                 h[a] = h[a].max(x[a]);
             }
             if let Some(g) = dg.as_mut() {
-                g.add(x, ParticleKind::Dummy);
+                g.add(*id, x, ParticleKind::Dummy);
             }
+            *id += 1;
             false
         });
-        let (mut lo, mut hi, dg) = bx.into_inner();
+        let (mut lo, mut hi, dg, _) = bx.into_inner();
         if !(0..D).all(|a| lo[a] <= hi[a]) {
             (lo, hi) = ([0.0; D], [0.0; D]);
         }
@@ -231,7 +233,7 @@ fn split_blocks<const D: usize>(
     let mut buf = Vec::new();
     if comm.rank() == 0 {
         let mut load = std::collections::BTreeMap::<usize, [u64; 2]>::new();
-        build_particles_where::<D>(scene, &mut |x, k| {
+        build_particles_where::<D>(scene, &mut |x, k, _| {
             let e = load.entry(map.block_of(x)).or_default();
             e[0] += particle_weight(k);
             e[1] += 1;

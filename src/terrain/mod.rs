@@ -2,15 +2,19 @@
 //! polygons, and the lattice rasterizer that turns them into wall, dummy and fluid particles.
 //! Free of GDAL: readers in [`crate::io`] fill these types.
 
+mod buildings;
 mod columns;
 mod fill;
 mod heightfield;
 pub mod raised;
+mod rows;
 
+pub use buildings::{BuildingPlan, BuildingRows};
 pub use columns::{building_grid, columns, Columns};
-pub use fill::fill_layers;
+pub use fill::{fill_layers, FillStream};
 pub use heightfield::{HeightField, NodataPolicy};
 pub use raised::{raised_blocks, RaisedBlock, RaisedBlocks};
+pub use rows::{connected_runs, ColumnRow, ColumnStream, TerrainPlan};
 
 use crate::particles::ParticleKind;
 use rayon::prelude::*;
@@ -211,3 +215,6 @@ pub fn emit(
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod rows_tests;

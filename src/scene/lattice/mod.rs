@@ -1,0 +1,13 @@
+//! The lattice builder: a scene's wall, dummy and fluid particles on the tank's lattice, each
+//! with the identifier it has in the whole scene (`build.rs`), the shore parts of the lattice
+//! (`shore.rs`: beaches, a terrain floor, an initial wave), a terrain scene's walk row by row
+//! (`rows.rs`), the points of the lattice (`walk.rs`) and where the particles go (`sink.rs`).
+
+mod build;
+mod rows;
+mod shore;
+mod sink;
+mod walk;
+
+pub use build::{build_particles, build_particles_where, BuiltScene};
+pub use sink::Sink;
