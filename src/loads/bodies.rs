@@ -47,8 +47,9 @@ struct BuildingColumns {
     d: f64,
     nx: usize,
     ny: usize,
-    /// Building id (1-based) per column, 0: none.
-    building: Vec<u32>,
+    /// Per row of columns, the runs [i0, i1) under one building and its id (1-based): a
+    /// grid of the plan would cost every rank 4 B a column.
+    runs: crate::scene::BuildingRuns,
     /// Base height of each building (index id − 1), m: solids below it are ground.
     base: Vec<f64>,
 }
@@ -139,7 +140,7 @@ impl<const D: usize> Bodies<D> {
         let first_building = list.len() as u32 + 1;
         let footprints = scene.terrain.as_ref().and_then(|t| t.footprints.as_deref());
         let columns = match footprints.filter(|f| !f.is_empty()) {
-            Some(fp) => crate::scene::scene_buildings(scene, D).map(|(nx, ny, building, roof)| {
+            Some(fp) => crate::scene::scene_buildings(scene, D).map(|(nx, ny, runs, roof)| {
                 let base: Vec<f64> = fp
                     .iter()
                     .enumerate()
@@ -163,7 +164,7 @@ impl<const D: usize> Bodies<D> {
                     d: scene.spacing,
                     nx,
                     ny,
-                    building,
+                    runs,
                     base,
                 }
             }),
@@ -271,9 +272,11 @@ impl<const D: usize> BodyIndex<D> for Bodies<D> {
         if fi < 0.0 || fj < 0.0 || fi as usize >= c.nx || fj as usize >= c.ny {
             return 0;
         }
-        match c.building.get(fj as usize * c.nx + fi as usize) {
+        let (row, i) = (&c.runs[fj as usize], fi as u32);
+        let run = row.partition_point(|r| r.1 <= i);
+        match row.get(run) {
             // The columns' solids under the building's base are its ground.
-            Some(&b) if b != 0 && x[D - 1] >= c.base[b as usize - 1] - c.d => {
+            Some(&(a, _, b)) if a <= i && x[D - 1] >= c.base[b as usize - 1] - c.d => {
                 self.first_building + b - 1
             }
             _ => 0,

@@ -18,7 +18,8 @@ pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
 pub use lattice::{build_particles, build_particles_where, BuiltScene, Sink};
 pub use series::{SeriesError, TimeSeries};
 pub use terrain::{
-    scene_buildings, scene_columns, Buildings, NodataPolicy, TerrainSpec, TerrainSurface,
+    scene_buildings, scene_columns, BuildingRuns, Buildings, NodataPolicy, TerrainSpec,
+    TerrainSurface,
 };
 
 use crate::sph::params::{ParamError, SchemeParams};

@@ -223,28 +223,47 @@ pub fn scene_columns(scene: &super::Scene, dim: usize) -> Option<crate::terrain:
     ))
 }
 
-/// Only the buildings of [`scene_columns`]' pass: (columns in x, in y, the building of each
-/// column, each building's roof height, m), with the ground sampled in the footprints alone
-/// (the loads' bodies: no whole column pass on every rank for them).
+/// Only the buildings of [`scene_columns`]' pass, as runs: (columns in x, in y, per row the
+/// runs [i0, i1) of columns under one building with its id, each building's roof height, m),
+/// with the ground sampled in the footprints alone and the grid made a row at a time (the
+/// loads' bodies on every rank: no grid of the plan for them).
 pub fn scene_buildings(
     scene: &super::Scene,
     dim: usize,
-) -> Option<(usize, usize, Vec<u32>, Vec<f64>)> {
+) -> Option<(usize, usize, BuildingRuns, Vec<f64>)> {
     let (hf, p) = raster_params(scene, dim)?;
     let d = p.spacing;
     let nx = ((p.roi[2] - p.roi[0]) / d).floor().max(1.0) as usize;
     let ny = ((p.roi[3] - p.roi[1]) / d).floor().max(1.0) as usize;
     let centre = |k: usize, n: usize| p.roi[k] + ((n as f64) + 0.5) * d;
-    let (building, roof) = crate::terrain::building_grid(
-        nx,
-        ny,
-        [p.roi[0], p.roi[1]],
-        d,
-        scene_footprints(scene),
-        |c| hf.sample(centre(0, c % nx), centre(1, c / nx)),
-    );
-    Some((nx, ny, building, roof))
+    let footprints = scene_footprints(scene);
+    let plan =
+        crate::terrain::BuildingPlan::new(nx, ny, [p.roi[0], p.roi[1]], d, footprints, |i, j| {
+            hf.sample(centre(0, i), centre(1, j))
+        });
+    let mut rows = plan.rows(footprints);
+    let runs = (0..ny)
+        .map(|_| {
+            let row = rows.next_row();
+            let mut out = Vec::new();
+            let mut i = 0;
+            while i < nx {
+                let (b, a) = (row[i], i);
+                while i < nx && row[i] == b {
+                    i += 1;
+                }
+                if b != 0 {
+                    out.push((a as u32, i as u32, b));
+                }
+            }
+            out
+        })
+        .collect();
+    Some((nx, ny, runs, plan.roof))
 }
+
+/// Per row of columns, the runs [i0, i1) of columns under one building and its id (1-based).
+pub type BuildingRuns = Vec<Vec<(u32, u32, u32)>>;
 
 pub(crate) fn scene_footprints(scene: &super::Scene) -> &[crate::terrain::Building] {
     scene

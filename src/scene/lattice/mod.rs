@@ -11,3 +11,6 @@ mod walk;
 
 pub use build::{build_particles, build_particles_where, BuiltScene};
 pub use sink::Sink;
+
+#[cfg(test)]
+mod tests;
