@@ -22,7 +22,7 @@ pub struct BuiltScene<const D: usize> {
 
 /// Builds the particles of a validated scene in `D` dimensions.
 pub fn build_particles<const D: usize>(scene: &Scene) -> BuiltScene<D> {
-    build_particles_where(scene, &mut |_, _, _| true)
+    build_into(scene, Sink::all())
 }
 
 /// Builds the particles of a validated scene that `keep` accepts (by position, kind and
@@ -31,9 +31,12 @@ pub fn build_particles_where<const D: usize>(
     scene: &Scene,
     keep: &mut dyn FnMut(&Vector<D>, ParticleKind, u32) -> bool,
 ) -> BuiltScene<D> {
+    build_into(scene, Sink::new(keep))
+}
+
+fn build_into<const D: usize>(scene: &Scene, mut ps: Sink<D>) -> BuiltScene<D> {
     let walk = Walk::<D>::new(scene);
     let mut shore = Shore::<D>::new(scene);
-    let mut ps = Sink::new(keep);
     if shore.replaces_floor() {
         super::rows::walk_terrain(&walk, &mut shore, &mut ps);
     } else {

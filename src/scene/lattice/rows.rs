@@ -6,8 +6,9 @@
 //! each level from the south, x fastest), then the beaches, then the terrain's solid columns
 //! in row order. A first pass counts what each row holds at each level; the prefix sums of
 //! those counts are the identifier at the start of every (level, row) segment, and the second
-//! pass numbers each segment from its own. The kept particles are put in identifier order at
-//! the end, so that the set is the one the whole walk gives, bit for bit.
+//! pass numbers each segment from its own. The kept particles are put in identifier order
+//! (each at its index when all are kept, else sorted at the end), so that the set is the one
+//! the whole walk gives, bit for bit.
 
 use super::shore::Shore;
 use super::sink::Sink;
@@ -79,6 +80,7 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
     let mut none = |_: &Vector<D>, _: ParticleKind, _: u32| false;
     let mut counter = Sink::new(&mut none);
     let mut open: Option<(usize, u32)> = None;
+    let mut solids = 0usize;
     pass(
         &mut counter,
         shore,
@@ -90,7 +92,7 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
                 open = Some((l * nr + r, c.offered()));
             }
         },
-        &mut |_, _| {},
+        &mut |_, shore| solids += shore.row_solids(),
     );
     let mut next = 0u32;
     for s in start.iter_mut() {
@@ -102,6 +104,9 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
     let mut beach = Sink::new(&mut none);
     shore.push_beaches(&mut beach, walk.rho0);
     let mut solid = walked + beach.offered();
+    // A sink that keeps every particle puts each at its identifier's index; one that keeps
+    // some sorts them at the end.
+    let placed = ps.place_all(solid as usize + solids);
     // Second pass: each segment numbered from its start, each row's terrain solids after the
     // beaches, in row order.
     pass(
@@ -121,6 +126,8 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
     ps.set_next(walked);
     shore.push_beaches(ps, walk.rho0);
     ps.set_next(solid);
-    let order = ps.ps.id_order();
-    ps.ps.reorder(&order, &mut Vec::new());
+    if !placed {
+        let order = ps.ps.id_order();
+        ps.ps.reorder(&order, &mut Vec::new());
+    }
 }

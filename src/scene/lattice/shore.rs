@@ -257,6 +257,16 @@ impl<const D: usize> Shore<D> {
         }
     }
 
+    /// The solid particles of the current row's terrain columns.
+    pub(super) fn row_solids(&self) -> usize {
+        self.row.as_ref().map_or(0, |r| {
+            let t = &r.cols;
+            (0..t.top.len().min(self.counts[0]))
+                .map(|i| (t.top[i] - t.low[i] + 1).max(0) as usize)
+                .sum()
+        })
+    }
+
     /// Appends the solid particles of the current row's terrain columns, column by column
     /// from the west, each from its lowest dummy up to its top wall level. The top level's
     /// centre lies within d below the surface; on the ground the column moves by less than d/2
