@@ -135,6 +135,20 @@ fn quick_bench_writes_every_field_it_promises() {
     let w = t["window_cells"].as_u64().unwrap();
     assert!(w > 200 * 200 && w <= 216 * 216, "{t}");
     assert_eq!(t["window_bytes"].as_u64().unwrap(), 8 * w);
+    // A census over a 1000 × 1000-column plan holds a few rows of columns, not the plan's
+    // grid of 57 B a column: under a tenth of it (it counts at least the 3 solid layers of
+    // every column).
+    let c = &j["terrain_census"];
+    let cols = c["columns"].as_u64().unwrap();
+    assert!(
+        cols > 990_000 && c["particles"].as_u64().unwrap() > 3 * cols,
+        "{c}"
+    );
+    assert_eq!(c["grid_bytes"].as_u64().unwrap(), 57 * cols);
+    assert!(
+        c["census_peak_bytes"].as_f64().unwrap() < 0.1 * 57.0 * cols as f64,
+        "{c}"
+    );
     // The site row: 1 and 2 threads and 2 ranks of 1 thread, with the active set and with
     // every particle, the same fluid, fewer particles in the arrays with the active set.
     let sites = j["site"].as_array().unwrap();

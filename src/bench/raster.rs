@@ -132,3 +132,65 @@ pub fn terrain_read(quick: bool) -> Result<TerrainReadBench, crate::Error> {
         window_s,
     })
 }
+
+/// What a pass of the builder holds over a terrain besides the particles it keeps: a census
+/// (a rank counts the whole scene and keeps none) over a tile, against the grid of the plan's
+/// columns each pass held before it walked the rows (docs/decisions.md "Scaling model").
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct TerrainCensusBench {
+    /// Lattice columns of the tank's plan.
+    pub columns: usize,
+    /// The scene's particles, counted.
+    pub particles: u32,
+    /// Bytes of the column grid over the whole plan (`terrain::Columns`: 57 a column), which
+    /// every pass of the builder held until 2026-12-24, its temporaries not counted.
+    pub grid_bytes: usize,
+    /// The census's growth of the resident peak (VmHWM after resetting it, less the resident
+    /// size before), bytes: the rows, the buildings' roofs and the connected water's runs.
+    pub census_peak_bytes: f64,
+    /// Wall time of the census, s.
+    pub census_s: f64,
+}
+
+/// A census over a 2000 × 2000 m tile of 1 m cells at d = 1 m (1000 × 1000 quick): a beach
+/// under still water, its plan's column grid against what the census holds.
+pub fn terrain_census(quick: bool) -> Result<TerrainCensusBench, crate::Error> {
+    let n = if quick { 1000 } else { 2000 };
+    let dir = std::env::temp_dir().join(format!("runup-bench-census-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    crate::io::dem::write_tile(&dir.join("tile.tif"), 0.0, 0.0, 1.0, (n, n), |x, y| {
+        (-4.0 + 0.004 * x + 0.5 * (0.01 * y).sin()) as f32
+    })?;
+    let scene = dir.join("scene.toml");
+    let e = n as f64 - 1.0;
+    std::fs::write(
+        &scene,
+        format!(
+            "dim = 3\nspacing = 1.0\nend_time = 1.0\n[tank]\nlo = [1.0, 1.0, -6.0]\n\
+             hi = [{e}, {e}, 5.0]\n[terrain]\nraster = \"tile.tif\"\nstill_water_level = 0.0\n"
+        ),
+    )?;
+    let s = crate::rasterize::load(&scene, None)?;
+    std::fs::remove_dir_all(&dir)?;
+    let columns = ((e - 1.0) as usize).pow(2);
+    let status = "/proc/self/status";
+    let before = crate::io::proc_kib(status, "VmRSS:").unwrap_or(0.0);
+    // Resets the resident peak to the present size (Linux, proc(5) clear_refs).
+    std::fs::write("/proc/self/clear_refs", "5")?;
+    let t = Instant::now();
+    let mut particles = 0u32;
+    let mut count = |_: &[f64; 3], _: crate::particles::ParticleKind, id: u32| {
+        particles = particles.max(id + 1);
+        false
+    };
+    crate::scene::build_particles_where::<3>(&s, &mut count);
+    let census_s = t.elapsed().as_secs_f64();
+    let peak = crate::io::proc_kib(status, "VmHWM:").unwrap_or(0.0);
+    Ok(TerrainCensusBench {
+        columns,
+        particles,
+        grid_bytes: 57 * columns,
+        census_peak_bytes: (peak - before).max(0.0),
+        census_s,
+    })
+}

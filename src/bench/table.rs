@@ -277,6 +277,15 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         terrain.window_bytes as f64 / 1e6,
         terrain.window_s
     );
+    let census = raster::terrain_census(quick)?;
+    println!(
+        "terrain census: {} columns, {} particles counted in {:.2} s holding {:.1} MB (the plan's column grid: {:.1} MB)",
+        census.columns,
+        census.particles,
+        census.census_s,
+        census.census_peak_bytes / 1e6,
+        census.grid_bytes as f64 / 1e6
+    );
     let (bw1, bw2) = stream_bandwidth();
     println!(
         "memory read bandwidth: {:.1} GB/s (1 thread), {:.1} GB/s (2 threads)",
@@ -311,6 +320,7 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         "rank_scaling": scaling,
         "rasterize": rasters,
         "terrain_read": terrain,
+        "terrain_census": census,
         "site": sites,
         "readme_claims": {"machine": super::claims::MACHINE, "figures": readme},
     });
