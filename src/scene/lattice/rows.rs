@@ -52,7 +52,9 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
         idx[D - 1] = k;
         idx
     };
-    // Walks every row: `segment(ps, level, row)` before each (level, row) segment.
+    // Walks every row of the tank (a 2-D tank has one): `segment(ps, level, row)` before
+    // each (level, row) segment and once more (level = the count of levels) after the row's
+    // last, then `solids` with the row's terrain columns still set.
     let pass = |ps: &mut Sink<D>,
                 shore: &mut Shore<D>,
                 segment: &mut dyn FnMut(&mut Sink<D>, usize, usize),
