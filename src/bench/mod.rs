@@ -116,7 +116,7 @@ fn time_snapshot<const D: usize>(sim: &Simulation<D>) -> Result<f64, Error> {
     std::fs::create_dir_all(&dir)?;
     let t = Instant::now();
     let mut sn = crate::io::snapshots::Snapshots::create(&dir)?;
-    sn.write(&sim.ps, Some(&sim.ps.id_order()), sim.time, sim.step)?;
+    sn.write(&[&sim.ps], Some(&sim.ps.id_order()), sim.time, sim.step)?;
     let s = t.elapsed().as_secs_f64();
     std::fs::remove_dir_all(&dir)?;
     Ok(s)

@@ -15,36 +15,41 @@ fn h5err(path: &Path) -> impl Fn(hdf5::Error) -> OutputError + '_ {
 const CHUNK: usize = 1 << 16;
 
 /// Writes one snapshot: datasets position/velocity (N×3, f64, z up), pressure, density (f64),
-/// kind (u8: 0 fluid, 1 wall, 2 dummy), id (u32); attributes time (s), step, dim. Row k holds
-/// particle `order[k]` (or k without an order), written CHUNK rows at a time, so that a
-/// snapshot adds about 4 B per particle (the order) to the solve's memory, not a copy of the
-/// particles.
+/// kind (u8: 0 fluid, 1 wall, 2 dummy), id (u32); attributes time (s), step, dim. The rows are
+/// those of `parts` one after the other (a solve's arrays and the solids it holds out of
+/// them); row k holds particle `order[k]` of that sequence (or k without an order, every
+/// particle of the parts), written CHUNK rows at a time, so that a snapshot adds about 4 B per
+/// particle (the order) to the solve's memory, not a copy of the particles.
 pub fn write_snapshot<const D: usize>(
     path: &Path,
-    ps: &ParticleSet<D>,
+    parts: &[&ParticleSet<D>],
     order: Option<&[u32]>,
     t: f64,
     step: u64,
 ) -> Result<(), OutputError> {
     let e = h5err(path);
     let f = hdf5::File::create(path).map_err(&e)?;
-    let n = ps.len();
-    let at = |k: usize| order.map_or(k, |o| o[k] as usize);
-    let vector = |name: &str, v: &[crate::math::Vector<D>]| -> hdf5::Result<()> {
+    let n = order.map_or_else(|| parts.iter().map(|p| p.len()).sum(), <[u32]>::len);
+    let rows = Rows { parts };
+    let at = |k: usize| rows.at(order.map_or(k, |o| o[k] as usize));
+    let vector = |name: &str, v: &dyn Fn(&ParticleSet<D>) -> &[crate::math::Vector<D>]| -> hdf5::Result<()> {
         let ds = f.new_dataset::<f64>().shape((n, 3)).create(name)?;
         let mut buf = Vec::with_capacity(3 * CHUNK.min(n));
         for a in (0..n).step_by(CHUNK) {
             let b = (a + CHUNK).min(n);
             buf.clear();
-            buf.extend((a..b).flat_map(|k| crate::math::to_xyz(&v[at(k)])));
+            buf.extend((a..b).flat_map(|k| {
+                let (p, i) = at(k);
+                crate::math::to_xyz(&v(p)[i])
+            }));
             let view = ndarray::ArrayView2::from_shape((b - a, 3), &buf)
                 .map_err(|x| hdf5::Error::from(x.to_string().as_str()))?;
             ds.write_slice(view, (a..b, ..))?;
         }
         Ok(())
     };
-    vector("position", &ps.pos).map_err(&e)?;
-    vector("velocity", &ps.vel).map_err(&e)?;
+    vector("position", &|p| &p.pos).map_err(&e)?;
+    vector("velocity", &|p| &p.vel).map_err(&e)?;
     fn scalar<T: hdf5::H5Type + Copy>(
         f: &hdf5::File,
         name: &str,
@@ -61,10 +66,11 @@ pub fn write_snapshot<const D: usize>(
         }
         Ok(())
     }
-    scalar(&f, "pressure", n, |k| ps.p[at(k)]).map_err(&e)?;
-    scalar(&f, "density", n, |k| ps.rho[at(k)]).map_err(&e)?;
-    scalar(&f, "kind", n, |k| ps.kind[at(k)] as u8).map_err(&e)?;
-    scalar(&f, "id", n, |k| ps.id[at(k)]).map_err(&e)?;
+    let get = |k: usize| at(k);
+    scalar(&f, "pressure", n, |k| get(k).0.p[get(k).1]).map_err(&e)?;
+    scalar(&f, "density", n, |k| get(k).0.rho[get(k).1]).map_err(&e)?;
+    scalar(&f, "kind", n, |k| get(k).0.kind[get(k).1] as u8).map_err(&e)?;
+    scalar(&f, "id", n, |k| get(k).0.id[get(k).1]).map_err(&e)?;
     f.new_attr::<f64>()
         .create("time")
         .and_then(|a| a.write_scalar(&t))
@@ -78,6 +84,24 @@ pub fn write_snapshot<const D: usize>(
         .and_then(|a| a.write_scalar(&(D as u32)))
         .map_err(&e)?;
     Ok(())
+}
+
+/// Particles of several sets as one sequence.
+struct Rows<'a, const D: usize> {
+    parts: &'a [&'a ParticleSet<D>],
+}
+
+impl<'a, const D: usize> Rows<'a, D> {
+    /// The set and index of particle `g` of the sequence.
+    fn at(&self, mut g: usize) -> (&'a ParticleSet<D>, usize) {
+        for p in self.parts {
+            if g < p.len() {
+                return (p, g);
+            }
+            g -= p.len();
+        }
+        (self.parts[self.parts.len() - 1], g)
+    }
 }
 
 /// Reads one snapshot file back (rows as written).

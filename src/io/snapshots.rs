@@ -92,10 +92,11 @@ impl Snapshots {
     }
 
     /// Writes one snapshot at time `t` (s) and step `step` as a single file, then rewrites the
-    /// XDMF index. Row k of every dataset is particle `order[k]` (particle k without an order).
+    /// XDMF index. Row k of every dataset is particle `order[k]` of the parts taken one after
+    /// the other (every particle of them, in turn, without an order).
     pub fn write<const D: usize>(
         &mut self,
-        ps: &ParticleSet<D>,
+        parts: &[&ParticleSet<D>],
         order: Option<&[u32]>,
         t: f64,
         step: u64,
@@ -103,13 +104,14 @@ impl Snapshots {
         let stem = self.next_stem();
         let path = self.dir.join(format!("{stem}.h5"));
         #[cfg(feature = "hdf5")]
-        super::snapshot_h5::write_snapshot(&path, ps, order, t, step)?;
+        super::snapshot_h5::write_snapshot(&path, parts, order, t, step)?;
         #[cfg(not(feature = "hdf5"))]
-        let _ = (order, step, &path);
+        let _ = (step, &path);
+        let rows = order.map_or_else(|| parts.iter().map(|p| p.len()).sum(), <[u32]>::len);
         self.written.push(Snap {
             time: t,
             stem,
-            parts: vec![ps.len()],
+            parts: vec![rows],
         });
         self.write_xdmf()
     }
@@ -119,7 +121,7 @@ impl Snapshots {
     /// is on disk.
     pub fn write_part<const D: usize>(
         &self,
-        ps: &ParticleSet<D>,
+        parts: &[&ParticleSet<D>],
         order: Option<&[u32]>,
         part: usize,
         t: f64,
@@ -127,9 +129,9 @@ impl Snapshots {
     ) -> Result<(), OutputError> {
         let path = self.dir.join(part_name(&self.next_stem(), part));
         #[cfg(feature = "hdf5")]
-        super::snapshot_h5::write_snapshot(&path, ps, order, t, step)?;
+        super::snapshot_h5::write_snapshot(&path, parts, order, t, step)?;
         #[cfg(not(feature = "hdf5"))]
-        let _ = (ps, order, step, &path);
+        let _ = (parts, order, step, &path);
         Ok(())
     }
 

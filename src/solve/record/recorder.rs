@@ -3,6 +3,7 @@
 //! in the collective gathers.
 
 use crate::io::snapshots::Snapshots;
+use crate::particles::ParticleSet;
 use crate::scene::Scene;
 use crate::solve::checkpoint::LoopState;
 use crate::solve::probe_csv::ProbeCsv;
@@ -194,16 +195,14 @@ impl<'a> Recorder<'a> {
     ) -> Result<(), Error> {
         if let (true, Some(sn)) = (self.writes, self.snaps.as_mut()) {
             let clock = std::time::Instant::now();
+            // Rows in id order through a 4 B/particle order over the arrays and the solids
+            // held out of them: no copy of the particles.
+            let (parts, order) = snapshot_rows(sim);
             match &sim.dist {
-                // Serial: rows in id order through a 4 B/particle order, no copy.
-                None => {
-                    let all = sim.all_particles();
-                    sn.write(&all, Some(&all.id_order()), sim.time, sim.step)?;
-                }
+                None => sn.write(&parts, Some(&order), sim.time, sim.step)?,
                 Some(d) => {
-                    let (ps, _) = sim.share_by_id();
-                    sn.write_part(&ps, None, d.comm().rank(), sim.time, sim.step)?;
-                    let counts = d.comm().gather(&(ps.len() as u64).to_le_bytes());
+                    sn.write_part(&parts, Some(&order), d.comm().rank(), sim.time, sim.step)?;
+                    let counts = d.comm().gather(&(order.len() as u64).to_le_bytes());
                     let parts = counts.map_or(Vec::new(), |c| {
                         c.iter()
                             .map(|b| {
@@ -310,4 +309,23 @@ impl<'a> Recorder<'a> {
         }
         Ok(runup_line)
     }
+}
+
+/// The particle sets a snapshot of `sim` reads (its arrays, then the solids its active set
+/// holds out) and the order of its rows over them: this rank's own particles (a serial run's
+/// all; no ghost) by id, the rows a copy of the share sorted by id would have.
+fn snapshot_rows<const D: usize>(sim: &Simulation<D>) -> (Vec<&ParticleSet<D>>, Vec<u32>) {
+    let mut parts = vec![&sim.ps];
+    let n = sim.ps.len();
+    let mut order: Vec<u32> = (0..n).filter(|&i| sim.owns(i)).map(|i| i as u32).collect();
+    if let Some(a) = sim.active.as_ref().filter(|a| a.dormant() > 0) {
+        parts.push(&a.dormant);
+        order.extend((0..a.dormant.len()).map(|i| (n + i) as u32));
+    }
+    let id = |g: u32| match (g as usize).checked_sub(n) {
+        None => sim.ps.id[g as usize],
+        Some(i) => parts[1].id[i],
+    };
+    order.sort_unstable_by_key(|&g| id(g));
+    (parts, order)
 }
