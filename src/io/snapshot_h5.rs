@@ -32,7 +32,9 @@ pub fn write_snapshot<const D: usize>(
     let n = order.map_or_else(|| parts.iter().map(|p| p.len()).sum(), <[u32]>::len);
     let rows = Rows { parts };
     let at = |k: usize| rows.at(order.map_or(k, |o| o[k] as usize));
-    let vector = |name: &str, v: &dyn Fn(&ParticleSet<D>) -> &[crate::math::Vector<D>]| -> hdf5::Result<()> {
+    let vector = |name: &str,
+                  v: &dyn Fn(&ParticleSet<D>) -> &[crate::math::Vector<D>]|
+     -> hdf5::Result<()> {
         let ds = f.new_dataset::<f64>().shape((n, 3)).create(name)?;
         let mut buf = Vec::with_capacity(3 * CHUNK.min(n));
         for a in (0..n).step_by(CHUNK) {

@@ -19,12 +19,17 @@ pub(super) fn hex(d: &[u8; 32]) -> String {
 }
 
 /// Writes `value` framed by `magic` to `path` through `path.tmp` (a kill during the write
-/// keeps the file that was there); returns the body's digest.
+/// keeps the file that was there); returns the body's digest. The body is encoded straight
+/// into the file through a buffer, hashed on the way, and its digest written into the place
+/// kept for it: no body-sized copy of the state (a checkpoint of a large share held the
+/// encoded body beside the state it encodes).
 pub(super) fn save<T: Serialize>(
     path: &Path,
     magic: &[u8; 8],
     value: &T,
 ) -> Result<[u8; 32], CheckpointError> {
+    use sha2::Digest;
+    use std::io::{Seek, SeekFrom};
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
@@ -32,21 +37,46 @@ pub(super) fn save<T: Serialize>(
         path: tmp.clone(),
         source,
     };
-    let body = bincode::serialize(value).map_err(|e| CheckpointError::Format {
+    let f = std::fs::File::create(&tmp).map_err(io)?;
+    let mut w = Hashing {
+        out: std::io::BufWriter::with_capacity(1 << 20, f),
+        sha: sha2::Sha256::new(),
+    };
+    w.out.write_all(magic).map_err(io)?;
+    w.out.write_all(&[0; 32]).map_err(io)?;
+    bincode::serialize_into(&mut w, value).map_err(|e| CheckpointError::Format {
         path: tmp.clone(),
         why: e.to_string(),
     })?;
-    let sum = sha256(&body);
-    let mut f = std::fs::File::create(&tmp).map_err(io)?;
-    f.write_all(magic).map_err(io)?;
+    let sum: [u8; 32] = w.sha.finalize().into();
+    let mut f = w.out.into_inner().map_err(|e| io(e.into_error()))?;
+    f.seek(SeekFrom::Start(magic.len() as u64)).map_err(io)?;
     f.write_all(&sum).map_err(io)?;
-    f.write_all(&body).map_err(io)?;
     f.sync_all().map_err(io)?;
     std::fs::rename(&tmp, path).map_err(|source| CheckpointError::Io {
         path: path.into(),
         source,
     })?;
     Ok(sum)
+}
+
+/// A writer that hashes what goes through it.
+struct Hashing<W: Write> {
+    out: W,
+    sha: sha2::Sha256,
+}
+
+impl<W: Write> Write for Hashing<W> {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        use sha2::Digest;
+        let n = self.out.write(b)?;
+        self.sha.update(&b[..n]);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
 }
 
 /// Reads a file framed by `magic` (`what` names it in errors) and returns its value and its
