@@ -3,7 +3,6 @@
 //! in the collective gathers.
 
 use crate::io::snapshots::Snapshots;
-use crate::particles::ParticleSet;
 use crate::scene::Scene;
 use crate::solve::checkpoint::LoopState;
 use crate::solve::probe_csv::ProbeCsv;
@@ -197,7 +196,7 @@ impl<'a> Recorder<'a> {
             let clock = std::time::Instant::now();
             // Rows in id order through a 4 B/particle order over the arrays and the solids
             // held out of them: no copy of the particles.
-            let (parts, order) = snapshot_rows(sim);
+            let (parts, order) = sim.share_rows();
             match &sim.dist {
                 None => sn.write(&parts, Some(&order), sim.time, sim.step)?,
                 Some(d) => {
@@ -309,23 +308,4 @@ impl<'a> Recorder<'a> {
         }
         Ok(runup_line)
     }
-}
-
-/// The particle sets a snapshot of `sim` reads (its arrays, then the solids its active set
-/// holds out) and the order of its rows over them: this rank's own particles (a serial run's
-/// all; no ghost) by id, the rows a copy of the share sorted by id would have.
-fn snapshot_rows<const D: usize>(sim: &Simulation<D>) -> (Vec<&ParticleSet<D>>, Vec<u32>) {
-    let mut parts = vec![&sim.ps];
-    let n = sim.ps.len();
-    let mut order: Vec<u32> = (0..n).filter(|&i| sim.owns(i)).map(|i| i as u32).collect();
-    if let Some(a) = sim.active.as_ref().filter(|a| a.dormant() > 0) {
-        parts.push(&a.dormant);
-        order.extend((0..a.dormant.len()).map(|i| (n + i) as u32));
-    }
-    let id = |g: u32| match (g as usize).checked_sub(n) {
-        None => sim.ps.id[g as usize],
-        Some(i) => parts[1].id[i],
-    };
-    order.sort_unstable_by_key(|&g| id(g));
-    (parts, order)
 }

@@ -135,8 +135,15 @@ impl<const D: usize> Simulation<D> {
     /// The state, gathered in id order on rank 0 (collective; `None` on other ranks).
     pub fn capture(&self) -> Option<SimState> {
         let (loads, nu_t_max) = self.capture_totals();
-        let (ps, flags) = self.gather_by_id()?;
-        Some(self.state_with(Part::of(&ps, flags), loads, nu_t_max))
+        let part = match self.dist {
+            // One process: its share is the whole, in one copy.
+            None => self.share_part(),
+            Some(_) => {
+                let (ps, flags) = self.gather_by_id()?;
+                Part::of(&ps, flags)
+            }
+        };
+        Some(self.state_with(part, loads, nu_t_max))
     }
 
     /// The collective figures of a state: the loads' open window over every rank (rank 0)

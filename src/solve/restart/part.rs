@@ -35,6 +35,68 @@ impl Part {
         }
     }
 
+    /// The particles `order` names over `parts` taken one after the other, in that order,
+    /// with the flag `flag(i)` of particle i of the first set (0 for the others): the part
+    /// [`Part::of`] makes of the same particles sorted, without the sorted copy.
+    pub fn gathered<const D: usize>(
+        parts: &[&ParticleSet<D>],
+        order: &[u32],
+        flag: impl Fn(usize) -> u8,
+    ) -> Self {
+        let n0 = parts[0].len();
+        let at = |g: u32| match (g as usize).checked_sub(n0) {
+            None => (parts[0], g as usize),
+            Some(i) => (parts[1], i),
+        };
+        let mut pos = Vec::with_capacity(D * order.len());
+        let mut vel = Vec::with_capacity(D * order.len());
+        for &g in order {
+            let (p, i) = at(g);
+            pos.extend_from_slice(&p.pos[i]);
+            vel.extend_from_slice(&p.vel[i]);
+        }
+        let take = |f: &dyn Fn(&ParticleSet<D>, usize) -> f64| -> Vec<f64> {
+            order
+                .iter()
+                .map(|&g| {
+                    let (p, i) = at(g);
+                    f(p, i)
+                })
+                .collect()
+        };
+        Self {
+            pos,
+            vel,
+            p: take(&|p, i| p.p[i]),
+            rho: take(&|p, i| p.rho[i]),
+            kind: order
+                .iter()
+                .map(|&g| {
+                    let (p, i) = at(g);
+                    p.kind[i]
+                })
+                .collect(),
+            id: order
+                .iter()
+                .map(|&g| {
+                    let (p, i) = at(g);
+                    p.id[i]
+                })
+                .collect(),
+            flags: order
+                .iter()
+                .map(|&g| {
+                    if (g as usize) < n0 {
+                        flag(g as usize)
+                    } else {
+                        0
+                    }
+                })
+                .collect(),
+            cells: Vec::new(),
+        }
+    }
+
     /// As a particle set (the flags left out).
     pub fn into_set<const D: usize>(self) -> ParticleSet<D> {
         let unflat = |v: &[f64]| -> Vec<[f64; D]> {

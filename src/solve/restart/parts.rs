@@ -35,9 +35,7 @@ pub(super) fn write_share<const D: usize>(
     let Some(d) = sim.dist.as_ref() else {
         return Ok(None);
     };
-    let (ps, flags) = sim.share_by_id();
-    let mut part = Part::of(&ps, flags);
-    drop(ps);
+    let mut part = sim.share_part();
     part.cells = hazard.map_or(Vec::new(), |a| sim.owned_hazard(a));
     let file = part_name(generation, d.comm().rank());
     let saved = super::framed::save(&dir.join(&file), MAGIC, &part);
@@ -165,29 +163,31 @@ pub fn share<const D: usize>(
 }
 
 impl<const D: usize> Simulation<D> {
-    /// This rank's own particles, the solids its active set holds out included (flag 0), in
-    /// id order, with their surface flags: its share of [`Simulation::gather_by_id`],
-    /// gathered nowhere.
-    pub fn share_by_id(&self) -> (ParticleSet<D>, Vec<u8>) {
+    /// The particle sets of this rank's own particles (its arrays, then the solids its active
+    /// set holds out) and their order by id over the two, ghosts left out: what a snapshot or a
+    /// checkpoint of its share reads, through 4 B a particle instead of a copy of the share.
+    pub fn share_rows(&self) -> (Vec<&ParticleSet<D>>, Vec<u32>) {
+        let mut parts = vec![&self.ps];
+        let n = self.ps.len();
+        let mut order: Vec<u32> = (0..n).filter(|&i| self.owns(i)).map(|i| i as u32).collect();
+        if let Some(a) = self.active.as_ref().filter(|a| a.dormant() > 0) {
+            parts.push(&a.dormant);
+            order.extend((0..a.dormant.len()).map(|i| (n + i) as u32));
+        }
+        let id = |g: u32| match (g as usize).checked_sub(n) {
+            None => self.ps.id[g as usize],
+            Some(i) => parts[1].id[i],
+        };
+        order.sort_unstable_by_key(|&g| id(g));
+        (parts, order)
+    }
+
+    /// This rank's own particles in id order with their surface flags (the held-out solids
+    /// 0) as a checkpoint's part, made from [`Simulation::share_rows`] in one copy.
+    pub fn share_part(&self) -> Part {
+        let (parts, order) = self.share_rows();
         let flags = &self.scheme.core().flags;
-        let mut ps = ParticleSet::default();
-        let mut f = Vec::new();
-        for i in 0..self.ps.len() {
-            if self.owns(i) {
-                ps.push_from(&self.ps, i);
-                f.push(flags.get(i).copied().unwrap_or(0));
-            }
-        }
-        if let Some(a) = self.active.as_ref() {
-            for i in 0..a.dormant.len() {
-                ps.push_from(&a.dormant, i);
-                f.push(0);
-            }
-        }
-        let perm = ps.id_order();
-        ps.reorder(&perm, &mut Vec::new());
-        let f = perm.iter().map(|&i| f[i as usize]).collect();
-        (ps, f)
+        Part::gathered(&parts, &order, |i| flags.get(i).copied().unwrap_or(0))
     }
 
     /// Takes this rank's `part` of a checkpointed state `s` into a decomposed simulation built
