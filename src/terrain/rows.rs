@@ -265,7 +265,8 @@ impl ColumnStream<'_> {
             wall_low[i] = near(1, i, |b| &b.min1).min(top);
             low[i] = (near(nw, i, |b| &b.min_nw) + 1 - nw as i64).min(top);
         }
-        let mut row = self.base[j - first].row.clone();
+        // The rows after it read only its minima: its fields move out.
+        let mut row = std::mem::take(&mut self.base[j - first].row);
         row.wall_low = wall_low;
         row.low = low;
         row

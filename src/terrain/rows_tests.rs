@@ -211,33 +211,17 @@ fn water_levels(
 /// A 60 × 44 m raster of 1 m cells: a beach rising to the east, hollows inland below the
 /// sea, a ridge, and a shoal.
 fn coast() -> HeightField {
-    let (nx, ny) = (60, 44);
-    let mut z = Vec::with_capacity(nx * ny);
-    for j in 0..ny {
-        for i in 0..nx {
-            let (x, y) = (i as f64 + 0.5, j as f64 + 0.5);
-            let mut h = 0.08 * x - 1.5 + 0.4 * (0.31 * y).sin() + 0.2 * (0.17 * x * y).cos();
-            let hollow = ((x - 45.0).powi(2) + (y - 20.0).powi(2)).sqrt();
-            if hollow < 6.0 {
-                h -= 4.0 * (1.0 - hollow / 6.0);
-            }
-            if (29.0..31.0).contains(&x) && y > 8.0 {
-                h += 3.0;
-            }
-            z.push(h);
+    super::tests::field(60, 44, |x, y| {
+        let mut h = 0.08 * x - 1.5 + 0.4 * (0.31 * y).sin() + 0.2 * (0.17 * x * y).cos();
+        let hollow = ((x - 45.0).powi(2) + (y - 20.0).powi(2)).sqrt();
+        if hollow < 6.0 {
+            h -= 4.0 * (1.0 - hollow / 6.0);
         }
-    }
-    HeightField {
-        x0: 0.0,
-        y0: 0.0,
-        col0: 0,
-        row0: 0,
-        dx: 1.0,
-        dy: 1.0,
-        nx,
-        ny,
-        z,
-    }
+        if (29.0..31.0).contains(&x) && y > 8.0 {
+            h += 3.0;
+        }
+        h
+    })
 }
 
 fn town() -> Vec<Building> {

@@ -2,7 +2,8 @@ use super::*;
 use geo::{polygon, MultiPolygon};
 use std::collections::HashSet;
 
-fn field(nx: usize, ny: usize, f: impl Fn(f64, f64) -> f64) -> HeightField {
+/// A raster of 1 m cells from the origin, heights `f(x, y)` at the cells' centres.
+pub(super) fn field(nx: usize, ny: usize, f: impl Fn(f64, f64) -> f64) -> HeightField {
     let mut z = Vec::new();
     for j in 0..ny {
         for i in 0..nx {
