@@ -323,15 +323,21 @@ fn verify_on_two_ranks_writes_the_serial_json() {
     assert_eq!(json[1]["ranks"], 2);
 }
 
-/// The default Merewether site at 4 m for 2 s on 4 and 8 ranks: each rank keeps the hazard
-/// cells of its own columns and the column sums travel only to the ranks that read them, yet
-/// the maps (hazard.h5), the gauges and the final state are the serial run's bit for bit (the
-/// column sums are exact in fixed point, so no order of addition shows).
+/// The default Merewether site at 4 m for 2 s on 4 and 8 ranks (the lattice), and the study's
+/// scene for 3 s on 4 (the ground, nodata filled): each rank reads its strips of the heights
+/// and keeps the hazard cells of its own columns, yet the maps, the gauges, the forces and
+/// the final state are the serial run's bit for bit (the column sums are exact in fixed point).
 #[test]
 fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether/scene.toml");
+    site_on_ranks("merewether", "2", &[4, 8], 1000);
+    site_on_ranks("merewether-study", "3", &[4], 30);
+}
+
+fn site_on_ranks(site: &str, end: &str, nps: &[usize], forces: usize) {
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("pipeline/sites/{site}/scene.toml"));
     let tmp = tempfile::tempdir().unwrap();
-    let args = ["--res", "4", "--end-time", "2"];
+    let args = ["--res", "4", "--end-time", end];
     let serial = tmp.path().join("serial");
     let o = runup_command()
         .args(["--threads", "1", "solve"])
@@ -342,7 +348,7 @@ fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
         .output()
         .unwrap();
     check(&o, "serial");
-    for np in [4, 8] {
+    for &np in nps {
         let out = tmp.path().join(format!("np{np}"));
         let o = mpirun(np)
             .arg("solve")
@@ -352,15 +358,15 @@ fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
             .arg(&out)
             .output()
             .unwrap();
-        check(&o, &format!("merewether on {np} ranks"));
-        common::assert_same_snapshot(&serial, &out, "snap_00001", &format!("merewether np {np}"));
+        check(&o, &format!("{site} on {np} ranks"));
+        common::assert_same_snapshot(&serial, &out, "snap_00001", &format!("{site} np {np}"));
         // Each rank wrote the tile of its own cells; together they are the serial maps.
         assert!(
             !out.join("hazard.h5").exists(),
             "np {np}: a gathered hazard.h5"
         );
-        common::assert_same_hazard(&serial, &out, &format!("merewether np {np}"));
-        for (f, min) in [("gauges.csv", 100), ("forces.csv", 1000)] {
+        common::assert_same_hazard(&serial, &out, &format!("{site} np {np}"));
+        for (f, min) in [("gauges.csv", 100), ("forces.csv", forces)] {
             let (a, b) = (
                 std::fs::read(serial.join(f)).unwrap(),
                 std::fs::read(out.join(f)).unwrap(),

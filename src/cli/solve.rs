@@ -197,7 +197,27 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     }
     s.validate()?;
     crate::rasterize::check_memory(&s, &record.scene)?;
-    crate::io::dem::load_scene_terrain(&mut s)?;
+    let ranks = parallel::world()?;
+    // A fresh run on ranks reads the terrain's heights as strips, each rank its own once
+    // the blocks are split; rank 0 reads them whole first, for the census.
+    let strips = resume.is_none()
+        && (a.particles.is_none() || a.partition.is_some())
+        && ranks.as_ref().is_some_and(|r| r.0.size() > 1)
+        && crate::solve::Simulation::<3>::reads_strips(&s);
+    let rank = ranks.as_ref().map_or(0, |r| r.0.rank());
+    let loaded = if strips && rank > 0 {
+        crate::io::dem::load_scene_terrain_deferred(&mut s)
+    } else {
+        crate::io::dem::load_scene_terrain(&mut s)
+    };
+    if let Err(e) = loaded {
+        // Only rank 0 reads the heights whole: the others wait for its census.
+        if let Some(r) = ranks.as_ref().filter(|r| r.0.size() > 1) {
+            eprintln!("error (rank {} of {}): {e}", r.0.rank(), r.0.size());
+            r.0.abort(1);
+        }
+        return Err(e.into());
+    }
     if let Some(k) = record.scheme {
         s.scheme.method = k;
     }
@@ -208,19 +228,22 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     // A new run's scene must build (fluid, or a way for it to come in) and match its
     // particles.h5 before anything in the folder is touched: a refused scene leaves the folder
     // (and an earlier run in it) as it was.
-    let ranks = parallel::world()?;
     // On ranks, a fresh run from the scene builds by block (no process holds the whole
-    // scene): every rank counts it alike (a census) and so refuses it alike.
+    // scene): rank 0 counts it (a census) and every rank refuses it alike.
     // With a partition file the particle file is checked through it: the partition records
     // the digest of the particles it was made from, and the run refuses one of others.
     let census = resume.is_none()
         && (a.particles.is_none() || a.partition.is_some())
         && ranks.as_ref().is_some_and(|r| r.0.size() > 1);
     if census && crate::solve::Simulation::<3>::builds_by_block(&s) {
+        // Rank 0 counts, the others wait for its figures.
+        let comm = &*ranks.as_ref().ok_or("no ranks")?.0;
         let (counts, total) = if s.dim == 2 {
-            crate::solve::build::Census::<2>::of(&s, false).with_buffer(&s)
+            let (c, _) = crate::solve::build::Census::<2>::shared(&s, false, comm)?;
+            c.with_buffer(&s)
         } else {
-            crate::solve::build::Census::<3>::of(&s, false).with_buffer(&s)
+            let (c, _) = crate::solve::build::Census::<3>::shared(&s, false, comm)?;
+            c.with_buffer(&s)
         };
         crate::rasterize::no_fluid_check(&s, counts[0])?;
         output_fits(&out, &s, total)?;
@@ -272,6 +295,11 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         pair_list_mib: a.pair_list_mib,
         lanes: a.lanes.lanes(),
         keep_shares: true,
+        strips: strips.then(|| {
+            crate::solve::StripReader(std::sync::Arc::new(|s: &Scene, y: (f64, f64)| {
+                crate::io::dem::read_strip(s, y).map_err(|e| e.to_string())
+            }))
+        }),
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).

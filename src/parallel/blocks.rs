@@ -91,6 +91,26 @@ impl<const D: usize> BlockMap<D> {
         self.owner[self.block_of(x)]
     }
 
+    /// The interval along `axis` (m) of the blocks `me` owns, open to ±∞ where they reach the
+    /// map's border (points beyond it belong to the border's blocks); none if it owns none.
+    pub fn span_of(&self, me: u32, axis: usize) -> Option<(f64, f64)> {
+        let (mut a, mut b) = (usize::MAX, 0);
+        for (k, _) in self.owner.iter().enumerate().filter(|(_, &o)| o == me) {
+            let c = self.unlinear(k)[axis];
+            (a, b) = (a.min(c), b.max(c));
+        }
+        (a <= b).then(|| {
+            let at = |c: usize| self.origin[axis] + c as f64 * self.edge;
+            let lo = if a == 0 { f64::NEG_INFINITY } else { at(a) };
+            let hi = if b + 1 >= self.dims[axis] {
+                f64::INFINITY
+            } else {
+                at(b + 1)
+            };
+            (lo, hi)
+        })
+    }
+
     /// Per block: true when it and every block touching it belong to `me`. With a halo width
     /// ≤ the edge, no particle of such a block is near another rank, so the lookup of
     /// [`BlockMap::ranks_near`] can be skipped for it.

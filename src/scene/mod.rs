@@ -15,11 +15,14 @@ pub use checks::{Axis, ProbeSpec};
 pub use forcing::{InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec};
 pub use hazard::{GaugeSpec, HazardSpec, LoadsSelection};
 pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
-pub use lattice::{build_particles, build_particles_where, BuiltScene, Sink};
+pub use lattice::{
+    add_fill_carries, build_particles, build_particles_where, build_rows_where, terrain_table,
+    BuiltScene, Keep, RowTable, Sink,
+};
 pub use series::{SeriesError, TimeSeries};
 pub use terrain::{
-    scene_buildings, scene_columns, BuildingRuns, Buildings, NodataPolicy, TerrainSpec,
-    TerrainSurface,
+    scene_buildings, scene_columns, BuildingRuns, Buildings, FieldRead, NodataPolicy, TerrainSpec,
+    TerrainSurface, WindowFacts,
 };
 
 use crate::sph::params::{ParamError, SchemeParams};
@@ -366,9 +369,8 @@ impl Scene {
     pub fn max_depth(&self) -> f64 {
         let sea = self.terrain.as_ref().and_then(|t| {
             let low = t
-                .field
-                .as_ref()
-                .map_or(self.tank.lo[2], |f| f.range().0.max(self.tank.lo[2]));
+                .field_range()
+                .map_or(self.tank.lo[2], |r| r.0.max(self.tank.lo[2]));
             t.still_water_level.map(|l| l - low)
         });
         self.water

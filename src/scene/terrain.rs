@@ -69,6 +69,59 @@ pub struct TerrainSpec {
     /// The raised blocks, found by the io layer when the field is read.
     #[serde(skip)]
     pub raised: Option<Arc<crate::terrain::RaisedBlocks>>,
+    /// What the io layer read: the whole window over the tank, or a strip of it (a rank's).
+    #[serde(skip)]
+    pub read: FieldRead,
+    /// The nodata cells of the window that the io layer filled, each (column, row from the
+    /// south, of the raster) with its height, m: a strip takes them from here, as the fill
+    /// over the whole window made them.
+    #[serde(skip)]
+    pub filled: Vec<([usize; 2], f64)>,
+}
+
+/// What [`TerrainSpec::field`] holds of the raster's window over the tank, and what a strip
+/// keeps of the whole window (docs/decisions.md "Scaling model").
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum FieldRead {
+    /// The whole window (or nothing read yet).
+    #[default]
+    Whole,
+    /// Nothing yet: a rank reads its strip once the blocks are split.
+    Deferred,
+    /// A strip of the rows of the window.
+    Strip(WindowFacts),
+}
+
+/// What a strip of the heights keeps of the whole window over the tank.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct WindowFacts {
+    /// The whole window's lowest and highest height, m.
+    pub range: (f64, f64),
+    /// SHA-256 of the whole window's heights ([`TerrainSpec::field_digest`]).
+    pub digest: String,
+    /// Each footprint's roof, m, as the whole window gave it (a footprint's mean ground plus
+    /// its height).
+    pub roofs: Vec<f64>,
+    /// The raster's grid: x0, y0 (local m), dx, dy (m) ([`crate::terrain::HeightField`]).
+    pub grid: [f64; 4],
+}
+
+impl FieldRead {
+    /// The raster's grid (x0, y0, dx, dy; local m) a strip keeps of the whole window.
+    pub fn grid(&self) -> Option<[f64; 4]> {
+        match self {
+            FieldRead::Strip(w) => Some(w.grid),
+            _ => None,
+        }
+    }
+
+    /// The roofs a strip keeps of the whole window.
+    pub fn roofs(&self) -> Option<&[f64]> {
+        match self {
+            FieldRead::Strip(w) => Some(&w.roofs),
+            _ => None,
+        }
+    }
 }
 
 /// `[terrain.raised_buildings]`: how a raster's raised blocks are told from its ground
@@ -115,6 +168,37 @@ impl PartialEq for TerrainSpec {
 }
 
 impl TerrainSpec {
+    /// The lowest and highest height of the raster's window over the tank, m (none before
+    /// it is read).
+    pub fn field_range(&self) -> Option<(f64, f64)> {
+        match &self.read {
+            FieldRead::Strip(w) => Some(w.range),
+            _ => self.field.as_ref().map(|f| f.range()),
+        }
+    }
+
+    /// SHA-256 of the heights of the raster's window over the tank (their bits, row by row),
+    /// hex; none before it is read.
+    pub fn field_digest(&self) -> Option<String> {
+        use sha2::Digest;
+        match &self.read {
+            FieldRead::Strip(w) => Some(w.digest.clone()),
+            _ => self.field.as_ref().map(|f| {
+                let mut h = sha2::Sha256::new();
+                for v in [f.x0, f.y0, f.dx, f.dy] {
+                    h.update(v.to_le_bytes());
+                }
+                for n in [f.col0, f.row0, f.nx, f.ny] {
+                    h.update((n as u64).to_le_bytes());
+                }
+                for v in &f.z {
+                    h.update(v.to_le_bytes());
+                }
+                format!("{:x}", h.finalize())
+            }),
+        }
+    }
+
     /// Checks the still-water level (inside the tank's height) and the polygon.
     pub(super) fn validate(&self, tank: &super::BoxSpec) -> Result<(), super::SceneError> {
         if let Some(l) = self.still_water_level {
@@ -237,11 +321,16 @@ pub fn scene_buildings(
     let ny = ((p.roi[3] - p.roi[1]) / d).floor().max(1.0) as usize;
     let centre = |k: usize, n: usize| p.roi[k] + ((n as f64) + 0.5) * d;
     let footprints = scene_footprints(scene);
-    let plan =
-        crate::terrain::BuildingPlan::new(nx, ny, [p.roi[0], p.roi[1]], d, footprints, |i, j| {
-            hf.sample(centre(0, i), centre(1, j))
-        });
-    let mut rows = plan.rows(footprints);
+    let plan = crate::terrain::BuildingPlan::new(
+        nx,
+        ny,
+        [p.roi[0], p.roi[1]],
+        d,
+        footprints,
+        scene.terrain.as_ref().and_then(|t| t.read.roofs()),
+        |i, j| hf.sample(centre(0, i), centre(1, j)),
+    );
+    let mut rows = plan.rows(footprints, 0);
     let runs = (0..ny)
         .map(|_| {
             let row = rows.next_row();

@@ -39,6 +39,27 @@ pub struct RunOptions {
     /// into the result's simulation). `runup solve` keeps the shares: it reads only the
     /// run's figures, and no rank need hold the whole scene.
     pub keep_shares: bool,
+    /// On ranks, how each reads its strip of a terrain's heights once the blocks are split
+    /// (default none: the scene's heights as loaded, whole on every rank).
+    pub strips: Option<StripReader>,
+}
+
+/// Reads the heights of a scene's terrain over the rows of its window whose y (m) lies in
+/// the interval given, as the whole window holds them (the io layer's `read_strip`).
+#[derive(Clone)]
+#[allow(clippy::type_complexity)]
+pub struct StripReader(
+    pub  std::sync::Arc<
+        dyn Fn(&crate::scene::Scene, (f64, f64)) -> Result<crate::terrain::HeightField, String>
+            + Send
+            + Sync,
+    >,
+);
+
+impl std::fmt::Debug for StripReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("StripReader")
+    }
 }
 
 /// A finished run.

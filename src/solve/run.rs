@@ -10,7 +10,7 @@ use super::{Simulation, SolveError};
 use crate::scene::Scene;
 use std::time::Instant;
 
-pub use super::outcome::{RunOptions, RunResult};
+pub use super::outcome::{RunOptions, RunResult, StripReader};
 pub use super::sample::Sample;
 
 /// Builds and runs a validated scene in `D` dimensions.
@@ -30,6 +30,7 @@ pub fn run_scene<const D: usize>(
     // whole scene on every rank first.
     let by_block = Simulation::<D>::builds_by_block(scene)
         && head.as_ref().is_none_or(|(cp, _)| !cp.parts.is_empty());
+    let mut local = None;
     let (mut sim, counts) = match opts.ranks.as_ref().filter(|r| r.0.size() > 1 && by_block) {
         Some(r) => {
             let split = match &head {
@@ -42,10 +43,18 @@ pub fn run_scene<const D: usize>(
                     None => super::build::Split::Metis,
                 },
             };
-            Simulation::<D>::from_scene_split(scene, r.0.clone(), split)?
+            let strips = opts.strips.as_ref().filter(|_| head.is_none());
+            let (sim, counts, strip) =
+                Simulation::<D>::from_scene_strips(scene, r.0.clone(), split, strips)?;
+            local = strip;
+            (sim, counts)
         }
         None => Simulation::<D>::from_scene(scene)?,
     };
+    // A rank that read its strip of the heights runs on with it (the maps' ground, the
+    // loads' bases); its identity is the whole window's, as every rank's.
+    let scene = local.as_ref().unwrap_or(scene);
+    let identity = super::checkpoint::RunIdentity::of(scene, nranks);
     crate::rasterize::no_fluid_check(scene, counts[0])?;
     sim.enable_loads(scene);
     if sim.dist.is_some() && opts.out_dir.is_some() && scene.hazard.every > 0 {

@@ -44,13 +44,15 @@ pub struct BuildingPlan {
 }
 
 impl BuildingPlan {
-    /// The plan of `buildings`, with the ground at column (i, j) from `ground` (m).
+    /// The plan of `buildings`, with the ground at column (i, j) from `ground` (m), or with
+    /// the roofs `roofs` (m, one per building, as a plan with the ground made them).
     pub fn new(
         nx: usize,
         ny: usize,
         origin: [f64; 2],
         d: f64,
         buildings: &[Building],
+        roofs: Option<&[f64]>,
         ground: impl Fn(usize, usize) -> f64,
     ) -> Self {
         let [x0, y0] = origin;
@@ -70,7 +72,9 @@ impl BuildingPlan {
             for j in j_lo..j_hi {
                 for i in i_lo..i_hi {
                     if b.polygon.contains(&centre(i, j)) {
-                        sum += ground(i, j);
+                        if roofs.is_none() {
+                            sum += ground(i, j);
+                        }
                         n += 1;
                     }
                 }
@@ -89,10 +93,15 @@ impl BuildingPlan {
                 }
                 let (i, j) = (fi as usize, fj as usize);
                 spans[b_idx] = Span::Centroid(i, j);
-                sum = ground(i, j);
+                if roofs.is_none() {
+                    sum = ground(i, j);
+                }
                 n = 1;
             }
-            roof[b_idx] = sum / n as f64 + b.height;
+            roof[b_idx] = match roofs {
+                Some(r) => r[b_idx],
+                None => sum / n as f64 + b.height,
+            };
         }
         let mut by_row: Vec<usize> = (0..buildings.len())
             .filter(|&b| !matches!(spans[b], Span::Empty))
@@ -108,12 +117,12 @@ impl BuildingPlan {
         }
     }
 
-    /// The rows of the plan's building grid, from the south.
-    pub fn rows<'a>(&'a self, buildings: &'a [Building]) -> BuildingRows<'a> {
+    /// The rows of the plan's building grid, from row `j0` north.
+    pub fn rows<'a>(&'a self, buildings: &'a [Building], j0: usize) -> BuildingRows<'a> {
         BuildingRows {
             plan: self,
             buildings,
-            j: 0,
+            j: j0,
             next: 0,
             open: Vec::new(),
         }

@@ -113,8 +113,10 @@ pub fn building_grid(
     buildings: &[Building],
     ground: impl Fn(usize) -> f64,
 ) -> (Vec<u32>, Vec<f64>) {
-    let plan = BuildingPlan::new(nx, ny, origin, d, buildings, |i, j| ground(j * nx + i));
-    let mut rows = plan.rows(buildings);
+    let plan = BuildingPlan::new(nx, ny, origin, d, buildings, None, |i, j| {
+        ground(j * nx + i)
+    });
+    let mut rows = plan.rows(buildings, 0);
     let building = (0..ny).flat_map(|_| rows.next_row()).collect();
     (building, plan.roof)
 }

@@ -64,6 +64,18 @@ impl FillStream {
         done
     }
 
+    /// What the rows settled so far hand on to the row pushed last (it is settled next).
+    pub fn carry(&self) -> &[f64] {
+        &self.carry
+    }
+
+    /// Starts a stream at a row that the rows south of it hand `carry` on to
+    /// ([`FillStream::carry`] of a stream over them); push that row first.
+    pub fn set_carry(&mut self, carry: Vec<f64>) {
+        assert_eq!(carry.len(), self.nx, "carry per column");
+        self.carry = carry;
+    }
+
     /// The layers of the last row pushed (the northern edge).
     pub fn finish(&mut self) -> Option<Vec<u32>> {
         let row = self.pending.take()?;

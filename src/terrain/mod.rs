@@ -4,6 +4,7 @@
 
 mod buildings;
 mod columns;
+mod connected;
 mod fill;
 mod heightfield;
 pub mod raised;
@@ -11,10 +12,11 @@ mod rows;
 
 pub use buildings::{BuildingPlan, BuildingRows};
 pub use columns::{building_grid, columns, Columns};
+pub use connected::connected_runs;
 pub use fill::{fill_layers, FillStream};
 pub use heightfield::{HeightField, NodataPolicy};
 pub use raised::{raised_blocks, RaisedBlock, RaisedBlocks};
-pub use rows::{connected_runs, ColumnRow, ColumnStream, TerrainPlan};
+pub use rows::{ColumnRow, ColumnStream, Runs, TerrainPlan};
 
 use crate::particles::ParticleKind;
 use rayon::prelude::*;

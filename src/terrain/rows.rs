@@ -5,7 +5,7 @@
 
 use super::buildings::{BuildingPlan, BuildingRows};
 use super::fill::FillStream;
-use super::{Building, HeightField, RasterParams, TerrainSurface};
+use super::{connected_runs, Building, HeightField, RasterParams, TerrainSurface};
 use geo::{Contains, Point};
 use std::collections::VecDeque;
 
@@ -37,6 +37,10 @@ pub struct ColumnRow {
     pub fill: Vec<u32>,
 }
 
+/// Per row of a plan, the runs [i0, i1) of its columns that hold still water connected to
+/// the plan's edge.
+pub type Runs = Vec<Vec<(usize, usize)>>;
+
 /// What every row of a pass shares, made once per plan: the buildings' roofs and the runs of
 /// still water connected to the edge (one pass over the plan's rows).
 pub struct TerrainPlan<'a> {
@@ -48,22 +52,49 @@ pub struct TerrainPlan<'a> {
     ny: usize,
     plan: BuildingPlan,
     /// Per row, the runs [i0, i1) of wet columns connected to the edge (`p.connected`).
-    connected: Option<Vec<Vec<(usize, usize)>>>,
+    connected: Option<Runs>,
 }
 
 impl<'a> TerrainPlan<'a> {
     /// The plan of the column pass over `p.roi` on vertical origin `z0` (m).
     pub fn new(hf: &'a HeightField, buildings: &'a [Building], p: RasterParams, z0: f64) -> Self {
+        Self::made(hf, buildings, p, z0, None)
+    }
+
+    /// The plan with what needs the whole plan's ground given, as [`TerrainPlan::roofs`] and
+    /// [`TerrainPlan::connected`] of the plan over the whole field gave them: the roofs (a
+    /// footprint's mean ground) and the connected still water. A pass over some rows then
+    /// reads the field only around them (docs/decisions.md "Scaling model").
+    pub fn given(
+        hf: &'a HeightField,
+        buildings: &'a [Building],
+        p: RasterParams,
+        z0: f64,
+        roofs: &[f64],
+        connected: Option<Runs>,
+    ) -> Self {
+        Self::made(hf, buildings, p, z0, Some((roofs, connected)))
+    }
+
+    fn made(
+        hf: &'a HeightField,
+        buildings: &'a [Building],
+        p: RasterParams,
+        z0: f64,
+        given: Option<(&[f64], Option<Runs>)>,
+    ) -> Self {
         let d = p.spacing;
         let [x0, y0, x1, y1] = p.roi;
         let nx = ((x1 - x0) / d).floor().max(1.0) as usize;
         let ny = ((y1 - y0) / d).floor().max(1.0) as usize;
         let ground =
             |i: usize, j: usize| hf.sample(x0 + (i as f64 + 0.5) * d, y0 + (j as f64 + 0.5) * d);
-        let plan = BuildingPlan::new(nx, ny, [x0, y0], d, buildings, ground);
-        let connected = match (p.still_water, p.connected) {
-            (Some(eta), true) => {
-                let mut rows = plan.rows(buildings);
+        let roofs = given.as_ref().map(|g| g.0);
+        let plan = BuildingPlan::new(nx, ny, [x0, y0], d, buildings, roofs, ground);
+        let connected = match (given, p.still_water, p.connected) {
+            (Some((_, runs)), _, _) => runs,
+            (None, Some(eta), true) => {
+                let mut rows = plan.rows(buildings, 0);
                 Some(connected_runs(nx, ny, |j| {
                     let building = rows.next_row();
                     (0..nx)
@@ -85,6 +116,12 @@ impl<'a> TerrainPlan<'a> {
         }
     }
 
+    /// The runs of still water connected to the plan's edge, per row (none when the scene
+    /// fills every column below its level, or has no level).
+    pub fn connected(&self) -> Option<&Runs> {
+        self.connected.as_ref()
+    }
+
     /// Columns in x and in y.
     pub fn size(&self) -> (usize, usize) {
         (self.nx, self.ny)
@@ -98,16 +135,43 @@ impl<'a> TerrainPlan<'a> {
     /// The rows of the pass; `over(x, y, water)` (the column's centre, m, and its still
     /// water) gives the water a column without a building holds besides (f64::max of both).
     pub fn rows<'b>(&'b self, over: &'b dyn Fn(f64, f64, f64) -> f64) -> ColumnStream<'b> {
+        self.rows_from(over, 0, None)
+    }
+
+    /// The rows of the pass from row `j0` on, the same as [`TerrainPlan::rows`] gives them.
+    /// On [`TerrainSurface::Ground`] the fill needs `carry`, what the rows south of `j0`
+    /// hand on to it ([`ColumnStream::fill_carry`]); without it the stream makes those rows
+    /// too and yields from `j0`. The field is read from
+    /// `layers` rows south of `j0` and one row beyond the last row asked for.
+    pub fn rows_from<'b>(
+        &'b self,
+        over: &'b dyn Fn(f64, f64, f64) -> f64,
+        j0: usize,
+        carry: Option<Vec<f64>>,
+    ) -> ColumnStream<'b> {
+        let ground = self.p.surface == TerrainSurface::Ground;
+        let j0 = j0.min(self.ny);
+        let (start, carry) = match (ground, carry) {
+            (true, Some(c)) if c.len() == self.nx => (j0, Some(c)),
+            (true, _) => (0, None),
+            (false, _) => (j0, None),
+        };
+        let first = start.saturating_sub(self.p.layers.max(1));
+        let mut fill = ground.then(|| FillStream::new(self.nx));
+        if let (Some(f), Some(c)) = (fill.as_mut(), carry) {
+            f.set_carry(c);
+        }
         ColumnStream {
             t: self,
             over,
-            buildings: self.plan.rows(self.buildings),
+            buildings: self.plan.rows(self.buildings, first),
             base: VecDeque::new(),
-            next_base: 0,
-            next_row: 0,
-            fill: (self.p.surface == TerrainSurface::Ground).then(|| FillStream::new(self.nx)),
+            next_base: first,
+            next_row: start,
+            fill,
             pending: VecDeque::new(),
             finished: false,
+            from: j0,
         }
     }
 }
@@ -133,6 +197,8 @@ pub struct ColumnStream<'b> {
     pending: VecDeque<ColumnRow>,
     /// The last row's layers are settled.
     finished: bool,
+    /// The first row yielded.
+    from: usize,
 }
 
 fn level_below(z: f64, z_origin: f64, d: f64) -> i64 {
@@ -273,6 +339,14 @@ impl ColumnStream<'_> {
     }
 }
 
+impl ColumnStream<'_> {
+    /// On [`TerrainSurface::Ground`], what the rows yielded so far hand on to the next row's
+    /// fill (to start a stream there, [`TerrainPlan::rows_from`]); none on the lattice.
+    pub fn fill_carry(&self) -> Option<Vec<f64>> {
+        self.fill.as_ref().map(|f| f.carry().to_vec())
+    }
+}
+
 impl Iterator for ColumnStream<'_> {
     type Item = ColumnRow;
 
@@ -283,6 +357,9 @@ impl Iterator for ColumnStream<'_> {
             // On the ground a row is done once the row north of it is known (or it is the last).
             if !ground || self.finished || self.pending.len() > 1 {
                 if let Some(row) = self.pending.pop_front() {
+                    if row.j < self.from {
+                        continue;
+                    }
                     return Some(row);
                 }
             }
@@ -320,76 +397,4 @@ impl Iterator for ColumnStream<'_> {
             self.pending.push_back(row);
         }
     }
-}
-
-/// The runs [i0, i1) of each row of an `nx` × `ny` plan whose columns are wet (`wet(j)`, row
-/// by row from the south) and 4-connected through wet columns to a column on the plan's
-/// edge: the flood fill from the edge, found a row at a time with a union–find of each row's
-/// runs (Hoshen & Kopelman 1976), holding the runs and not a grid.
-pub fn connected_runs(
-    nx: usize,
-    ny: usize,
-    mut wet: impl FnMut(usize) -> Vec<bool>,
-) -> Vec<Vec<(usize, usize)>> {
-    let mut parent: Vec<u32> = Vec::new();
-    let mut edge: Vec<bool> = Vec::new();
-    fn find(parent: &mut [u32], mut a: u32) -> u32 {
-        while parent[a as usize] != a {
-            let up = parent[parent[a as usize] as usize];
-            parent[a as usize] = up;
-            a = up;
-        }
-        a
-    }
-    let mut rows: Vec<Vec<(usize, usize, u32)>> = Vec::with_capacity(ny);
-    for j in 0..ny {
-        let w = wet(j);
-        let mut runs = Vec::new();
-        let mut i = 0;
-        while i < nx {
-            if !w[i] {
-                i += 1;
-                continue;
-            }
-            let a = i;
-            while i < nx && w[i] {
-                i += 1;
-            }
-            let label = parent.len() as u32;
-            parent.push(label);
-            edge.push(j == 0 || j + 1 == ny || a == 0 || i == nx);
-            runs.push((a, i, label));
-        }
-        if let Some(prev) = rows.last() {
-            // Runs of the row below that share a column are one region.
-            let mut k = 0;
-            for &(a, b, l) in &runs {
-                while k < prev.len() && prev[k].1 <= a {
-                    k += 1;
-                }
-                let mut m = k;
-                while m < prev.len() && prev[m].0 < b {
-                    let (ra, rb) = (find(&mut parent, l), find(&mut parent, prev[m].2));
-                    if ra != rb {
-                        let e = edge[ra as usize] || edge[rb as usize];
-                        parent[rb as usize] = ra;
-                        edge[ra as usize] = e;
-                    }
-                    m += 1;
-                }
-            }
-        }
-        rows.push(runs);
-    }
-    rows.into_iter()
-        .map(|runs| {
-            runs.into_iter()
-                .filter(|&(_, _, l)| {
-                    let r = find(&mut parent, l);
-                    edge[r as usize]
-                })
-                .map(|(a, b, _)| (a, b))
-                .collect()
-        })
-        .collect()
 }

@@ -83,6 +83,8 @@ pub fn on_dem(scene: &mut Scene, hf: HeightField, surface: TerrainSurface, still
         footprint_stats: None,
         raised_buildings: None,
         raised: None,
+        read: Default::default(),
+        filled: Vec::new(),
     });
 }
 

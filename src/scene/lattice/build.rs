@@ -62,7 +62,7 @@ fn build_into<const D: usize>(scene: &Scene, mut ps: Sink<D>) -> BuiltScene<D> {
     finish(ps.ps, walk.tlo, walk.thi, walk.obstacles, shore.solids())
 }
 
-fn finish<const D: usize>(
+pub(super) fn finish<const D: usize>(
     particles: ParticleSet<D>,
     lo: Vector<D>,
     hi: Vector<D>,

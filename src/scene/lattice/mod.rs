@@ -7,10 +7,12 @@ mod build;
 mod rows;
 mod shore;
 mod sink;
+mod table;
 mod walk;
 
 pub use build::{build_particles, build_particles_where, BuiltScene};
-pub use sink::Sink;
+pub use sink::{Keep, Sink};
+pub use table::{add_fill_carries, build_rows_where, terrain_table, RowTable};
 
 #[cfg(test)]
 mod tests;

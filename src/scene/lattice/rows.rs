@@ -4,43 +4,64 @@
 //!
 //! The identifiers stay those of the walk over the whole lattice (level by level, the rows of
 //! each level from the south, x fastest), then the beaches, then the terrain's solid columns
-//! in row order. A first pass counts what each row holds at each level; the prefix sums of
-//! those counts are the identifier at the start of every (level, row) segment, and the second
-//! pass numbers each segment from its own. The kept particles are put in identifier order
+//! in row order. A first pass counts what each row holds at each level ([`count`]); the
+//! prefix sums of those counts, the [`RowTable`], are the identifier at the start of every
+//! (level, row) segment, and the second pass ([`number`]) numbers each segment from its own,
+//! over every row or over some rows only. The kept particles are put in identifier order
 //! (each at its index when all are kept, else sorted at the end), so that the set is the one
 //! the whole walk gives, bit for bit.
 
 use super::shore::Shore;
 use super::sink::Sink;
+use super::table::RowTable;
 use super::walk::Walk;
 use crate::math::Vector;
 use crate::particles::ParticleKind;
 use crate::scene::terrain::{raster_params, scene_footprints};
+use crate::scene::Scene;
 use crate::terrain::TerrainPlan;
+use std::ops::Range;
 
-/// Walks a terrain scene's lattice into `ps` ([`super::build_particles_where`]).
-pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>, ps: &mut Sink<D>) {
-    let scene = walk.scene();
-    let Some((hf, p)) = raster_params(scene, D) else {
-        return;
-    };
-    let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
-    let (_, ny) = plan.size();
-    // The water a column without a building holds besides the still water: the highest
-    // `[[water]]` block over its centre.
-    let over = |x: f64, y: f64, w: f64| {
+/// The water a column without a building holds besides the still water: the highest
+/// `[[water]]` block over its centre.
+pub(super) fn over<const D: usize>(scene: &Scene) -> impl Fn(f64, f64, f64) -> f64 + '_ {
+    move |x: f64, y: f64, w: f64| {
         scene
             .water
             .iter()
             .filter(|b| x > b.lo[0] && x < b.hi[0] && (D == 2 || (y > b.lo[1] && y < b.hi[1])))
             .map(|b| b.hi[2])
             .fold(w, f64::max)
-    };
-    let rows: Vec<i64> = if D == 3 {
+    }
+}
+
+/// The lattice rows of a walk (a 2-D tank has one, numbered 0).
+pub(super) fn lattice_rows<const D: usize>(walk: &Walk<D>) -> Vec<i64> {
+    if D == 3 {
         (walk.lo_i[1]..walk.hi_i[1]).collect()
     } else {
         vec![0]
-    };
+    }
+}
+
+/// Walks the rows `rows` (indices into [`lattice_rows`]) of a terrain scene: `segment(ps,
+/// level, row)` before each (level, row) segment and once more (level = the count of levels)
+/// after the row's last, then `solids` with the row's terrain columns still set. The column
+/// pass starts at the first plan row walked, with the fill's carry there if given.
+#[allow(clippy::too_many_arguments)]
+fn pass<const D: usize>(
+    walk: &Walk<D>,
+    shore: &mut Shore<D>,
+    plan: &TerrainPlan,
+    over: &dyn Fn(f64, f64, f64) -> f64,
+    rows: Range<usize>,
+    carry: Option<Vec<f64>>,
+    ps: &mut Sink<D>,
+    segment: &mut dyn FnMut(&mut Sink<D>, usize, usize),
+    solids: &mut dyn FnMut(&mut Sink<D>, &Shore<D>, usize),
+) {
+    let (_, ny) = plan.size();
+    let all = lattice_rows(walk);
     let levels = walk.lo_i[D - 1]..walk.hi_i[D - 1];
     let nl = levels.clone().count();
     let at = |i: i64, j: i64, k: i64| -> [i64; D] {
@@ -52,40 +73,49 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
         idx[D - 1] = k;
         idx
     };
-    // Walks every row of the tank (a 2-D tank has one): `segment(ps, level, row)` before
-    // each (level, row) segment and once more (level = the count of levels) after the row's
-    // last, then `solids` with the row's terrain columns still set.
-    let pass = |ps: &mut Sink<D>,
-                shore: &mut Shore<D>,
-                segment: &mut dyn FnMut(&mut Sink<D>, usize, usize),
-                solids: &mut dyn FnMut(&mut Sink<D>, &Shore<D>)| {
-        let mut stream = plan.rows(&over);
-        for (r, &j) in rows.iter().enumerate() {
-            let terrain = (D == 2 || (j >= 0 && (j as usize) < ny))
-                .then(|| stream.next())
-                .flatten();
-            shore.set_row(terrain);
-            for (l, k) in levels.clone().enumerate() {
-                segment(ps, l, r);
-                for i in walk.lo_i[0]..walk.hi_i[0] {
-                    walk.visit(shore, &at(i, j, k), ps);
-                }
+    let j0 = all.get(rows.start).map_or(0, |&j| j.max(0) as usize);
+    let mut stream = plan.rows_from(over, j0, carry);
+    for r in rows {
+        let j = all[r];
+        let terrain = (D == 2 || (j >= 0 && (j as usize) < ny))
+            .then(|| stream.next())
+            .flatten();
+        shore.set_row(terrain);
+        for (l, k) in levels.clone().enumerate() {
+            segment(ps, l, r);
+            for i in walk.lo_i[0]..walk.hi_i[0] {
+                walk.visit(shore, &at(i, j, k), ps);
             }
-            segment(ps, nl, r);
-            solids(ps, shore);
         }
-        shore.set_row(None);
-    };
-    // First pass: what each (level, row) segment holds, then where each one starts.
-    let nr = rows.len();
+        segment(ps, nl, r);
+        solids(ps, shore, r);
+    }
+    shore.set_row(None);
+}
+
+/// The first pass over every row: what each (level, row) segment holds, then where each one
+/// starts, with what the plan made over the whole field.
+pub(super) fn count<const D: usize>(
+    walk: &Walk<D>,
+    shore: &mut Shore<D>,
+    plan: &TerrainPlan,
+    over: &dyn Fn(f64, f64, f64) -> f64,
+) -> RowTable {
+    let nr = lattice_rows(walk).len();
+    let nl = (walk.hi_i[D - 1] - walk.lo_i[D - 1]).max(0) as usize;
     let mut start = vec![0u32; nl * nr];
+    let mut solid = vec![0u32; nr];
     let mut none = |_: &Vector<D>, _: ParticleKind, _: u32| false;
     let mut counter = Sink::new(&mut none);
     let mut open: Option<(usize, u32)> = None;
-    let mut solids = 0usize;
     pass(
-        &mut counter,
+        walk,
         shore,
+        plan,
+        over,
+        0..nr,
+        None,
+        &mut counter,
         &mut |c, l, r| {
             if let Some((seg, from)) = open.take() {
                 start[seg] = c.offered() - from;
@@ -94,7 +124,7 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
                 open = Some((l * nr + r, c.offered()));
             }
         },
-        &mut |_, shore| solids += shore.row_solids(),
+        &mut |_, shore, r| solid[r] = shore.row_solids() as u32,
     );
     let mut next = 0u32;
     for s in start.iter_mut() {
@@ -105,31 +135,70 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
     let walked = next;
     let mut beach = Sink::new(&mut none);
     shore.push_beaches(&mut beach, walk.rho0);
-    let mut solid = walked + beach.offered();
+    // The terrain's solids after the beaches, row by row.
+    let mut next = walked + beach.offered();
+    for s in solid.iter_mut() {
+        let n = *s;
+        *s = next;
+        next += n;
+    }
+    RowTable::new(nl, start, solid, walked, next, plan)
+}
+
+/// The second pass over the rows `rows` (indices into [`lattice_rows`]): each segment
+/// numbered from its start in `table`, each row's terrain solids after the beaches in row
+/// order, then the beaches; `carry`, the fill's at the first plan row, if the table has it.
+pub(super) fn number<const D: usize>(
+    walk: &Walk<D>,
+    shore: &mut Shore<D>,
+    plan: &TerrainPlan,
+    over: &dyn Fn(f64, f64, f64) -> f64,
+    table: &RowTable,
+    rows: Range<usize>,
+    ps: &mut Sink<D>,
+) {
+    let nr = table.rows();
+    let carry = lattice_rows(walk)
+        .get(rows.start)
+        .and_then(|&j| table.carry(j.max(0) as usize));
     // A sink that keeps every particle puts each at its identifier's index; one that keeps
     // some sorts them at the end.
-    let placed = ps.place_all(solid as usize + solids);
-    // Second pass: each segment numbered from its start, each row's terrain solids after the
-    // beaches, in row order.
+    let placed = rows == (0..nr) && ps.place_all(table.total() as usize);
     pass(
-        ps,
+        walk,
         shore,
+        plan,
+        over,
+        rows,
+        carry,
+        ps,
         &mut |ps, l, r| {
-            if l < nl {
-                ps.set_next(start[l * nr + r]);
+            if l < table.levels() {
+                ps.set_next(table.start(l, r));
             }
         },
-        &mut |ps, shore| {
-            ps.set_next(solid);
+        &mut |ps, shore, r| {
+            ps.set_next(table.solid(r));
             shore.push_row_solids(ps, walk.rho0);
-            solid = ps.offered();
         },
     );
-    ps.set_next(walked);
+    ps.set_next(table.walked());
     shore.push_beaches(ps, walk.rho0);
-    ps.set_next(solid);
     if !placed {
         let order = ps.ps.id_order();
         ps.ps.reorder(&order, &mut Vec::new());
     }
+}
+
+/// Walks a terrain scene's lattice into `ps` ([`super::build_particles_where`]): the plan
+/// made once, counted, then numbered over every row.
+pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>, ps: &mut Sink<D>) {
+    let scene = walk.scene();
+    let Some((hf, p)) = raster_params(scene, D) else {
+        return;
+    };
+    let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
+    let over = over::<D>(scene);
+    let table = count(walk, shore, &plan, &over);
+    number(walk, shore, &plan, &over, &table, 0..table.rows(), ps);
 }

@@ -2,7 +2,10 @@
 //! column pass.
 
 use crate::particles::ParticleKind;
-use crate::scene::{build_particles, build_particles_where, Scene};
+use crate::scene::{
+    add_fill_carries, build_particles, build_particles_where, build_rows_where, terrain_table,
+    Scene,
+};
 use geo::polygon;
 
 /// A terrain scene built a row at a time numbers its particles as the whole lattice's walk
@@ -10,11 +13,13 @@ use geo::polygon;
 /// solid columns row by row), its terrain columns and still water are those of the whole-plan
 /// column pass ([`crate::terrain::emit`]), and built in parts it is the whole one by
 /// identifier.
-#[test]
-fn a_terrain_scene_built_by_rows_is_the_whole_walk() {
-    let text =
+/// A 3 × 2 m tank over a hill with a hut on it, its terrain on `surface` ("lattice" or
+/// "ground").
+fn hill(surface: &str) -> Scene {
+    let text = format!(
         "spacing = 0.1\nend_time = 1.0\n[tank]\nlo = [0.0, 0.0, 0.0]\nhi = [3.0, 2.0, 1.0]\n\
-                [terrain]\nraster = \"hill.tif\"\nstill_water_level = 0.35\n";
+         [terrain]\nraster = \"hill.tif\"\nstill_water_level = 0.35\nsurface = \"{surface}\"\n"
+    );
     let ground = |x: f64, y: f64| 0.1 + 0.15 * x + 0.1 * (3.0 * y).sin();
     let hf = crate::terrain::HeightField {
         x0: -0.5,
@@ -34,7 +39,7 @@ fn a_terrain_scene_built_by_rows_is_the_whole_walk() {
             })
             .collect(),
     };
-    let mut s = Scene::parse(text).unwrap();
+    let mut s = Scene::parse(&text).unwrap();
     let hut = crate::terrain::Building {
         id: 1,
         label: "hut".into(),
@@ -46,6 +51,12 @@ fn a_terrain_scene_built_by_rows_is_the_whole_walk() {
     let t = s.terrain.as_mut().unwrap();
     t.field = Some(std::sync::Arc::new(hf.clone()));
     t.footprints = Some(std::sync::Arc::new(vec![hut]));
+    s
+}
+
+#[test]
+fn a_terrain_scene_built_by_rows_is_the_whole_walk() {
+    let s = hill("lattice");
     let whole = build_particles::<3>(&s).particles;
     let n = whole.len();
     assert!((0..n).all(|j| whole.id[j] as usize == j));
@@ -109,4 +120,52 @@ fn a_terrain_scene_built_by_rows_is_the_whole_walk() {
         }
     }
     assert_eq!(total, n);
+}
+
+/// Runs of rows built alone from the census's table are, together, the whole build, particle
+/// by particle, on the lattice and on the ground (whose fill starts a run from the carry the
+/// table holds, or, without it, makes the rows south of the run first).
+#[test]
+fn runs_of_rows_built_from_the_table_are_the_whole_build() {
+    for surface in ["lattice", "ground"] {
+        let s = hill(surface);
+        let whole = build_particles::<3>(&s).particles;
+        let table = terrain_table::<3>(&s).unwrap();
+        assert_eq!(table.total() as usize, whole.len());
+        let cuts = [f64::NEG_INFINITY, 0.42, 0.93, 1.51, f64::INFINITY];
+        let runs: Vec<_> = cuts
+            .windows(2)
+            .map(|c| table.rows_within((c[0], c[1])))
+            .collect();
+        assert_eq!(runs[0].start, 0);
+        assert_eq!(runs[3].end, table.rows());
+        assert!(runs
+            .windows(2)
+            .all(|w| w[0].end == w[1].start && w[0].len() > 2));
+        let mut carried = table.clone();
+        let starts: Vec<usize> = runs.iter().map(|r| r.start).collect();
+        add_fill_carries::<3>(&s, &mut carried, &starts);
+        assert_eq!(
+            carried.carries_held(),
+            if surface == "ground" { 3 } else { 0 }
+        );
+        for t in [&table, &carried] {
+            let mut seen = vec![false; whole.len()];
+            for run in &runs {
+                let part = build_rows_where::<3>(&s, t, run.clone(), &mut |_, _, _| true).particles;
+                assert!((1..part.len()).all(|i| part.id[i - 1] < part.id[i]));
+                for i in 0..part.len() {
+                    let j = part.id[i] as usize;
+                    assert!(!seen[j], "{surface}: particle {j} built twice");
+                    seen[j] = true;
+                    assert_eq!(
+                        (part.pos[i], part.kind[i], part.p[i], part.rho[i]),
+                        (whole.pos[j], whole.kind[j], whole.p[j], whole.rho[j]),
+                        "{surface}: particle {j}"
+                    );
+                }
+            }
+            assert!(seen.iter().all(|&b| b), "{surface}: every particle built");
+        }
+    }
 }

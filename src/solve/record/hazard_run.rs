@@ -16,8 +16,11 @@ pub fn grid_of(scene: &Scene) -> HazardGrid {
     let align = scene
         .terrain
         .as_ref()
-        .and_then(|t| t.field.as_ref())
-        .map(|f| ([f.x0, f.y0], [f.dx, f.dy]));
+        .and_then(|t| {
+            let g = t.field.as_ref().map(|f| [f.x0, f.y0, f.dx, f.dy]);
+            g.or_else(|| t.read.grid())
+        })
+        .map(|g| ([g[0], g[1]], [g[2], g[3]]));
     HazardGrid::covering(
         [scene.tank.lo[0], scene.tank.lo[1]],
         [scene.tank.hi[0], scene.tank.hi[1]],

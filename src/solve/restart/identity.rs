@@ -47,6 +47,17 @@ impl RunIdentity {
         use sha2::Digest;
         let mut s = scene.clone();
         s.end_time = 0.0;
+        // The heights by their digest, not their debug form (a city's DEM would make a string
+        // of gigabytes on every rank); a strip's is the whole window's, so that every rank
+        // of a run has the same identity. The raised blocks follow from the heights.
+        if let Some(t) = s.terrain.as_mut() {
+            let digest = t.field_digest().unwrap_or_default();
+            (t.field, t.raised, t.filled) = (None, None, Vec::new());
+            t.read = crate::scene::FieldRead::Strip(crate::scene::WindowFacts {
+                digest,
+                ..Default::default()
+            });
+        }
         let digest = sha2::Sha256::digest(format!("{s:?}").as_bytes());
         Self {
             scene_digest: format!("{digest:x}"),

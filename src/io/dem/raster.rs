@@ -1,12 +1,12 @@
-//! DEM reading through GDAL: geotransform, CRS (or the scene's override), nodata.
+//! Reading a DEM's band through GDAL: the geotransform, nodata, a window of its cells, and
+//! the checks on the heights read.
 
 use crate::io::error::InputError;
 use crate::terrain::HeightField;
-use gdal::spatial_ref::{AxisMappingStrategy, SpatialRef};
 use gdal::Dataset;
 use std::path::Path;
 
-fn unreadable(path: &Path, e: impl std::fmt::Display) -> InputError {
+pub(super) fn unreadable(path: &Path, e: impl std::fmt::Display) -> InputError {
     InputError::Unreadable {
         what: "DEM",
         path: path.into(),
@@ -20,7 +20,7 @@ pub fn read_heightfield(path: &Path) -> Result<HeightField, InputError> {
     Ok(grid(path, &open(path)?, None)?.0)
 }
 
-fn open(path: &Path) -> Result<Dataset, InputError> {
+pub(super) fn open(path: &Path) -> Result<Dataset, InputError> {
     if !path.exists() {
         return Err(InputError::Missing {
             what: "DEM",
@@ -113,54 +113,17 @@ fn grid(
     Ok((hf, whole))
 }
 
-/// Reads the terrain raster a lab scene names (if any) into the scene; node-registered
-/// values are shifted by half a cell, nodata holes filled. Then the friction regions'
-/// polygons, in the raster's CRS, local coordinates.
-pub fn load_scene_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
-    load_terrain(scene)?;
-    let o = scene.origin;
-    let wkt = scene.terrain.as_ref().and_then(|t| t.crs_wkt.clone());
-    let srs = match &wkt {
-        Some(w) => Some(SpatialRef::from_wkt(w).map_err(|e| InputError::Unreadable {
-            what: "terrain CRS",
-            path: "<scene>".into(),
-            message: e.to_string(),
-        })?),
-        None => None,
-    };
-    for r in scene.friction.iter_mut().flat_map(|f| f.region.iter_mut()) {
-        use geo::Translate;
-        let mut p = super::footprints::read_polygons(&r.path, r.layer.as_deref(), srs.as_ref())?;
-        p.translate_mut(-o[0], -o[1]);
-        tracing::info!(path = %r.path.display(), polygons = p.0.len(), n = r.n, "friction region");
-        r.loaded = Some(std::sync::Arc::new(p));
-    }
-    Ok(())
-}
-
-/// The part of the terrain raster a scene reads: the tank's plan widened on each side by two
-/// of the larger of the spacing and the hazard cell (the hazard raster's edge cells), and
-/// by the widest raised building (its opening filter), local m.
-fn tank_window(scene: &crate::scene::Scene) -> [f64; 4] {
-    let (lo, hi) = (scene.tank.lo, scene.tank.hi);
-    let raised = scene
-        .terrain
-        .as_ref()
-        .and_then(|t| t.raised_buildings)
-        .map_or(0.0, |r| r.max_width);
-    let m = 2.0 * scene.spacing.max(scene.hazard_cell()) + raised;
-    [lo[0] - m, lo[1] - m, hi[0] + m, hi[1] + m]
-}
-
-fn load_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
-    let (o, lo, hi) = (scene.origin, scene.tank.lo, scene.tank.hi);
-    let w = tank_window(scene);
-    let Some(t) = scene.terrain.as_mut() else {
-        return Ok(());
-    };
+/// The heights of `t`'s raster (opened as `ds`) over the window `w` (local m): checked,
+/// node-registered values moved half a cell, in local coordinates (`o`, the scene's origin,
+/// subtracted); with the raster's whole extent (local m).
+pub(super) fn heights(
+    t: &crate::scene::TerrainSpec,
+    ds: &Dataset,
+    o: [f64; 2],
+    w: [f64; 4],
+) -> Result<(HeightField, [f64; 4]), InputError> {
     // Only the cells the scene samples are read: a city's DEM tile may be many times the
     // tank (local window → the raster's coordinates, node-registered values half a cell on).
-    let ds = open(&t.raster)?;
     let half = if t.nodes { 0.5 } else { 0.0 };
     let gt = ds
         .geo_transform()
@@ -172,37 +135,13 @@ fn load_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
         w[2] + o[0] + sx,
         w[3] + o[1] + sy,
     ];
-    let (mut hf, whole) = grid(&t.raster, &ds, Some(window))?;
+    let (mut hf, whole) = grid(&t.raster, ds, Some(window))?;
     let whole = [
         whole[0] - sx - o[0],
         whole[1] - sy - o[1],
         whole[2] - sx - o[0],
         whole[3] - sy - o[1],
     ];
-    let srs = match &t.crs {
-        Some(def) => {
-            let mut s = SpatialRef::from_definition(def).map_err(|e| InputError::Field {
-                path: t.raster.clone(),
-                field: "terrain.crs".into(),
-                value: format!("{def:?}"),
-                expected: format!("a CRS definition GDAL understands ({e})"),
-            })?;
-            s.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
-            Some(s)
-        }
-        None => ds.spatial_ref().ok(),
-    };
-    // A raster with a CRS must be in metres: a scene's lengths are metres (a lab raster
-    // without one is taken in the scene's units).
-    if let Some(s) = &srs {
-        if !s.is_projected() || (s.linear_units() - 1.0).abs() > 1e-9 {
-            return Err(InputError::NotProjected {
-                path: t.raster.clone(),
-                name: s.name().unwrap_or_else(|| "unnamed".into()),
-            });
-        }
-    }
-    t.crs_wkt = srs.and_then(|s| s.to_wkt().ok());
     check_heights(&t.raster, &hf)?;
     if t.nodes {
         hf.x0 -= 0.5 * hf.dx;
@@ -211,63 +150,7 @@ fn load_terrain(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
     // Local coordinates: the scene's origin subtracted.
     hf.x0 -= o[0];
     hf.y0 -= o[1];
-    if let Some(b) = &t.buildings {
-        let srs = match &t.crs_wkt {
-            Some(w) => gdal::spatial_ref::SpatialRef::from_wkt(w)
-                .map_err(|e| unreadable(&t.raster, format!("CRS unreadable ({e})")))?,
-            None => {
-                return Err(InputError::NoCrs {
-                    path: t.raster.clone(),
-                })
-            }
-        };
-        let roi = [lo[0] + o[0], lo[1] + o[1], hi[0] + o[0], hi[1] + o[1]];
-        let (mut bs, stats) = super::footprints::read_buildings(b, &srs, roi)?;
-        for b in &mut bs {
-            use geo::Translate;
-            b.polygon.translate_mut(-o[0], -o[1]);
-        }
-        tracing::info!(buildings = bs.len(), ?stats, "terrain footprints");
-        t.footprints = Some(std::sync::Arc::new(bs));
-        t.footprint_stats = Some(stats);
-    }
-    let (holes, cells) = covers(&t.raster, &hf, whole, lo, hi)?;
-    if holes > 0 && t.nodata == crate::scene::NodataPolicy::Error {
-        return Err(InputError::Field {
-            path: t.raster.clone(),
-            field: "terrain.nodata".into(),
-            value: format!("{holes} of the {cells} cells under the tank are nodata"),
-            expected: "a raster without holes under the tank, or `nodata = \"fill\"` in \
-                       [terrain] to fill them from the nearest heights"
-                .into(),
-        });
-    }
-    if hf.holes() > 0 && hf.fill_holes().is_none() {
-        return Err(unreadable(&t.raster, "no valid height to fill nodata from"));
-    }
-    // Ground wholly under the tank's floor is a datum mistake (or a tank set too high): the
-    // floor would give way and the terrain's solids stand outside the tank.
-    let (zmin, zmax) = hf.range();
-    if zmax < lo[2] {
-        return Err(InputError::Field {
-            path: t.raster.clone(),
-            field: "terrain.raster".into(),
-            value: format!("ground {zmin} .. {zmax} m"),
-            expected: format!(
-                "ground reaching the tank's heights {} .. {} m (check the raster's vertical \
-                 datum or the tank's lo z)",
-                lo[2], hi[2]
-            ),
-        });
-    }
-    if let Some(r) = &t.raised_buildings {
-        let window = [lo[0], lo[1], hi[0], hi[1]];
-        let blocks = crate::terrain::raised_blocks(&hf, r.min_height, r.max_width, window);
-        tracing::info!(blocks = blocks.blocks.len(), "terrain raised buildings");
-        t.raised = Some(std::sync::Arc::new(blocks));
-    }
-    t.field = Some(std::sync::Arc::new(hf));
-    Ok(())
+    Ok((hf, whole))
 }
 
 /// Largest |height| taken as terrain, m: deeper than any ocean trench, higher than any
@@ -297,7 +180,7 @@ fn check_heights(path: &Path, hf: &HeightField) -> Result<(), InputError> {
 
 /// Refuses a raster whose extent `whole` (local coordinates) does not cover the tank's plan;
 /// returns the nodata cells of `hf` under the tank and the cells there.
-fn covers(
+pub(super) fn covers(
     path: &Path,
     hf: &HeightField,
     whole: [f64; 4],

@@ -1,0 +1,343 @@
+//! A simulation from a scene: built whole (one process, or every rank alike before the split),
+//! or by block, where no rank holds the whole scene (ARCHITECTURE.md, "Parallel").
+//!
+//! By block, the builder keeps nothing but what each pass needs. Rank 0 makes a census (the
+//! bounding box, hence the cell-grid window, and the counts; for a terrain scene the table
+//! of its rows, [`RowTable`]) and the load of every block (for the METIS split), and
+//! broadcasts them; every rank then builds the particles of its own blocks, each with the
+//! identifier it has in the whole scene — over a terrain, walking only the lattice rows
+//! under its blocks. A rank's memory is then its share plus the per-block and per-row
+//! figures; the particles, their order and so the run are those of the whole build, bit for
+//! bit.
+
+use super::dist::DecomposeError;
+use super::Simulation;
+use crate::forcing::inflow::Inflow;
+use crate::parallel::columns::owned_rows;
+use crate::parallel::graph::{particle_weight, split};
+use crate::parallel::{BlockMap, Comm};
+use crate::particles::{ParticleKind, ParticleSet};
+use crate::scene::{add_fill_carries, build_particles_where, build_rows_where, RowTable, Scene};
+use census::build_with;
+pub use census::Census;
+
+mod census;
+use crate::sph::params::ParamError;
+use std::rc::Rc;
+
+impl<const D: usize> Simulation<D> {
+    /// Resolves α for the scene's deepest water, builds its particles and the simulation.
+    /// Returns the simulation and the counts (fluid, wall, dummy).
+    pub fn from_scene(scene: &Scene) -> Result<(Self, [usize; 3]), ParamError> {
+        let alpha = scene
+            .scheme
+            .resolve_alpha(scene.spacing, D, scene.max_depth())?;
+        let (built, forcing) = crate::forcing::build_forcing::<D>(scene);
+        let counts = kind_counts(&built.particles);
+        let mut sim = Self::new(
+            built.particles,
+            built.geometry,
+            scene.scheme.clone(),
+            scene.spacing,
+            alpha,
+            scene.max_depth(),
+        );
+        sim.forcing = forcing;
+        Ok((sim, counts))
+    }
+
+    /// True when `scene` can be built by block: its forcing needs no whole particle set
+    /// ([`crate::forcing::needs_whole_scene`]).
+    pub fn builds_by_block(scene: &Scene) -> bool {
+        !crate::forcing::needs_whole_scene(scene)
+    }
+
+    /// This rank's share of `scene` over the ranks of `comm`, built by block (the module's
+    /// doc), decomposed by a METIS split of the blocks' load and particles, or by the block
+    /// map of the `partition` file (checked against the census's digest). Returns the
+    /// simulation and the whole scene's counts (fluid, wall, dummy). Collective.
+    pub fn from_scene_by_block(
+        scene: &Scene,
+        comm: Rc<dyn Comm>,
+        partition: Option<&std::path::Path>,
+    ) -> Result<(Self, [usize; 3]), DecomposeError> {
+        let split = partition.map_or(Split::Metis, Split::File);
+        Self::from_scene_split(scene, comm, split)
+    }
+
+    /// [`Simulation::from_scene_by_block`] by the block map `split` gives.
+    pub fn from_scene_split(
+        scene: &Scene,
+        comm: Rc<dyn Comm>,
+        split: Split<'_>,
+    ) -> Result<(Self, [usize; 3]), DecomposeError> {
+        Self::from_scene_strips(scene, comm, split, None).map(|(s, c, _)| (s, c))
+    }
+
+    /// True when a run of `scene` on ranks reads its terrain's heights as strips, each rank
+    /// the rows under its own blocks ([`Simulation::from_scene_strips`]): a 3-D terrain built
+    /// by block without raised blocks (they are found over the whole window).
+    pub fn reads_strips(scene: &Scene) -> bool {
+        scene.dim == 3
+            && Self::builds_by_block(scene)
+            && scene
+                .terrain
+                .as_ref()
+                .is_some_and(|t| t.raised_buildings.is_none())
+    }
+
+    /// [`Simulation::from_scene_split`], each rank reading with `strips` (if given, and
+    /// [`Simulation::reads_strips`]) its strip of the terrain's heights once the blocks are
+    /// split: rank 0 alone needs them whole, for the census. Returns besides the scene with
+    /// this rank's strip, for the rest of the run.
+    pub fn from_scene_strips(
+        scene: &Scene,
+        comm: Rc<dyn Comm>,
+        split: Split<'_>,
+        strips: Option<&super::StripReader>,
+    ) -> Result<(Self, [usize; 3], Option<Scene>), DecomposeError> {
+        let partition = match &split {
+            Split::File(p) => Some(*p),
+            _ => None,
+        };
+        let grid = scene.scheme.cell_grid::<D>(scene.spacing);
+        let (c, mut table) = Census::<D>::shared(scene, partition.is_some(), &*comm)?;
+        let alpha = scene
+            .scheme
+            .resolve_alpha(scene.spacing, D, c.max_depth)
+            .map_err(|e| DecomposeError::Other(e.to_string()))?;
+        let (mut counts, mut total, floor) = (c.counts, c.total, c.floor);
+        let (lo, hi) = (c.lo, c.hi);
+        let window = crate::parallel::plan::grown_window(lo, hi, grid.cell_size());
+        let map = match (split, c.digest) {
+            (Split::File(path), Some(ours)) => {
+                super::dist::partition_map::<D>(path, comm.size(), grid.halo_width(), ours)?
+            }
+            (Split::Map(owner, edge), _) => super::dist::checkpoint_map(window, owner, edge)?,
+            _ => split_blocks(scene, &*comm, window, grid.halo_width(), table.as_ref())?,
+        };
+        let me = comm.rank() as u32;
+        let clamp = |x: &[f64; D]| -> [f64; D] {
+            std::array::from_fn(|a| x[a].clamp(window.0[a], window.1[a]))
+        };
+        let mine = |x: &[f64; D]| map.owner_of(&clamp(x)) == me;
+        let mut local = None;
+        let mut built = match table.as_mut() {
+            Some(t) => {
+                // The lattice rows under a rank's blocks, a spacing beyond them each way.
+                let d = scene.spacing;
+                let rows_of = |q: u32| match map.span_of(q, 1) {
+                    Some((a, b)) if D == 3 => t.rows_within((a - d, b + d)),
+                    Some(_) => 0..t.rows(),
+                    None => 0..0,
+                };
+                let starts: Vec<usize> =
+                    (0..comm.size() as u32).map(|q| rows_of(q).start).collect();
+                let rows = rows_of(me);
+                share_carries::<D>(scene, t, &starts, &*comm)?;
+                let read = strips.filter(|_| Self::reads_strips(scene));
+                if let (Some(read), Some((facts, filled))) = (read, c.heights.clone()) {
+                    let facts = crate::scene::WindowFacts {
+                        roofs: t.roofs().to_vec(),
+                        ..facts
+                    };
+                    let s = with_strip(scene, facts, filled);
+                    let y = hull(strip_y(t, rows.clone()), build_margin(scene));
+                    local = Some(read_into(s, read, y)?);
+                }
+                let s = local.as_ref().unwrap_or(scene);
+                let built = build_rows_where::<D>(s, t, rows, &mut |x, _, _| mine(x));
+                // The run reads the heights only under the hazard cells this rank owns (a
+                // rectangle of their own), at the end: those rows replace the build's.
+                if let (Some(s), Some(read)) = (local.take(), strips) {
+                    let g = super::record::hazard_run::grid_of(&s);
+                    local = Some(match owned_rows(&g, comm.size(), me) {
+                        Some((a, b)) if scene.hazard.every > 0 => {
+                            let y = (g.y0 + a as f64 * g.cell, g.y0 + b as f64 * g.cell);
+                            let m = map_margin(scene, grid.halo_width());
+                            read_into(s, read, hull(y, m))?
+                        }
+                        _ => s,
+                    });
+                }
+                built
+            }
+            None => build_particles_where::<D>(scene, &mut |x, _, _| mine(x)),
+        };
+        drop(table);
+        let scene = local.as_ref().unwrap_or(scene);
+        // The inflow buffer's particles, numbered after the scene's, each kept by its owner.
+        let inflow = Inflow::build_on(scene, &mut built.particles, floor, total as u32, mine);
+        if let Some(i) = &inflow {
+            let buffer = i.next_id as usize - total;
+            counts[2] += buffer;
+            total += buffer;
+        }
+        let mut sim = Self::new_in(
+            built.particles,
+            built.geometry,
+            scene.scheme.clone(),
+            scene.spacing,
+            alpha,
+            c.max_depth,
+            Some(window),
+        );
+        sim.forcing = crate::forcing::scene_forcing(scene);
+        sim.forcing.inflow = inflow;
+        sim.forcing.sources = crate::forcing::source::Sources::numbered(scene, total as u32);
+        sim.distribute_as(comm, map, Some(total as u64))
+            .map_err(DecomposeError::Other)?;
+        if let Some(d) = sim.dist.as_mut() {
+            // The ghosts arrived with their owners' densities of the partial build; the
+            // owners have summed them over whole neighbourhoods since.
+            crate::sph::halo::HaloSync::scalars(d, &mut sim.ps.rho);
+        }
+        Ok((sim, counts, local))
+    }
+}
+
+/// How far (m) beyond the rows it builds a rank reads the heights: the rows the column pass
+/// makes around a row (the wall layers and the fill's next row), a few spacings.
+fn build_margin(scene: &Scene) -> f64 {
+    (scene.wall_layers() + 3) as f64 * scene.spacing
+}
+
+/// How far (m) beyond its hazard cells a rank reads the heights: the ring of cells their
+/// stencil reads (at most the kernel's support, the halo) and two cells.
+fn map_margin(scene: &Scene, halo: f64) -> f64 {
+    2.0 * scene.hazard_cell() + halo
+}
+
+/// The y interval (m) of the lattice rows `rows` of `table`.
+fn strip_y(table: &RowTable, rows: std::ops::Range<usize>) -> (f64, f64) {
+    let (a, b) = (rows.start, rows.end.max(rows.start + 1) - 1);
+    (table.y_of(a), table.y_of(b))
+}
+
+/// The interval `a` widened by `m` each way.
+fn hull(a: (f64, f64), m: f64) -> (f64, f64) {
+    (a.0 - m, a.1 + m)
+}
+
+/// `s` with its terrain's heights over the rows at y within `y` (m), read by `read`.
+fn read_into(
+    mut s: Scene,
+    read: &super::StripReader,
+    y: (f64, f64),
+) -> Result<Scene, DecomposeError> {
+    if let Some(t) = s.terrain.as_mut() {
+        t.field = None;
+    }
+    let hf = (read.0)(&s, y).map_err(DecomposeError::Other)?;
+    tracing::debug!(y = ?y, cells = hf.z.len(), "this rank's strip of the heights");
+    if let Some(t) = s.terrain.as_mut() {
+        t.field = Some(std::sync::Arc::new(hf));
+    }
+    Ok(s)
+}
+
+/// `scene` ready for a strip of its terrain's heights: what the strip keeps of the whole
+/// window, and the heights its fill gave the nodata cells.
+fn with_strip(
+    scene: &Scene,
+    facts: crate::scene::WindowFacts,
+    filled: Vec<([usize; 2], f64)>,
+) -> Scene {
+    let mut s = scene.clone();
+    if let Some(t) = s.terrain.as_mut() {
+        (t.field, t.read, t.filled) = (None, crate::scene::FieldRead::Strip(facts), filled);
+    }
+    s
+}
+
+/// Where the block map of a run built by block comes from.
+pub enum Split<'a> {
+    /// A METIS split of the census made on rank 0.
+    Metis,
+    /// The partition file at this path (`runup partition`), checked against the census.
+    File(&'a std::path::Path),
+    /// This owner per block over blocks of this edge (m): a checkpoint's.
+    Map(Vec<u32>, f64),
+}
+
+/// On the ground, the fill's carry into the first row each rank builds (`starts`, one per
+/// rank), made on rank 0 and broadcast. Collective.
+fn share_carries<const D: usize>(
+    scene: &Scene,
+    table: &mut RowTable,
+    starts: &[usize],
+    comm: &dyn Comm,
+) -> Result<(), DecomposeError> {
+    if !table.on_ground() || comm.size() < 2 {
+        return Ok(());
+    }
+    let mut buf = Vec::new();
+    if comm.rank() == 0 {
+        add_fill_carries::<D>(scene, table, starts);
+        buf = bincode::serialize(table.carries())
+            .map_err(|e| DecomposeError::Other(e.to_string()))?;
+    }
+    comm.broadcast(&mut buf);
+    let c = bincode::deserialize(&buf)
+        .map_err(|e| DecomposeError::Other(format!("the fill's carries from rank 0: {e}")))?;
+    table.set_carries(c);
+    Ok(())
+}
+
+/// Particles of each kind (fluid, wall, dummy).
+fn kind_counts<const D: usize>(ps: &ParticleSet<D>) -> [usize; 3] {
+    [
+        ps.count(ParticleKind::Fluid),
+        ps.count(ParticleKind::Wall),
+        ps.count(ParticleKind::Dummy),
+    ]
+}
+
+/// The blocks of `window` (at least `width` wide) split over the ranks: rank 0 counts the
+/// load of every block with one more pass of the builder, splits them with METIS and
+/// broadcasts the owners.
+fn split_blocks<const D: usize>(
+    scene: &Scene,
+    comm: &dyn Comm,
+    window: ([f64; D], [f64; D]),
+    width: f64,
+    table: Option<&RowTable>,
+) -> Result<BlockMap<D>, DecomposeError> {
+    let mut map = crate::parallel::plan::blocks_for(window, width);
+    let mut buf = Vec::new();
+    if comm.rank() == 0 {
+        let mut load = std::collections::BTreeMap::<usize, [u64; 2]>::new();
+        build_with::<D>(scene, table, &mut |x, k, _| {
+            let e = load.entry(map.block_of(x)).or_default();
+            e[0] += particle_weight(k);
+            e[1] += 1;
+            false
+        });
+        let w: Vec<_> = load.into_iter().collect();
+        match split(&mut map, &w, comm.size()) {
+            Ok(cut) => {
+                tracing::info!(
+                    ranks = comm.size(),
+                    blocks = w.len(),
+                    edge_cut = cut,
+                    "METIS split of the block census"
+                );
+                buf = map.owner.iter().flat_map(|o| o.to_le_bytes()).collect();
+            }
+            Err(e) => tracing::error!("{e}"),
+        }
+    }
+    comm.broadcast(&mut buf);
+    // The owners as little-endian u32, one per block (a map of a million blocks was 4 MB of
+    // JSON, and its parse grew the array by doubling).
+    if buf.len() != 4 * map.owner.len() {
+        return Err(DecomposeError::Other(
+            "partitioning failed on rank 0".into(),
+        ));
+    }
+    map.owner = buf
+        .chunks_exact(4)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    Ok(map)
+}
