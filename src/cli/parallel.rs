@@ -66,3 +66,31 @@ pub fn respawn(ranks: usize) -> Result<ExitCode, Error> {
         status.code().unwrap_or(1).clamp(0, 255) as u8
     ))
 }
+
+/// Reads the scene's terrain: on a rank other than 0 of a run that reads strips (`strips`),
+/// all but the heights, which it reads once the blocks are split; else whole. An error ends
+/// every rank, since the others would wait for rank 0's census.
+pub(super) fn load_terrain(
+    s: &mut crate::scene::Scene,
+    strips: bool,
+    ranks: Option<&crate::parallel::Ranks>,
+) -> Result<(), crate::io::error::InputError> {
+    let rank = ranks.map_or(0, |r| r.0.rank());
+    let loaded = if strips && rank > 0 {
+        crate::io::dem::load_scene_terrain_deferred(s)
+    } else {
+        crate::io::dem::load_scene_terrain(s)
+    };
+    if let (Err(e), Some(r)) = (&loaded, ranks.filter(|r| r.0.size() > 1)) {
+        eprintln!("error (rank {} of {}): {e}", r.0.rank(), r.0.size());
+        r.0.abort(1);
+    }
+    loaded
+}
+
+/// How a rank reads its strip of the heights (`io::dem::read_strip`).
+pub(super) fn strip_reader() -> crate::solve::StripReader {
+    crate::solve::StripReader(std::sync::Arc::new(|s, y| {
+        crate::io::dem::read_strip(s, y).map_err(|e| e.to_string())
+    }))
+}

@@ -204,20 +204,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         && (a.particles.is_none() || a.partition.is_some())
         && ranks.as_ref().is_some_and(|r| r.0.size() > 1)
         && crate::solve::Simulation::<3>::reads_strips(&s);
-    let rank = ranks.as_ref().map_or(0, |r| r.0.rank());
-    let loaded = if strips && rank > 0 {
-        crate::io::dem::load_scene_terrain_deferred(&mut s)
-    } else {
-        crate::io::dem::load_scene_terrain(&mut s)
-    };
-    if let Err(e) = loaded {
-        // Only rank 0 reads the heights whole: the others wait for its census.
-        if let Some(r) = ranks.as_ref().filter(|r| r.0.size() > 1) {
-            eprintln!("error (rank {} of {}): {e}", r.0.rank(), r.0.size());
-            r.0.abort(1);
-        }
-        return Err(e.into());
-    }
+    super::parallel::load_terrain(&mut s, strips, ranks.as_ref())?;
     if let Some(k) = record.scheme {
         s.scheme.method = k;
     }
@@ -295,11 +282,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         pair_list_mib: a.pair_list_mib,
         lanes: a.lanes.lanes(),
         keep_shares: true,
-        strips: strips.then(|| {
-            crate::solve::StripReader(std::sync::Arc::new(|s: &Scene, y: (f64, f64)| {
-                crate::io::dem::read_strip(s, y).map_err(|e| e.to_string())
-            }))
-        }),
+        strips: strips.then(super::parallel::strip_reader),
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).

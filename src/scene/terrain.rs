@@ -72,9 +72,8 @@ pub struct TerrainSpec {
     /// What the io layer read: the whole window over the tank, or a strip of it (a rank's).
     #[serde(skip)]
     pub read: FieldRead,
-    /// The nodata cells of the window that the io layer filled, each (column, row from the
-    /// south, of the raster) with its height, m: a strip takes them from here, as the fill
-    /// over the whole window made them.
+    /// The window's nodata cells the io layer filled: (column, row from the south) of the
+    /// raster and height, m, as the whole window's fill made them (a strip takes them).
     #[serde(skip)]
     pub filled: Vec<([usize; 2], f64)>,
 }

@@ -11,9 +11,8 @@
 //!   5 particles deep: the crest speed between x = 1.5 and 3.5 m against √(g (H + A)) with A the
 //!   crest's measured height there (within 2 %; the first-order initial wave steepens, so the
 //!   nominal A would not do), beside the same wave over the tank's floor.
-//! - `runup-synolakis-dem-2d`: Synolakis' beach as a DEM instead of a `[[slope]]`: the run-up
-//!   against the law (± 15 %, as the slope version), the two gauges against the slope
-//!   version's, and each version's reading and gauges in still water (no wave).
+//! - `runup-synolakis-dem-2d`: Synolakis' beach as a DEM, not a `[[slope]]`: the run-up against
+//!   the law (± 15 %), the gauges against the slope version's, both read in still water too.
 
 use super::{record, Case, CaseReport, Error, VerifyOptions};
 use crate::scene::{BoxSpec, NodataPolicy, ProbeSpec, Scene, TerrainSpec, TerrainSurface};

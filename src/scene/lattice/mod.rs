@@ -4,6 +4,7 @@
 //! (`rows.rs`), the points of the lattice (`walk.rs`) and where the particles go (`sink.rs`).
 
 mod build;
+mod row_table;
 mod rows;
 mod shore;
 mod sink;

@@ -11,9 +11,9 @@
 //! (each at its index when all are kept, else sorted at the end), so that the set is the one
 //! the whole walk gives, bit for bit.
 
+use super::row_table::RowTable;
 use super::shore::Shore;
 use super::sink::Sink;
-use super::table::RowTable;
 use super::walk::Walk;
 use crate::math::Vector;
 use crate::particles::ParticleKind;
