@@ -150,6 +150,19 @@ pub struct TerrainCensusBench {
     pub census_peak_bytes: f64,
     /// Wall time of the census, s.
     pub census_s: f64,
+    /// Wall time of the row table (the census's first pass, which rank 0 broadcasts), s.
+    pub table_s: f64,
+    /// Lattice rows of the tank, and those of the middle eighth (a rank's of 8).
+    pub rows: usize,
+    /// Lattice rows of the middle eighth.
+    pub strip_rows: usize,
+    /// Wall time of building the middle eighth's rows from the table, keeping none, s.
+    pub strip_s: f64,
+    /// DEM cells of the whole window over the tank, and of the eighth's strip (its rows and
+    /// the column pass's margin), which is all a rank of 8 reads for its build.
+    pub window_cells: usize,
+    /// DEM cells of the eighth's strip.
+    pub strip_cells: usize,
 }
 
 /// A census over a 2000 × 2000 m tile of 1 m cells at d = 1 m (1000 × 1000 quick): a beach
@@ -171,7 +184,6 @@ pub fn terrain_census(quick: bool) -> Result<TerrainCensusBench, crate::Error> {
         ),
     )?;
     let s = crate::rasterize::load(&scene, None)?;
-    std::fs::remove_dir_all(&dir)?;
     let columns = ((e - 1.0) as usize).pow(2);
     let status = "/proc/self/status";
     let before = crate::io::proc_kib(status, "VmRSS:").unwrap_or(0.0);
@@ -186,11 +198,38 @@ pub fn terrain_census(quick: bool) -> Result<TerrainCensusBench, crate::Error> {
     crate::scene::build_particles_where::<3>(&s, &mut count);
     let census_s = t.elapsed().as_secs_f64();
     let peak = crate::io::proc_kib(status, "VmHWM:").unwrap_or(0.0);
+    // A rank of 8 on this square tile: the table, then the middle eighth of the rows.
+    let t = Instant::now();
+    let table = crate::scene::terrain_table::<3>(&s).ok_or("the tile builds no row table")?;
+    let table_s = t.elapsed().as_secs_f64();
+    let rows = table.rows();
+    let strip = rows * 7 / 16..rows * 9 / 16;
+    let t = Instant::now();
+    crate::scene::build_rows_where::<3>(&s, &table, strip.clone(), &mut |_, _, _| false);
+    let strip_s = t.elapsed().as_secs_f64();
+    let m = (s.wall_layers() + 3) as f64 * s.spacing;
+    let y = (table.y_of(strip.start) - m, table.y_of(strip.end - 1) + m);
+    let strip_cells = crate::io::dem::read_strip(&s, y)?.z.len();
+    let window_cells = s
+        .terrain
+        .as_ref()
+        .and_then(|t| t.field.as_ref())
+        .map_or(0, |f| f.z.len());
     Ok(TerrainCensusBench {
         columns,
         particles,
         grid_bytes: 57 * columns,
         census_peak_bytes: (peak - before).max(0.0),
         census_s,
+        table_s,
+        rows,
+        strip_rows: strip.len(),
+        strip_s,
+        window_cells,
+        strip_cells,
+    })
+    .and_then(|b| {
+        std::fs::remove_dir_all(&dir)?;
+        Ok(b)
     })
 }

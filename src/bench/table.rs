@@ -286,6 +286,15 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         census.census_peak_bytes / 1e6,
         census.grid_bytes as f64 / 1e6
     );
+    println!(
+        "a rank of 8 by strips: the row table in {:.2} s; {} of {} rows built in {:.2} s from {} of the window's {} DEM cells",
+        census.table_s,
+        census.strip_rows,
+        census.rows,
+        census.strip_s,
+        census.strip_cells,
+        census.window_cells
+    );
     let (bw1, bw2) = stream_bandwidth();
     println!(
         "memory read bandwidth: {:.1} GB/s (1 thread), {:.1} GB/s (2 threads)",
