@@ -10,7 +10,7 @@ use super::lanes::LanesArg;
 use super::{parallel, Error};
 use crate::scene::Scene;
 use crate::solve::checkpoint::{CheckpointPolicy, FILE};
-use crate::solve::{run_scene, RunOptions};
+use crate::solve::{run_scene_owned, RunOptions};
 use crate::sph::scheme::SchemeKind;
 use crate::sph::timestep::GravityLaw;
 use serde::{Deserialize, Serialize};
@@ -288,9 +288,9 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     // process: a resumed run counts from its checkpoint on).
     let comm = opts.ranks.as_ref().map(|r| r.0.clone());
     let run = if s.dim == 2 {
-        run_scene::<2>(&s, &opts).map(|r| figures(&r))
+        run_scene_owned::<2>(s, &opts).map(|r| figures(&r))
     } else {
-        run_scene::<3>(&s, &opts).map(|r| figures(&r))
+        run_scene_owned::<3>(s, &opts).map(|r| figures(&r))
     };
     let (steps, wall, t, n, limits, sweeps, cost, rss_max) = match run {
         Ok(f) => f,

@@ -18,6 +18,16 @@ pub fn run_scene<const D: usize>(
     scene: &Scene,
     opts: &RunOptions,
 ) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
+    run_scene_owned(scene.clone(), opts)
+}
+
+/// [`run_scene`] of a scene it may drop: a rank that reads its strip of the terrain's heights
+/// frees the whole window it held for the census (`opts.strips`).
+pub fn run_scene_owned<const D: usize>(
+    whole: Scene,
+    opts: &RunOptions,
+) -> Result<RunResult<D>, Box<dyn std::error::Error + Send + Sync>> {
+    let scene = &whole;
     let nranks = opts.ranks.as_ref().map_or(1, |r| r.0.size());
     let identity = super::checkpoint::RunIdentity::of(scene, nranks);
     let mut head = match &opts.resume {
@@ -53,7 +63,14 @@ pub fn run_scene<const D: usize>(
     };
     // A rank that read its strip of the heights runs on with it (the maps' ground, the
     // loads' bases); its identity is the whole window's, as every rank's.
-    let scene = local.as_ref().unwrap_or(scene);
+    let scene = match local {
+        Some(strip) => {
+            drop(whole);
+            strip
+        }
+        None => whole,
+    };
+    let scene = &scene;
     let identity = super::checkpoint::RunIdentity::of(scene, nranks);
     crate::rasterize::no_fluid_check(scene, counts[0])?;
     sim.enable_loads(scene);

@@ -85,19 +85,31 @@ fn grid(
     // GDAL counts rows from the top line of the file.
     let top = if north_up { ny - r1 } else { r0 };
     let mut z = vec![f64::NAN; wx * wy];
-    if wx > 0 && wy > 0 {
+    // In bands of about 8 MiB: GDAL's buffer holds one band, not a second copy of the window
+    // (a window of 10 M cells held 164 MB for its 82 MB of heights).
+    let band_rows = ((8 << 20) / (8 * wx.max(1))).clamp(1, wy.max(1));
+    let mut done = 0;
+    while wx > 0 && done < wy {
+        let n = band_rows.min(wy - done);
         let buf = band
-            .read_as::<f64>((c0 as isize, top as isize), (wx, wy), (wx, wy), None)
+            .read_as::<f64>(
+                (c0 as isize, (top + done) as isize),
+                (wx, n),
+                (wx, n),
+                None,
+            )
             .map_err(|e| unreadable(path, e))?;
         let data = buf.data();
-        for r in 0..wy {
-            let j = if north_up { wy - 1 - r } else { r };
+        for r in 0..n {
+            // Row `done + r` of the window from the file's top line.
+            let j = if north_up { wy - 1 - done - r } else { done + r };
             for i in 0..wx {
                 let v = data[r * wx + i];
                 let hole = !v.is_finite() || nodata.is_some_and(|nd| v == nd);
                 z[j * wx + i] = if hole { f64::NAN } else { v };
             }
         }
+        done += n;
     }
     let hf = HeightField {
         x0: gt[0],
