@@ -92,17 +92,16 @@ fn grid(
     while wx > 0 && done < wy {
         let n = band_rows.min(wy - done);
         let buf = band
-            .read_as::<f64>(
-                (c0 as isize, (top + done) as isize),
-                (wx, n),
-                (wx, n),
-                None,
-            )
+            .read_as::<f64>((c0 as isize, (top + done) as isize), (wx, n), (wx, n), None)
             .map_err(|e| unreadable(path, e))?;
         let data = buf.data();
         for r in 0..n {
             // Row `done + r` of the window from the file's top line.
-            let j = if north_up { wy - 1 - done - r } else { done + r };
+            let j = if north_up {
+                wy - 1 - done - r
+            } else {
+                done + r
+            };
             for i in 0..wx {
                 let v = data[r * wx + i];
                 let hole = !v.is_finite() || nodata.is_some_and(|nd| v == nd);
