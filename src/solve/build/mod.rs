@@ -18,12 +18,13 @@ use crate::parallel::graph::{particle_weight, split};
 use crate::parallel::{BlockMap, Comm};
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::{add_fill_carries, build_particles_where, build_rows_where, RowTable, Scene};
+use crate::sph::params::ParamError;
 use census::build_with;
-pub use census::Census;
+use std::rc::Rc;
 
 mod census;
-use crate::sph::params::ParamError;
-use std::rc::Rc;
+
+pub use census::Census;
 
 impl<const D: usize> Simulation<D> {
     /// Resolves α for the scene's deepest water, builds its particles and the simulation.
