@@ -12,6 +12,7 @@ use std::ops::Range;
 /// 20,000 rows.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RowTable {
+    /// Lattice levels of the walk.
     levels: usize,
     /// First identifier of each (level, row) segment, level-major.
     start: Vec<u32>,
@@ -27,11 +28,12 @@ pub struct RowTable {
     pub(super) connected: Option<Runs>,
     /// On the ground, the fill's carry into some plan rows ([`super::add_fill_carries`]).
     pub(super) carries: Vec<(usize, Vec<f64>)>,
-    /// The y of the first lattice row's points, m, and the spacing, m.
+    /// The y of the first lattice row's points, m.
     pub(super) y0: f64,
+    /// The spacing, m.
     pub(super) d: f64,
-    /// The terrain stands on the ground ([`TerrainSurface::Ground`]): a run of rows needs
-    /// the fill's carry at its first.
+    /// The terrain stands on the ground ([`crate::terrain::TerrainSurface::Ground`]): a run
+    /// of rows needs the fill's carry at its first.
     pub(super) ground: bool,
 }
 
