@@ -68,7 +68,8 @@ pub fn respawn(ranks: usize) -> Result<ExitCode, Error> {
 }
 
 /// Reads the scene's terrain: on a rank other than 0 of a run that reads strips (`strips`),
-/// all but the heights, which it reads once the blocks are split; else whole. An error ends
+/// all but the heights, which it reads once the blocks are split; on its rank 0, the
+/// heights by bands as the census's passes need them; else whole. An error ends
 /// every rank, since the others would wait for rank 0's census.
 pub(super) fn load_terrain(
     s: &mut crate::scene::Scene,
@@ -76,10 +77,10 @@ pub(super) fn load_terrain(
     ranks: Option<&crate::parallel::Ranks>,
 ) -> Result<(), crate::io::error::InputError> {
     let rank = ranks.map_or(0, |r| r.0.rank());
-    let loaded = if strips && rank > 0 {
-        crate::io::dem::load_scene_terrain_deferred(s)
-    } else {
-        crate::io::dem::load_scene_terrain(s)
+    let loaded = match (strips, rank) {
+        (true, 0) => crate::io::dem::load_scene_terrain_banded(s),
+        (true, _) => crate::io::dem::load_scene_terrain_deferred(s),
+        _ => crate::io::dem::load_scene_terrain(s),
     };
     if let (Err(e), Some(r)) = (&loaded, ranks.filter(|r| r.0.size() > 1)) {
         eprintln!("error (rank {} of {}): {e}", r.0.rank(), r.0.size());
@@ -88,9 +89,9 @@ pub(super) fn load_terrain(
     loaded
 }
 
-/// How a rank reads its strip of the heights (`io::dem::read_strip`).
+/// How a rank reads the heights by bands (`io::dem::read_bands`).
 pub(super) fn strip_reader() -> crate::solve::StripReader {
-    crate::solve::StripReader(std::sync::Arc::new(|s, y| {
-        crate::io::dem::read_strip(s, y).map_err(|e| e.to_string())
+    crate::solve::StripReader(std::sync::Arc::new(|s| {
+        crate::io::dem::read_bands(s).map_err(|e| e.to_string())
     }))
 }

@@ -191,11 +191,7 @@ impl<const D: usize> Bodies<D> {
                 }
                 (r, first)
             });
-        let lab = scene
-            .terrain
-            .as_ref()
-            .and_then(|t| t.field.as_ref())
-            .is_none();
+        let lab = scene.terrain.as_ref().and_then(|t| t.ground()).is_none();
         let paddle = scene.wavemaker.as_ref().map(|w| {
             list.push(box_body("paddle".into(), BodyKind::Paddle, &w.paddle, D));
             list.len() as u32

@@ -5,6 +5,7 @@ mod bed;
 mod checks;
 mod forcing;
 mod hazard;
+mod heights;
 mod inflow;
 mod lattice;
 mod series;
@@ -14,6 +15,7 @@ pub use bed::{FrictionRegion, FrictionSpec, SourceSpec, MAX_MANNING_N};
 pub use checks::{Axis, ProbeSpec};
 pub use forcing::{InitialWave, SlopeSpec, SpongeSpec, Toward, WaveKind, WavemakerSpec};
 pub use hazard::{GaugeSpec, HazardSpec, LoadsSelection};
+pub use heights::HeightDigest;
 pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
 pub use lattice::{
     add_fill_carries, build_particles, build_particles_where, build_rows_where, terrain_table,

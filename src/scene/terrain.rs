@@ -1,5 +1,6 @@
 //! The scene's `[terrain]`: a raster as the tank floor, with building footprints standing on it.
 
+pub use super::heights::{FieldRead, WindowFacts};
 use crate::terrain::HeightField;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -72,55 +73,14 @@ pub struct TerrainSpec {
     /// What the io layer read: the whole window over the tank, or a strip of it (a rank's).
     #[serde(skip)]
     pub read: FieldRead,
+    /// The window read band by band as a pass needs it, when `field` holds none of it
+    /// (rank 0's census of a run whose ranks read strips).
+    #[serde(skip)]
+    pub bands: Option<Arc<crate::terrain::Bands>>,
     /// The window's nodata cells the io layer filled: (column, row from the south) of the
     /// raster and height, m, as the whole window's fill made them (a strip takes them).
     #[serde(skip)]
     pub filled: Vec<([usize; 2], f64)>,
-}
-
-/// What [`TerrainSpec::field`] holds of the raster's window over the tank, and what a strip
-/// keeps of the whole window (docs/decisions.md "Scaling model").
-#[derive(Clone, Debug, Default, PartialEq)]
-pub enum FieldRead {
-    /// The whole window (or nothing read yet).
-    #[default]
-    Whole,
-    /// Nothing yet: a rank reads its strip once the blocks are split.
-    Deferred,
-    /// A strip of the rows of the window.
-    Strip(WindowFacts),
-}
-
-/// What a strip of the heights keeps of the whole window over the tank.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct WindowFacts {
-    /// The whole window's lowest and highest height, m.
-    pub range: (f64, f64),
-    /// SHA-256 of the whole window's heights ([`TerrainSpec::field_digest`]).
-    pub digest: String,
-    /// Each footprint's roof, m, as the whole window gave it (a footprint's mean ground plus
-    /// its height).
-    pub roofs: Vec<f64>,
-    /// The raster's grid: x0, y0 (local m), dx, dy (m) ([`crate::terrain::HeightField`]).
-    pub grid: [f64; 4],
-}
-
-impl FieldRead {
-    /// The raster's grid (x0, y0, dx, dy; local m) a strip keeps of the whole window.
-    pub fn grid(&self) -> Option<[f64; 4]> {
-        match self {
-            FieldRead::Strip(w) => Some(w.grid),
-            _ => None,
-        }
-    }
-
-    /// The roofs a strip keeps of the whole window.
-    pub fn roofs(&self) -> Option<&[f64]> {
-        match self {
-            FieldRead::Strip(w) => Some(&w.roofs),
-            _ => None,
-        }
-    }
 }
 
 /// `[terrain.raised_buildings]`: how a raster's raised blocks are told from its ground
@@ -170,31 +130,32 @@ impl TerrainSpec {
     /// The lowest and highest height of the raster's window over the tank, m (none before
     /// it is read).
     pub fn field_range(&self) -> Option<(f64, f64)> {
-        match &self.read {
-            FieldRead::Strip(w) => Some(w.range),
-            _ => self.field.as_ref().map(|f| f.range()),
+        match self.read.facts() {
+            Some(w) => Some(w.range),
+            None => self.field.as_ref().map(|f| f.range()),
         }
     }
 
     /// SHA-256 of the heights of the raster's window over the tank (their bits, row by row),
     /// hex; none before it is read.
     pub fn field_digest(&self) -> Option<String> {
-        use sha2::Digest;
-        match &self.read {
-            FieldRead::Strip(w) => Some(w.digest.clone()),
-            _ => self.field.as_ref().map(|f| {
-                let mut h = sha2::Sha256::new();
-                for v in [f.x0, f.y0, f.dx, f.dy] {
-                    h.update(v.to_le_bytes());
-                }
-                for n in [f.col0, f.row0, f.nx, f.ny] {
-                    h.update((n as u64).to_le_bytes());
-                }
-                for v in &f.z {
-                    h.update(v.to_le_bytes());
-                }
-                format!("{:x}", h.finalize())
+        match self.read.facts() {
+            Some(w) => Some(w.digest.clone()),
+            None => self.field.as_ref().map(|f| {
+                let mut h = super::heights::HeightDigest::new(f);
+                h.rows(&f.z);
+                h.finish()
             }),
+        }
+    }
+
+    /// Where a pass reads the heights: the field held, else the bands (none before they
+    /// are read).
+    pub fn ground(&self) -> Option<crate::terrain::Ground<'_>> {
+        match (&self.field, &self.bands) {
+            (Some(f), _) => Some(crate::terrain::Ground::Field(f)),
+            (None, Some(b)) => Some(crate::terrain::Ground::Bands(b)),
+            _ => None,
         }
     }
 
@@ -365,12 +326,12 @@ pub(crate) fn scene_footprints(scene: &super::Scene) -> &[crate::terrain::Buildi
 pub(crate) fn raster_params(
     scene: &super::Scene,
     dim: usize,
-) -> Option<(&crate::terrain::HeightField, crate::terrain::RasterParams)> {
+) -> Option<(crate::terrain::Ground<'_>, crate::terrain::RasterParams)> {
     let (d, lo, hi) = (scene.spacing, scene.tank.lo, scene.tank.hi);
     let n_of = |k: usize| ((hi[k] - lo[k]) / d + 1e-6).floor() as usize;
     let counts = [n_of(0), if dim == 3 { n_of(1) } else { 1 }];
     let spec = scene.terrain.as_ref()?;
-    let hf = spec.field.as_deref()?;
+    let hf = spec.ground()?;
     let o = scene.origin;
     let p = crate::terrain::RasterParams {
         spacing: d,

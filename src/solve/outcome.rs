@@ -39,18 +39,18 @@ pub struct RunOptions {
     /// into the result's simulation). `runup solve` keeps the shares: it reads only the
     /// run's figures, and no rank need hold the whole scene.
     pub keep_shares: bool,
-    /// On ranks, how each reads its strip of a terrain's heights once the blocks are split
+    /// On ranks, how each reads a terrain's heights by bands once the blocks are split
     /// (default none: the scene's heights as loaded, whole on every rank).
     pub strips: Option<StripReader>,
 }
 
-/// Reads the heights of a scene's terrain over the rows of its window whose y (m) lies in
-/// the interval given, as the whole window holds them (the io layer's `read_strip`).
+/// Reads the heights of a scene's terrain by bands, as a pass needs them and as the whole
+/// window holds them (the io layer's `read_bands`): a rank then holds one band of them.
 #[derive(Clone)]
 #[allow(clippy::type_complexity)]
 pub struct StripReader(
     pub  std::sync::Arc<
-        dyn Fn(&crate::scene::Scene, (f64, f64)) -> Result<crate::terrain::HeightField, String>
+        dyn Fn(&crate::scene::Scene) -> Result<std::sync::Arc<crate::terrain::Bands>, String>
             + Send
             + Sync,
     >,

@@ -45,7 +45,10 @@ pub struct BuildingPlan {
 
 impl BuildingPlan {
     /// The plan of `buildings`, with the ground at column (i, j) from `ground` (m), or with
-    /// the roofs `roofs` (m, one per building, as a plan with the ground made them).
+    /// the roofs `roofs` (m, one per building, as a plan with the ground made them). The
+    /// ground is read row by row from the south (a pass over bands of the raster reads each
+    /// once); each footprint's sum runs over its rows from the south and each row from the
+    /// west, whatever the other footprints.
     pub fn new(
         nx: usize,
         ny: usize,
@@ -58,52 +61,92 @@ impl BuildingPlan {
         let [x0, y0] = origin;
         let centre =
             |i: usize, j: usize| Point::new(x0 + (i as f64 + 0.5) * d, y0 + (j as f64 + 0.5) * d);
-        let mut roof = vec![f64::NEG_INFINITY; buildings.len()];
-        let mut spans = vec![Span::Empty; buildings.len()];
-        for (b_idx, b) in buildings.iter().enumerate() {
-            let Some(r) = geo::BoundingRect::bounding_rect(&b.polygon) else {
-                continue;
-            };
-            let i_lo = (((r.min().x - x0) / d - 0.5).floor().max(0.0)) as usize;
-            let j_lo = (((r.min().y - y0) / d - 0.5).floor().max(0.0)) as usize;
-            let i_hi = (((r.max().x - x0) / d).ceil().max(0.0) as usize).min(nx);
-            let j_hi = (((r.max().y - y0) / d).ceil().max(0.0) as usize).min(ny);
-            let (mut sum, mut n) = (0.0, 0usize);
-            for j in j_lo..j_hi {
+        let nb = buildings.len();
+        let boxes: Vec<Option<[usize; 4]>> = buildings
+            .iter()
+            .map(|b| {
+                let r = geo::BoundingRect::bounding_rect(&b.polygon)?;
+                let i_lo = (((r.min().x - x0) / d - 0.5).floor().max(0.0)) as usize;
+                let j_lo = (((r.min().y - y0) / d - 0.5).floor().max(0.0)) as usize;
+                let i_hi = (((r.max().x - x0) / d).ceil().max(0.0) as usize).min(nx);
+                let j_hi = (((r.max().y - y0) / d).ceil().max(0.0) as usize).min(ny);
+                Some([i_lo, i_hi, j_lo, j_hi])
+            })
+            .collect();
+        // A footprint narrower than the spacing still stands: the column under its centroid.
+        let centroid: Vec<Option<(usize, usize)>> = buildings
+            .iter()
+            .zip(&boxes)
+            .map(|(b, bx)| {
+                bx.as_ref()?;
+                let c = geo::Centroid::centroid(&b.polygon)?;
+                let (fi, fj) = ((c.x() - x0) / d, (c.y() - y0) / d);
+                let inside = fi >= 0.0 && fj >= 0.0 && fi < nx as f64 && fj < ny as f64;
+                inside.then_some((fi as usize, fj as usize))
+            })
+            .collect();
+        let (mut sum, mut n) = (vec![0.0; nb], vec![0usize; nb]);
+        let mut at_centroid = vec![f64::NAN; nb];
+        let mut by_lo: Vec<usize> = (0..nb).filter(|&b| boxes[b].is_some()).collect();
+        by_lo.sort_by_key(|&b| boxes[b].map_or(0, |x| x[2]));
+        let mut by_centroid: Vec<usize> = (0..nb).filter(|&b| centroid[b].is_some()).collect();
+        by_centroid.sort_by_key(|&b| centroid[b].map_or(0, |c| c.1));
+        let (mut next, mut next_c, mut open) = (0, 0, Vec::new());
+        for j in 0..ny {
+            while let Some(&b) = by_lo
+                .get(next)
+                .filter(|&&b| boxes[b].is_some_and(|x| x[2] <= j))
+            {
+                open.push(b);
+                next += 1;
+            }
+            open.retain(|&b| boxes[b].is_some_and(|x| x[3] > j));
+            for &b in &open {
+                let [i_lo, i_hi, ..] = boxes[b].unwrap_or_default();
                 for i in i_lo..i_hi {
-                    if b.polygon.contains(&centre(i, j)) {
+                    if buildings[b].polygon.contains(&centre(i, j)) {
                         if roofs.is_none() {
-                            sum += ground(i, j);
+                            sum[b] += ground(i, j);
                         }
-                        n += 1;
+                        n[b] += 1;
                     }
                 }
             }
-            if n > 0 {
-                spans[b_idx] = Span::Cover([i_lo, i_hi, j_lo, j_hi]);
-            } else {
-                // A footprint narrower than the spacing still stands: it takes the column
-                // under its centroid.
-                let Some(c) = geo::Centroid::centroid(&b.polygon) else {
-                    continue;
-                };
-                let (fi, fj) = ((c.x() - x0) / d, (c.y() - y0) / d);
-                if fi < 0.0 || fj < 0.0 || fi >= nx as f64 || fj >= ny as f64 {
-                    continue;
+            while let Some(&b) = by_centroid.get(next_c) {
+                match centroid[b] {
+                    Some((i, jc)) if jc == j => {
+                        if roofs.is_none() {
+                            at_centroid[b] = ground(i, j);
+                        }
+                        next_c += 1;
+                    }
+                    _ => break,
                 }
-                let (i, j) = (fi as usize, fj as usize);
-                spans[b_idx] = Span::Centroid(i, j);
-                if roofs.is_none() {
-                    sum = ground(i, j);
-                }
-                n = 1;
             }
-            roof[b_idx] = match roofs {
-                Some(r) => r[b_idx],
-                None => sum / n as f64 + b.height,
+            if open.is_empty() && next == by_lo.len() && next_c == by_centroid.len() {
+                break;
+            }
+        }
+        let mut roof = vec![f64::NEG_INFINITY; nb];
+        let mut spans = vec![Span::Empty; nb];
+        for b in 0..nb {
+            let (s, k) = match (boxes[b], centroid[b]) {
+                (Some(bx), _) if n[b] > 0 => {
+                    spans[b] = Span::Cover(bx);
+                    (sum[b], n[b])
+                }
+                (_, Some((i, j))) => {
+                    spans[b] = Span::Centroid(i, j);
+                    (at_centroid[b], 1)
+                }
+                _ => continue,
+            };
+            roof[b] = match roofs {
+                Some(r) => r[b],
+                None => s / k as f64 + buildings[b].height,
             };
         }
-        let mut by_row: Vec<usize> = (0..buildings.len())
+        let mut by_row: Vec<usize> = (0..nb)
             .filter(|&b| !matches!(spans[b], Span::Empty))
             .collect();
         by_row.sort_by_key(|&b| spans[b].rows().0);

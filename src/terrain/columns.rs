@@ -3,7 +3,6 @@
 
 use super::buildings::BuildingPlan;
 use super::{Building, RasterParams, TerrainSurface};
-use crate::terrain::HeightField;
 
 /// Per-column results, row-major (j from the south), all levels in lattice units.
 #[derive(Clone, Debug)]
@@ -64,9 +63,9 @@ impl Columns {
 
 /// Runs the column pass over the region of interest: the rows of [`super::TerrainPlan`]
 /// gathered into one grid.
-pub fn columns(
-    hf: &HeightField,
-    buildings: &[Building],
+pub fn columns<'a>(
+    hf: impl Into<super::Ground<'a>>,
+    buildings: &'a [Building],
     p: &RasterParams,
     z_origin: f64,
 ) -> Columns {
@@ -119,4 +118,23 @@ pub fn building_grid(
     let mut rows = plan.rows(buildings, 0);
     let building = (0..ny).flat_map(|_| rows.next_row()).collect();
     (building, plan.roof)
+}
+
+pub(super) fn level_below(z: f64, z_origin: f64, d: f64) -> i64 {
+    // Highest k with z_origin + (k + ½) d < z.
+    ((z - z_origin) / d - 0.5).ceil() as i64 - 1
+}
+
+/// Minimum over a window of half-width r along a row.
+pub(super) fn row_min(v: &[i64], r: usize) -> Vec<i64> {
+    let n = v.len();
+    (0..n)
+        .map(|i| {
+            v[i.saturating_sub(r)..=(i + r).min(n - 1)]
+                .iter()
+                .copied()
+                .min()
+                .unwrap_or(0)
+        })
+        .collect()
 }

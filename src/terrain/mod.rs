@@ -2,6 +2,7 @@
 //! polygons, and the lattice rasterizer that turns them into wall, dummy and fluid particles.
 //! Free of GDAL: readers in [`crate::io`] fill these types.
 
+mod bands;
 mod buildings;
 mod columns;
 mod connected;
@@ -10,6 +11,7 @@ mod heightfield;
 pub mod raised;
 mod rows;
 
+pub use bands::{Bands, Ground, Held, RowRead};
 pub use buildings::{BuildingPlan, BuildingRows};
 pub use columns::{building_grid, columns, Columns};
 pub use connected::connected_runs;

@@ -4,8 +4,9 @@
 //! (docs/decisions.md "Scaling model").
 
 use super::buildings::{BuildingPlan, BuildingRows};
+use super::columns::{level_below, row_min};
 use super::fill::FillStream;
-use super::{connected_runs, Building, HeightField, RasterParams, TerrainSurface};
+use super::{connected_runs, Building, Ground, RasterParams, TerrainSurface};
 use geo::{Contains, Point};
 use std::collections::VecDeque;
 
@@ -44,7 +45,7 @@ pub type Runs = Vec<Vec<(usize, usize)>>;
 /// What every row of a pass shares, made once per plan: the buildings' roofs and the runs of
 /// still water connected to the edge (one pass over the plan's rows).
 pub struct TerrainPlan<'a> {
-    hf: &'a HeightField,
+    ground: Ground<'a>,
     buildings: &'a [Building],
     p: RasterParams,
     z0: f64,
@@ -57,8 +58,13 @@ pub struct TerrainPlan<'a> {
 
 impl<'a> TerrainPlan<'a> {
     /// The plan of the column pass over `p.roi` on vertical origin `z0` (m).
-    pub fn new(hf: &'a HeightField, buildings: &'a [Building], p: RasterParams, z0: f64) -> Self {
-        Self::made(hf, buildings, p, z0, None)
+    pub fn new(
+        hf: impl Into<Ground<'a>>,
+        buildings: &'a [Building],
+        p: RasterParams,
+        z0: f64,
+    ) -> Self {
+        Self::made(hf.into(), buildings, p, z0, None)
     }
 
     /// The plan with what needs the whole plan's ground given, as [`TerrainPlan::roofs`] and
@@ -66,18 +72,18 @@ impl<'a> TerrainPlan<'a> {
     /// footprint's mean ground) and the connected still water. A pass over some rows then
     /// reads the field only around them (docs/decisions.md "Scaling model").
     pub fn given(
-        hf: &'a HeightField,
+        hf: impl Into<Ground<'a>>,
         buildings: &'a [Building],
         p: RasterParams,
         z0: f64,
         roofs: &[f64],
         connected: Option<Runs>,
     ) -> Self {
-        Self::made(hf, buildings, p, z0, Some((roofs, connected)))
+        Self::made(hf.into(), buildings, p, z0, Some((roofs, connected)))
     }
 
     fn made(
-        hf: &'a HeightField,
+        g: Ground<'a>,
         buildings: &'a [Building],
         p: RasterParams,
         z0: f64,
@@ -87,8 +93,11 @@ impl<'a> TerrainPlan<'a> {
         let [x0, y0, x1, y1] = p.roi;
         let nx = ((x1 - x0) / d).floor().max(1.0) as usize;
         let ny = ((y1 - y0) / d).floor().max(1.0) as usize;
-        let ground =
-            |i: usize, j: usize| hf.sample(x0 + (i as f64 + 0.5) * d, y0 + (j as f64 + 0.5) * d);
+        let (cx, cy) = (
+            |i: usize| x0 + (i as f64 + 0.5) * d,
+            |j| y0 + (j as f64 + 0.5) * d,
+        );
+        let ground = |i: usize, j: usize| g.sample(cx(i), cy(j));
         let roofs = given.as_ref().map(|g| g.0);
         let plan = BuildingPlan::new(nx, ny, [x0, y0], d, buildings, roofs, ground);
         let connected = match (given, p.still_water, p.connected) {
@@ -96,16 +105,16 @@ impl<'a> TerrainPlan<'a> {
             (None, Some(eta), true) => {
                 let mut rows = plan.rows(buildings, 0);
                 Some(connected_runs(nx, ny, |j| {
-                    let building = rows.next_row();
+                    let (building, f) = (rows.next_row(), g.at(cy(j)));
                     (0..nx)
-                        .map(|i| building[i] == 0 && ground(i, j) < eta)
+                        .map(|i| building[i] == 0 && f.sample(cx(i), cy(j)) < eta)
                         .collect()
                 }))
             }
             _ => None,
         };
         Self {
-            hf,
+            ground: g,
             buildings,
             p,
             z0,
@@ -201,25 +210,6 @@ pub struct ColumnStream<'b> {
     from: usize,
 }
 
-fn level_below(z: f64, z_origin: f64, d: f64) -> i64 {
-    // Highest k with z_origin + (k + ½) d < z.
-    ((z - z_origin) / d - 0.5).ceil() as i64 - 1
-}
-
-/// Minimum over a window of half-width r along a row.
-fn row_min(v: &[i64], r: usize) -> Vec<i64> {
-    let n = v.len();
-    (0..n)
-        .map(|i| {
-            v[i.saturating_sub(r)..=(i + r).min(n - 1)]
-                .iter()
-                .copied()
-                .min()
-                .unwrap_or(0)
-        })
-        .collect()
-}
-
 impl ColumnStream<'_> {
     fn make_base(&mut self, j: usize) -> Base {
         let (t, p) = (self.t, &self.t.p);
@@ -227,7 +217,9 @@ impl ColumnStream<'_> {
         let (x0, y0) = (p.roi[0], p.roi[1]);
         let cx = |i: usize| x0 + (i as f64 + 0.5) * d;
         let y = y0 + (j as f64 + 0.5) * d;
-        let ground: Vec<f64> = (0..t.nx).map(|i| t.hf.sample(cx(i), y)).collect();
+        let f = t.ground.at(y);
+        let ground: Vec<f64> = (0..t.nx).map(|i| f.sample(cx(i), y)).collect();
+        drop(f);
         let building = self.buildings.next_row();
         let roof = &t.plan.roof;
         let surface = |i: usize| match building[i] {

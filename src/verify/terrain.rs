@@ -63,8 +63,7 @@ pub fn dem(ext: [f64; 4], cell: f64, f: impl Fn(f64, f64) -> f64) -> HeightField
     }
 }
 
-/// Puts `hf` under `scene` as its terrain, standing as `surface` says, with still water at
-/// `still` (m) over it where given.
+/// Puts `hf` under `scene` as its terrain on `surface`, still water at `still` (m) if given.
 pub fn on_dem(scene: &mut Scene, hf: HeightField, surface: TerrainSurface, still: Option<f64>) {
     scene.terrain = Some(TerrainSpec {
         raster: "(a DEM in memory)".into(),
@@ -84,6 +83,7 @@ pub fn on_dem(scene: &mut Scene, hf: HeightField, surface: TerrainSurface, still
         raised: None,
         read: Default::default(),
         filled: Vec::new(),
+        bands: None,
     });
 }
 

@@ -4,7 +4,7 @@
 use crate::io::error::InputError;
 use crate::terrain::HeightField;
 use gdal::spatial_ref::{AxisMappingStrategy, SpatialRef};
-use raster::{covers, heights, open, unreadable};
+use raster::{covers, heights, heights_rows, open, unreadable};
 
 mod raster;
 
@@ -109,6 +109,9 @@ fn load_terrain(scene: &mut crate::scene::Scene, read: Read) -> Result<(), Input
         t.read = crate::scene::FieldRead::Deferred;
         return Ok(());
     }
+    if read == Read::Bands && bands(t, o, w, lo, hi)? {
+        return Ok(());
+    }
     let (mut hf, whole) = heights(t, &ds, o, w)?;
     let (holes, cells) = covers(&t.raster, &hf, whole, lo, hi)?;
     if holes > 0 && t.nodata == crate::scene::NodataPolicy::Error {
@@ -129,21 +132,7 @@ fn load_terrain(scene: &mut crate::scene::Scene, read: Read) -> Result<(), Input
         .into_iter()
         .map(|k| ([hf.col0 + k % hf.nx, hf.row0 + k / hf.nx], hf.z[k]))
         .collect();
-    // Ground wholly under the tank's floor is a datum mistake (or a tank set too high): the
-    // floor would give way and the terrain's solids stand outside the tank.
-    let (zmin, zmax) = hf.range();
-    if zmax < lo[2] {
-        return Err(InputError::Field {
-            path: t.raster.clone(),
-            field: "terrain.raster".into(),
-            value: format!("ground {zmin} .. {zmax} m"),
-            expected: format!(
-                "ground reaching the tank's heights {} .. {} m (check the raster's vertical \
-                 datum or the tank's lo z)",
-                lo[2], hi[2]
-            ),
-        });
-    }
+    datum_check(t, hf.range(), lo, hi)?;
     if let Some(r) = &t.raised_buildings {
         let window = [lo[0], lo[1], hi[0], hi[1]];
         let blocks = crate::terrain::raised_blocks(&hf, r.min_height, r.max_width, window);
@@ -162,6 +151,162 @@ enum Read {
     Whole,
     /// None yet ([`crate::scene::FieldRead::Deferred`]).
     Deferred,
+    /// Scanned once and then read by bands ([`crate::scene::FieldRead::Bands`]), unless
+    /// the window holds nodata (its fill needs the whole window).
+    Bands,
+}
+
+/// Ground wholly under the tank's floor is a datum mistake (or a tank set too high): the
+/// floor would give way and the terrain's solids stand outside the tank.
+fn datum_check(
+    t: &crate::scene::TerrainSpec,
+    (zmin, zmax): (f64, f64),
+    lo: [f64; 3],
+    hi: [f64; 3],
+) -> Result<(), InputError> {
+    if zmax >= lo[2] {
+        return Ok(());
+    }
+    Err(InputError::Field {
+        path: t.raster.clone(),
+        field: "terrain.raster".into(),
+        value: format!("ground {zmin} .. {zmax} m"),
+        expected: format!(
+            "ground reaching the tank's heights {} .. {} m (check the raster's vertical \
+             datum or the tank's lo z)",
+            lo[2], hi[2]
+        ),
+    })
+}
+
+/// Reads what [`load_scene_terrain`] reads, but the heights only as bands: one pass over
+/// the window's rows for their range and digest, then [`crate::scene::TerrainSpec::bands`]
+/// reads a band whenever a pass of the builder reaches it (rank 0's census of a run whose
+/// ranks read strips: it never holds the whole window). A window with nodata is read whole.
+pub fn load_scene_terrain_banded(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
+    load_terrain(scene, Read::Bands)?;
+    load_friction(scene)
+}
+
+/// Scans the window `w` (local m) of `t`'s raster by bands and sets `t` to read it so;
+/// false (nothing set) when the window holds nodata.
+fn bands(
+    t: &mut crate::scene::TerrainSpec,
+    o: [f64; 2],
+    w: [f64; 4],
+    lo: [f64; 3],
+    hi: [f64; 3],
+) -> Result<bool, InputError> {
+    let bands = band_reader(t, o, w)?;
+    let ds = open(&t.raster)?;
+    let (first, whole, _) = heights_rows(t, &ds, o, w, Some(0..1))?;
+    covers(&t.raster, &first, whole, lo, hi)?;
+    let (shape, per) = band_shape(t, o, w)?;
+    let mut digest = crate::scene::HeightDigest::new(&shape);
+    let mut range = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut r = 0;
+    while r < shape.ny {
+        let (b, _, _) = heights_rows(t, &ds, o, w, Some(r..(r + per).min(shape.ny)))?;
+        if b.holes() > 0 {
+            return Ok(false);
+        }
+        let (a, z) = b.range();
+        range = (range.0.min(a), range.1.max(z));
+        digest.rows(&b.z);
+        r += per;
+    }
+    datum_check(t, range, lo, hi)?;
+    t.read = crate::scene::FieldRead::Bands(crate::scene::WindowFacts {
+        range,
+        digest: digest.finish(),
+        roofs: Vec::new(),
+        grid: [shape.x0, shape.y0, shape.dx, shape.dy],
+    });
+    (t.field, t.filled, t.bands) = (None, Vec::new(), Some(bands));
+    Ok(true)
+}
+
+/// The grid of `t`'s window `w` (local m; its heights not read) and the rows of a band of
+/// about 8 MiB of them.
+fn band_shape(
+    t: &crate::scene::TerrainSpec,
+    o: [f64; 2],
+    w: [f64; 4],
+) -> Result<(HeightField, usize), InputError> {
+    let (first, _, n) = heights_rows(t, &open(&t.raster)?, o, w, Some(0..0))?;
+    let per = ((8 << 20) / (8 * first.nx.max(1))).max(4);
+    Ok((HeightField { ny: n, ..first }, per))
+}
+
+/// [`crate::terrain::Bands`] over `t`'s window `w` (local m): each band as the whole
+/// window's read gives it, its nodata cells given the heights of `t.filled` (the whole
+/// window's fill; a hole not among them is refused).
+fn band_reader(
+    t: &crate::scene::TerrainSpec,
+    o: [f64; 2],
+    w: [f64; 4],
+) -> Result<std::sync::Arc<crate::terrain::Bands>, InputError> {
+    // GDAL's block cache (by default 5 % of the machine's memory) would keep every block a
+    // pass reads: a band's blocks are all a pass reads twice. The user's setting stands.
+    if std::env::var_os("GDAL_CACHEMAX").is_none() {
+        let _ = gdal::config::set_config_option("GDAL_CACHEMAX", "16");
+    }
+    let (shape, per) = band_shape(t, o, w)?;
+    // What a band's read needs of the spec: the raster's path, registration and fill.
+    let spec = crate::scene::TerrainSpec {
+        footprints: None,
+        field: None,
+        bands: None,
+        raised: None,
+        ..t.clone()
+    };
+    let read = move |rows: std::ops::Range<usize>| {
+        let ds = open(&spec.raster).map_err(|e| e.to_string())?;
+        let (mut b, _, _) =
+            heights_rows(&spec, &ds, o, w, Some(rows)).map_err(|e| e.to_string())?;
+        fill_from(&mut b, &spec.filled);
+        match b.holes() {
+            0 => Ok(b),
+            k => Err(format!(
+                "{}: {k} nodata cells in a band of the window that the whole window's read \
+                 did not fill",
+                spec.raster.display()
+            )),
+        }
+    };
+    tracing::debug!(
+        cells = shape.nx * shape.ny,
+        rows_a_band = per,
+        "heights by bands"
+    );
+    let bands = crate::terrain::Bands::new(&shape, per, std::sync::Arc::new(read));
+    Ok(std::sync::Arc::new(bands))
+}
+
+/// Puts the heights the whole window's fill gave (`filled`: (column, row) of the raster)
+/// into the cells of `hf` among them.
+fn fill_from(hf: &mut HeightField, filled: &[([usize; 2], f64)]) {
+    for ([i, j], z) in filled {
+        if (hf.col0..hf.col0 + hf.nx).contains(i) && (hf.row0..hf.row0 + hf.ny).contains(j) {
+            hf.z[(j - hf.row0) * hf.nx + i - hf.col0] = *z;
+        }
+    }
+}
+
+/// The heights of `scene`'s terrain read by bands as a pass needs them, as the whole window
+/// holds them (a rank's, once the blocks are split).
+pub fn read_bands(
+    scene: &crate::scene::Scene,
+) -> Result<std::sync::Arc<crate::terrain::Bands>, InputError> {
+    let t = scene
+        .terrain
+        .as_ref()
+        .ok_or_else(|| InputError::Unreadable {
+            what: "DEM",
+            path: "<scene>".into(),
+            message: "the scene has no terrain".into(),
+        })?;
+    band_reader(t, scene.origin, tank_window(scene))
 }
 
 /// Reads what [`load_scene_terrain`] reads but the heights, which a rank then reads as a
@@ -186,11 +331,7 @@ pub fn read_strip(scene: &crate::scene::Scene, y: (f64, f64)) -> Result<HeightFi
     };
     (w[1], w[3]) = (w[1].max(y.0), w[3].min(y.1).max(w[1].max(y.0)));
     let (mut hf, _) = heights(t, &open(&t.raster)?, scene.origin, w)?;
-    for ([i, j], z) in &t.filled {
-        if (hf.col0..hf.col0 + hf.nx).contains(i) && (hf.row0..hf.row0 + hf.ny).contains(j) {
-            hf.z[(j - hf.row0) * hf.nx + i - hf.col0] = *z;
-        }
-    }
+    fill_from(&mut hf, &t.filled);
     if hf.holes() > 0 {
         return Err(unreadable(
             &t.raster,

@@ -47,81 +47,121 @@ fn grid(
     ds: &Dataset,
     window: Option<[f64; 4]>,
 ) -> Result<(HeightField, [f64; 4]), InputError> {
-    let gt = ds
-        .geo_transform()
-        .map_err(|e| unreadable(path, format!("no geotransform ({e})")))?;
-    if gt[2] != 0.0 || gt[4] != 0.0 {
-        return Err(InputError::Rotated {
-            path: path.into(),
-            gt,
-        });
-    }
-    let band = ds.rasterband(1).map_err(|e| unreadable(path, e))?;
-    let nodata = band.no_data_value();
-    let (nx, ny) = band.size();
-    let north_up = gt[5] < 0.0;
-    let (dx, dy) = (gt[1], gt[5].abs());
-    let y0 = if north_up {
-        gt[3] - ny as f64 * dy
-    } else {
-        gt[3]
-    };
-    let whole = [gt[0], y0, gt[0] + nx as f64 * dx, y0 + ny as f64 * dy];
-    // The window's cells: columns from the west, rows from the south.
-    let span = |lo: f64, hi: f64, o: f64, d: f64, n: usize| {
-        let a = ((lo - o) / d).floor() - WINDOW_PAD as f64;
-        let b = ((hi - o) / d).ceil() + WINDOW_PAD as f64;
-        let (a, b) = (a.clamp(0.0, n as f64), b.clamp(0.0, n as f64));
-        (a as usize, (b as usize).max(a as usize))
-    };
-    let ((c0, c1), (r0, r1)) = match window {
-        Some(w) => (
-            span(w[0], w[2], gt[0], dx, nx),
-            span(w[1], w[3], y0, dy, ny),
-        ),
-        None => ((0, nx), (0, ny)),
-    };
-    let (wx, wy) = (c1 - c0, r1 - r0);
-    // GDAL counts rows from the top line of the file.
-    let top = if north_up { ny - r1 } else { r0 };
-    let mut z = vec![f64::NAN; wx * wy];
-    // In bands of about 8 MiB: GDAL's buffer holds one band, not a second copy of the window
-    // (a window of 10 M cells held 164 MB for its 82 MB of heights).
-    let band_rows = ((8 << 20) / (8 * wx.max(1))).clamp(1, wy.max(1));
-    let mut done = 0;
-    while wx > 0 && done < wy {
-        let n = band_rows.min(wy - done);
-        let buf = band
-            .read_as::<f64>((c0 as isize, (top + done) as isize), (wx, n), (wx, n), None)
-            .map_err(|e| unreadable(path, e))?;
-        let data = buf.data();
-        for r in 0..n {
-            // Row `done + r` of the window from the file's top line.
-            let j = if north_up {
-                wy - 1 - done - r
-            } else {
-                done + r
-            };
-            for i in 0..wx {
-                let v = data[r * wx + i];
-                let hole = !v.is_finite() || nodata.is_some_and(|nd| v == nd);
-                z[j * wx + i] = if hole { f64::NAN } else { v };
-            }
+    let w = Window::of(path, ds, window)?;
+    Ok((w.read(path, ds, 0..w.rows.1 - w.rows.0)?, w.whole))
+}
+
+/// The cells of a raster a window covers.
+struct Window {
+    gt: [f64; 6],
+    /// The raster's columns and rows.
+    size: (usize, usize),
+    /// The window's columns [c0, c1) from the west and rows [r0, r1) from the south.
+    cols: (usize, usize),
+    rows: (usize, usize),
+    /// The raster's south edge, its own coordinates.
+    y0: f64,
+    /// The raster's extent, its own coordinates.
+    whole: [f64; 4],
+}
+
+impl Window {
+    fn of(path: &Path, ds: &Dataset, window: Option<[f64; 4]>) -> Result<Self, InputError> {
+        let gt = ds
+            .geo_transform()
+            .map_err(|e| unreadable(path, format!("no geotransform ({e})")))?;
+        if gt[2] != 0.0 || gt[4] != 0.0 {
+            return Err(InputError::Rotated {
+                path: path.into(),
+                gt,
+            });
         }
-        done += n;
+        let band = ds.rasterband(1).map_err(|e| unreadable(path, e))?;
+        let (nx, ny) = band.size();
+        let (dx, dy) = (gt[1], gt[5].abs());
+        let y0 = if gt[5] < 0.0 {
+            gt[3] - ny as f64 * dy
+        } else {
+            gt[3]
+        };
+        let whole = [gt[0], y0, gt[0] + nx as f64 * dx, y0 + ny as f64 * dy];
+        let span = |lo: f64, hi: f64, o: f64, d: f64, n: usize| {
+            let a = ((lo - o) / d).floor() - WINDOW_PAD as f64;
+            let b = ((hi - o) / d).ceil() + WINDOW_PAD as f64;
+            let (a, b) = (a.clamp(0.0, n as f64), b.clamp(0.0, n as f64));
+            (a as usize, (b as usize).max(a as usize))
+        };
+        let (cols, rows) = match window {
+            Some(w) => (
+                span(w[0], w[2], gt[0], dx, nx),
+                span(w[1], w[3], y0, dy, ny),
+            ),
+            None => ((0, nx), (0, ny)),
+        };
+        Ok(Self {
+            gt,
+            size: (nx, ny),
+            cols,
+            rows,
+            y0,
+            whole,
+        })
     }
-    let hf = HeightField {
-        x0: gt[0],
-        y0,
-        col0: c0,
-        row0: r0,
-        dx,
-        dy,
-        nx: wx,
-        ny: wy,
-        z,
-    };
-    Ok((hf, whole))
+
+    /// The rows `rows` of the window (from its south row) as a height field, read in bands
+    /// of about 8 MiB: GDAL's buffer holds one band, not a second copy of the window (a
+    /// window of 10 M cells held 164 MB for its 82 MB of heights).
+    fn read(
+        &self,
+        path: &Path,
+        ds: &Dataset,
+        rows: std::ops::Range<usize>,
+    ) -> Result<HeightField, InputError> {
+        let band = ds.rasterband(1).map_err(|e| unreadable(path, e))?;
+        let nodata = band.no_data_value();
+        let north_up = self.gt[5] < 0.0;
+        let (c0, wx) = (self.cols.0, self.cols.1 - self.cols.0);
+        let r0 = (self.rows.0 + rows.start).min(self.rows.1);
+        let r1 = (self.rows.0 + rows.end).clamp(r0, self.rows.1);
+        let wy = r1 - r0;
+        // GDAL counts rows from the top line of the file.
+        let top = if north_up { self.size.1 - r1 } else { r0 };
+        let mut z = vec![f64::NAN; wx * wy];
+        let band_rows = ((8 << 20) / (8 * wx.max(1))).clamp(1, wy.max(1));
+        let mut done = 0;
+        while wx > 0 && done < wy {
+            let n = band_rows.min(wy - done);
+            let buf = band
+                .read_as::<f64>((c0 as isize, (top + done) as isize), (wx, n), (wx, n), None)
+                .map_err(|e| unreadable(path, e))?;
+            let data = buf.data();
+            for r in 0..n {
+                // Row `done + r` of the read from the file's top line.
+                let j = if north_up {
+                    wy - 1 - done - r
+                } else {
+                    done + r
+                };
+                for i in 0..wx {
+                    let v = data[r * wx + i];
+                    let hole = !v.is_finite() || nodata.is_some_and(|nd| v == nd);
+                    z[j * wx + i] = if hole { f64::NAN } else { v };
+                }
+            }
+            done += n;
+        }
+        Ok(HeightField {
+            x0: self.gt[0],
+            y0: self.y0,
+            col0: c0,
+            row0: r0,
+            dx: self.gt[1],
+            dy: self.gt[5].abs(),
+            nx: wx,
+            ny: wy,
+            z,
+        })
+    }
 }
 
 /// The heights of `t`'s raster (opened as `ds`) over the window `w` (local m): checked,
@@ -133,6 +173,18 @@ pub(super) fn heights(
     o: [f64; 2],
     w: [f64; 4],
 ) -> Result<(HeightField, [f64; 4]), InputError> {
+    heights_rows(t, ds, o, w, None).map(|(hf, whole, _)| (hf, whole))
+}
+
+/// [`heights`] of the rows `rows` of the window only (from its south row; all if none),
+/// with the count of the window's rows.
+pub(super) fn heights_rows(
+    t: &crate::scene::TerrainSpec,
+    ds: &Dataset,
+    o: [f64; 2],
+    w: [f64; 4],
+    rows: Option<std::ops::Range<usize>>,
+) -> Result<(HeightField, [f64; 4], usize), InputError> {
     // Only the cells the scene samples are read: a city's DEM tile may be many times the
     // tank (local window → the raster's coordinates, node-registered values half a cell on).
     let half = if t.nodes { 0.5 } else { 0.0 };
@@ -146,7 +198,10 @@ pub(super) fn heights(
         w[2] + o[0] + sx,
         w[3] + o[1] + sy,
     ];
-    let (mut hf, whole) = grid(&t.raster, ds, Some(window))?;
+    let win = Window::of(&t.raster, ds, Some(window))?;
+    let n = win.rows.1 - win.rows.0;
+    let mut hf = win.read(&t.raster, ds, rows.unwrap_or(0..n))?;
+    let whole = win.whole;
     let whole = [
         whole[0] - sx - o[0],
         whole[1] - sy - o[1],
@@ -161,7 +216,7 @@ pub(super) fn heights(
     // Local coordinates: the scene's origin subtracted.
     hf.x0 -= o[0];
     hf.y0 -= o[1];
-    Ok((hf, whole))
+    Ok((hf, whole, n))
 }
 
 /// Largest |height| taken as terrain, m: deeper than any ocean trench, higher than any

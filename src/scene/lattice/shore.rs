@@ -76,7 +76,7 @@ impl<const D: usize> Shore<D> {
                 }
             })
             .collect();
-        let spec = scene.terrain.as_ref().filter(|t| t.field.is_some());
+        let spec = scene.terrain.as_ref().filter(|t| t.ground().is_some());
         Self {
             d,
             layers: scene.wall_layers(),

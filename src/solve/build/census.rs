@@ -42,17 +42,20 @@ impl<const D: usize> Census<D> {
         digest: bool,
         comm: &dyn Comm,
     ) -> Result<(Self, Option<RowTable>), DecomposeError> {
-        let mut buf = Vec::new();
+        let (mut buf, mut failed) = (Vec::new(), None);
         if comm.rank() == 0 {
             let table = crate::scene::terrain_table::<D>(scene);
             let c = Self::of_table(scene, digest, table.as_ref());
             let heights = scene.terrain.as_ref().and_then(|t| {
-                let f = t.field.as_ref()?;
-                let facts = crate::scene::WindowFacts {
-                    range: t.field_range()?,
-                    digest: t.field_digest()?,
-                    roofs: Vec::new(),
-                    grid: [f.x0, f.y0, f.dx, f.dy],
+                let facts = match (t.read.facts(), t.field.as_ref()) {
+                    (Some(w), _) => w.clone(),
+                    (None, Some(f)) => crate::scene::WindowFacts {
+                        range: t.field_range()?,
+                        digest: t.field_digest()?,
+                        roofs: Vec::new(),
+                        grid: [f.x0, f.y0, f.dx, f.dy],
+                    },
+                    _ => return None,
                 };
                 Some((facts, t.filled.clone()))
             });
@@ -67,9 +70,18 @@ impl<const D: usize> Census<D> {
                 heights,
                 table,
             };
-            buf = bincode::serialize(&wire).map_err(|e| DecomposeError::Other(e.to_string()))?;
+            // A band of the heights that could not be read ends every rank (the others
+            // read an empty census).
+            failed = bands_error(scene);
+            if failed.is_none() {
+                buf =
+                    bincode::serialize(&wire).map_err(|e| DecomposeError::Other(e.to_string()))?;
+            }
         }
         comm.broadcast(&mut buf);
+        if let Some(e) = failed {
+            return Err(DecomposeError::Other(format!("the terrain's heights: {e}")));
+        }
         let w: Wire = bincode::deserialize(&buf)
             .map_err(|e| DecomposeError::Other(format!("the census from rank 0: {e}")))?;
         let arr =
@@ -181,4 +193,10 @@ pub(super) fn build_with<const D: usize>(
         Some(t) => build_rows_where::<D>(scene, t, 0..t.rows(), keep),
         None => build_particles_where::<D>(scene, keep),
     }
+}
+
+/// The first band of a terrain's heights that could not be read, when they are read by
+/// bands ([`crate::terrain::Bands`]).
+pub(super) fn bands_error(scene: &Scene) -> Option<String> {
+    scene.terrain.as_ref()?.bands.as_ref()?.error()
 }

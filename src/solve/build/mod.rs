@@ -13,7 +13,6 @@
 use super::dist::DecomposeError;
 use super::Simulation;
 use crate::forcing::inflow::Inflow;
-use crate::parallel::columns::owned_rows;
 use crate::parallel::graph::{particle_weight, split};
 use crate::parallel::{BlockMap, Comm};
 use crate::particles::{ParticleKind, ParticleSet};
@@ -142,24 +141,12 @@ impl<const D: usize> Simulation<D> {
                         roofs: t.roofs().to_vec(),
                         ..facts
                     };
-                    let s = with_strip(scene, facts, filled);
-                    let y = hull(strip_y(t, rows.clone()), build_margin(scene));
-                    local = Some(read_into(s, read, y)?);
+                    local = Some(with_bands(scene, facts, filled, read)?);
                 }
                 let s = local.as_ref().unwrap_or(scene);
                 let built = build_rows_where::<D>(s, t, rows, &mut |x, _, _| mine(x));
-                // The run reads the heights only under the hazard cells this rank owns (a
-                // rectangle of their own), at the end: those rows replace the build's.
-                if let (Some(s), Some(read)) = (local.take(), strips) {
-                    let g = super::record::hazard_run::grid_of(&s);
-                    local = Some(match owned_rows(&g, comm.size(), me) {
-                        Some((a, b)) if scene.hazard.every > 0 => {
-                            let y = (g.y0 + a as f64 * g.cell, g.y0 + b as f64 * g.cell);
-                            let m = map_margin(scene, grid.halo_width());
-                            read_into(s, read, hull(y, m))?
-                        }
-                        _ => s,
-                    });
+                if let Some(e) = local.as_ref().and_then(census::bands_error) {
+                    return Err(DecomposeError::Other(format!("the terrain's heights: {e}")));
                 }
                 built
             }
@@ -197,58 +184,24 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
-/// How far (m) beyond the rows it builds a rank reads the heights: the rows the column pass
-/// makes around a row (the wall layers and the fill's next row), a few spacings.
-fn build_margin(scene: &Scene) -> f64 {
-    (scene.wall_layers() + 3) as f64 * scene.spacing
-}
-
-/// How far (m) beyond its hazard cells a rank reads the heights: the ring of cells their
-/// stencil reads (at most the kernel's support, the halo) and two cells.
-fn map_margin(scene: &Scene, halo: f64) -> f64 {
-    2.0 * scene.hazard_cell() + halo
-}
-
-/// The y interval (m) of the lattice rows `rows` of `table`.
-fn strip_y(table: &RowTable, rows: std::ops::Range<usize>) -> (f64, f64) {
-    let (a, b) = (rows.start, rows.end.max(rows.start + 1) - 1);
-    (table.y_of(a), table.y_of(b))
-}
-
-/// The interval `a` widened by `m` each way.
-fn hull(a: (f64, f64), m: f64) -> (f64, f64) {
-    (a.0 - m, a.1 + m)
-}
-
-/// `s` with its terrain's heights over the rows at y within `y` (m), read by `read`.
-fn read_into(
-    mut s: Scene,
-    read: &super::StripReader,
-    y: (f64, f64),
-) -> Result<Scene, DecomposeError> {
-    if let Some(t) = s.terrain.as_mut() {
-        t.field = None;
-    }
-    let hf = (read.0)(&s, y).map_err(DecomposeError::Other)?;
-    tracing::debug!(y = ?y, cells = hf.z.len(), "this rank's strip of the heights");
-    if let Some(t) = s.terrain.as_mut() {
-        t.field = Some(std::sync::Arc::new(hf));
-    }
-    Ok(s)
-}
-
-/// `scene` ready for a strip of its terrain's heights: what the strip keeps of the whole
-/// window, and the heights its fill gave the nodata cells.
-fn with_strip(
+/// `scene` with its terrain's heights read by bands (`read`) instead of held: what they keep
+/// of the whole window, and the heights its fill gave the nodata cells.
+fn with_bands(
     scene: &Scene,
     facts: crate::scene::WindowFacts,
     filled: Vec<([usize; 2], f64)>,
-) -> Scene {
+    read: &super::StripReader,
+) -> Result<Scene, DecomposeError> {
     let mut s = scene.clone();
     if let Some(t) = s.terrain.as_mut() {
-        (t.field, t.read, t.filled) = (None, crate::scene::FieldRead::Strip(facts), filled);
+        (t.field, t.read, t.filled) = (None, crate::scene::FieldRead::Bands(facts), filled);
+        t.bands = None;
     }
-    s
+    let bands = (read.0)(&s).map_err(DecomposeError::Other)?;
+    if let Some(t) = s.terrain.as_mut() {
+        t.bands = Some(bands);
+    }
+    Ok(s)
 }
 
 /// Where the block map of a run built by block comes from.
@@ -275,8 +228,10 @@ fn share_carries<const D: usize>(
     let mut buf = Vec::new();
     if comm.rank() == 0 {
         add_fill_carries::<D>(scene, table, starts);
-        buf = bincode::serialize(table.carries())
-            .map_err(|e| DecomposeError::Other(e.to_string()))?;
+        if census::bands_error(scene).is_none() {
+            buf = bincode::serialize(table.carries())
+                .map_err(|e| DecomposeError::Other(e.to_string()))?;
+        }
     }
     comm.broadcast(&mut buf);
     let c = bincode::deserialize(&buf)
@@ -315,7 +270,11 @@ fn split_blocks<const D: usize>(
             false
         });
         let w: Vec<_> = load.into_iter().collect();
-        match split(&mut map, &w, comm.size()) {
+        let cut = match census::bands_error(scene) {
+            Some(e) => Err(format!("the terrain's heights: {e}")),
+            None => split(&mut map, &w, comm.size()).map_err(|e| e.to_string()),
+        };
+        match cut {
             Ok(cut) => {
                 tracing::info!(
                     ranks = comm.size(),

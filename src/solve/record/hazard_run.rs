@@ -114,7 +114,8 @@ impl<const D: usize> Simulation<D> {
             }
         };
         let global = |k: usize| window.as_ref().map_or(k, |w| w.global(&grid, k));
-        let field = scene.terrain.as_ref().and_then(|t| t.field.as_ref());
+        // The ground a row at a time from the south: over bands, each read once.
+        let field = scene.terrain.as_ref().and_then(|t| t.ground());
         let ground = (0..grid.len())
             .map(|k| {
                 let c = whole.centre(global(k));

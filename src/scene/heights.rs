@@ -1,0 +1,88 @@
+//! What a scene holds of its terrain raster's heights ([`FieldRead`]): the whole window over
+//! the tank, a rank's strip of it, or bands read as a pass needs them, and what a strip or
+//! the bands keep of the whole window ([`WindowFacts`]; docs/decisions.md "Scaling model").
+
+use serde::{Deserialize, Serialize};
+
+/// What the terrain's `field` holds of the raster's window over the tank, and what a strip
+/// keeps of the whole window (docs/decisions.md "Scaling model").
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum FieldRead {
+    /// The whole window (or nothing read yet).
+    #[default]
+    Whole,
+    /// Nothing yet: a rank reads its strip once the blocks are split.
+    Deferred,
+    /// A strip of the rows of the window.
+    Strip(WindowFacts),
+    /// None held: its `bands` reads them a band at a time (rank 0's census).
+    Bands(WindowFacts),
+}
+
+/// What a strip of the heights, or their bands, keep of the whole window over the tank.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct WindowFacts {
+    /// The whole window's lowest and highest height, m.
+    pub range: (f64, f64),
+    /// SHA-256 of the whole window's heights (`TerrainSpec::field_digest`).
+    pub digest: String,
+    /// Each footprint's roof, m, as the whole window gave it (a footprint's mean ground plus
+    /// its height; none yet for bands, whose census makes them).
+    pub roofs: Vec<f64>,
+    /// The raster's grid: x0, y0 (local m), dx, dy (m) ([`crate::terrain::HeightField`]).
+    pub grid: [f64; 4],
+}
+
+impl FieldRead {
+    /// The raster's grid (x0, y0, dx, dy; local m) a strip keeps of the whole window.
+    pub fn grid(&self) -> Option<[f64; 4]> {
+        self.facts().map(|w| w.grid)
+    }
+
+    /// What a strip or the bands keep of the whole window.
+    pub fn facts(&self) -> Option<&WindowFacts> {
+        match self {
+            FieldRead::Strip(w) | FieldRead::Bands(w) => Some(w),
+            _ => None,
+        }
+    }
+
+    /// The roofs a strip keeps of the whole window.
+    pub fn roofs(&self) -> Option<&[f64]> {
+        self.facts().map(|w| &w.roofs[..]).filter(|r| !r.is_empty())
+    }
+}
+
+/// SHA-256 of a window's heights (`TerrainSpec::field_digest`): its grid, then its heights'
+/// bits row by row from the south, fed whole or a band of rows at a time.
+pub struct HeightDigest(sha2::Sha256);
+
+impl HeightDigest {
+    /// A digest of the window with `shape`'s grid (its heights not read).
+    pub fn new(shape: &crate::terrain::HeightField) -> Self {
+        use sha2::Digest;
+        let f = shape;
+        let mut h = sha2::Sha256::new();
+        for v in [f.x0, f.y0, f.dx, f.dy] {
+            h.update(v.to_le_bytes());
+        }
+        for n in [f.col0, f.row0, f.nx, f.ny] {
+            h.update((n as u64).to_le_bytes());
+        }
+        Self(h)
+    }
+
+    /// The next rows' heights.
+    pub fn rows(&mut self, z: &[f64]) {
+        use sha2::Digest;
+        for v in z {
+            self.0.update(v.to_le_bytes());
+        }
+    }
+
+    /// The hex digest.
+    pub fn finish(self) -> String {
+        use sha2::Digest;
+        format!("{:x}", self.0.finalize())
+    }
+}
