@@ -166,3 +166,74 @@ fn the_footprints_filter_keeps_the_buildings_of_reading_every_feature() {
     let expected: Vec<&String> = every.iter().filter(|l| labels.contains(l)).collect();
     assert_eq!(kept.iter().collect::<Vec<_>>(), expected);
 }
+
+/// The heights read by bands of a few rows (how every rank of a run on ranks reads them,
+/// rank 0's census included) give the whole window's census bit for bit: the row table
+/// (identifiers, roofs, connected water), the particles' digest and the buildings' roofs,
+/// on the lattice (Merewether) and on the ground (merewether-study). The scan gives the
+/// whole window's range, digest and nodata fill.
+#[test]
+fn heights_read_by_bands_give_the_whole_windows_census() {
+    use runup::scene::{FieldRead, WindowFacts};
+    for site in ["merewether", "merewether-study"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("pipeline/sites")
+            .join(site)
+            .join("scene.toml");
+        let whole = runup::rasterize::load(&path, Some(4.0)).unwrap();
+        let tw = whole.terrain.as_ref().unwrap();
+        let mut scanned = runup::scene::Scene::load(&path).unwrap();
+        scanned.spacing = 4.0;
+        runup::io::dem::load_scene_terrain_banded(&mut scanned).unwrap();
+        let ts = scanned.terrain.as_ref().unwrap();
+        assert!(
+            ts.field.is_none() && ts.bands.is_some(),
+            "{site}: held whole"
+        );
+        // The window's nodata filled hole by hole, each component in its own box: the whole
+        // window's fill, bit for bit.
+        let bits = |f: &[([usize; 2], f64)]| {
+            let mut v: Vec<_> = f.iter().map(|(c, z)| (c[1], c[0], z.to_bits())).collect();
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(bits(&ts.filled), bits(&tw.filled), "{site}: the fill");
+        assert!(!tw.filled.is_empty(), "{site}: holes to fill");
+        assert_eq!(ts.field_digest(), tw.field_digest(), "{site}");
+        assert_eq!(ts.field_range(), tw.field_range(), "{site}");
+        // Bands of 5 rows with the whole window's facts and fill.
+        let f = tw.field.as_ref().unwrap();
+        let facts = WindowFacts {
+            range: tw.field_range().unwrap(),
+            digest: tw.field_digest().unwrap(),
+            roofs: Vec::new(),
+            grid: [f.x0, f.y0, f.dx, f.dy],
+        };
+        let mut banded = whole.clone();
+        let t = banded.terrain.as_mut().unwrap();
+        (t.field, t.read) = (None, FieldRead::Bands(facts));
+        let bands = runup::io::dem::read_bands_of(&banded, Some(5)).unwrap();
+        banded.terrain.as_mut().unwrap().bands = Some(bands.clone());
+        let table = runup::scene::terrain_table::<3>(&whole).unwrap();
+        assert_eq!(
+            runup::scene::terrain_table::<3>(&banded),
+            Some(table),
+            "{site}"
+        );
+        // Many bands, each read as a pass reached it (bands of 5 rows, the DEM at 1 m under
+        // lattice rows 4 m apart: a new band every row of a pass).
+        assert!(bands.reads() > f.ny / 5, "{site}: {} bands", bands.reads());
+        let census = |s: &runup::scene::Scene| runup::solve::build::Census::<3>::of(s, true);
+        assert_eq!(census(&banded).digest, census(&whole).digest, "{site}");
+        assert_eq!(census(&banded).counts, census(&whole).counts, "{site}");
+        let roofs = |s: &runup::scene::Scene| runup::scene::scene_buildings(s, 3).unwrap().3;
+        let r = roofs(&whole);
+        assert!(r.iter().any(|z| z.is_finite()), "{site}: roofs");
+        let same = roofs(&banded)
+            .iter()
+            .zip(&r)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{site}: the roofs");
+        assert!(bands.error().is_none());
+    }
+}

@@ -67,9 +67,9 @@ pub fn respawn(ranks: usize) -> Result<ExitCode, Error> {
     ))
 }
 
-/// Reads the scene's terrain: on a rank other than 0 of a run that reads strips (`strips`),
-/// all but the heights, which it reads once the blocks are split; on its rank 0, the
-/// heights by bands as the census's passes need them; else whole. An error ends
+/// Reads the scene's terrain: on the ranks of a run that reads strips (`strips`), the
+/// heights by bands as the passes need them (rank 0 scans them once, or reads them whole
+/// to fill nodata, and tells the others: [`share_bands`]); else whole. An error ends
 /// every rank, since the others would wait for rank 0's census.
 pub(super) fn load_terrain(
     s: &mut crate::scene::Scene,
@@ -82,11 +82,63 @@ pub(super) fn load_terrain(
         (true, _) => crate::io::dem::load_scene_terrain_deferred(s),
         _ => crate::io::dem::load_scene_terrain(s),
     };
-    if let (Err(e), Some(r)) = (&loaded, ranks.filter(|r| r.0.size() > 1)) {
+    let ranks = ranks.filter(|r| r.0.size() > 1);
+    let loaded = match (loaded, ranks) {
+        (Ok(()), Some(r)) if strips => share_bands(s, &*r.0),
+        (l, _) => l,
+    };
+    if let (Err(e), Some(r)) = (&loaded, ranks) {
         eprintln!("error (rank {} of {}): {e}", r.0.rank(), r.0.size());
         r.0.abort(1);
     }
     loaded
+}
+
+/// Rank 0's facts of the heights (their range, digest and grid; the heights a nodata fill
+/// gave) to every rank, which then reads them by bands: a rank holds one band, and every
+/// rank has the run's identity before the split (a resume checks it). Rank 0 drops the
+/// whole window it read to fill nodata. Collective.
+fn share_bands(
+    s: &mut crate::scene::Scene,
+    comm: &dyn crate::parallel::Comm,
+) -> Result<(), crate::io::error::InputError> {
+    type Facts = (crate::scene::WindowFacts, Vec<([usize; 2], f64)>);
+    let mut buf = Vec::new();
+    if comm.rank() == 0 {
+        let facts: Option<Facts> = s.terrain.as_ref().and_then(|t| {
+            let w = match (t.read.facts(), t.field.as_deref()) {
+                (Some(w), _) => w.clone(),
+                (None, Some(f)) => crate::scene::WindowFacts {
+                    range: t.field_range()?,
+                    digest: t.field_digest()?,
+                    roofs: Vec::new(),
+                    grid: [f.x0, f.y0, f.dx, f.dy],
+                },
+                _ => return None,
+            };
+            Some((w, t.filled.clone()))
+        });
+        buf = bincode::serialize(&facts).unwrap_or_default();
+    }
+    comm.broadcast(&mut buf);
+    let facts: Option<Facts> =
+        bincode::deserialize(&buf).map_err(|e| crate::io::error::InputError::Unreadable {
+            what: "DEM",
+            path: "<rank 0>".into(),
+            message: format!("the heights' facts from rank 0: {e}"),
+        })?;
+    let Some((w, filled)) = facts else {
+        return Ok(());
+    };
+    if let Some(t) = s.terrain.as_mut() {
+        let read = crate::scene::FieldRead::Bands(w);
+        (t.field, t.read, t.filled, t.bands) = (None, read, filled, None);
+    }
+    let bands = crate::io::dem::read_bands(s)?;
+    if let Some(t) = s.terrain.as_mut() {
+        t.bands = Some(bands);
+    }
+    Ok(())
 }
 
 /// How a rank reads the heights by bands (`io::dem::read_bands`).

@@ -198,10 +198,9 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     s.validate()?;
     crate::rasterize::check_memory(&s, &record.scene)?;
     let ranks = parallel::world()?;
-    // A fresh run on ranks reads the terrain's heights as strips, each rank its own once
-    // the blocks are split; rank 0 reads them whole first, for the census.
-    let strips = resume.is_none()
-        && (a.particles.is_none() || a.partition.is_some())
+    // A run on ranks (fresh or resumed) reads the terrain's heights by bands on every rank,
+    // as the passes need them: no rank holds the window.
+    let strips = (a.particles.is_none() || a.partition.is_some())
         && ranks.as_ref().is_some_and(|r| r.0.size() > 1)
         && crate::solve::Simulation::<3>::reads_strips(&s);
     super::parallel::load_terrain(&mut s, strips, ranks.as_ref())?;

@@ -53,7 +53,7 @@ pub fn run_scene_owned<const D: usize>(
                     None => super::build::Split::Metis,
                 },
             };
-            let strips = opts.strips.as_ref().filter(|_| head.is_none());
+            let strips = opts.strips.as_ref();
             let (sim, counts, strip) =
                 Simulation::<D>::from_scene_strips(scene, r.0.clone(), split, strips)?;
             local = strip;

@@ -6,6 +6,7 @@ use crate::terrain::HeightField;
 use gdal::spatial_ref::{AxisMappingStrategy, SpatialRef};
 use raster::{covers, heights, heights_rows, open, unreadable};
 
+mod holes;
 mod raster;
 
 pub use raster::{read_heightfield, write_tile, MAX_ABS_HEIGHT};
@@ -188,8 +189,10 @@ pub fn load_scene_terrain_banded(scene: &mut crate::scene::Scene) -> Result<(), 
     load_friction(scene)
 }
 
-/// Scans the window `w` (local m) of `t`'s raster by bands and sets `t` to read it so;
-/// false (nothing set) when the window holds nodata.
+/// Scans the window `w` (local m) of `t`'s raster by bands and sets `t` to read it so,
+/// its nodata filled component by component (`holes.rs`); false (nothing set) when the
+/// window is to be read whole: holes under the tank that `nodata = "error"` refuses, or
+/// holes too many or too wide to fill so.
 fn bands(
     t: &mut crate::scene::TerrainSpec,
     o: [f64; 2],
@@ -197,33 +200,76 @@ fn bands(
     lo: [f64; 3],
     hi: [f64; 3],
 ) -> Result<bool, InputError> {
-    let bands = band_reader(t, o, w)?;
+    small_cache();
     let ds = open(&t.raster)?;
-    let (first, whole, _) = heights_rows(t, &ds, o, w, Some(0..1))?;
+    let (first, whole, _) = heights_rows(t, &ds, o, w, Some(0..1), None)?;
     covers(&t.raster, &first, whole, lo, hi)?;
     let (shape, per) = band_shape(t, o, w)?;
-    let mut digest = crate::scene::HeightDigest::new(&shape);
-    let mut range = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut r = 0;
-    while r < shape.ny {
-        let (b, _, _) = heights_rows(t, &ds, o, w, Some(r..(r + per).min(shape.ny)))?;
-        if b.holes() > 0 {
+    let scan = |filled: &[([usize; 2], f64)], holes: &mut Vec<[usize; 2]>| {
+        let mut digest = crate::scene::HeightDigest::new(&shape);
+        let mut range = (f64::INFINITY, f64::NEG_INFINITY);
+        for r in (0..shape.ny).step_by(per) {
+            let rows = r..(r + per).min(shape.ny);
+            let (mut b, _, _) = heights_rows(t, &ds, o, w, Some(rows), None)?;
+            fill_from(&mut b, filled);
+            for (k, v) in b.z.iter().enumerate() {
+                if !v.is_finite() && holes.len() <= shape.nx * shape.ny / 8 {
+                    holes.push([b.col0 + k % b.nx, b.row0 + k / b.nx]);
+                }
+            }
+            let (a, z) = b.range();
+            range = (range.0.min(a), range.1.max(z));
+            digest.rows(&b.z);
+        }
+        Ok::<_, InputError>((range, digest.finish()))
+    };
+    let mut holes = Vec::new();
+    let (range, mut digest) = scan(&[], &mut holes)?;
+    let mut filled = Vec::new();
+    if !holes.is_empty() {
+        // The whole read refuses holes under the tank, with their count.
+        let under = |[i, j]: [usize; 2]| {
+            let (x, y) = (
+                shape.centre_x(i - shape.col0),
+                shape.centre_y(j - shape.row0),
+            );
+            let (mx, my) = (shape.dx, shape.dy);
+            x >= lo[0] - mx && x <= hi[0] + mx && y >= lo[1] - my && y <= hi[1] + my
+        };
+        let refused =
+            t.nodata == crate::scene::NodataPolicy::Error && holes.iter().any(|&c| under(c));
+        if refused || holes.len() > shape.nx * shape.ny / 8 {
             return Ok(false);
         }
-        let (a, z) = b.range();
-        range = (range.0.min(a), range.1.max(z));
-        digest.rows(&b.z);
-        r += per;
+        let read = |rows, cols| heights_rows(t, &ds, o, w, Some(rows), Some(cols)).map(|h| h.0);
+        match holes::fill_components(&holes, &shape, read)? {
+            Some(f) => filled = f,
+            None => return Ok(false),
+        }
+        // The digest of the heights as filled (the range is the same: a fill is a mean).
+        digest = scan(&filled, &mut Vec::new())?.1;
     }
     datum_check(t, range, lo, hi)?;
+    tracing::info!(holes = filled.len(), "terrain heights scanned by bands");
     t.read = crate::scene::FieldRead::Bands(crate::scene::WindowFacts {
         range,
-        digest: digest.finish(),
+        digest,
         roofs: Vec::new(),
         grid: [shape.x0, shape.y0, shape.dx, shape.dy],
     });
-    (t.field, t.filled, t.bands) = (None, Vec::new(), Some(bands));
+    t.filled = filled;
+    let bands = band_reader(t, o, w, None)?;
+    (t.field, t.bands) = (None, Some(bands));
     Ok(true)
+}
+
+/// GDAL's block cache (by default 5 % of the machine's memory) would keep every block a
+/// pass reads, where a band's blocks are all a pass reads twice: 16 MB unless the user set
+/// `GDAL_CACHEMAX`.
+fn small_cache() {
+    if std::env::var_os("GDAL_CACHEMAX").is_none() {
+        let _ = gdal::config::set_config_option("GDAL_CACHEMAX", "16");
+    }
 }
 
 /// The grid of `t`'s window `w` (local m; its heights not read) and the rows of a band of
@@ -233,7 +279,7 @@ fn band_shape(
     o: [f64; 2],
     w: [f64; 4],
 ) -> Result<(HeightField, usize), InputError> {
-    let (first, _, n) = heights_rows(t, &open(&t.raster)?, o, w, Some(0..0))?;
+    let (first, _, n) = heights_rows(t, &open(&t.raster)?, o, w, Some(0..0), None)?;
     let per = ((8 << 20) / (8 * first.nx.max(1))).max(4);
     Ok((HeightField { ny: n, ..first }, per))
 }
@@ -245,13 +291,11 @@ fn band_reader(
     t: &crate::scene::TerrainSpec,
     o: [f64; 2],
     w: [f64; 4],
+    rows: Option<usize>,
 ) -> Result<std::sync::Arc<crate::terrain::Bands>, InputError> {
-    // GDAL's block cache (by default 5 % of the machine's memory) would keep every block a
-    // pass reads: a band's blocks are all a pass reads twice. The user's setting stands.
-    if std::env::var_os("GDAL_CACHEMAX").is_none() {
-        let _ = gdal::config::set_config_option("GDAL_CACHEMAX", "16");
-    }
+    small_cache();
     let (shape, per) = band_shape(t, o, w)?;
+    let per = rows.unwrap_or(per);
     // What a band's read needs of the spec: the raster's path, registration and fill.
     let spec = crate::scene::TerrainSpec {
         footprints: None,
@@ -263,7 +307,7 @@ fn band_reader(
     let read = move |rows: std::ops::Range<usize>| {
         let ds = open(&spec.raster).map_err(|e| e.to_string())?;
         let (mut b, _, _) =
-            heights_rows(&spec, &ds, o, w, Some(rows)).map_err(|e| e.to_string())?;
+            heights_rows(&spec, &ds, o, w, Some(rows), None).map_err(|e| e.to_string())?;
         fill_from(&mut b, &spec.filled);
         match b.holes() {
             0 => Ok(b),
@@ -293,10 +337,18 @@ fn fill_from(hf: &mut HeightField, filled: &[([usize; 2], f64)]) {
     }
 }
 
-/// The heights of `scene`'s terrain read by bands as a pass needs them, as the whole window
-/// holds them (a rank's, once the blocks are split).
+/// The heights of `scene`'s terrain read by bands (of about 8 MiB) as a pass needs them, as
+/// the whole window holds them: a rank's, once it knows their facts.
 pub fn read_bands(
     scene: &crate::scene::Scene,
+) -> Result<std::sync::Arc<crate::terrain::Bands>, InputError> {
+    read_bands_of(scene, None)
+}
+
+/// [`read_bands`] in bands of `rows` rows (at least 4) if given.
+pub fn read_bands_of(
+    scene: &crate::scene::Scene,
+    rows: Option<usize>,
 ) -> Result<std::sync::Arc<crate::terrain::Bands>, InputError> {
     let t = scene
         .terrain
@@ -306,7 +358,7 @@ pub fn read_bands(
             path: "<scene>".into(),
             message: "the scene has no terrain".into(),
         })?;
-    band_reader(t, scene.origin, tank_window(scene))
+    band_reader(t, scene.origin, tank_window(scene), rows)
 }
 
 /// Reads what [`load_scene_terrain`] reads but the heights, which a rank then reads as a

@@ -48,7 +48,7 @@ fn grid(
     window: Option<[f64; 4]>,
 ) -> Result<(HeightField, [f64; 4]), InputError> {
     let w = Window::of(path, ds, window)?;
-    Ok((w.read(path, ds, 0..w.rows.1 - w.rows.0)?, w.whole))
+    Ok((w.read(path, ds, 0..w.rows.1 - w.rows.0, None)?, w.whole))
 }
 
 /// The cells of a raster a window covers.
@@ -108,19 +108,23 @@ impl Window {
         })
     }
 
-    /// The rows `rows` of the window (from its south row) as a height field, read in bands
-    /// of about 8 MiB: GDAL's buffer holds one band, not a second copy of the window (a
-    /// window of 10 M cells held 164 MB for its 82 MB of heights).
+    /// The rows `rows` of the window (from its south row), of its columns `cols` (from its
+    /// west column; all if none), as a height field, read in bands of about 8 MiB: GDAL's
+    /// buffer holds one band, not a second copy of the window (a window of 10 M cells held
+    /// 164 MB for its 82 MB of heights).
     fn read(
         &self,
         path: &Path,
         ds: &Dataset,
         rows: std::ops::Range<usize>,
+        cols: Option<std::ops::Range<usize>>,
     ) -> Result<HeightField, InputError> {
         let band = ds.rasterband(1).map_err(|e| unreadable(path, e))?;
         let nodata = band.no_data_value();
         let north_up = self.gt[5] < 0.0;
-        let (c0, wx) = (self.cols.0, self.cols.1 - self.cols.0);
+        let cols = cols.unwrap_or(0..self.cols.1 - self.cols.0);
+        let c0 = (self.cols.0 + cols.start).min(self.cols.1);
+        let wx = (self.cols.0 + cols.end).clamp(c0, self.cols.1) - c0;
         let r0 = (self.rows.0 + rows.start).min(self.rows.1);
         let r1 = (self.rows.0 + rows.end).clamp(r0, self.rows.1);
         let wy = r1 - r0;
@@ -173,17 +177,19 @@ pub(super) fn heights(
     o: [f64; 2],
     w: [f64; 4],
 ) -> Result<(HeightField, [f64; 4]), InputError> {
-    heights_rows(t, ds, o, w, None).map(|(hf, whole, _)| (hf, whole))
+    heights_rows(t, ds, o, w, None, None).map(|(hf, whole, _)| (hf, whole))
 }
 
-/// [`heights`] of the rows `rows` of the window only (from its south row; all if none),
-/// with the count of the window's rows.
+/// [`heights`] of the rows `rows` of the window only (from its south row; all if none) and
+/// of its columns `cols` (from its west column; all if none), with the count of the
+/// window's rows.
 pub(super) fn heights_rows(
     t: &crate::scene::TerrainSpec,
     ds: &Dataset,
     o: [f64; 2],
     w: [f64; 4],
     rows: Option<std::ops::Range<usize>>,
+    cols: Option<std::ops::Range<usize>>,
 ) -> Result<(HeightField, [f64; 4], usize), InputError> {
     // Only the cells the scene samples are read: a city's DEM tile may be many times the
     // tank (local window → the raster's coordinates, node-registered values half a cell on).
@@ -200,7 +206,7 @@ pub(super) fn heights_rows(
     ];
     let win = Window::of(&t.raster, ds, Some(window))?;
     let n = win.rows.1 - win.rows.0;
-    let mut hf = win.read(&t.raster, ds, rows.unwrap_or(0..n))?;
+    let mut hf = win.read(&t.raster, ds, rows.unwrap_or(0..n), cols)?;
     let whole = win.whole;
     let whole = [
         whole[0] - sx - o[0],
