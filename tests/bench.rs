@@ -149,12 +149,18 @@ fn quick_bench_writes_every_field_it_promises() {
         c["census_peak_bytes"].as_f64().unwrap() < 0.1 * 57.0 * cols as f64,
         "{c}"
     );
-    // A rank of 8 reads the eighth of the rows it builds and the column pass's margin.
-    let (strip, window) = (
-        c["strip_cells"].as_f64().unwrap(),
+    // Over bands a pass holds one band of the window; the table reads every band at least
+    // once, a rank of 8 about an eighth of them (its rows and the column pass's margin).
+    let (band, window) = (
+        c["band_cells"].as_f64().unwrap(),
         c["window_cells"].as_f64().unwrap(),
     );
-    assert!(strip > 0.125 * cols as f64 && strip < 0.15 * window, "{c}");
+    let (nt, ns) = (
+        c["table_bands"].as_f64().unwrap(),
+        c["strip_bands"].as_f64().unwrap(),
+    );
+    assert!(band < 0.1 * window && nt * band >= window, "{c}");
+    assert!(ns >= 1.0 && ns * band < 0.25 * window, "{c}");
     // The site row: 1 and 2 threads and 2 ranks of 1 thread, with the active set and with
     // every particle, the same fluid, fewer particles in the arrays with the active set.
     let sites = j["site"].as_array().unwrap();

@@ -324,7 +324,7 @@ fn verify_on_two_ranks_writes_the_serial_json() {
 }
 
 /// The default Merewether site at 4 m for 2 s on 4 and 8 ranks (the lattice), and the study's
-/// scene for 3 s on 4 (the ground, nodata filled): each rank reads its strips of the heights
+/// scene for 3 s on 4 (the ground, nodata filled): each rank reads the heights by bands
 /// and keeps the hazard cells of its own columns, yet the maps, the gauges, the forces and
 /// the final state are the serial run's bit for bit (the column sums are exact in fixed point).
 #[test]

@@ -158,11 +158,18 @@ pub struct TerrainCensusBench {
     pub strip_rows: usize,
     /// Wall time of building the middle eighth's rows from the table, keeping none, s.
     pub strip_s: f64,
-    /// DEM cells of the whole window over the tank, and of the eighth's strip (its rows and
-    /// the column pass's margin), which is all a rank of 8 reads for its build.
+    /// DEM cells of the whole window over the tank.
     pub window_cells: usize,
-    /// DEM cells of the eighth's strip.
-    pub strip_cells: usize,
+    /// DEM cells of a band of 64 rows: all of the heights a pass over bands of them holds.
+    pub band_cells: usize,
+    /// Wall time of the row table with the heights read by those bands, s.
+    pub bands_table_s: f64,
+    /// Bands the table's passes read.
+    pub table_bands: usize,
+    /// Wall time of building the middle eighth's rows over bands, s.
+    pub bands_strip_s: f64,
+    /// Bands the eighth's build read.
+    pub strip_bands: usize,
 }
 
 /// A census over a 2000 × 2000 m tile of 1 m cells at d = 1 m (1000 × 1000 quick): a beach
@@ -207,14 +214,31 @@ pub fn terrain_census(quick: bool) -> Result<TerrainCensusBench, crate::Error> {
     let t = Instant::now();
     crate::scene::build_rows_where::<3>(&s, &table, strip.clone(), &mut |_, _, _| false);
     let strip_s = t.elapsed().as_secs_f64();
-    let m = (s.wall_layers() + 3) as f64 * s.spacing;
-    let y = (table.y_of(strip.start) - m, table.y_of(strip.end - 1) + m);
-    let strip_cells = crate::io::dem::read_strip(&s, y)?.z.len();
-    let window_cells = s
+    let (window_cells, nx) = s
         .terrain
         .as_ref()
         .and_then(|t| t.field.as_ref())
-        .map_or(0, |f| f.z.len());
+        .map_or((0, 0), |f| (f.z.len(), f.nx));
+    // The same with the heights read by bands of 64 rows, as every rank of a run on ranks
+    // reads them (the table rank 0's census makes, then a rank's eighth).
+    let mut b = s.clone();
+    let (band_rows, tb) = (64, b.terrain.as_mut().ok_or("no terrain")?);
+    let f = tb.field.take().ok_or("no heights")?;
+    tb.read = crate::scene::FieldRead::Bands(crate::scene::WindowFacts {
+        range: f.range(),
+        grid: [f.x0, f.y0, f.dx, f.dy],
+        ..Default::default()
+    });
+    let bands = crate::io::dem::read_bands_of(&b, Some(band_rows))?;
+    b.terrain.as_mut().ok_or("no terrain")?.bands = Some(bands.clone());
+    let t = Instant::now();
+    if crate::scene::terrain_table::<3>(&b).as_ref() != Some(&table) {
+        return Err("the bands give another row table".into());
+    }
+    let (bands_table_s, table_bands) = (t.elapsed().as_secs_f64(), bands.reads());
+    let t = Instant::now();
+    crate::scene::build_rows_where::<3>(&b, &table, strip.clone(), &mut |_, _, _| false);
+    let (bands_strip_s, strip_bands) = (t.elapsed().as_secs_f64(), bands.reads() - table_bands);
     Ok(TerrainCensusBench {
         columns,
         particles,
@@ -226,7 +250,11 @@ pub fn terrain_census(quick: bool) -> Result<TerrainCensusBench, crate::Error> {
         strip_rows: strip.len(),
         strip_s,
         window_cells,
-        strip_cells,
+        band_cells: band_rows * nx,
+        bands_table_s,
+        table_bands,
+        bands_strip_s,
+        strip_bands,
     })
     .and_then(|b| {
         std::fs::remove_dir_all(&dir)?;

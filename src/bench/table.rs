@@ -287,13 +287,17 @@ pub fn run_all(out: &Path, quick: bool) -> Result<(), Error> {
         census.grid_bytes as f64 / 1e6
     );
     println!(
-        "a rank of 8 by strips: the row table in {:.2} s; {} of {} rows built in {:.2} s from {} of the window's {} DEM cells",
+        "a rank of 8: the row table in {:.2} s; {} of {} rows built in {:.2} s; over bands of {} of the window's {} DEM cells: {:.2} s ({} bands) and {:.2} s ({} bands)",
         census.table_s,
         census.strip_rows,
         census.rows,
         census.strip_s,
-        census.strip_cells,
-        census.window_cells
+        census.band_cells,
+        census.window_cells,
+        census.bands_table_s,
+        census.table_bands,
+        census.bands_strip_s,
+        census.strip_bands
     );
     let (bw1, bw2) = stream_bandwidth();
     println!(

@@ -362,37 +362,8 @@ pub fn read_bands_of(
 }
 
 /// Reads what [`load_scene_terrain`] reads but the heights, which a rank then reads as a
-/// strip ([`read_strip`]) once the blocks are split.
+/// band at a time ([`read_bands`]) once rank 0 tells it their facts.
 pub fn load_scene_terrain_deferred(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
     load_terrain(scene, Read::Deferred)?;
     load_friction(scene)
-}
-
-/// The heights of `scene`'s raster over the rows of its window over the tank whose y lies
-/// in `y` (local m, widened by the window's pad), as the whole window holds them, bit for
-/// bit: a rank's strip, its nodata cells given the heights the whole window's fill gave them
-/// (`scene`'s [`crate::scene::TerrainSpec::filled`]; a hole not among them is refused).
-pub fn read_strip(scene: &crate::scene::Scene, y: (f64, f64)) -> Result<HeightField, InputError> {
-    let mut w = tank_window(scene);
-    let Some(t) = scene.terrain.as_ref() else {
-        return Err(InputError::Unreadable {
-            what: "DEM",
-            path: "<scene>".into(),
-            message: "the scene has no terrain".into(),
-        });
-    };
-    (w[1], w[3]) = (w[1].max(y.0), w[3].min(y.1).max(w[1].max(y.0)));
-    let (mut hf, _) = heights(t, &open(&t.raster)?, scene.origin, w)?;
-    fill_from(&mut hf, &t.filled);
-    if hf.holes() > 0 {
-        return Err(unreadable(
-            &t.raster,
-            format!(
-                "{} nodata cells in a rank's strip of the window that the whole window's \
-                 read did not fill",
-                hf.holes()
-            ),
-        ));
-    }
-    Ok(hf)
 }
