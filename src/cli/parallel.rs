@@ -67,24 +67,24 @@ pub fn respawn(ranks: usize) -> Result<ExitCode, Error> {
     ))
 }
 
-/// Reads the scene's terrain: on the ranks of a run that reads strips (`strips`), the
+/// Reads the scene's terrain: on the ranks of a run that reads bands (`bands`), the
 /// heights by bands as the passes need them (rank 0 scans them once, or reads them whole
 /// to fill nodata, and tells the others: [`share_bands`]); else whole. An error ends
 /// every rank, since the others would wait for rank 0's census.
 pub(super) fn load_terrain(
     s: &mut crate::scene::Scene,
-    strips: bool,
+    bands: bool,
     ranks: Option<&crate::parallel::Ranks>,
 ) -> Result<(), crate::io::error::InputError> {
     let rank = ranks.map_or(0, |r| r.0.rank());
-    let loaded = match (strips, rank) {
+    let loaded = match (bands, rank) {
         (true, 0) => crate::io::dem::load_scene_terrain_banded(s),
         (true, _) => crate::io::dem::load_scene_terrain_deferred(s),
         _ => crate::io::dem::load_scene_terrain(s),
     };
     let ranks = ranks.filter(|r| r.0.size() > 1);
     let loaded = match (loaded, ranks) {
-        (Ok(()), Some(r)) if strips => share_bands(s, &*r.0),
+        (Ok(()), Some(r)) if bands => share_bands(s, &*r.0),
         (l, _) => l,
     };
     if let (Err(e), Some(r)) = (&loaded, ranks) {
@@ -142,8 +142,8 @@ fn share_bands(
 }
 
 /// How a rank reads the heights by bands (`io::dem::read_bands`).
-pub(super) fn strip_reader() -> crate::solve::StripReader {
-    crate::solve::StripReader(std::sync::Arc::new(|s| {
+pub(super) fn bands_reader() -> crate::solve::BandReader {
+    crate::solve::BandReader(std::sync::Arc::new(|s| {
         crate::io::dem::read_bands(s).map_err(|e| e.to_string())
     }))
 }

@@ -200,10 +200,10 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     let ranks = parallel::world()?;
     // A run on ranks (fresh or resumed) reads the terrain's heights by bands on every rank,
     // as the passes need them: no rank holds the window.
-    let strips = (a.particles.is_none() || a.partition.is_some())
+    let bands = (a.particles.is_none() || a.partition.is_some())
         && ranks.as_ref().is_some_and(|r| r.0.size() > 1)
-        && crate::solve::Simulation::<3>::reads_strips(&s);
-    super::parallel::load_terrain(&mut s, strips, ranks.as_ref())?;
+        && crate::solve::Simulation::<3>::reads_bands(&s);
+    super::parallel::load_terrain(&mut s, bands, ranks.as_ref())?;
     if let Some(k) = record.scheme {
         s.scheme.method = k;
     }
@@ -281,7 +281,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         pair_list_mib: a.pair_list_mib,
         lanes: a.lanes.lanes(),
         keep_shares: true,
-        strips: strips.then(super::parallel::strip_reader),
+        bands: bands.then(super::parallel::bands_reader),
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).

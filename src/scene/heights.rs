@@ -1,25 +1,24 @@
 //! What a scene holds of its terrain raster's heights ([`FieldRead`]): the whole window over
-//! the tank, a rank's strip of it, or bands read as a pass needs them, and what a strip or
-//! the bands keep of the whole window ([`WindowFacts`]; docs/decisions.md "Scaling model").
+//! the tank, or bands read as a pass needs them, and what the bands keep of the whole
+//! window ([`WindowFacts`]; docs/decisions.md "Scaling model").
 
 use serde::{Deserialize, Serialize};
 
-/// What the terrain's `field` holds of the raster's window over the tank, and what a strip
-/// keeps of the whole window (docs/decisions.md "Scaling model").
+/// What the terrain's `field` holds of the raster's window over the tank, and what the
+/// bands keep of the whole window (docs/decisions.md "Scaling model").
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum FieldRead {
     /// The whole window (or nothing read yet).
     #[default]
     Whole,
-    /// Nothing yet: a rank reads its strip once the blocks are split.
+    /// Nothing yet: a rank reads the heights by bands once rank 0 tells it their facts.
     Deferred,
-    /// A strip of the rows of the window.
-    Strip(WindowFacts),
-    /// None held: its `bands` reads them a band at a time (rank 0's census).
+    /// None held: the terrain's `bands` reads them a band at a time (every rank of a run on
+    /// ranks).
     Bands(WindowFacts),
 }
 
-/// What a strip of the heights, or their bands, keep of the whole window over the tank.
+/// What the bands of the heights keep of the whole window over the tank.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct WindowFacts {
     /// The whole window's lowest and highest height, m.
@@ -27,27 +26,27 @@ pub struct WindowFacts {
     /// SHA-256 of the whole window's heights (`TerrainSpec::field_digest`).
     pub digest: String,
     /// Each footprint's roof, m, as the whole window gave it (a footprint's mean ground plus
-    /// its height; none yet for bands, whose census makes them).
+    /// its height; none before rank 0's census made them).
     pub roofs: Vec<f64>,
     /// The raster's grid: x0, y0 (local m), dx, dy (m) ([`crate::terrain::HeightField`]).
     pub grid: [f64; 4],
 }
 
 impl FieldRead {
-    /// The raster's grid (x0, y0, dx, dy; local m) a strip keeps of the whole window.
+    /// The raster's grid (x0, y0, dx, dy; local m) the bands keep of the whole window.
     pub fn grid(&self) -> Option<[f64; 4]> {
         self.facts().map(|w| w.grid)
     }
 
-    /// What a strip or the bands keep of the whole window.
+    /// What the bands keep of the whole window.
     pub fn facts(&self) -> Option<&WindowFacts> {
         match self {
-            FieldRead::Strip(w) | FieldRead::Bands(w) => Some(w),
+            FieldRead::Bands(w) => Some(w),
             _ => None,
         }
     }
 
-    /// The roofs a strip keeps of the whole window.
+    /// The roofs the bands keep of the whole window (none before the census made them).
     pub fn roofs(&self) -> Option<&[f64]> {
         self.facts().map(|w| &w.roofs[..]).filter(|r| !r.is_empty())
     }

@@ -70,15 +70,15 @@ pub struct TerrainSpec {
     /// The raised blocks, found by the io layer when the field is read.
     #[serde(skip)]
     pub raised: Option<Arc<crate::terrain::RaisedBlocks>>,
-    /// What the io layer read: the whole window over the tank, or a strip of it (a rank's).
+    /// What the io layer read: the whole window over the tank, or its facts for bands.
     #[serde(skip)]
     pub read: FieldRead,
     /// The window read band by band as a pass needs it, when `field` holds none of it
-    /// (rank 0's census of a run whose ranks read strips).
+    /// (every rank of a run on ranks).
     #[serde(skip)]
     pub bands: Option<Arc<crate::terrain::Bands>>,
     /// The window's nodata cells the io layer filled: (column, row from the south) of the
-    /// raster and height, m, as the whole window's fill made them (a strip takes them).
+    /// raster and height, m, as the whole window's fill made them (a band takes them).
     #[serde(skip)]
     pub filled: Vec<([usize; 2], f64)>,
 }

@@ -41,14 +41,14 @@ pub struct RunOptions {
     pub keep_shares: bool,
     /// On ranks, how each reads a terrain's heights by bands once the blocks are split
     /// (default none: the scene's heights as loaded, whole on every rank).
-    pub strips: Option<StripReader>,
+    pub bands: Option<BandReader>,
 }
 
 /// Reads the heights of a scene's terrain by bands, as a pass needs them and as the whole
 /// window holds them (the io layer's `read_bands`): a rank then holds one band of them.
 #[derive(Clone)]
 #[allow(clippy::type_complexity)]
-pub struct StripReader(
+pub struct BandReader(
     pub  std::sync::Arc<
         dyn Fn(&crate::scene::Scene) -> Result<std::sync::Arc<crate::terrain::Bands>, String>
             + Send
@@ -56,9 +56,9 @@ pub struct StripReader(
     >,
 );
 
-impl std::fmt::Debug for StripReader {
+impl std::fmt::Debug for BandReader {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("StripReader")
+        f.write_str("BandReader")
     }
 }
 

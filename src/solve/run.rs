@@ -10,7 +10,7 @@ use super::{Simulation, SolveError};
 use crate::scene::Scene;
 use std::time::Instant;
 
-pub use super::outcome::{RunOptions, RunResult, StripReader};
+pub use super::outcome::{BandReader, RunOptions, RunResult};
 pub use super::sample::Sample;
 
 /// Builds and runs a validated scene in `D` dimensions.
@@ -21,8 +21,8 @@ pub fn run_scene<const D: usize>(
     run_scene_owned(scene.clone(), opts)
 }
 
-/// [`run_scene`] of a scene it may drop: a rank that reads its strip of the terrain's heights
-/// frees the whole window it held for the census (`opts.strips`).
+/// [`run_scene`] of a scene it may drop: a rank that reads the terrain's heights by bands
+/// (`opts.bands`) runs on with the scene its build made for them.
 pub fn run_scene_owned<const D: usize>(
     whole: Scene,
     opts: &RunOptions,
@@ -53,20 +53,20 @@ pub fn run_scene_owned<const D: usize>(
                     None => super::build::Split::Metis,
                 },
             };
-            let strips = opts.strips.as_ref();
-            let (sim, counts, strip) =
-                Simulation::<D>::from_scene_strips(scene, r.0.clone(), split, strips)?;
-            local = strip;
+            let bands = opts.bands.as_ref();
+            let (sim, counts, banded) =
+                Simulation::<D>::from_scene_bands(scene, r.0.clone(), split, bands)?;
+            local = banded;
             (sim, counts)
         }
         None => Simulation::<D>::from_scene(scene)?,
     };
-    // A rank that read its strip of the heights runs on with it (the maps' ground, the
+    // A rank that reads the heights by bands runs on with them (the maps' ground, the
     // loads' bases); its identity is the whole window's, as every rank's.
     let scene = match local {
-        Some(strip) => {
+        Some(banded) => {
             drop(whole);
-            strip
+            banded
         }
         None => whole,
     };

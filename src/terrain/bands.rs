@@ -1,5 +1,5 @@
 //! Where a pass of the column builder reads the ground ([`Ground`]): a height field held
-//! whole (or a rank's strip), or the raster's window read a band of rows at a time as the
+//! whole, or the raster's window read a band of rows at a time as the
 //! pass goes north ([`Bands`]), so that the process making the census never holds the
 //! whole window (docs/decisions.md "Scaling model"). Every pass reads the rows from the
 //! south, so a pass reads each band once.
@@ -16,7 +16,7 @@ pub type RowRead = dyn Fn(Range<usize>) -> Result<HeightField, String> + Send + 
 /// The ground a pass samples.
 #[derive(Clone, Copy)]
 pub enum Ground<'a> {
-    /// A field held in memory (the whole window, or the strip a pass stays within).
+    /// A field held in memory (the whole window, or a part a pass stays within).
     Field(&'a HeightField),
     /// The window read by bands as the pass needs them.
     Bands(&'a Bands),

@@ -77,7 +77,7 @@ impl VerifyOptions {
     /// JSON and PNG), this process's ranks.
     pub fn run_options(&self) -> RunOptions {
         RunOptions {
-            strips: None,
+            bands: None,
             out_dir: None,
             progress: self.progress,
             ranks: self.ranks.clone(),

@@ -1,5 +1,5 @@
 //! A scene's terrain read through GDAL: the CRS (or the scene's override), the heights over
-//! the tank (or a rank's strip of them), the footprints and friction regions.
+//! the tank (or by bands of rows), the footprints and friction regions.
 
 use crate::io::error::InputError;
 use crate::terrain::HeightField;
@@ -182,8 +182,9 @@ fn datum_check(
 
 /// Reads what [`load_scene_terrain`] reads, but the heights only as bands: one pass over
 /// the window's rows for their range and digest, then [`crate::scene::TerrainSpec::bands`]
-/// reads a band whenever a pass of the builder reaches it (rank 0's census of a run whose
-/// ranks read strips: it never holds the whole window). A window with nodata is read whole.
+/// reads a band whenever a pass of the builder reaches it (rank 0 of a run on ranks: it
+/// never holds the whole window). A window with holes too many or too wide to fill by their
+/// components is read whole.
 pub fn load_scene_terrain_banded(scene: &mut crate::scene::Scene) -> Result<(), InputError> {
     load_terrain(scene, Read::Bands)?;
     load_friction(scene)

@@ -7,7 +7,7 @@ use crate::parallel::Comm;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::{build_particles_where, build_rows_where, RowTable, Scene};
 
-/// What a strip keeps of the whole window's heights, and the heights the window's fill gave
+/// What the bands keep of the whole window's heights, and the heights the window's fill gave
 /// its nodata cells ((column, row) of the raster, m).
 pub type Heights = (crate::scene::WindowFacts, Vec<([usize; 2], f64)>);
 
@@ -28,7 +28,7 @@ pub struct Census<const D: usize> {
     pub digest: Option<String>,
     /// The scene's deepest water, m ([`Scene::max_depth`]: it sets α).
     pub max_depth: f64,
-    /// What a strip keeps of the terrain's heights (their range and digest), and the
+    /// What the bands keep of the terrain's heights (their range and digest), and the
     /// heights the fill gave nodata cells, from a census that read them whole
     /// ([`Census::shared`]; none from [`Census::of`]).
     pub heights: Option<Heights>,

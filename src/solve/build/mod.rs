@@ -71,13 +71,13 @@ impl<const D: usize> Simulation<D> {
         comm: Rc<dyn Comm>,
         split: Split<'_>,
     ) -> Result<(Self, [usize; 3]), DecomposeError> {
-        Self::from_scene_strips(scene, comm, split, None).map(|(s, c, _)| (s, c))
+        Self::from_scene_bands(scene, comm, split, None).map(|(s, c, _)| (s, c))
     }
 
-    /// True when a run of `scene` on ranks reads its terrain's heights as strips, each rank
-    /// the rows under its own blocks ([`Simulation::from_scene_strips`]): a 3-D terrain built
-    /// by block without raised blocks (they are found over the whole window).
-    pub fn reads_strips(scene: &Scene) -> bool {
+    /// True when a run of `scene` on ranks reads its terrain's heights by bands on every
+    /// rank ([`Simulation::from_scene_bands`]): a 3-D terrain built by block without raised
+    /// blocks (they are found over the whole window).
+    pub fn reads_bands(scene: &Scene) -> bool {
         scene.dim == 3
             && Self::builds_by_block(scene)
             && scene
@@ -86,15 +86,14 @@ impl<const D: usize> Simulation<D> {
                 .is_some_and(|t| t.raised_buildings.is_none())
     }
 
-    /// [`Simulation::from_scene_split`], each rank reading with `strips` (if given, and
-    /// [`Simulation::reads_strips`]) its strip of the terrain's heights once the blocks are
-    /// split: rank 0 alone needs them whole, for the census. Returns besides the scene with
-    /// this rank's strip, for the rest of the run.
-    pub fn from_scene_strips(
+    /// [`Simulation::from_scene_split`], each rank reading the terrain's heights with
+    /// `bands` (if given, and [`Simulation::reads_bands`]) a band at a time, with the roofs
+    /// rank 0's census made. Returns besides that scene, for the rest of the run.
+    pub fn from_scene_bands(
         scene: &Scene,
         comm: Rc<dyn Comm>,
         split: Split<'_>,
-        strips: Option<&super::StripReader>,
+        bands: Option<&super::BandReader>,
     ) -> Result<(Self, [usize; 3], Option<Scene>), DecomposeError> {
         let partition = match &split {
             Split::File(p) => Some(*p),
@@ -135,7 +134,7 @@ impl<const D: usize> Simulation<D> {
                     (0..comm.size() as u32).map(|q| rows_of(q).start).collect();
                 let rows = rows_of(me);
                 share_carries::<D>(scene, t, &starts, &*comm)?;
-                let read = strips.filter(|_| Self::reads_strips(scene));
+                let read = bands.filter(|_| Self::reads_bands(scene));
                 if let (Some(read), Some((facts, filled))) = (read, c.heights.clone()) {
                     let facts = crate::scene::WindowFacts {
                         roofs: t.roofs().to_vec(),
@@ -190,7 +189,7 @@ fn with_bands(
     scene: &Scene,
     facts: crate::scene::WindowFacts,
     filled: Vec<([usize; 2], f64)>,
-    read: &super::StripReader,
+    read: &super::BandReader,
 ) -> Result<Scene, DecomposeError> {
     let mut s = scene.clone();
     if let Some(t) = s.terrain.as_mut() {

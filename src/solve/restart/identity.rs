@@ -48,12 +48,12 @@ impl RunIdentity {
         let mut s = scene.clone();
         s.end_time = 0.0;
         // The heights by their digest, not their debug form (a city's DEM would make a string
-        // of gigabytes on every rank); a strip's is the whole window's, so that every rank
+        // of gigabytes on every rank); the bands' is the whole window's, so that every rank
         // of a run has the same identity. The raised blocks follow from the heights.
         if let Some(t) = s.terrain.as_mut() {
             let digest = t.field_digest().unwrap_or_default();
             (t.field, t.raised, t.filled, t.bands) = (None, None, Vec::new(), None);
-            t.read = crate::scene::FieldRead::Strip(crate::scene::WindowFacts {
+            t.read = crate::scene::FieldRead::Bands(crate::scene::WindowFacts {
                 digest,
                 ..Default::default()
             });
