@@ -147,3 +147,16 @@ pub(super) fn bands_reader() -> crate::solve::BandReader {
         crate::io::dem::read_bands(s).map_err(|e| e.to_string())
     }))
 }
+
+/// The census of `s` made on rank 0 and broadcast (with the particles' digest if `digest`):
+/// its counts (fluid, wall, dummy) and total with the inflow buffer, and the census kept
+/// for the run. Collective.
+pub(super) fn census<const D: usize>(
+    s: &crate::scene::Scene,
+    digest: bool,
+    comm: &dyn crate::parallel::Comm,
+) -> Result<(([usize; 3], usize), crate::solve::Prepared), Error> {
+    let c = crate::solve::build::Census::<D>::shared(s, digest, comm)?;
+    let n = c.0.with_buffer(s);
+    Ok((n, crate::solve::Prepared(std::sync::Arc::new(c))))
+}

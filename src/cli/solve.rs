@@ -221,16 +221,17 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     let census = resume.is_none()
         && (a.particles.is_none() || a.partition.is_some())
         && ranks.as_ref().is_some_and(|r| r.0.size() > 1);
+    let mut prepared = None;
     if census && crate::solve::Simulation::<3>::builds_by_block(&s) {
-        // Rank 0 counts, the others wait for its figures.
+        // Rank 0 counts, the others wait for its figures; the run takes the same census.
         let comm = &*ranks.as_ref().ok_or("no ranks")?.0;
-        let (counts, total) = if s.dim == 2 {
-            let (c, _) = crate::solve::build::Census::<2>::shared(&s, false, comm)?;
-            c.with_buffer(&s)
+        let digest = a.partition.is_some();
+        let ((counts, total), p) = if s.dim == 2 {
+            parallel::census::<2>(&s, digest, comm)?
         } else {
-            let (c, _) = crate::solve::build::Census::<3>::shared(&s, false, comm)?;
-            c.with_buffer(&s)
+            parallel::census::<3>(&s, digest, comm)?
         };
+        prepared = Some(p);
         crate::rasterize::no_fluid_check(&s, counts[0])?;
         output_fits(&out, &s, total)?;
     } else if resume.is_none() || a.particles.is_some() {
@@ -282,6 +283,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         lanes: a.lanes.lanes(),
         keep_shares: true,
         bands: bands.then(super::parallel::bands_reader),
+        census: prepared,
     };
     // Steps per binding Δt limit (the whole record) and per count of Jacobi sweeps (this
     // process: a resumed run counts from its checkpoint on).

@@ -17,7 +17,7 @@ pub use record::{hazard_run, probe_csv, probes, runup_line};
 use record::{progress, recorder, sample};
 use restart::rollback;
 pub use restart::{checkpoint, identity};
-pub use run::{run_scene, run_scene_owned, BandReader, RunOptions, RunResult};
+pub use run::{run_scene, run_scene_owned, BandReader, Prepared, RunOptions, RunResult};
 
 use crate::neighbour::CellGrid;
 use crate::particles::ParticleSet;

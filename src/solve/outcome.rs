@@ -42,6 +42,20 @@ pub struct RunOptions {
     /// On ranks, how each reads a terrain's heights by bands once the blocks are split
     /// (default none: the scene's heights as loaded, whole on every rank).
     pub bands: Option<BandReader>,
+    /// On ranks, the census the command already made of this scene on rank 0, so that the
+    /// run does not walk the scene again for it (default none: the run makes it).
+    pub census: Option<Prepared>,
+}
+
+/// A census made before the run of the same scene: `(Census<D>, Option<RowTable>)` of the
+/// run's dimension, as [`super::build::Census::shared`] returns it.
+#[derive(Clone)]
+pub struct Prepared(pub std::sync::Arc<dyn std::any::Any + Send + Sync>);
+
+impl std::fmt::Debug for Prepared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Prepared")
+    }
 }
 
 /// Reads the heights of a scene's terrain by bands, as a pass needs them and as the whole

@@ -10,7 +10,7 @@ use super::{Simulation, SolveError};
 use crate::scene::Scene;
 use std::time::Instant;
 
-pub use super::outcome::{BandReader, RunOptions, RunResult};
+pub use super::outcome::{BandReader, Prepared, RunOptions, RunResult};
 pub use super::sample::Sample;
 
 /// Builds and runs a validated scene in `D` dimensions.
@@ -54,8 +54,9 @@ pub fn run_scene_owned<const D: usize>(
                 },
             };
             let bands = opts.bands.as_ref();
+            let census = opts.census.as_ref().filter(|_| head.is_none());
             let (sim, counts, banded) =
-                Simulation::<D>::from_scene_bands(scene, r.0.clone(), split, bands)?;
+                Simulation::<D>::from_scene_bands(scene, r.0.clone(), split, bands, census)?;
             local = banded;
             (sim, counts)
         }

@@ -78,6 +78,7 @@ impl VerifyOptions {
     pub fn run_options(&self) -> RunOptions {
         RunOptions {
             bands: None,
+            census: None,
             out_dir: None,
             progress: self.progress,
             ranks: self.ranks.clone(),

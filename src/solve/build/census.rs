@@ -12,6 +12,7 @@ use crate::scene::{build_particles_where, build_rows_where, RowTable, Scene};
 pub type Heights = (crate::scene::WindowFacts, Vec<([usize; 2], f64)>);
 
 /// What the builder would make of a scene, counted without keeping a particle.
+#[derive(Clone)]
 pub struct Census<const D: usize> {
     /// Bounding box of the particles (lo, hi), m (zeros without particles).
     pub lo: [f64; D],

@@ -71,7 +71,7 @@ impl<const D: usize> Simulation<D> {
         comm: Rc<dyn Comm>,
         split: Split<'_>,
     ) -> Result<(Self, [usize; 3]), DecomposeError> {
-        Self::from_scene_bands(scene, comm, split, None).map(|(s, c, _)| (s, c))
+        Self::from_scene_bands(scene, comm, split, None, None).map(|(s, c, _)| (s, c))
     }
 
     /// True when a run of `scene` on ranks reads its terrain's heights by bands on every
@@ -88,19 +88,29 @@ impl<const D: usize> Simulation<D> {
 
     /// [`Simulation::from_scene_split`], each rank reading the terrain's heights with
     /// `bands` (if given, and [`Simulation::reads_bands`]) a band at a time, with the roofs
-    /// rank 0's census made. Returns besides that scene, for the rest of the run.
+    /// rank 0's census made, or that of `prepared` (the same scene's, with the particles'
+    /// digest if a partition file is to be checked). Returns besides that scene, for the
+    /// rest of the run.
     pub fn from_scene_bands(
         scene: &Scene,
         comm: Rc<dyn Comm>,
         split: Split<'_>,
         bands: Option<&super::BandReader>,
+        prepared: Option<&super::Prepared>,
     ) -> Result<(Self, [usize; 3], Option<Scene>), DecomposeError> {
         let partition = match &split {
             Split::File(p) => Some(*p),
             _ => None,
         };
         let grid = scene.scheme.cell_grid::<D>(scene.spacing);
-        let (c, mut table) = Census::<D>::shared(scene, partition.is_some(), &*comm)?;
+        // Every rank has the same prepared census (broadcast), so all take the same branch.
+        let ready = prepared
+            .and_then(|p| p.0.downcast_ref::<(Census<D>, Option<RowTable>)>())
+            .filter(|(c, _)| partition.is_none() || c.digest.is_some());
+        let (c, mut table) = match ready {
+            Some(r) => r.clone(),
+            None => Census::<D>::shared(scene, partition.is_some(), &*comm)?,
+        };
         let alpha = scene
             .scheme
             .resolve_alpha(scene.spacing, D, c.max_depth)
