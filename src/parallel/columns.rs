@@ -35,16 +35,6 @@ pub(super) struct Split {
     pub(super) rects: Vec<[usize; 4]>,
 }
 
-/// The rows `[j0, j1)` of the hazard raster `grid` whose cells rank `me` of `ranks` owns
-/// (its rectangle of [`ColumnOwners`]); none if it owns none.
-pub fn owned_rows(grid: &HazardGrid, ranks: usize, me: u32) -> Option<(usize, usize)> {
-    let r = Split::new(grid.nx, grid.ny, ranks)
-        .rects
-        .get(me as usize)
-        .copied()?;
-    (r[0] < r[1] && r[2] < r[3]).then_some((r[2], r[3]))
-}
-
 impl Split {
     /// The split of an `nx` × `ny` raster over `ranks` ranks.
     pub(super) fn new(nx: usize, ny: usize, ranks: usize) -> Self {
