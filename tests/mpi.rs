@@ -323,21 +323,22 @@ fn verify_on_two_ranks_writes_the_serial_json() {
     assert_eq!(json[1]["ranks"], 2);
 }
 
-/// The default Merewether site at 4 m for 2 s on 4 and 8 ranks (the lattice), and the study's
-/// scene for 3 s on 4 (the ground, nodata filled): each rank reads the heights by bands
-/// and keeps the hazard cells of its own columns, yet the maps, the gauges, the forces and
-/// the final state are the serial run's bit for bit (the column sums are exact in fixed point).
+/// Merewether at 4 m for 2 s on 4 and 8 ranks (the lattice), the study's scene for 3 s on 4
+/// (the ground, nodata filled), Seaside at 0.2 m for 8 s on 2 (raised blocks): each rank
+/// reads the heights by bands and keeps the hazard cells of its own columns, yet the maps,
+/// the gauges, the forces and the final state are the serial run's bit for bit.
 #[test]
 fn hazard_maps_and_gauges_on_4_and_8_ranks_are_the_serial_ones() {
-    site_on_ranks("merewether", "2", &[4, 8], 1000);
-    site_on_ranks("merewether-study", "3", &[4], 30);
+    site_on_ranks("merewether", "4", "2", &[4, 8], 1000);
+    site_on_ranks("merewether-study", "4", "3", &[4], 30);
+    site_on_ranks("seaside", "0.2", "8", &[2], 30);
 }
 
-fn site_on_ranks(site: &str, end: &str, nps: &[usize], forces: usize) {
+fn site_on_ranks(site: &str, res: &str, end: &str, nps: &[usize], forces: usize) {
     let scene =
         Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("pipeline/sites/{site}/scene.toml"));
     let tmp = tempfile::tempdir().unwrap();
-    let args = ["--res", "4", "--end-time", end];
+    let args = ["--res", res, "--end-time", end];
     let serial = tmp.path().join("serial");
     let o = runup_command()
         .args(["--threads", "1", "solve"])

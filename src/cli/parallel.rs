@@ -95,14 +95,16 @@ pub(super) fn load_terrain(
 }
 
 /// Rank 0's facts of the heights (their range, digest and grid; the heights a nodata fill
-/// gave) to every rank, which then reads them by bands: a rank holds one band, and every
-/// rank has the run's identity before the split (a resume checks it). Rank 0 drops the
-/// whole window it read to fill nodata. Collective.
+/// gave; the raised blocks, as runs of cells) to every rank, which then reads them by
+/// bands: a rank holds one band, and every rank has the run's identity before the split (a
+/// resume checks it). Rank 0 drops the whole window it read to fill nodata or to find the
+/// raised blocks. Collective.
 fn share_bands(
     s: &mut crate::scene::Scene,
     comm: &dyn crate::parallel::Comm,
 ) -> Result<(), crate::io::error::InputError> {
-    type Facts = (crate::scene::WindowFacts, Vec<([usize; 2], f64)>);
+    type Raised = Option<crate::terrain::RaisedBlocks>;
+    type Facts = (crate::scene::WindowFacts, Vec<([usize; 2], f64)>, Raised);
     let mut buf = Vec::new();
     if comm.rank() == 0 {
         let facts: Option<Facts> = s.terrain.as_ref().and_then(|t| {
@@ -116,7 +118,7 @@ fn share_bands(
                 },
                 _ => return None,
             };
-            Some((w, t.filled.clone()))
+            Some((w, t.filled.clone(), t.raised.as_deref().cloned()))
         });
         buf = bincode::serialize(&facts).unwrap_or_default();
     }
@@ -127,12 +129,13 @@ fn share_bands(
             path: "<rank 0>".into(),
             message: format!("the heights' facts from rank 0: {e}"),
         })?;
-    let Some((w, filled)) = facts else {
+    let Some((w, filled, raised)) = facts else {
         return Ok(());
     };
     if let Some(t) = s.terrain.as_mut() {
         let read = crate::scene::FieldRead::Bands(w);
         (t.field, t.read, t.filled, t.bands) = (None, read, filled, None);
+        t.raised = raised.map(std::sync::Arc::new);
     }
     let bands = crate::io::dem::read_bands(s)?;
     if let Some(t) = s.terrain.as_mut() {

@@ -88,6 +88,14 @@ pub fn run_scene_owned<const D: usize>(
             .and_then(|_| sim.hazard_accumulators(scene)),
         ..Default::default()
     };
+    // The maps' ground came through the bands: a band that could not be read ends the run.
+    if let Some(e) = scene
+        .terrain
+        .as_ref()
+        .and_then(|t| t.bands.as_ref()?.error())
+    {
+        return Err(format!("the terrain's heights: {e}").into());
+    }
     if let Some((mut cp, path)) = head.take() {
         let dir = path.parent().unwrap_or(std::path::Path::new("."));
         // A decomposed run's head keeps the accumulators' scalars and its parts the cells:

@@ -11,7 +11,7 @@ use super::HeightField;
 use std::collections::VecDeque;
 
 /// One raised block.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RaisedBlock {
     /// Name: `block k` (1-based, in order of the first cell from the south-west).
     pub label: String,
@@ -24,13 +24,14 @@ pub struct RaisedBlock {
 }
 
 /// The raised blocks of a height field and the block of each cell.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RaisedBlocks {
     /// The blocks; block id k (1-based) is `blocks[k − 1]`.
     pub blocks: Vec<RaisedBlock>,
-    /// Block id per cell of the field's window (row-major from the south, as the field), 0:
-    /// ground.
-    pub cell: Vec<u32>,
+    /// Per row of the field's window (from the south), the runs [i0, i1) of its cells under
+    /// one block and the block's id (cells of none: ground). Runs, not a grid of the
+    /// window, so that rank 0 can send them to every rank that reads the heights by bands.
+    pub runs: Vec<Vec<(u32, u32, u32)>>,
     /// The field's grid: x0, y0, dx, dy (local m: the whole raster's origin) and the window's
     /// nx, ny.
     pub grid: ([f64; 4], [usize; 2]),
@@ -47,7 +48,9 @@ impl RaisedBlocks {
         if i < c0 as f64 || j < r0 as f64 || i as usize >= c0 + nx || j as usize >= r0 + ny {
             return 0;
         }
-        self.cell[(j as usize - r0) * nx + i as usize - c0]
+        let (i, row) = ((i as usize - c0) as u32, &self.runs[j as usize - r0]);
+        let k = row.partition_point(|r| r.1 <= i);
+        row.get(k).filter(|r| r.0 <= i).map_or(0, |r| r.2)
     }
 }
 
@@ -182,9 +185,26 @@ pub fn raised_blocks(
     cell.iter_mut()
         .filter(|c| **c == u32::MAX)
         .for_each(|c| *c = 0);
+    let runs = cell
+        .chunks(nx.max(1))
+        .map(|row| {
+            let mut out = Vec::new();
+            let mut i = 0;
+            while i < row.len() {
+                let (id, a) = (row[i], i);
+                while i < row.len() && row[i] == id {
+                    i += 1;
+                }
+                if id != 0 {
+                    out.push((a as u32, i as u32, id));
+                }
+            }
+            out
+        })
+        .collect();
     RaisedBlocks {
         blocks,
-        cell,
+        runs,
         grid: ([hf.x0, hf.y0, hf.dx, hf.dy], [nx, ny]),
         offset: [hf.col0, hf.row0],
     }

@@ -192,8 +192,9 @@ pub fn load_scene_terrain_banded(scene: &mut crate::scene::Scene) -> Result<(), 
 
 /// Scans the window `w` (local m) of `t`'s raster by bands and sets `t` to read it so,
 /// its nodata filled component by component (`holes.rs`); false (nothing set) when the
-/// window is to be read whole: holes under the tank that `nodata = "error"` refuses, or
-/// holes too many or too wide to fill so.
+/// window is to be read whole: raised blocks to find (an opening filter over the window),
+/// holes under the tank that `nodata = "error"` refuses, or holes too many or too wide to
+/// fill so.
 fn bands(
     t: &mut crate::scene::TerrainSpec,
     o: [f64; 2],
@@ -201,6 +202,9 @@ fn bands(
     lo: [f64; 3],
     hi: [f64; 3],
 ) -> Result<bool, InputError> {
+    if t.raised_buildings.is_some() {
+        return Ok(false);
+    }
     small_cache();
     let ds = open(&t.raster)?;
     let (first, whole, _) = heights_rows(t, &ds, o, w, Some(0..1), None)?;

@@ -75,15 +75,9 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// True when a run of `scene` on ranks reads its terrain's heights by bands on every
-    /// rank ([`Simulation::from_scene_bands`]): a 3-D terrain built by block without raised
-    /// blocks (they are found over the whole window).
+    /// rank ([`Simulation::from_scene_bands`]): a 3-D terrain built by block.
     pub fn reads_bands(scene: &Scene) -> bool {
-        scene.dim == 3
-            && Self::builds_by_block(scene)
-            && scene
-                .terrain
-                .as_ref()
-                .is_some_and(|t| t.raised_buildings.is_none())
+        scene.dim == 3 && Self::builds_by_block(scene) && scene.terrain.is_some()
     }
 
     /// [`Simulation::from_scene_split`], each rank reading the terrain's heights with
