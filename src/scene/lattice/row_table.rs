@@ -71,11 +71,6 @@ impl RowTable {
         &self.roofs
     }
 
-    /// The y of row `r`'s lattice points, m.
-    pub fn y_of(&self, r: usize) -> f64 {
-        self.y0 + r as f64 * self.d
-    }
-
     /// Lattice levels of the walk.
     pub fn levels(&self) -> usize {
         self.levels
