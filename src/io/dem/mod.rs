@@ -309,16 +309,10 @@ fn band_reader(
         raised: None,
         ..t.clone()
     };
-    // The raster opened once for all the bands (a city's passes read thousands of them).
-    let held = std::sync::Mutex::new(None::<gdal::Dataset>);
     let read = move |rows: std::ops::Range<usize>| {
-        let mut ds = held.lock().unwrap_or_else(|p| p.into_inner());
-        if ds.is_none() {
-            *ds = Some(open(&spec.raster).map_err(|e| e.to_string())?);
-        }
-        let ds = ds.as_ref().ok_or("the raster is not open")?;
+        let ds = open(&spec.raster).map_err(|e| e.to_string())?;
         let (mut b, _, _) =
-            heights_rows(&spec, ds, o, w, Some(rows), None).map_err(|e| e.to_string())?;
+            heights_rows(&spec, &ds, o, w, Some(rows), None).map_err(|e| e.to_string())?;
         fill_from(&mut b, &spec.filled);
         match b.holes() {
             0 => Ok(b),
