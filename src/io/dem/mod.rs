@@ -269,11 +269,11 @@ fn bands(
 }
 
 /// GDAL's block cache (by default 5 % of the machine's memory) would keep every block a
-/// pass reads, where a band's blocks are all a pass reads twice: 16 MB unless the user set
+/// pass reads, where a band's blocks are all a pass reads twice: 8 MB unless the user set
 /// `GDAL_CACHEMAX`.
 fn small_cache() {
     if std::env::var_os("GDAL_CACHEMAX").is_none() {
-        let _ = gdal::config::set_config_option("GDAL_CACHEMAX", "16");
+        let _ = gdal::config::set_config_option("GDAL_CACHEMAX", "8");
     }
 }
 
