@@ -108,17 +108,11 @@ fn share_bands(
     let mut buf = Vec::new();
     if comm.rank() == 0 {
         let facts: Option<Facts> = s.terrain.as_ref().and_then(|t| {
-            let w = match (t.read.facts(), t.field.as_deref()) {
-                (Some(w), _) => w.clone(),
-                (None, Some(f)) => crate::scene::WindowFacts {
-                    range: t.field_range()?,
-                    digest: t.field_digest()?,
-                    roofs: Vec::new(),
-                    grid: [f.x0, f.y0, f.dx, f.dy],
-                },
-                _ => return None,
-            };
-            Some((w, t.filled.clone(), t.raised.as_deref().cloned()))
+            Some((
+                t.window_facts()?,
+                t.filled.clone(),
+                t.raised.as_deref().cloned(),
+            ))
         });
         buf = bincode::serialize(&facts).unwrap_or_default();
     }

@@ -159,6 +159,21 @@ impl TerrainSpec {
         }
     }
 
+    /// What the bands keep of the window: their facts, or those of the field held (its
+    /// range, digest and grid; no roofs yet); none before the heights are read.
+    pub fn window_facts(&self) -> Option<WindowFacts> {
+        match (self.read.facts(), self.field.as_deref()) {
+            (Some(w), _) => Some(w.clone()),
+            (None, Some(f)) => Some(WindowFacts {
+                range: self.field_range()?,
+                digest: self.field_digest()?,
+                roofs: Vec::new(),
+                grid: [f.x0, f.y0, f.dx, f.dy],
+            }),
+            _ => None,
+        }
+    }
+
     /// Checks the still-water level (inside the tank's height) and the polygon.
     pub(super) fn validate(&self, tank: &super::BoxSpec) -> Result<(), super::SceneError> {
         if let Some(l) = self.still_water_level {

@@ -47,19 +47,10 @@ impl<const D: usize> Census<D> {
         if comm.rank() == 0 {
             let table = crate::scene::terrain_table::<D>(scene);
             let c = Self::of_table(scene, digest, table.as_ref());
-            let heights = scene.terrain.as_ref().and_then(|t| {
-                let facts = match (t.read.facts(), t.field.as_ref()) {
-                    (Some(w), _) => w.clone(),
-                    (None, Some(f)) => crate::scene::WindowFacts {
-                        range: t.field_range()?,
-                        digest: t.field_digest()?,
-                        roofs: Vec::new(),
-                        grid: [f.x0, f.y0, f.dx, f.dy],
-                    },
-                    _ => return None,
-                };
-                Some((facts, t.filled.clone()))
-            });
+            let heights = scene
+                .terrain
+                .as_ref()
+                .and_then(|t| Some((t.window_facts()?, t.filled.clone())));
             let wire = Wire {
                 lo: c.lo.to_vec(),
                 hi: c.hi.to_vec(),
