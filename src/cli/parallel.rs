@@ -149,7 +149,8 @@ pub(super) fn bands_reader() -> crate::solve::BandReader {
     }))
 }
 
-/// The census of `s` made on rank 0 and broadcast (with the particles' digest if `digest`):
+/// The census of `s` ([`crate::solve::build::Census::shared`], with the particles' digest if
+/// `digest`), the same on every rank:
 /// its counts (fluid, wall, dummy) and total with the inflow buffer, and the census kept
 /// for the run. Collective.
 pub(super) fn census<const D: usize>(

@@ -215,7 +215,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
     // particles.h5 before anything in the folder is touched: a refused scene leaves the folder
     // (and an earlier run in it) as it was.
     // On ranks, a fresh run from the scene builds by block (no process holds the whole
-    // scene): rank 0 counts it (a census) and every rank refuses it alike.
+    // scene): a census counts it (`Census::shared`) and every rank refuses it alike.
     // With a partition file the particle file is checked through it: the partition records
     // the digest of the particles it was made from, and the run refuses one of others.
     let census = resume.is_none()
@@ -223,7 +223,7 @@ pub fn solve(a: SolveArgs) -> Result<ExitCode, Error> {
         && ranks.as_ref().is_some_and(|r| r.0.size() > 1);
     let mut prepared = None;
     if census && crate::solve::Simulation::<3>::builds_by_block(&s) {
-        // Rank 0 counts, the others wait for its figures; the run takes the same census.
+        // Every rank gets the same figures; the run takes the same census.
         let comm = &*ranks.as_ref().ok_or("no ranks")?.0;
         let digest = a.partition.is_some();
         let ((counts, total), p) = if s.dim == 2 {

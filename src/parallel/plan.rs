@@ -156,6 +156,7 @@ pub fn digest<const D: usize>(pos: &[Vector<D>], kind: &[ParticleKind]) -> Strin
 /// 2026-12-24 the digest was SHA-256 of the particles in id order, which a walk by rows cannot
 /// feed; a partition file written before is refused as made for other particles (made again
 /// by `runup partition`).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Digester {
     dim: u64,
     count: u64,
@@ -200,6 +201,15 @@ impl Digester {
             *s = s.wrapping_add(l);
         }
         self.count += 1;
+    }
+
+    /// Adds the particles another digester of the same dimension was fed (the sums are
+    /// of any order, so digests of disjoint parts add up to that of their union).
+    pub fn merge(&mut self, other: &Self) {
+        for (s, o) in self.sums.iter_mut().zip(other.sums) {
+            *s = s.wrapping_add(o);
+        }
+        self.count += other.count;
     }
 
     /// The hex digest.

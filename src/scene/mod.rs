@@ -19,7 +19,7 @@ pub use heights::HeightDigest;
 pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
 pub use lattice::{
     add_fill_carries, build_particles, build_particles_where, build_rows_where, terrain_table,
-    BuiltScene, Keep, RowTable, Sink,
+    terrain_table_seeing, BuiltScene, Keep, RowTable, Sink,
 };
 pub use series::{SeriesError, TimeSeries};
 pub use terrain::{

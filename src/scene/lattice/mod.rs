@@ -13,7 +13,9 @@ mod walk;
 
 pub use build::{build_particles, build_particles_where, BuiltScene};
 pub use sink::{Keep, Sink};
-pub use table::{add_fill_carries, build_rows_where, terrain_table, RowTable};
+pub use table::{
+    add_fill_carries, build_rows_where, terrain_table, terrain_table_seeing, RowTable,
+};
 
 #[cfg(test)]
 mod tests;

@@ -121,6 +121,50 @@ impl RowTable {
             .map(|(_, c)| c.clone())
     }
 
+    /// The identifiers of the beaches' particles, which every build of some rows makes
+    /// whole ([`super::build_rows_where`]).
+    pub fn beaches(&self) -> Range<u32> {
+        self.walked..self.solid.first().copied().unwrap_or(self.total)
+    }
+
+    /// The particles the walk makes in each row (its segments and its terrain solids; the
+    /// beaches not included).
+    pub fn row_particles(&self) -> Vec<u64> {
+        let (nr, seg) = (self.rows(), |k: usize| {
+            let end = self.start.get(k + 1).copied().unwrap_or(self.walked);
+            u64::from(end - self.start[k])
+        });
+        (0..nr)
+            .map(|r| {
+                let solids = self.solid.get(r + 1).copied().unwrap_or(self.total);
+                (0..self.levels).map(|l| seg(l * nr + r)).sum::<u64>()
+                    + u64::from(solids - self.solid[r])
+            })
+            .collect()
+    }
+
+    /// The first row of each of `n` runs of rows that together cover the table, in order,
+    /// each holding about a share `1/n` of the particles ([`RowTable::row_particles`]); the
+    /// first starts at row 0. A run may be empty.
+    pub fn shares(&self, n: usize) -> Vec<usize> {
+        let per = self.row_particles();
+        let all: u64 = per.iter().sum();
+        let n = n.max(1) as u64;
+        let mut starts = vec![0];
+        let mut seen = 0u64;
+        for (r, p) in per.iter().enumerate() {
+            // The run k begins at the first row whose particles before it reach k/n of all.
+            while (starts.len() as u64) < n && seen * n >= all * starts.len() as u64 && r > 0 {
+                starts.push(r);
+            }
+            seen += p;
+        }
+        while (starts.len() as u64) < n {
+            starts.push(self.rows());
+        }
+        starts
+    }
+
     /// The rows whose lattice points lie at y within `[y.0, y.1]` (m); every row in 2-D.
     pub fn rows_within(&self, y: (f64, f64)) -> Range<usize> {
         if self.rows() <= 1 {

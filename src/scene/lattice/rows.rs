@@ -13,7 +13,7 @@
 
 use super::row_table::RowTable;
 use super::shore::Shore;
-use super::sink::Sink;
+use super::sink::{Keep, Sink};
 use super::walk::Walk;
 use crate::math::Vector;
 use crate::particles::ParticleKind;
@@ -94,19 +94,27 @@ fn pass<const D: usize>(
 }
 
 /// The first pass over every row: what each (level, row) segment holds, then where each one
-/// starts, with what the plan made over the whole field.
+/// starts, with what the plan made over the whole field. With `seen`, every particle the walk
+/// makes is offered to it, the terrain's solids too (their identifiers are not the walk's:
+/// the table numbers them); without, the solids are only counted.
 pub(super) fn count<const D: usize>(
     walk: &Walk<D>,
     shore: &mut Shore<D>,
     plan: &TerrainPlan,
     over: &dyn Fn(f64, f64, f64) -> f64,
+    seen: Option<Keep<'_, D>>,
 ) -> RowTable {
     let nr = lattice_rows(walk).len();
     let nl = (walk.hi_i[D - 1] - walk.lo_i[D - 1]).max(0) as usize;
     let mut start = vec![0u32; nl * nr];
     let mut solid = vec![0u32; nr];
+    let offer = seen.is_some();
     let mut none = |_: &Vector<D>, _: ParticleKind, _: u32| false;
-    let mut counter = Sink::new(&mut none);
+    let seen: Keep<'_, D> = match seen {
+        Some(s) => s,
+        None => &mut none,
+    };
+    let mut counter = Sink::new(&mut *seen);
     let mut open: Option<(usize, u32)> = None;
     pass(
         walk,
@@ -124,7 +132,12 @@ pub(super) fn count<const D: usize>(
                 open = Some((l * nr + r, c.offered()));
             }
         },
-        &mut |_, shore, r| solid[r] = shore.row_solids() as u32,
+        &mut |ps, shore, r| {
+            solid[r] = shore.row_solids() as u32;
+            if offer {
+                shore.push_row_solids(ps, walk.rho0);
+            }
+        },
     );
     let mut next = 0u32;
     for s in start.iter_mut() {
@@ -133,7 +146,7 @@ pub(super) fn count<const D: usize>(
         next += n;
     }
     let walked = next;
-    let mut beach = Sink::new(&mut none);
+    let mut beach = Sink::new(&mut *seen);
     shore.push_beaches(&mut beach, walk.rho0);
     // The terrain's solids after the beaches, row by row.
     let mut next = walked + beach.offered();
@@ -199,6 +212,6 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
     };
     let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
     let over = over::<D>(scene);
-    let table = count(walk, shore, &plan, &over);
+    let table = count(walk, shore, &plan, &over, None);
     number(walk, shore, &plan, &over, &table, 0..table.rows(), ps);
 }

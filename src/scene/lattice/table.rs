@@ -17,6 +17,17 @@ use std::ops::Range;
 /// The table of a terrain scene in `D` dimensions (none for a scene without a raster): one
 /// pass of the builder, keeping no particle.
 pub fn terrain_table<const D: usize>(scene: &Scene) -> Option<RowTable> {
+    table::<D>(scene, None)
+}
+
+/// [`terrain_table`], offering every particle of the scene's walk to `seen` as it passes
+/// (the walk's whole set, beaches included; the identifier is not the walk's), so that a
+/// census of positions and kinds needs no second pass.
+pub fn terrain_table_seeing<const D: usize>(scene: &Scene, seen: Keep<'_, D>) -> Option<RowTable> {
+    table::<D>(scene, Some(seen))
+}
+
+fn table<const D: usize>(scene: &Scene, seen: Option<Keep<'_, D>>) -> Option<RowTable> {
     let walk = Walk::<D>::new(scene);
     let mut shore = Shore::<D>::new(scene);
     if !shore.replaces_floor() {
@@ -26,7 +37,7 @@ pub fn terrain_table<const D: usize>(scene: &Scene) -> Option<RowTable> {
     let ground = D == 3 && p.surface == TerrainSurface::Ground;
     let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
     let (y0, d) = y_of_rows(&walk, scene);
-    let mut t = count(&walk, &mut shore, &plan, &over::<D>(scene));
+    let mut t = count(&walk, &mut shore, &plan, &over::<D>(scene), seen);
     (t.y0, t.d, t.ground) = (y0, d, ground);
     Some(t)
 }

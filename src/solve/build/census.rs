@@ -1,11 +1,12 @@
-//! What the builder makes of a scene, counted on rank 0 without keeping a particle, and
-//! broadcast ([`Census`]).
+//! What the builder makes of a scene, counted without keeping a particle, and broadcast
+//! ([`Census`]).
 
 use super::super::dist::DecomposeError;
 use crate::forcing::inflow::Inflow;
+use crate::parallel::plan::Digester;
 use crate::parallel::Comm;
 use crate::particles::{ParticleKind, ParticleSet};
-use crate::scene::{build_particles_where, build_rows_where, RowTable, Scene};
+use crate::scene::{build_particles_where, RowTable, Scene};
 
 /// What the bands keep of the whole window's heights, and the heights the window's fill gave
 /// its nodata cells ((column, row) of the raster, m).
@@ -37,7 +38,9 @@ pub struct Census<const D: usize> {
 
 impl<const D: usize> Census<D> {
     /// The census and, for a terrain scene, the table of its rows, made on rank 0 of `comm`
-    /// and broadcast (the other ranks walk no row for them). Collective.
+    /// and broadcast. Over a terrain the box and the counts are tallied in the table's own
+    /// pass, and a digest asked for is summed by every rank over its share of the rows
+    /// ([`super::shares`]): no rank walks the scene a second time. Collective.
     pub fn shared(
         scene: &Scene,
         digest: bool,
@@ -45,20 +48,21 @@ impl<const D: usize> Census<D> {
     ) -> Result<(Self, Option<RowTable>), DecomposeError> {
         let (mut buf, mut failed) = (Vec::new(), None);
         if comm.rank() == 0 {
-            let table = crate::scene::terrain_table::<D>(scene);
-            let c = Self::of_table(scene, digest, table.as_ref());
+            let mut tally = Tally::new::<D>(scene, false);
+            let table = crate::scene::terrain_table_seeing::<D>(scene, &mut |x, k, id| {
+                tally.add::<D>(scene, x, k, id);
+                false
+            });
+            if table.is_none() {
+                tally = Tally::walked::<D>(scene, digest);
+            }
             let heights = scene
                 .terrain
                 .as_ref()
                 .and_then(|t| Some((t.window_facts()?, t.filled.clone())));
             let wire = Wire {
-                lo: c.lo.to_vec(),
-                hi: c.hi.to_vec(),
-                counts: c.counts,
-                total: c.total,
-                floor: c.floor,
-                digest: c.digest,
-                max_depth: c.max_depth,
+                tally,
+                max_depth: scene.max_depth(),
                 heights,
                 table,
             };
@@ -76,52 +80,96 @@ impl<const D: usize> Census<D> {
         }
         let w: Wire = bincode::deserialize(&buf)
             .map_err(|e| DecomposeError::Other(format!("the census from rank 0: {e}")))?;
-        let arr =
-            |v: &[f64]| -> [f64; D] { std::array::from_fn(|a| v.get(a).copied().unwrap_or(0.0)) };
-        let c = Self {
-            lo: arr(&w.lo),
-            hi: arr(&w.hi),
-            counts: w.counts,
-            total: w.total,
-            floor: w.floor,
-            digest: w.digest,
-            max_depth: w.max_depth,
-            heights: w.heights,
-        };
-        Ok((c, w.table))
+        let (mut tally, mut table) = (w.tally, w.table);
+        if let Some(t) = table.as_mut().filter(|_| digest) {
+            let mut dg = Digester::new::<D>();
+            super::shares::walk_share::<D>(scene, t, comm, &mut |x, k, id| dg.add(id, x, k))?;
+            let part = bands_error(scene).map_or(Ok(dg), Err);
+            let whole = super::shares::gather_fold(comm, part, |a, b| a.merge(&b));
+            tally.dg = Some(super::shares::broadcast_result(comm, whole)?);
+        }
+        let mut c = tally.finish::<D>(scene, w.max_depth);
+        c.heights = w.heights;
+        Ok((c, table))
     }
 
     /// One pass of the builder over `scene`, with the particles' digest if `digest`.
     pub fn of(scene: &Scene, digest: bool) -> Self {
-        Self::of_table(scene, digest, None)
+        Tally::walked::<D>(scene, digest).finish::<D>(scene, scene.max_depth())
     }
 
-    /// [`Census::of`], walking a terrain scene's rows from its `table` if given.
-    fn of_table(scene: &Scene, digest: bool, table: Option<&RowTable>) -> Self {
-        let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
-        let mut counts = [0usize; 3];
-        let mut floor = scene.tank.lo[2];
-        let mut dg = digest.then(crate::parallel::plan::Digester::new::<D>);
-        build_with::<D>(scene, table, &mut |x, k, id| {
-            if let Some(h) = dg.as_mut() {
-                h.add(id, x, k);
-            }
-            for a in 0..D {
-                lo[a] = lo[a].min(x[a]);
-                hi[a] = hi[a].max(x[a]);
-            }
-            counts[k as usize] += 1;
-            if let Some(top) = Inflow::<D>::floor_top(scene, x, k) {
-                floor = floor.max(top);
-            }
+    /// The counts (fluid, wall, dummy) and the total with the inflow buffer's particles, as
+    /// [`Simulation::from_scene`] returns them, without building the scene.
+    pub fn with_buffer(&self, scene: &Scene) -> ([usize; 3], usize) {
+        let mut none = ParticleSet::<D>::default();
+        let buffer = Inflow::build_on(scene, &mut none, self.floor, self.total as u32, |_| false)
+            .map_or(0, |i| i.next_id as usize - self.total);
+        let mut counts = self.counts;
+        counts[2] += buffer;
+        (counts, self.total + buffer)
+    }
+}
+
+/// What a census sums over the particles it is offered, in any order: their box, their
+/// counts by kind, the floor an inflow buffer stands on, and their digest if asked for.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+struct Tally {
+    /// Lower corner of the box, m (one entry a dimension; +∞ before a particle).
+    lo: Vec<f64>,
+    /// Upper corner, m.
+    hi: Vec<f64>,
+    /// Particles by kind (fluid, wall, dummy).
+    counts: [usize; 3],
+    /// The floor an inflow buffer stands on, m ([`Inflow::floor_top`]).
+    floor: f64,
+    /// The particles' digest, when asked for.
+    dg: Option<Digester>,
+}
+
+impl Tally {
+    fn new<const D: usize>(scene: &Scene, digest: bool) -> Self {
+        Self {
+            lo: vec![f64::INFINITY; D],
+            hi: vec![f64::NEG_INFINITY; D],
+            counts: [0; 3],
+            floor: scene.tank.lo[2],
+            dg: digest.then(Digester::new::<D>),
+        }
+    }
+
+    fn add<const D: usize>(&mut self, scene: &Scene, x: &[f64; D], k: ParticleKind, id: u32) {
+        if let Some(h) = self.dg.as_mut() {
+            h.add(id, x, k);
+        }
+        for a in 0..D {
+            self.lo[a] = self.lo[a].min(x[a]);
+            self.hi[a] = self.hi[a].max(x[a]);
+        }
+        self.counts[k as usize] += 1;
+        if let Some(top) = Inflow::<D>::floor_top(scene, x, k) {
+            self.floor = self.floor.max(top);
+        }
+    }
+
+    /// The tally of one whole pass of the builder over `scene`.
+    fn walked<const D: usize>(scene: &Scene, digest: bool) -> Self {
+        let mut t = Self::new::<D>(scene, digest);
+        build_particles_where::<D>(scene, &mut |x, k, id| {
+            t.add::<D>(scene, x, k, id);
             false
         });
-        let total: usize = counts.iter().sum();
-        // The inflow buffer's particles widen the box as they widen the whole build's window.
-        // Its particles are numbered from the scene's count in the order they are offered.
-        let bx = std::cell::RefCell::new((lo, hi, dg, total as u32));
+        t
+    }
+
+    /// The census of the scene's particles tallied, with its inflow buffer's (which widen
+    /// the box as they widen the whole build's window, numbered from the scene's count in
+    /// the order they are offered) and the scene's deepest water `max_depth` (m).
+    fn finish<const D: usize>(self, scene: &Scene, max_depth: f64) -> Census<D> {
+        let total: usize = self.counts.iter().sum();
+        let arr = |v: &[f64]| -> [f64; D] { std::array::from_fn(|a| v[a]) };
+        let bx = std::cell::RefCell::new((arr(&self.lo), arr(&self.hi), self.dg, total as u32));
         let mut none = ParticleSet::<D>::default();
-        Inflow::build_on(scene, &mut none, floor, total as u32, |x| {
+        Inflow::build_on(scene, &mut none, self.floor, total as u32, |x| {
             let (l, h, dg, id) = &mut *bx.borrow_mut();
             for a in 0..D {
                 l[a] = l[a].min(x[a]);
@@ -137,54 +185,26 @@ impl<const D: usize> Census<D> {
         if !(0..D).all(|a| lo[a] <= hi[a]) {
             (lo, hi) = ([0.0; D], [0.0; D]);
         }
-        Self {
+        Census {
             lo,
             hi,
-            counts,
+            counts: self.counts,
             total,
-            floor,
+            floor: self.floor,
             digest: dg.map(|h| h.finish()),
-            max_depth: scene.max_depth(),
+            max_depth,
             heights: None,
         }
-    }
-
-    /// The counts (fluid, wall, dummy) and the total with the inflow buffer's particles, as
-    /// [`Simulation::from_scene`] returns them, without building the scene.
-    pub fn with_buffer(&self, scene: &Scene) -> ([usize; 3], usize) {
-        let mut none = ParticleSet::<D>::default();
-        let buffer = Inflow::build_on(scene, &mut none, self.floor, self.total as u32, |_| false)
-            .map_or(0, |i| i.next_id as usize - self.total);
-        let mut counts = self.counts;
-        counts[2] += buffer;
-        (counts, self.total + buffer)
     }
 }
 
 /// What rank 0 sends of its census.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Wire {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    counts: [usize; 3],
-    total: usize,
-    floor: f64,
-    digest: Option<String>,
+    tally: Tally,
     max_depth: f64,
     heights: Option<Heights>,
     table: Option<RowTable>,
-}
-
-/// The particles of `scene` that `keep` accepts, over a terrain's rows from `table` if given.
-pub(super) fn build_with<const D: usize>(
-    scene: &Scene,
-    table: Option<&RowTable>,
-    keep: crate::scene::Keep<'_, D>,
-) -> crate::scene::BuiltScene<D> {
-    match table {
-        Some(t) => build_rows_where::<D>(scene, t, 0..t.rows(), keep),
-        None => build_particles_where::<D>(scene, keep),
-    }
 }
 
 /// The first band of a terrain's heights that could not be read, when they are read by

@@ -3,12 +3,13 @@
 //!
 //! By block, the builder keeps nothing but what each pass needs. Rank 0 makes a census (the
 //! bounding box, hence the cell-grid window, and the counts; for a terrain scene the table
-//! of its rows, [`RowTable`]) and the load of every block (for the METIS split), and
-//! broadcasts them; every rank then builds the particles of its own blocks, each with the
-//! identifier it has in the whole scene — over a terrain, walking only the lattice rows
-//! under its blocks. A rank's memory is then its share plus the per-block and per-row
-//! figures; the particles, their order and so the run are those of the whole build, bit for
-//! bit.
+//! of its rows, [`RowTable`], in whose pass it tallies them) and broadcasts it. The load of
+//! every block (for the METIS split) is counted over a terrain by every rank over its share
+//! of the rows (`shares.rs`), else by rank 0. Every rank then builds the particles of its
+//! own blocks, each with the identifier it has in the whole scene — over a terrain, walking
+//! only the lattice rows under its blocks. A rank's memory is then its share plus the
+//! per-block and per-row figures; the particles, their order and so the run are those of
+//! the whole build, bit for bit.
 
 use super::dist::DecomposeError;
 use super::Simulation;
@@ -18,10 +19,10 @@ use crate::parallel::{BlockMap, Comm};
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::{add_fill_carries, build_particles_where, build_rows_where, RowTable, Scene};
 use crate::sph::params::ParamError;
-use census::build_with;
 use std::rc::Rc;
 
 mod census;
+mod shares;
 
 pub use census::Census;
 
@@ -117,7 +118,7 @@ impl<const D: usize> Simulation<D> {
                 super::dist::partition_map::<D>(path, comm.size(), grid.halo_width(), ours)?
             }
             (Split::Map(owner, edge), _) => super::dist::checkpoint_map(window, owner, edge)?,
-            _ => split_blocks(scene, &*comm, window, grid.halo_width(), table.as_ref())?,
+            _ => split_blocks(scene, &*comm, window, grid.halo_width(), table.as_mut())?,
         };
         let me = comm.rank() as u32;
         let clamp = |x: &[f64; D]| -> [f64; D] {
@@ -252,36 +253,60 @@ fn kind_counts<const D: usize>(ps: &ParticleSet<D>) -> [usize; 3] {
     ]
 }
 
-/// The blocks of `window` (at least `width` wide) split over the ranks: rank 0 counts the
-/// load of every block with one more pass of the builder, splits them with METIS and
-/// broadcasts the owners.
+/// The blocks of `window` (at least `width` wide) split over the ranks: the load of every
+/// block counted by one more pass of the builder (over a terrain, each rank walks its share
+/// of the rows, [`shares`], and rank 0 adds them up), split with METIS on rank 0, whose
+/// owners it broadcasts. Collective.
 fn split_blocks<const D: usize>(
     scene: &Scene,
     comm: &dyn Comm,
     window: ([f64; D], [f64; D]),
     width: f64,
-    table: Option<&RowTable>,
+    table: Option<&mut RowTable>,
 ) -> Result<BlockMap<D>, DecomposeError> {
+    type Loads = std::collections::BTreeMap<usize, [u64; 2]>;
     let mut map = crate::parallel::plan::blocks_for(window, width);
+    let mut load = Loads::new();
+    let mut add = |x: &[f64; D], k: ParticleKind| {
+        let e = load.entry(map.block_of(x)).or_default();
+        e[0] += particle_weight(k);
+        e[1] += 1;
+    };
+    let whole = match table {
+        Some(t) => {
+            shares::walk_share::<D>(scene, t, comm, &mut |x, k, _| add(x, k))?;
+            let part = census::bands_error(scene).map_or(Ok(load), Err);
+            shares::gather_fold(comm, part, |a: &mut Loads, b| {
+                for (q, [w, n]) in b {
+                    let e = a.entry(q).or_default();
+                    (e[0], e[1]) = (e[0] + w, e[1] + n);
+                }
+            })
+        }
+        None if comm.rank() == 0 => {
+            build_particles_where::<D>(scene, &mut |x, k, _| {
+                add(x, k);
+                false
+            });
+            Some(census::bands_error(scene).map_or(Ok(load), Err))
+        }
+        None => None,
+    };
     let mut buf = Vec::new();
-    if comm.rank() == 0 {
-        let mut load = std::collections::BTreeMap::<usize, [u64; 2]>::new();
-        build_with::<D>(scene, table, &mut |x, k, _| {
-            let e = load.entry(map.block_of(x)).or_default();
-            e[0] += particle_weight(k);
-            e[1] += 1;
-            false
-        });
-        let w: Vec<_> = load.into_iter().collect();
-        let cut = match census::bands_error(scene) {
-            Some(e) => Err(format!("the terrain's heights: {e}")),
-            None => split(&mut map, &w, comm.size()).map_err(|e| e.to_string()),
-        };
+    if let Some(whole) = whole {
+        // An error still reaches the broadcast: the others wait for it.
+        let cut = whole
+            .map_err(|e| format!("the terrain's heights: {e}"))
+            .map(|l| l.into_iter().collect::<Vec<_>>())
+            .and_then(|w| {
+                let cut = split(&mut map, &w, comm.size()).map_err(|e| e.to_string());
+                cut.map(|c| (c, w.len()))
+            });
         match cut {
-            Ok(cut) => {
+            Ok((cut, blocks)) => {
                 tracing::info!(
                     ranks = comm.size(),
-                    blocks = w.len(),
+                    blocks,
                     edge_cut = cut,
                     "METIS split of the block census"
                 );

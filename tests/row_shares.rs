@@ -1,0 +1,127 @@
+//! The passes that the ranks share over a terrain scene's rows: the row table's own pass
+//! offers every particle of the scene (so a census of the box and counts needs no second
+//! pass), and runs of rows that each hold about a rank's share of the particles, each
+//! started from the fill's carry, offer every particle exactly once with its identifier in
+//! the whole scene (the beaches on one of them), so that their digests and block loads add
+//! up to the whole scene's.
+
+use runup::parallel::plan::Digester;
+use runup::particles::ParticleKind;
+use runup::scene::Scene;
+use std::path::Path;
+
+fn site(name: &str, res: f64) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("pipeline/sites")
+        .join(name)
+        .join("scene.toml");
+    runup::rasterize::load(&path, Some(res)).unwrap()
+}
+
+/// The whole build's particles: their digest, and their digest and box without identifiers.
+fn whole(s: &Scene) -> (String, String, [u64; 3], [u64; 6]) {
+    let (mut dg, mut anon) = (Digester::new::<3>(), Digester::new::<3>());
+    let mut tally = Tally::default();
+    runup::scene::build_particles_where::<3>(s, &mut |x, k, id| {
+        dg.add(id, x, k);
+        anon.add(0, x, k);
+        tally.add(x, k);
+        false
+    });
+    (dg.finish(), anon.finish(), tally.counts, tally.bits())
+}
+
+struct Tally {
+    counts: [u64; 3],
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl Default for Tally {
+    fn default() -> Self {
+        Self {
+            counts: [0; 3],
+            lo: [f64::INFINITY; 3],
+            hi: [f64::NEG_INFINITY; 3],
+        }
+    }
+}
+
+impl Tally {
+    fn add(&mut self, x: &[f64; 3], k: ParticleKind) {
+        self.counts[k as usize] += 1;
+        for ((l, h), v) in self.lo.iter_mut().zip(&mut self.hi).zip(x) {
+            (*l, *h) = (l.min(*v), h.max(*v));
+        }
+    }
+
+    fn bits(&self) -> [u64; 6] {
+        let (l, h) = (self.lo, self.hi);
+        [l[0], l[1], l[2], h[0], h[1], h[2]].map(f64::to_bits)
+    }
+}
+
+#[test]
+fn the_row_tables_pass_offers_the_whole_scene_and_row_shares_each_particle_once() {
+    // The lattice floor (Merewether), the ground with the fill's carries between rows
+    // (merewether-study) and raised blocks (Seaside).
+    for (name, res) in [
+        ("merewether", 4.0),
+        ("merewether-study", 4.0),
+        ("seaside", 0.2),
+    ] {
+        let s = site(name, res);
+        let (digest, anon, counts, bits) = whole(&s);
+        assert!(counts[1] > 0 && counts[2] > 0, "{name}: {counts:?}");
+        // The table's pass: the same particles (positions and kinds), so the same box.
+        let (mut seen, mut tally) = (Digester::new::<3>(), Tally::default());
+        let table = runup::scene::terrain_table_seeing::<3>(&s, &mut |x, k, _| {
+            seen.add(0, x, k);
+            tally.add(x, k);
+            false
+        })
+        .unwrap();
+        assert_eq!(seen.finish(), anon, "{name}: the table's pass");
+        assert_eq!((tally.counts, tally.bits()), (counts, bits), "{name}");
+        assert_eq!(
+            u64::from(table.total()),
+            counts.iter().sum::<u64>(),
+            "{name}"
+        );
+        let per = table.row_particles();
+        let beaches = table.beaches();
+        assert_eq!(
+            per.iter().sum::<u64>() + u64::from(beaches.end - beaches.start),
+            u64::from(table.total()),
+            "{name}: the rows' particles"
+        );
+        for n in [2, 3, 8] {
+            let starts = table.shares(n);
+            assert_eq!(starts.len(), n, "{name}");
+            assert!(starts.windows(2).all(|w| w[0] <= w[1]) && starts[0] == 0);
+            // Each run about a share: within the largest row of 1/n of the particles.
+            let all: u64 = per.iter().sum();
+            let big = *per.iter().max().unwrap();
+            let mut t = table.clone();
+            runup::scene::add_fill_carries::<3>(&s, &mut t, &starts);
+            let mut sum = Digester::new::<3>();
+            for r in 0..n {
+                let rows = starts[r]..starts.get(r + 1).copied().unwrap_or(t.rows());
+                let share: u64 = per[rows.clone()].iter().sum();
+                assert!(
+                    share <= all / n as u64 + big,
+                    "{name}: run {r} of {n} holds {share} of {all}"
+                );
+                let mut dg = Digester::new::<3>();
+                runup::scene::build_rows_where::<3>(&s, &t, rows, &mut |x, k, id| {
+                    if r == 0 || !beaches.contains(&id) {
+                        dg.add(id, x, k);
+                    }
+                    false
+                });
+                sum.merge(&dg);
+            }
+            assert_eq!(sum.finish(), digest, "{name}: {n} runs of rows");
+        }
+    }
+}
