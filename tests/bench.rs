@@ -145,6 +145,11 @@ fn quick_bench_writes_every_field_it_promises() {
         "{c}"
     );
     assert_eq!(c["grid_bytes"].as_u64().unwrap(), 57 * cols);
+    let (plan, table) = (
+        c["plan_s"].as_f64().unwrap(),
+        c["table_s"].as_f64().unwrap(),
+    );
+    assert!(plan > 0.0 && table > 0.0, "{c}");
     assert!(
         c["census_peak_bytes"].as_f64().unwrap() < 0.1 * 57.0 * cols as f64,
         "{c}"

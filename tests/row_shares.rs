@@ -1,6 +1,6 @@
-//! The passes that the ranks share over a terrain scene's rows: the row table's own pass
-//! offers every particle of the scene (so a census of the box and counts needs no second
-//! pass), and runs of rows that each hold about a rank's share of the particles, each
+//! The passes that the ranks share over a terrain scene's rows: the row table counted in even
+//! runs of rows gives the whole walk's table and offers every particle of the scene (so a
+//! census of the box and counts needs no second pass), and runs of rows that each hold about a rank's share of the particles, each
 //! started from the fill's carry, offer every particle exactly once with its identifier in
 //! the whole scene (the beaches on one of them), so that their digests and block loads add
 //! up to the whole scene's.
@@ -73,16 +73,47 @@ fn the_row_tables_pass_offers_the_whole_scene_and_row_shares_each_particle_once(
         let s = site(name, res);
         let (digest, anon, counts, bits) = whole(&s);
         assert!(counts[1] > 0 && counts[2] > 0, "{name}: {counts:?}");
-        // The table's pass: the same particles (positions and kinds), so the same box.
-        let (mut seen, mut tally) = (Digester::new::<3>(), Tally::default());
-        let table = runup::scene::terrain_table_seeing::<3>(&s, &mut |x, k, _| {
-            seen.add(0, x, k);
-            tally.add(x, k);
-            false
-        })
-        .unwrap();
-        assert_eq!(seen.finish(), anon, "{name}: the table's pass");
-        assert_eq!((tally.counts, tally.bits()), (counts, bits), "{name}");
+        // The table counted in even runs of rows, each from the plan and the fill's carry
+        // into its first row, as the ranks count it: the whole walk's table, and the same
+        // particles (positions and kinds), so the same box and counts.
+        let table = runup::scene::terrain_table::<3>(&s).unwrap();
+        for n in [1, 2, 3, 8] {
+            let mut plan = runup::scene::terrain_table_plan::<3>(&s).unwrap();
+            let runs = runup::scene::even_runs(plan.rows(), n);
+            let starts: Vec<usize> = runs.iter().map(|r| r.start).collect();
+            runup::scene::add_fill_carries::<3>(&s, &mut plan, &starts);
+            let (mut seen, mut tally) = (Digester::new::<3>(), Tally::default());
+            let parts: Vec<_> = runs
+                .iter()
+                .enumerate()
+                .rev()
+                .map(|(r, rows)| {
+                    runup::scene::count_share::<3>(
+                        &s,
+                        &plan,
+                        rows.clone(),
+                        r == 0,
+                        &mut |x, k, _| {
+                            seen.add(0, x, k);
+                            tally.add(x, k);
+                            false
+                        },
+                    )
+                    .unwrap()
+                })
+                .collect();
+            let mut counted = plan.clone().counted(parts.clone()).unwrap();
+            counted.set_carries(Vec::new());
+            assert_eq!(counted, table, "{name}: the table counted in {n} runs");
+            assert_eq!(seen.finish(), anon, "{name}: {n} runs' particles");
+            assert_eq!((tally.counts, tally.bits()), (counts, bits), "{name}");
+            // Runs that miss a row, or count the beaches twice, are refused.
+            if n > 1 {
+                assert!(plan.clone().counted(parts[1..].to_vec()).is_err());
+                let twice = [parts.clone(), parts[..1].to_vec()].concat();
+                assert!(plan.clone().counted(twice).is_err());
+            }
+        }
         assert_eq!(
             u64::from(table.total()),
             counts.iter().sum::<u64>(),

@@ -150,8 +150,12 @@ pub struct TerrainCensusBench {
     pub census_peak_bytes: f64,
     /// Wall time of the census, s.
     pub census_s: f64,
-    /// Wall time of the row table (the census's first pass, which rank 0 broadcasts), s.
+    /// Wall time of the row table (the census's first pass), s.
     pub table_s: f64,
+    /// Wall time of the table's plan alone (the roofs and the connected water, no
+    /// particle), s: what rank 0 makes alone before every rank counts its run of the rows
+    /// (`table_s / ranks` each).
+    pub plan_s: f64,
     /// Lattice rows of the tank, and those of the middle eighth (a rank's of 8).
     pub rows: usize,
     /// Lattice rows of the middle eighth.
@@ -209,6 +213,12 @@ pub fn terrain_census(quick: bool) -> Result<TerrainCensusBench, crate::Error> {
     let t = Instant::now();
     let table = crate::scene::terrain_table::<3>(&s).ok_or("the tile builds no row table")?;
     let table_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let plan = crate::scene::terrain_table_plan::<3>(&s).ok_or("the tile makes no plan")?;
+    let plan_s = t.elapsed().as_secs_f64();
+    if plan.rows() != table.rows() || plan.roofs() != table.roofs() {
+        return Err("the plan is not the table's".into());
+    }
     let rows = table.rows();
     let strip = rows * 7 / 16..rows * 9 / 16;
     let t = Instant::now();
@@ -246,6 +256,7 @@ pub fn terrain_census(quick: bool) -> Result<TerrainCensusBench, crate::Error> {
         census_peak_bytes: (peak - before).max(0.0),
         census_s,
         table_s,
+        plan_s,
         rows,
         strip_rows: strip.len(),
         strip_s,

@@ -18,8 +18,8 @@ pub use hazard::{GaugeSpec, HazardSpec, LoadsSelection};
 pub use heights::HeightDigest;
 pub use inflow::{InflowSpec, InflowVelocity, StationSpec};
 pub use lattice::{
-    add_fill_carries, build_particles, build_particles_where, build_rows_where, terrain_table,
-    terrain_table_seeing, BuiltScene, Keep, RowTable, Sink,
+    add_fill_carries, build_particles, build_particles_where, build_rows_where, count_share,
+    even_runs, terrain_table, terrain_table_plan, BuiltScene, Keep, RowCounts, RowTable, Sink,
 };
 pub use series::{SeriesError, TimeSeries};
 pub use terrain::{

@@ -38,7 +38,7 @@ fn build_into<const D: usize>(scene: &Scene, mut ps: Sink<D>) -> BuiltScene<D> {
     let walk = Walk::<D>::new(scene);
     let mut shore = Shore::<D>::new(scene);
     if shore.replaces_floor() {
-        super::rows::walk_terrain(&walk, &mut shore, &mut ps);
+        super::counts::walk_terrain(&walk, &mut shore, &mut ps);
     } else {
         // Odometer over the index box, x fastest, then y, then z: the identifiers' order.
         let mut idx = walk.lo_i;

@@ -4,6 +4,7 @@
 //! (`rows.rs`), the points of the lattice (`walk.rs`) and where the particles go (`sink.rs`).
 
 mod build;
+mod counts;
 mod row_table;
 mod rows;
 mod shore;
@@ -12,9 +13,10 @@ mod table;
 mod walk;
 
 pub use build::{build_particles, build_particles_where, BuiltScene};
+pub use counts::{even_runs, RowCounts};
 pub use sink::{Keep, Sink};
 pub use table::{
-    add_fill_carries, build_rows_where, terrain_table, terrain_table_seeing, RowTable,
+    add_fill_carries, build_rows_where, count_share, terrain_table, terrain_table_plan, RowTable,
 };
 
 #[cfg(test)]

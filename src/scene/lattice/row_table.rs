@@ -61,6 +61,33 @@ impl RowTable {
         }
     }
 
+    /// This table with the first identifiers its counts give: `seg`, the particles of each
+    /// (level, row) segment (level-major), then the beaches' `beaches`, then `solid`, each
+    /// row's terrain solids: the walk's order.
+    pub(super) fn with_counts(
+        mut self,
+        mut seg: Vec<u32>,
+        mut solid: Vec<u32>,
+        beaches: u32,
+    ) -> Self {
+        let mut next = 0u32;
+        for s in seg.iter_mut() {
+            let n = *s;
+            *s = next;
+            next += n;
+        }
+        let walked = next;
+        // The terrain's solids after the beaches, row by row.
+        let mut next = walked + beaches;
+        for s in solid.iter_mut() {
+            let n = *s;
+            *s = next;
+            next += n;
+        }
+        (self.start, self.solid, self.walked, self.total) = (seg, solid, walked, next);
+        self
+    }
+
     /// Lattice rows of the walk (one in 2-D).
     pub fn rows(&self) -> usize {
         self.solid.len()

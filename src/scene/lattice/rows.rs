@@ -13,11 +13,8 @@
 
 use super::row_table::RowTable;
 use super::shore::Shore;
-use super::sink::{Keep, Sink};
+use super::sink::Sink;
 use super::walk::Walk;
-use crate::math::Vector;
-use crate::particles::ParticleKind;
-use crate::scene::terrain::{raster_params, scene_footprints};
 use crate::scene::Scene;
 use crate::terrain::TerrainPlan;
 use std::ops::Range;
@@ -49,7 +46,7 @@ pub(super) fn lattice_rows<const D: usize>(walk: &Walk<D>) -> Vec<i64> {
 /// after the row's last, then `solids` with the row's terrain columns still set. The column
 /// pass starts at the first plan row walked, with the fill's carry there if given.
 #[allow(clippy::too_many_arguments)]
-fn pass<const D: usize>(
+pub(super) fn pass<const D: usize>(
     walk: &Walk<D>,
     shore: &mut Shore<D>,
     plan: &TerrainPlan,
@@ -91,71 +88,6 @@ fn pass<const D: usize>(
         solids(ps, shore, r);
     }
     shore.set_row(None);
-}
-
-/// The first pass over every row: what each (level, row) segment holds, then where each one
-/// starts, with what the plan made over the whole field. With `seen`, every particle the walk
-/// makes is offered to it, the terrain's solids too (their identifiers are not the walk's:
-/// the table numbers them); without, the solids are only counted.
-pub(super) fn count<const D: usize>(
-    walk: &Walk<D>,
-    shore: &mut Shore<D>,
-    plan: &TerrainPlan,
-    over: &dyn Fn(f64, f64, f64) -> f64,
-    seen: Option<Keep<'_, D>>,
-) -> RowTable {
-    let nr = lattice_rows(walk).len();
-    let nl = (walk.hi_i[D - 1] - walk.lo_i[D - 1]).max(0) as usize;
-    let mut start = vec![0u32; nl * nr];
-    let mut solid = vec![0u32; nr];
-    let offer = seen.is_some();
-    let mut none = |_: &Vector<D>, _: ParticleKind, _: u32| false;
-    let seen: Keep<'_, D> = match seen {
-        Some(s) => s,
-        None => &mut none,
-    };
-    let mut counter = Sink::new(&mut *seen);
-    let mut open: Option<(usize, u32)> = None;
-    pass(
-        walk,
-        shore,
-        plan,
-        over,
-        0..nr,
-        None,
-        &mut counter,
-        &mut |c, l, r| {
-            if let Some((seg, from)) = open.take() {
-                start[seg] = c.offered() - from;
-            }
-            if l < nl {
-                open = Some((l * nr + r, c.offered()));
-            }
-        },
-        &mut |ps, shore, r| {
-            solid[r] = shore.row_solids() as u32;
-            if offer {
-                shore.push_row_solids(ps, walk.rho0);
-            }
-        },
-    );
-    let mut next = 0u32;
-    for s in start.iter_mut() {
-        let n = *s;
-        *s = next;
-        next += n;
-    }
-    let walked = next;
-    let mut beach = Sink::new(&mut *seen);
-    shore.push_beaches(&mut beach, walk.rho0);
-    // The terrain's solids after the beaches, row by row.
-    let mut next = walked + beach.offered();
-    for s in solid.iter_mut() {
-        let n = *s;
-        *s = next;
-        next += n;
-    }
-    RowTable::new(nl, start, solid, walked, next, plan)
 }
 
 /// The second pass over the rows `rows` (indices into [`lattice_rows`]): each segment
@@ -201,17 +133,4 @@ pub(super) fn number<const D: usize>(
         let order = ps.ps.id_order();
         ps.ps.reorder(&order, &mut Vec::new());
     }
-}
-
-/// Walks a terrain scene's lattice into `ps` ([`super::build_particles_where`]): the plan
-/// made once, counted, then numbered over every row.
-pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>, ps: &mut Sink<D>) {
-    let scene = walk.scene();
-    let Some((hf, p)) = raster_params(scene, D) else {
-        return;
-    };
-    let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
-    let over = over::<D>(scene);
-    let table = count(walk, shore, &plan, &over, None);
-    number(walk, shore, &plan, &over, &table, 0..table.rows(), ps);
 }

@@ -4,8 +4,9 @@
 //! broadcast (docs/decisions.md "Scaling model").
 
 use super::build::{finish, BuiltScene};
+use super::counts::{count, count_rows, RowCounts};
 pub use super::row_table::RowTable;
-use super::rows::{count, lattice_rows, number, over};
+use super::rows::{lattice_rows, number, over};
 use super::shore::Shore;
 use super::sink::{Keep, Sink};
 use super::walk::Walk;
@@ -17,17 +18,6 @@ use std::ops::Range;
 /// The table of a terrain scene in `D` dimensions (none for a scene without a raster): one
 /// pass of the builder, keeping no particle.
 pub fn terrain_table<const D: usize>(scene: &Scene) -> Option<RowTable> {
-    table::<D>(scene, None)
-}
-
-/// [`terrain_table`], offering every particle of the scene's walk to `seen` as it passes
-/// (the walk's whole set, beaches included; the identifier is not the walk's), so that a
-/// census of positions and kinds needs no second pass.
-pub fn terrain_table_seeing<const D: usize>(scene: &Scene, seen: Keep<'_, D>) -> Option<RowTable> {
-    table::<D>(scene, Some(seen))
-}
-
-fn table<const D: usize>(scene: &Scene, seen: Option<Keep<'_, D>>) -> Option<RowTable> {
     let walk = Walk::<D>::new(scene);
     let mut shore = Shore::<D>::new(scene);
     if !shore.replaces_floor() {
@@ -37,9 +27,63 @@ fn table<const D: usize>(scene: &Scene, seen: Option<Keep<'_, D>>) -> Option<Row
     let ground = D == 3 && p.surface == TerrainSurface::Ground;
     let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
     let (y0, d) = y_of_rows(&walk, scene);
-    let mut t = count(&walk, &mut shore, &plan, &over::<D>(scene), seen);
+    let mut t = count(&walk, &mut shore, &plan, &over::<D>(scene), None);
     (t.y0, t.d, t.ground) = (y0, d, ground);
     Some(t)
+}
+
+/// The table of a terrain scene without its counts (none for a scene without a raster): the
+/// plan over the whole window that a count of any run of rows needs (each building's roof,
+/// the still water connected to the edge), made without a particle. Runs of rows are then
+/// counted apart ([`count_share`]) and their counts put in ([`RowTable::counted`]).
+pub fn terrain_table_plan<const D: usize>(scene: &Scene) -> Option<RowTable> {
+    let walk = Walk::<D>::new(scene);
+    if !Shore::<D>::new(scene).replaces_floor() {
+        return None;
+    }
+    let (hf, p) = raster_params(scene, D)?;
+    let ground = D == 3 && p.surface == TerrainSurface::Ground;
+    let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
+    let (y0, d) = y_of_rows(&walk, scene);
+    let nl = (walk.hi_i[D - 1] - walk.lo_i[D - 1]).max(0) as usize;
+    let nr = lattice_rows(&walk).len();
+    let mut t = RowTable::new(nl, Vec::new(), vec![0; nr], 0, 0, &plan);
+    (t.y0, t.d, t.ground) = (y0, d, ground);
+    Some(t)
+}
+
+/// What the rows `rows` of a terrain scene hold, counted from `table`'s plan (its roofs, its
+/// connected water and, on the ground, the fill's carry into the first row, which it must
+/// hold: [`add_fill_carries`]), with the beaches if `beaches`; every particle made is
+/// offered to `seen` (not with the walk's identifiers).
+pub fn count_share<const D: usize>(
+    scene: &Scene,
+    table: &RowTable,
+    rows: Range<usize>,
+    beaches: bool,
+    seen: Keep<'_, D>,
+) -> Option<RowCounts> {
+    let walk = Walk::<D>::new(scene);
+    let mut shore = Shore::<D>::new(scene);
+    let (hf, p) = raster_params(scene, D).filter(|_| shore.replaces_floor())?;
+    let foot = scene_footprints(scene);
+    let z0 = scene.tank.lo[2];
+    let plan = TerrainPlan::given(hf, foot, p, z0, table.roofs(), table.connected.clone());
+    let rows = rows.start.min(table.rows())..rows.end.min(table.rows());
+    let carry = lattice_rows(&walk)
+        .get(rows.start)
+        .and_then(|&j| table.carry(j.max(0) as usize));
+    let over = over::<D>(scene);
+    let run = (rows, carry);
+    Some(count_rows(
+        &walk,
+        &mut shore,
+        &plan,
+        &over,
+        run,
+        beaches,
+        Some(seen),
+    ))
 }
 
 fn y_of_rows<const D: usize>(walk: &Walk<D>, scene: &Scene) -> (f64, f64) {

@@ -37,10 +37,13 @@ pub struct Census<const D: usize> {
 }
 
 impl<const D: usize> Census<D> {
-    /// The census and, for a terrain scene, the table of its rows, made on rank 0 of `comm`
-    /// and broadcast. Over a terrain the box and the counts are tallied in the table's own
-    /// pass, and a digest asked for is summed by every rank over its share of the rows
-    /// ([`super::shares`]): no rank walks the scene a second time. Collective.
+    /// The census and, for a terrain scene, the table of its rows, the same on every rank of
+    /// `comm`. Rank 0 makes the plan of the table over the whole window (roofs, connected
+    /// water: no particle) and broadcasts it; every rank counts an even run of the rows,
+    /// tallying the box and the counts as it goes, and rank 0 puts the runs together and
+    /// broadcasts the table ([`count_table`]). A digest asked for is summed by every rank
+    /// over its share of the rows ([`super::shares`]). A scene without a table is counted
+    /// by rank 0 in one pass. Collective.
     pub fn shared(
         scene: &Scene,
         digest: bool,
@@ -48,23 +51,20 @@ impl<const D: usize> Census<D> {
     ) -> Result<(Self, Option<RowTable>), DecomposeError> {
         let (mut buf, mut failed) = (Vec::new(), None);
         if comm.rank() == 0 {
-            let mut tally = Tally::new::<D>(scene, false);
-            let table = crate::scene::terrain_table_seeing::<D>(scene, &mut |x, k, id| {
-                tally.add::<D>(scene, x, k, id);
-                false
-            });
-            if table.is_none() {
-                tally = Tally::walked::<D>(scene, digest);
-            }
+            let plan = crate::scene::terrain_table_plan::<D>(scene);
+            let whole = match plan {
+                Some(_) => None,
+                None => Some(Tally::walked::<D>(scene, digest)),
+            };
             let heights = scene
                 .terrain
                 .as_ref()
                 .and_then(|t| Some((t.window_facts()?, t.filled.clone())));
             let wire = Wire {
-                tally,
+                whole,
                 max_depth: scene.max_depth(),
                 heights,
-                table,
+                plan,
             };
             // A band of the heights that could not be read ends every rank (the others
             // read an empty census).
@@ -80,7 +80,14 @@ impl<const D: usize> Census<D> {
         }
         let w: Wire = bincode::deserialize(&buf)
             .map_err(|e| DecomposeError::Other(format!("the census from rank 0: {e}")))?;
-        let (mut tally, mut table) = (w.tally, w.table);
+        let (mut tally, mut table) = match (w.whole, w.plan) {
+            (Some(t), _) => (t, None),
+            (None, Some(plan)) => {
+                let (t, table) = count_table::<D>(scene, plan, comm)?;
+                (t, Some(table))
+            }
+            (None, None) => return Err(DecomposeError::Other("an empty census".into())),
+        };
         if let Some(t) = table.as_mut().filter(|_| digest) {
             let mut dg = Digester::new::<D>();
             super::shares::walk_share::<D>(scene, t, comm, &mut |x, k, id| dg.add(id, x, k))?;
@@ -151,6 +158,23 @@ impl Tally {
         }
     }
 
+    /// Adds what `other` tallied over other particles.
+    fn merge(&mut self, other: Self) {
+        for (a, (l, h)) in other.lo.iter().zip(&other.hi).enumerate() {
+            self.lo[a] = self.lo[a].min(*l);
+            self.hi[a] = self.hi[a].max(*h);
+        }
+        for (c, o) in self.counts.iter_mut().zip(other.counts) {
+            *c += o;
+        }
+        self.floor = self.floor.max(other.floor);
+        match (self.dg.as_mut(), other.dg) {
+            (Some(a), Some(b)) => a.merge(&b),
+            (None, b) => self.dg = b,
+            _ => {}
+        }
+    }
+
     /// The tally of one whole pass of the builder over `scene`.
     fn walked<const D: usize>(scene: &Scene, digest: bool) -> Self {
         let mut t = Self::new::<D>(scene, digest);
@@ -201,10 +225,43 @@ impl Tally {
 /// What rank 0 sends of its census.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Wire {
-    tally: Tally,
+    /// The census of a scene without a row table, made whole.
+    whole: Option<Tally>,
     max_depth: f64,
     heights: Option<Heights>,
-    table: Option<RowTable>,
+    /// The plan of a terrain scene's row table, to be counted ([`count_table`]).
+    plan: Option<RowTable>,
+}
+
+/// `plan` (a row table without its counts) counted by every rank over an even run of its
+/// rows (the fill's carries into each from rank 0), the runs put together on rank 0 and the
+/// table broadcast, with the tally of every particle the runs made. Collective.
+fn count_table<const D: usize>(
+    scene: &Scene,
+    mut plan: RowTable,
+    comm: &dyn Comm,
+) -> Result<(Tally, RowTable), DecomposeError> {
+    let runs = crate::scene::even_runs(plan.rows(), comm.size());
+    let starts: Vec<usize> = runs.iter().map(|r| r.start).collect();
+    super::share_carries::<D>(scene, &mut plan, &starts, comm)?;
+    let r = comm.rank();
+    let mut tally = Tally::new::<D>(scene, false);
+    let counts =
+        crate::scene::count_share::<D>(scene, &plan, runs[r].clone(), r == 0, &mut |x, k, id| {
+            tally.add::<D>(scene, x, k, id);
+            false
+        });
+    let part = match (bands_error(scene), counts) {
+        (Some(e), _) => Err(e),
+        (None, None) => Err("the scene's terrain has no rows to count".to_string()),
+        (None, Some(c)) => Ok((vec![c], tally)),
+    };
+    let whole = super::shares::gather_fold(comm, part, |a, b| {
+        a.0.extend(b.0);
+        a.1.merge(b.1);
+    });
+    let whole = whole.map(|w| w.and_then(|(parts, t)| Ok((t, plan.counted(parts)?))));
+    super::shares::broadcast_result(comm, whole)
 }
 
 /// The first band of a terrain's heights that could not be read, when they are read by
