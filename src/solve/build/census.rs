@@ -8,9 +8,9 @@ use crate::parallel::Comm;
 use crate::particles::{ParticleKind, ParticleSet};
 use crate::scene::{build_particles_where, RowTable, Scene};
 
-/// What the bands keep of the whole window's heights, and the heights the window's fill gave
-/// its nodata cells ((column, row) of the raster, m).
-pub type Heights = (crate::scene::WindowFacts, crate::terrain::FilledCells);
+/// What the bands keep of the whole window's heights (the heights the window's fill gave its
+/// nodata cells each rank holds already: `cli/parallel.rs` sends them before the census).
+pub type Heights = crate::scene::WindowFacts;
 
 /// What the builder would make of a scene, counted without keeping a particle.
 #[derive(Clone)]
@@ -30,9 +30,8 @@ pub struct Census<const D: usize> {
     pub digest: Option<String>,
     /// The scene's deepest water, m ([`Scene::max_depth`]: it sets α).
     pub max_depth: f64,
-    /// What the bands keep of the terrain's heights (their range and digest), and the
-    /// heights the fill gave nodata cells, from a census that read them whole
-    /// ([`Census::shared`]; none from [`Census::of`]).
+    /// What the bands keep of the terrain's heights (their range and digest), as rank 0
+    /// read them ([`Census::shared`]; none from [`Census::of`]).
     pub heights: Option<Heights>,
 }
 
@@ -56,10 +55,7 @@ impl<const D: usize> Census<D> {
                 Some(_) => None,
                 None => Some(Tally::walked::<D>(scene, digest)),
             };
-            let heights = scene
-                .terrain
-                .as_ref()
-                .and_then(|t| Some((t.window_facts()?, t.filled.clone())));
+            let heights = scene.terrain.as_ref().and_then(|t| t.window_facts());
             let wire = Wire {
                 whole,
                 max_depth: scene.max_depth(),

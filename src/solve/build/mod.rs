@@ -140,12 +140,12 @@ impl<const D: usize> Simulation<D> {
                 let rows = rows_of(me);
                 share_carries::<D>(scene, t, &starts, &*comm)?;
                 let read = bands.filter(|_| Self::reads_bands(scene));
-                if let (Some(read), Some((facts, filled))) = (read, c.heights.clone()) {
+                if let (Some(read), Some(facts)) = (read, c.heights.clone()) {
                     let facts = crate::scene::WindowFacts {
                         roofs: t.roofs().to_vec(),
                         ..facts
                     };
-                    local = Some(with_bands(scene, facts, filled, read)?);
+                    local = Some(with_bands(scene, facts, read)?);
                 }
                 let s = local.as_ref().unwrap_or(scene);
                 let built = build_rows_where::<D>(s, t, rows, &mut |x, _, _| mine(x));
@@ -189,16 +189,16 @@ impl<const D: usize> Simulation<D> {
 }
 
 /// `scene` with its terrain's heights read by bands (`read`) instead of held: what they keep
-/// of the whole window, and the heights its fill gave the nodata cells.
+/// of the whole window, and the heights its fill gave the nodata cells, which the scene holds
+/// (shared, not copied).
 fn with_bands(
     scene: &Scene,
     facts: crate::scene::WindowFacts,
-    filled: crate::terrain::FilledCells,
     read: &super::BandReader,
 ) -> Result<Scene, DecomposeError> {
     let mut s = scene.clone();
     if let Some(t) = s.terrain.as_mut() {
-        (t.field, t.read, t.filled) = (None, crate::scene::FieldRead::Bands(facts), filled);
+        (t.field, t.read) = (None, crate::scene::FieldRead::Bands(facts));
         t.bands = None;
     }
     let bands = (read.0)(&s).map_err(DecomposeError::Other)?;
