@@ -8,11 +8,11 @@
 //! gives the serial run.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 mod common;
 
-use common::{csv, runup_command};
+use common::{csv, mpirun, runup_command};
 
 /// 3-D dam break, Koshizuka & Oka proportions, coarse (d = L/8), to T = t √(2g/L) ≈ 1.7.
 const DAMBREAK: &str = r#"
@@ -63,19 +63,6 @@ kind = "pressure"
 name = "mid"
 at = [0.05, 0.05, 0.06]
 "#;
-
-fn mpirun(np: usize) -> Command {
-    let mut c = Command::new("mpirun");
-    c.args([
-        "--allow-run-as-root",
-        "--oversubscribe",
-        "--bind-to",
-        "none",
-    ])
-    .args(["-np", &np.to_string(), "-x", "RAYON_NUM_THREADS=1"])
-    .arg(env!("CARGO_BIN_EXE_runup"));
-    c
-}
 
 fn check(o: &Output, what: &str) {
     assert!(

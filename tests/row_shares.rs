@@ -10,6 +10,8 @@ use runup::particles::ParticleKind;
 use runup::scene::Scene;
 use std::path::Path;
 
+mod common;
+
 fn site(name: &str, res: f64) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("pipeline/sites")
@@ -75,9 +77,10 @@ fn the_row_tables_pass_offers_the_whole_scene_and_row_shares_each_particle_once(
         assert!(counts[1] > 0 && counts[2] > 0, "{name}: {counts:?}");
         // The table counted in even runs of rows, each from the plan and the fill's carry
         // into its first row, as the ranks count it: the whole walk's table, and the same
-        // particles (positions and kinds), so the same box and counts.
+        // particles (positions and kinds), so the same box and counts; with more runs than
+        // rows, some of them empty.
         let table = runup::scene::terrain_table::<3>(&s).unwrap();
-        for n in [1, 2, 3, 8] {
+        for n in [1, 2, 3, 8, table.rows() + 3] {
             let mut plan = runup::scene::terrain_table_plan::<3>(&s).unwrap();
             let runs = runup::scene::even_runs(plan.rows(), n);
             let starts: Vec<usize> = runs.iter().map(|r| r.start).collect();
@@ -155,4 +158,52 @@ fn the_row_tables_pass_offers_the_whole_scene_and_row_shares_each_particle_once(
             assert_eq!(sum.finish(), digest, "{name}: {n} runs of rows");
         }
     }
+}
+
+/// A terrain site on the ground (the fill's carries between runs of rows) on 3 ranks with
+/// a partition file: the ranks' digest of the particles, summed over their shares of the
+/// rows, is the one `runup partition` wrote from particles.h5, so the file is taken; a
+/// partition made at another spacing is refused by name. (That a run on ranks gives the
+/// serial bits is `tests/mpi.rs`'s.)
+#[test]
+fn a_terrain_sites_partition_file_is_checked_by_the_ranks_shares_of_the_rows() {
+    use common::{mpirun, ok};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline/sites/merewether-study/scene.toml");
+    let scene = scene.to_str().unwrap();
+    let at = |p: &str| dir.join(p).to_str().unwrap().to_string();
+    for res in ["4", "8"] {
+        ok(&["rasterize", scene, "--res", res, "-o", &at(res)]);
+        let particles = at(&format!("{res}/particles.h5"));
+        let part = at(&format!("part{res}.h5"));
+        ok(&["partition", &particles, "--parts", "3", "-o", &part]);
+    }
+    let run = |part: &str, out: &str| {
+        let mut c = mpirun(3);
+        c.args([
+            "solve",
+            scene,
+            "--res",
+            "4",
+            "--end-time",
+            "0.5",
+            "-o",
+            &at(out),
+        ]);
+        c.args(["--partition", &at(part)]).output().unwrap()
+    };
+    let o = run("part4.h5", "three");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run("part8.h5", "refused");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success(),
+        "a partition of other particles was taken"
+    );
+    assert!(
+        err.contains("part8.h5") && err.contains("made for other particles"),
+        "{err}"
+    );
 }

@@ -18,6 +18,21 @@ pub fn runup_command() -> Command {
     Command::new(env!("CARGO_BIN_EXE_runup"))
 }
 
+/// The `runup` binary of this build under `mpirun -np np` (as root, oversubscribed, one
+/// rayon thread a rank).
+pub fn mpirun(np: usize) -> Command {
+    let mut c = Command::new("mpirun");
+    c.args([
+        "--allow-run-as-root",
+        "--oversubscribe",
+        "--bind-to",
+        "none",
+    ])
+    .args(["-np", &np.to_string(), "-x", "RAYON_NUM_THREADS=1"])
+    .arg(env!("CARGO_BIN_EXE_runup"));
+    c
+}
+
 /// Runs the `runup` binary with `args` to its end.
 pub fn runup(args: &[&str]) -> Output {
     runup_command().args(args).output().unwrap()

@@ -100,7 +100,7 @@ impl RowTable {
     /// wrong, when they do not.
     pub fn counted(self, mut parts: Vec<RowCounts>) -> Result<Self, String> {
         let (nl, nr) = (self.levels(), self.rows());
-        parts.sort_by_key(|p| p.rows.start);
+        parts.sort_by_key(|p| (p.rows.start, p.rows.end));
         let mut next = 0;
         for p in &parts {
             let ok = p.rows.start == next && p.seg.len() == nl * p.rows.len();
@@ -137,10 +137,9 @@ pub(super) fn count<const D: usize>(
     shore: &mut Shore<D>,
     plan: &TerrainPlan,
     over: &dyn Fn(f64, f64, f64) -> f64,
-    seen: Option<Keep<'_, D>>,
 ) -> RowTable {
     let nr = lattice_rows(walk).len();
-    let c = count_rows(walk, shore, plan, over, (0..nr, None), true, seen);
+    let c = count_rows(walk, shore, plan, over, (0..nr, None), true, None);
     let nl = (walk.hi_i[D - 1] - walk.lo_i[D - 1]).max(0) as usize;
     let plan = RowTable::new(nl, Vec::new(), vec![0; nr], 0, 0, plan);
     plan.with_counts(c.seg, c.solid, c.beaches.unwrap_or(0))
@@ -162,6 +161,6 @@ pub(super) fn walk_terrain<const D: usize>(walk: &Walk<D>, shore: &mut Shore<D>,
     };
     let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
     let over = over::<D>(scene);
-    let table = count(walk, shore, &plan, &over, None);
+    let table = count(walk, shore, &plan, &over);
     number(walk, shore, &plan, &over, &table, 0..table.rows(), ps);
 }

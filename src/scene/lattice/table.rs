@@ -27,7 +27,7 @@ pub fn terrain_table<const D: usize>(scene: &Scene) -> Option<RowTable> {
     let ground = D == 3 && p.surface == TerrainSurface::Ground;
     let plan = TerrainPlan::new(hf, scene_footprints(scene), p, scene.tank.lo[2]);
     let (y0, d) = y_of_rows(&walk, scene);
-    let mut t = count(&walk, &mut shore, &plan, &over::<D>(scene), None);
+    let mut t = count(&walk, &mut shore, &plan, &over::<D>(scene));
     (t.y0, t.d, t.ground) = (y0, d, ground);
     Some(t)
 }
