@@ -1,9 +1,10 @@
-//! The passes that the ranks share over a terrain scene's rows: the row table counted in even
-//! runs of rows gives the whole walk's table and offers every particle of the scene (so a
-//! census of the box and counts needs no second pass), and runs of rows that each hold about a rank's share of the particles, each
-//! started from the fill's carry, offer every particle exactly once with its identifier in
-//! the whole scene (the beaches on one of them), so that their digests and block loads add
-//! up to the whole scene's.
+//! The passes that the ranks share over a scene: the row table counted in even runs of rows
+//! gives the whole walk's table and offers every particle of the scene (so a census of the
+//! box and counts needs no second pass), and runs of rows that each hold about a rank's
+//! share of the particles, each started from the fill's carry, offer every particle exactly
+//! once with its identifier in the whole scene (the beaches on one of them), so that their
+//! digests and block loads add up to the whole scene's; a lab tank's slabs do the same for
+//! its tally and loads.
 
 use runup::parallel::plan::Digester;
 use runup::particles::ParticleKind;
@@ -158,6 +159,40 @@ fn the_row_tables_pass_offers_the_whole_scene_and_row_shares_each_particle_once(
             assert_eq!(sum.finish(), digest, "{name}: {n} runs of rows");
         }
     }
+}
+
+/// A lab tank without a terrain, split into slabs of its lattice along x as the ranks tally
+/// it: every particle of the whole build offered once over the slabs (positions and kinds,
+/// so the same box and counts), the beaches with the first; a terrain scene has no slabs.
+#[test]
+fn slabs_of_a_lab_tank_offer_its_particles_once() {
+    let lab = |f: &str| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("pipeline/lab")
+            .join(f)
+    };
+    let s = runup::rasterize::load(&lab("synolakis-slab-3d.toml"), None).unwrap();
+    let (_, anon, counts, bits) = whole(&s);
+    let nx = (s.tank.hi[0] - s.tank.lo[0]) / s.spacing;
+    for n in [1, 2, 3, 8, nx as usize + 9] {
+        let (mut seen, mut tally) = (Digester::new::<3>(), Tally::default());
+        for part in 0..n {
+            let walked = runup::scene::build_share_where::<3>(&s, (part, n), &mut |x, k, _| {
+                seen.add(0, x, k);
+                tally.add(x, k);
+                false
+            });
+            assert!(walked);
+        }
+        assert_eq!(seen.finish(), anon, "{n} slabs");
+        assert_eq!((tally.counts, tally.bits()), (counts, bits), "{n} slabs");
+    }
+    let terrain = site("merewether", 8.0);
+    assert!(!runup::scene::build_share_where::<3>(
+        &terrain,
+        (0, 2),
+        &mut |_, _, _| false
+    ));
 }
 
 /// A terrain site on the ground (the fill's carries between runs of rows) on 3 ranks with

@@ -12,7 +12,7 @@ mod sink;
 mod table;
 mod walk;
 
-pub use build::{build_particles, build_particles_where, BuiltScene};
+pub use build::{build_particles, build_particles_where, build_share_where, BuiltScene};
 pub use counts::{even_runs, RowCounts};
 pub use sink::{Keep, Sink};
 pub use table::{

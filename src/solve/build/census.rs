@@ -41,8 +41,9 @@ impl<const D: usize> Census<D> {
     /// water: no particle) and broadcasts it; every rank counts an even run of the rows,
     /// tallying the box and the counts as it goes, and rank 0 puts the runs together and
     /// broadcasts the table ([`count_table`]). A digest asked for is summed by every rank
-    /// over its share of the rows ([`super::shares`]). A scene without a table is counted
-    /// by rank 0 in one pass. Collective.
+    /// over its share of the rows ([`super::shares`]). A scene without a terrain is tallied
+    /// by every rank over a slab of its lattice, or by rank 0 in one pass when the digest is
+    /// asked for (a slab does not know its particles' identifiers). Collective.
     pub fn shared(
         scene: &Scene,
         digest: bool,
@@ -51,9 +52,11 @@ impl<const D: usize> Census<D> {
         let (mut buf, mut failed) = (Vec::new(), None);
         if comm.rank() == 0 {
             let plan = crate::scene::terrain_table_plan::<D>(scene);
+            // Without a terrain and a digest, every rank tallies a slab of the lattice.
+            let slabs = !digest && comm.size() > 1 && scene.terrain.is_none();
             let whole = match plan {
-                Some(_) => None,
-                None => Some(Tally::walked::<D>(scene, digest)),
+                None if !slabs => Some(Tally::walked::<D>(scene, digest)),
+                _ => None,
             };
             let heights = scene.terrain.as_ref().and_then(|t| t.window_facts());
             let wire = Wire {
@@ -82,7 +85,7 @@ impl<const D: usize> Census<D> {
                 let (t, table) = count_table::<D>(scene, plan, comm)?;
                 (t, Some(table))
             }
-            (None, None) => return Err(DecomposeError::Other("an empty census".into())),
+            (None, None) => (slab_tally::<D>(scene, comm)?, None),
         };
         if let Some(t) = table.as_mut().filter(|_| digest) {
             let mut dg = Digester::new::<D>();
@@ -227,6 +230,23 @@ struct Wire {
     heights: Option<Heights>,
     /// The plan of a terrain scene's row table, to be counted ([`count_table`]).
     plan: Option<RowTable>,
+}
+
+/// The tally of a scene without a terrain, each rank walking an even slab of the lattice
+/// along x ([`crate::scene::build_share_where`]), folded on rank 0 and broadcast. Collective.
+fn slab_tally<const D: usize>(scene: &Scene, comm: &dyn Comm) -> Result<Tally, DecomposeError> {
+    let mut t = Tally::new::<D>(scene, false);
+    let share = (comm.rank(), comm.size());
+    let walked = crate::scene::build_share_where::<D>(scene, share, &mut |x, k, id| {
+        t.add::<D>(scene, x, k, id);
+        false
+    });
+    let part = match walked {
+        true => Ok(t),
+        false => Err("a scene over a terrain has no slabs".to_string()),
+    };
+    let whole = super::shares::gather_fold(comm, part, |a, b| a.merge(b));
+    super::shares::broadcast_result(comm, whole)
 }
 
 /// `plan` (a row table without its counts) counted by every rank over an even run of its

@@ -4,8 +4,8 @@
 //! By block, the builder keeps nothing but what each pass needs. Rank 0 makes a census (the
 //! bounding box, hence the cell-grid window, and the counts; for a terrain scene the table
 //! of its rows, [`RowTable`], in whose pass it tallies them) and broadcasts it. The load of
-//! every block (for the METIS split) is counted over a terrain by every rank over its share
-//! of the rows (`shares.rs`), else by rank 0. Every rank then builds the particles of its
+//! every block (for the METIS split) is counted by every rank over its share of a terrain's
+//! rows (`shares.rs`) or of a lab tank's lattice. Every rank then builds the particles of its
 //! own blocks, each with the identifier it has in the whole scene — over a terrain, walking
 //! only the lattice rows under its blocks. A rank's memory is then its share plus the
 //! per-block and per-row figures; the particles, their order and so the run are those of
@@ -254,9 +254,9 @@ fn kind_counts<const D: usize>(ps: &ParticleSet<D>) -> [usize; 3] {
 }
 
 /// The blocks of `window` (at least `width` wide) split over the ranks: the load of every
-/// block counted by one more pass of the builder (over a terrain, each rank walks its share
-/// of the rows, [`shares`], and rank 0 adds them up), split with METIS on rank 0, whose
-/// owners it broadcasts. Collective.
+/// block counted by one more pass of the builder (each rank over its share of a terrain's
+/// rows, [`shares`], or of a lab tank's lattice, and rank 0 adds them up), split with METIS
+/// on rank 0, whose owners it broadcasts. Collective.
 fn split_blocks<const D: usize>(
     scene: &Scene,
     comm: &dyn Comm,
@@ -265,6 +265,12 @@ fn split_blocks<const D: usize>(
     table: Option<&mut RowTable>,
 ) -> Result<BlockMap<D>, DecomposeError> {
     type Loads = std::collections::BTreeMap<usize, [u64; 2]>;
+    let merge_loads = |a: &mut Loads, b: Loads| {
+        for (q, [w, n]) in b {
+            let e = a.entry(q).or_default();
+            (e[0], e[1]) = (e[0] + w, e[1] + n);
+        }
+    };
     let mut map = crate::parallel::plan::blocks_for(window, width);
     let mut load = Loads::new();
     let mut add = |x: &[f64; D], k: ParticleKind| {
@@ -276,12 +282,15 @@ fn split_blocks<const D: usize>(
         Some(t) => {
             shares::walk_share::<D>(scene, t, comm, &mut |x, k, _| add(x, k))?;
             let part = census::bands_error(scene).map_or(Ok(load), Err);
-            shares::gather_fold(comm, part, |a: &mut Loads, b| {
-                for (q, [w, n]) in b {
-                    let e = a.entry(q).or_default();
-                    (e[0], e[1]) = (e[0] + w, e[1] + n);
-                }
-            })
+            shares::gather_fold(comm, part, merge_loads)
+        }
+        None if scene.terrain.is_none() => {
+            let share = (comm.rank(), comm.size());
+            crate::scene::build_share_where::<D>(scene, share, &mut |x, k, _| {
+                add(x, k);
+                false
+            });
+            shares::gather_fold(comm, Ok(load), merge_loads)
         }
         None if comm.rank() == 0 => {
             build_particles_where::<D>(scene, &mut |x, k, _| {
