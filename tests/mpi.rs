@@ -12,7 +12,8 @@ use std::process::Output;
 
 mod common;
 
-use common::{csv, mpirun, runup_command};
+use common::ranks::mpirun;
+use common::{csv, runup_command};
 
 /// 3-D dam break, Koshizuka & Oka proportions, coarse (d = L/8), to T = t √(2g/L) ≈ 1.7.
 const DAMBREAK: &str = r#"

@@ -202,7 +202,7 @@ fn slabs_of_a_lab_tank_offer_its_particles_once() {
 /// serial bits is `tests/mpi.rs`'s.)
 #[test]
 fn a_terrain_sites_partition_file_is_checked_by_the_ranks_shares_of_the_rows() {
-    use common::{mpirun, ok};
+    use common::{ok, ranks::mpirun};
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let scene =

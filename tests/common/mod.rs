@@ -4,6 +4,7 @@
 
 pub mod browser;
 pub mod kill;
+pub mod ranks;
 
 use gdal::raster::Buffer;
 use gdal::spatial_ref::{AxisMappingStrategy, CoordTransform, SpatialRef};
@@ -16,21 +17,6 @@ use std::time::{Duration, Instant};
 /// A command for the `runup` binary of this build.
 pub fn runup_command() -> Command {
     Command::new(env!("CARGO_BIN_EXE_runup"))
-}
-
-/// The `runup` binary of this build under `mpirun -np np` (as root, oversubscribed, one
-/// rayon thread a rank).
-pub fn mpirun(np: usize) -> Command {
-    let mut c = Command::new("mpirun");
-    c.args([
-        "--allow-run-as-root",
-        "--oversubscribe",
-        "--bind-to",
-        "none",
-    ])
-    .args(["-np", &np.to_string(), "-x", "RAYON_NUM_THREADS=1"])
-    .arg(env!("CARGO_BIN_EXE_runup"));
-    c
 }
 
 /// Runs the `runup` binary with `args` to its end.
