@@ -55,7 +55,8 @@ pub fn terrain_table_plan<const D: usize>(scene: &Scene) -> Option<RowTable> {
 /// What the rows `rows` of a terrain scene hold, counted from `table`'s plan (its roofs, its
 /// connected water and, on the ground, the fill's carry into the first row, which it must
 /// hold: [`add_fill_carries`]), with the beaches if `beaches`; every particle made is
-/// offered to `seen` (not with the walk's identifiers).
+/// offered to `seen` (not with the walk's identifiers). None for a scene without a terrain
+/// floor.
 pub fn count_share<const D: usize>(
     scene: &Scene,
     table: &RowTable,
